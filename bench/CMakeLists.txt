@@ -1,0 +1,20 @@
+# Benchmarks live apart from the tests: `cmake --build build --target bench` builds
+# every bench/bench_*.cpp (Google Benchmark) and runs them one after the other.
+# bench/*.sh are the cross-tool comparisons (maketx, vips, libnoise...), run by hand;
+# docs/performance.md records what they measured.
+file(GLOB _bench_sources CONFIGURE_DEPENDS bench_*.cpp)
+set(_bench_cmds)
+foreach(src ${_bench_sources})
+  get_filename_component(_name ${src} NAME_WE)
+  add_executable(${_name} EXCLUDE_FROM_ALL ${src})
+  target_include_directories(${_name} PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)
+  target_compile_options(${_name} PRIVATE ${TEXKIT_WARNINGS})
+  target_link_libraries(${_name} PRIVATE texkit::texkit benchmark::benchmark)
+  list(APPEND _bench_cmds COMMAND ${_name})
+  list(APPEND _bench_targets ${_name})
+endforeach()
+if(_bench_targets)
+  add_custom_target(bench ${_bench_cmds} DEPENDS ${_bench_targets}
+    WORKING_DIRECTORY ${CMAKE_BINARY_DIR} USES_TERMINAL
+    COMMENT "Running texkit benchmarks")
+endif()

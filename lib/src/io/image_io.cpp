@@ -1,0 +1,485 @@
+// All image file I/O, through OpenImageIO. Pixels cross this boundary as float (or as
+// the file's native integer type for pass-through); nothing of OIIO leaks into the
+// public headers.
+#include <OpenImageIO/imageio.h>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <random>
+
+#include "texkit/color.h"
+#include "texkit/io.h"
+#include "util.h"
+
+namespace OIIO = OIIO_NAMESPACE;
+namespace fs = std::filesystem;
+
+namespace texkit {
+namespace {
+
+// OIIO error text, first line only, so CLI errors stay one line.
+std::string first_line(std::string s) {
+    const auto nl = s.find('\n');
+    if (nl != std::string::npos) s.resize(nl);
+    while (!s.empty() && (s.back() == ' ' || s.back() == '\r')) s.pop_back();
+    return s;
+}
+
+std::string oiio_global_error() { return first_line(OIIO::geterror()); }
+
+OIIO::TypeDesc to_oiio(PixelType t) {
+    switch (t) {
+    case PixelType::UInt8: return OIIO::TypeDesc::UINT8;
+    case PixelType::UInt16: return OIIO::TypeDesc::UINT16;
+    case PixelType::Half: return OIIO::TypeDesc::HALF;
+    case PixelType::Float:
+    case PixelType::Auto: return OIIO::TypeDesc::FLOAT;
+    }
+    return OIIO::TypeDesc::FLOAT;
+}
+
+PixelType from_oiio(OIIO::TypeDesc t, int* bits) {
+    switch (t.basetype) {
+    case OIIO::TypeDesc::UINT8:
+    case OIIO::TypeDesc::INT8: *bits = 8; return PixelType::UInt8;
+    case OIIO::TypeDesc::UINT16:
+    case OIIO::TypeDesc::INT16: *bits = 16; return PixelType::UInt16;
+    case OIIO::TypeDesc::HALF: *bits = 16; return PixelType::Half;
+    case OIIO::TypeDesc::UINT32:
+    case OIIO::TypeDesc::INT32:
+    case OIIO::TypeDesc::DOUBLE: *bits = 32; return PixelType::Float;
+    default: *bits = 32; return PixelType::Float;
+    }
+}
+
+void fill_info(const OIIO::ImageSpec& spec, const std::string& path, const char* format,
+               ImageInfo& info) {
+    info.path = path;
+    info.format = format;
+    info.width = spec.width;
+    info.height = spec.height;
+    info.channels = spec.nchannels;
+    info.type = from_oiio(spec.format, &info.bits_per_sample);
+    const int bps = spec.get_int_attribute("oiio:BitsPerSample", 0);
+    if (bps > 0) info.bits_per_sample = bps;
+    info.is_float = spec.format.is_floating_point();
+    info.channel_names = spec.channelnames;
+    info.alpha_channel = spec.alpha_channel;
+    info.alpha_premultiplied =
+        spec.alpha_channel >= 0 && !spec.get_int_attribute("oiio:UnassociatedAlpha", 0);
+    info.colorspace_tag = spec.get_string_attribute("oiio:ColorSpace", "");
+    info.tiled = spec.tile_width > 0;
+    info.attributes.clear();
+    for (const auto& p : spec.extra_attribs)
+        if (p.type() == OIIO::TypeDesc::STRING)
+            info.attributes.emplace_back(p.name().string(), p.get_string());
+}
+
+class OiioReader final : public ImageReader {
+public:
+    std::unique_ptr<OIIO::ImageInput> in;
+    ImageInfo m_info;
+    int subimage = 0, miplevel = 0;
+
+    const ImageInfo& info() const override { return m_info; }
+
+    Status read_rows(int y0, int y1, ImageView dst) override {
+        if (y0 < 0 || y1 > m_info.height || y0 > y1 || dst.width != m_info.width ||
+            dst.channels != m_info.channels || dst.height < y1 - y0)
+            return {ErrorCode::Internal, "read_rows: bad row range or destination"};
+        if (y0 == y1) return {};
+        const OIIO::stride_t xs = OIIO::stride_t(dst.channels) * 4;
+        const OIIO::stride_t ys = OIIO::stride_t(dst.row_stride) * 4;
+        const int yorigin = in->spec(subimage, miplevel).y;
+        if (!in->read_scanlines(subimage, miplevel, yorigin + y0, yorigin + y1, 0, 0,
+                                m_info.channels, OIIO::TypeDesc::FLOAT, dst.data, xs, ys))
+            return read_error(y0, y1);
+        return {};
+    }
+
+    Status read_rows_native(int y0, int y1, PixelType type, void* dst) override {
+        if (y0 < 0 || y1 > m_info.height || y0 > y1)
+            return {ErrorCode::Internal, "read_rows_native: bad row range"};
+        if (y0 == y1) return {};
+        const int yorigin = in->spec(subimage, miplevel).y;
+        if (!in->read_scanlines(subimage, miplevel, yorigin + y0, yorigin + y1, 0, 0,
+                                m_info.channels, to_oiio(type), dst))
+            return read_error(y0, y1);
+        return {};
+    }
+
+    Status seek(int s, int m) override {
+        if (!in->seek_subimage(s, m))
+            return {ErrorCode::InvalidArgument, m_info.path + ": has no subimage " +
+                                                    std::to_string(s) + " mip level " +
+                                                    std::to_string(m)};
+        subimage = s;
+        miplevel = m;
+        const int subimages = m_info.subimages;
+        fill_info(in->spec(s, m), m_info.path, in->format_name(), m_info);
+        m_info.subimages = subimages;
+        int levels = 0;
+        while (in->seek_subimage(s, levels)) ++levels;
+        m_info.miplevels = std::max(1, levels);
+        in->seek_subimage(s, m);
+        return {};
+    }
+
+private:
+    Status read_error(int y0, int y1) {
+        std::string e = first_line(in->geterror());
+        if (e.empty()) e = oiio_global_error();
+        return {ErrorCode::InputUnreadable,
+                m_info.path + ": cannot read rows " + std::to_string(y0) + "-" +
+                    std::to_string(y1 - 1) + " (truncated or corrupt file?)" +
+                    (e.empty() ? "" : ": " + e)};
+    }
+};
+
+bool is_exr(const std::string& path) {
+    return detail::ends_with_ci(path, ".exr") || detail::ends_with_ci(path, ".sxr") ||
+           detail::ends_with_ci(path, ".mxr");
+}
+
+std::vector<std::string> default_channel_names(int channels, int alpha) {
+    std::vector<std::string> n;
+    if (channels == 1) return {"Y"};
+    if (channels == 2 && alpha == 1) return {"Y", "A"};
+    static const char* rgba[] = {"R", "G", "B", "A"};
+    for (int c = 0; c < channels; ++c)
+        n.push_back(c < 4 ? rgba[c] : "channel" + std::to_string(c));
+    return n;
+}
+
+PixelType resolve_type(PixelType t, const std::string& path) {
+    if (t != PixelType::Auto) return t;
+    if (is_exr(path) || detail::ends_with_ci(path, ".hdr")) return PixelType::Half;
+    if (detail::ends_with_ci(path, ".tif") || detail::ends_with_ci(path, ".tiff"))
+        return PixelType::Float;
+    return PixelType::UInt8;
+}
+
+OIIO::ImageSpec make_spec(int w, int h, int channels, PixelType type,
+                          const std::string& path, const std::string& compression,
+                          const std::vector<std::string>& names, int alpha,
+                          bool alpha_premultiplied) {
+    OIIO::ImageSpec spec(w, h, channels, to_oiio(resolve_type(type, path)));
+    spec.channelnames = names.size() == size_t(channels) ? names
+                                                         : default_channel_names(channels, alpha);
+    spec.alpha_channel = alpha;
+    if (alpha >= 0 && !alpha_premultiplied) spec.attribute("oiio:UnassociatedAlpha", 1);
+    if (!compression.empty())
+        spec.attribute("compression", compression);
+    else if (is_exr(path) || detail::ends_with_ci(path, ".tif") ||
+             detail::ends_with_ci(path, ".tiff"))
+        spec.attribute("compression", "zip");
+    return spec;
+}
+
+Status output_error(const std::string& path, const std::string& what) {
+    return {ErrorCode::OutputError, path + ": " + what};
+}
+
+}  // namespace
+
+std::optional<PixelType> parse_pixel_type(std::string_view name) {
+    const std::string n = detail::lower(name);
+    if (n == "auto") return PixelType::Auto;
+    if (n == "uint8" || n == "u8" || n == "8") return PixelType::UInt8;
+    if (n == "uint16" || n == "u16" || n == "16") return PixelType::UInt16;
+    if (n == "half" || n == "f16") return PixelType::Half;
+    if (n == "float" || n == "f32" || n == "32") return PixelType::Float;
+    return std::nullopt;
+}
+
+std::string_view to_string(PixelType type) {
+    switch (type) {
+    case PixelType::Auto: return "auto";
+    case PixelType::UInt8: return "uint8";
+    case PixelType::UInt16: return "uint16";
+    case PixelType::Half: return "half";
+    case PixelType::Float: return "float";
+    }
+    return "auto";
+}
+
+std::string ImageInfo::attribute(std::string_view name) const {
+    for (const auto& [k, v] : attributes)
+        if (k == name) return v;
+    return {};
+}
+
+std::string default_colorspace(const ImageInfo& info) {
+    const std::string tag = canonical_colorspace(info.colorspace_tag);
+    if (!tag.empty()) {
+        if (tag == "linear" || tag == "srgb" || tag == "data" || tag.rfind("gamma", 0) == 0)
+            return tag;
+        // "Rec709" etc.: keep the file's own name for OCIO only if it can resolve it.
+        if (!info.is_float && (tag == "rec709" || tag == "Rec709")) return "srgb";
+    }
+    return info.is_float ? "linear" : "srgb";
+}
+
+Result<std::unique_ptr<ImageReader>> ImageReader::open(const std::string& path,
+                                                       const ReadLimits& limits) {
+    std::error_code ec;
+    const auto st = fs::status(path, ec);
+    if (ec || !fs::exists(st)) return Error{ErrorCode::InputNotFound, path + ": no such file"};
+    if (fs::is_directory(st))
+        return Error{ErrorCode::InputNotFound, path + ": is a directory, not an image"};
+    if (fs::is_regular_file(st) && fs::file_size(path, ec) == 0)
+        return Error{ErrorCode::InputUnreadable, path + ": empty file"};
+    if (::access(path.c_str(), R_OK) != 0)
+        return Error{ErrorCode::InputUnreadable, path + ": " + std::strerror(errno)};
+
+    OIIO::ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1);  // give us straight alpha as stored
+    auto in = OIIO::ImageInput::open(path, &config);
+    if (!in) {
+        std::string e = oiio_global_error();
+        return Error{ErrorCode::InputUnreadable,
+                     path + ": not a readable image" + (e.empty() ? "" : " (" + e + ")")};
+    }
+    const OIIO::ImageSpec& spec = in->spec();
+    if (spec.deep)
+        return Error{ErrorCode::UnsupportedInput, path + ": deep images are not supported"};
+    if (spec.width <= 0 || spec.height <= 0)
+        return Error{ErrorCode::InputUnreadable, path + ": image has no pixels (" +
+                                                     std::to_string(spec.width) + "x" +
+                                                     std::to_string(spec.height) + ")"};
+    if (spec.depth > 1)
+        return Error{ErrorCode::UnsupportedInput, path + ": volume images are not supported"};
+    if (spec.nchannels <= 0 || spec.nchannels > limits.max_channels)
+        return Error{ErrorCode::UnsupportedInput,
+                     path + ": " + std::to_string(spec.nchannels) + " channels (1 to " +
+                         std::to_string(limits.max_channels) + " are supported)"};
+    const uint64_t pixels = uint64_t(spec.width) * uint64_t(spec.height);
+    if (pixels > limits.max_pixels || spec.width > kMaxImageDimension ||
+        spec.height > kMaxImageDimension)
+        return Error{ErrorCode::ResourceLimit,
+                     path + ": " + std::to_string(spec.width) + "x" +
+                         std::to_string(spec.height) + " is over the limit of " +
+                         std::to_string(limits.max_pixels) + " pixels"};
+    auto r = std::make_unique<OiioReader>();
+    fill_info(spec, path, in->format_name(), r->m_info);
+    int subimages = 0;
+    while (in->seek_subimage(subimages, 0)) ++subimages;
+    r->m_info.subimages = std::max(1, subimages);
+    int levels = 0;
+    while (in->seek_subimage(0, levels)) ++levels;
+    r->m_info.miplevels = std::max(1, levels);
+    in->seek_subimage(0, 0);
+    r->in = std::move(in);
+    return std::unique_ptr<ImageReader>(std::move(r));
+}
+
+Result<Image> read_image(const std::string& path, ImageInfo* info, const ReadLimits& limits,
+                         int subimage, int miplevel) {
+    auto reader = ImageReader::open(path, limits);
+    if (!reader) return reader.error();
+    auto& rd = *reader.value();
+    if (subimage != 0 || miplevel != 0)
+        if (Status s = rd.seek(subimage, miplevel); !s) return s;
+    const ImageInfo& in = rd.info();
+    auto img = Image::create(in.width, in.height, in.channels);
+    if (!img) return Error{img.error().code, path + ": " + img.error().message};
+    if (Status s = rd.read_rows(0, in.height, img->view()); !s) return s;
+    if (info) *info = in;
+    return img;
+}
+
+// ---------------------------------------------------------------------------------
+// Output
+
+Status check_output_path(const std::string& output, const std::string& input) {
+    if (output.empty()) return {ErrorCode::InvalidArgument, "no output file given"};
+    std::error_code ec;
+    const fs::path out(output);
+    if (fs::is_directory(out, ec)) return output_error(output, "is a directory");
+    fs::path dir = out.parent_path();
+    if (dir.empty()) dir = ".";
+    if (!fs::is_directory(dir, ec))
+        return output_error(output, "directory '" + dir.string() + "' does not exist");
+    if (::access(dir.c_str(), W_OK) != 0)
+        return output_error(output, "directory '" + dir.string() + "' is not writable");
+    if (fs::exists(out, ec) && ::access(output.c_str(), W_OK) != 0)
+        return output_error(output, "existing file is not writable");
+    if (!input.empty() && fs::exists(out, ec) && fs::equivalent(out, fs::path(input), ec))
+        return output_error(output, "output is the same file as the input");
+    auto probe = OIIO::ImageOutput::create(output);
+    if (!probe) return output_error(output, "unknown output format (by extension)");
+    return {};
+}
+
+AtomicFile::AtomicFile(std::string path) : m_path(std::move(path)) {
+    static std::atomic<unsigned> counter{0};
+    std::random_device rd;
+    const fs::path p(m_path);
+    fs::path dir = p.parent_path();
+    const std::string name = "." + p.filename().string() + ".texkit-tmp-" +
+                             std::to_string(::getpid()) + "-" + std::to_string(counter++) +
+                             "-" + std::to_string(rd() & 0xffff);
+    m_temp = (dir.empty() ? fs::path(name) : dir / name).string();
+}
+
+AtomicFile::~AtomicFile() {
+    if (!m_committed) ::unlink(m_temp.c_str());
+}
+
+Status AtomicFile::commit() {
+    // Flush the temporary to disk before the rename makes it visible.
+    const int fd = ::open(m_temp.c_str(), O_RDONLY);
+    if (fd < 0) return output_error(m_path, "temporary output vanished before rename");
+    ::fsync(fd);
+    ::close(fd);
+    // Keep the permissions a newly created file would get (mkstemp-style temps are 0600).
+    const mode_t mask = ::umask(0);
+    ::umask(mask);
+    ::chmod(m_temp.c_str(), 0666 & ~mask);
+    if (::rename(m_temp.c_str(), m_path.c_str()) != 0)
+        return output_error(m_path, std::string("cannot rename into place: ") +
+                                        std::strerror(errno));
+    m_committed = true;
+    return {};
+}
+
+namespace {
+Status write_views(const std::string& path, const std::vector<ConstImageView>& images,
+                   const WriteOptions& opt) {
+    if (images.empty() || images[0].empty())
+        return {ErrorCode::InvalidArgument, path + ": nothing to write (empty image)"};
+    if (Status s = check_output_path(path); !s) return s;
+    AtomicFile file(path);
+    auto out = OIIO::ImageOutput::create(path);
+    if (!out) return output_error(path, "unknown output format (by extension)");
+    if (images.size() > 1 && !out->supports("multiimage"))
+        return output_error(path, std::string("format '") + out->format_name() +
+                                      "' cannot hold several subimages");
+    std::vector<OIIO::ImageSpec> specs;
+    for (const auto& img : images) {
+        OIIO::ImageSpec spec =
+            make_spec(img.width, img.height, img.channels, opt.type, path, opt.compression,
+                      opt.channel_names, opt.alpha_channel, opt.alpha_premultiplied);
+        if (opt.tile > 0 && out->supports("tiles")) spec.tile_width = spec.tile_height = opt.tile;
+        for (const auto& [k, v] : opt.attributes) spec.attribute(k, v);
+        for (const auto& [k, v] : opt.float_attributes) spec.attribute(k, v);
+        for (const auto& [k, v] : opt.int_attributes) spec.attribute(k, v);
+        specs.push_back(spec);
+    }
+    const bool ok = images.size() > 1
+                        ? out->open(file.temp_path(), int(specs.size()), specs.data())
+                        : out->open(file.temp_path(), specs[0]);
+    if (!ok) return output_error(path, "cannot create: " + first_line(out->geterror()));
+    for (size_t i = 0; i < images.size(); ++i) {
+        const auto& img = images[i];
+        if (i > 0 && !out->open(file.temp_path(), specs[i], OIIO::ImageOutput::AppendSubimage))
+            return output_error(path, "cannot add subimage: " + first_line(out->geterror()));
+        const OIIO::stride_t xs = OIIO::stride_t(img.channels) * 4;
+        const OIIO::stride_t ys = OIIO::stride_t(img.row_stride) * 4;
+        if (!out->write_image(OIIO::TypeDesc::FLOAT, img.data, xs, ys))
+            return output_error(path, "write failed: " + first_line(out->geterror()));
+    }
+    if (!out->close()) return output_error(path, "write failed: " + first_line(out->geterror()));
+    out.reset();
+    return file.commit();
+}
+}  // namespace
+
+Status write_image(const std::string& path, ConstImageView image, const WriteOptions& options) {
+    return write_views(path, {image}, options);
+}
+
+Status write_subimages(const std::string& path, const std::vector<ConstImageView>& images,
+                       const WriteOptions& options) {
+    return write_views(path, images, options);
+}
+
+bool format_supports_mipmaps(const std::string& path) {
+    auto out = OIIO::ImageOutput::create(path);
+    return out && out->supports("mipmap") && out->supports("tiles");
+}
+
+namespace {
+class OiioTiledWriter final : public TiledTextureWriter {
+public:
+    std::unique_ptr<OIIO::ImageOutput> out;
+    std::unique_ptr<AtomicFile> file;
+    OIIO::ImageSpec spec;
+    std::string path;
+    int levels_written = 0;
+
+    Status write_level0_rows(int y0, ConstImageView rows) override {
+        const int y1 = y0 + rows.height;
+        if (y0 % spec.tile_height != 0 || (y1 % spec.tile_height != 0 && y1 != spec.height))
+            return {ErrorCode::Internal, "write_level0_rows: rows not tile-aligned"};
+        const OIIO::stride_t xs = OIIO::stride_t(rows.channels) * 4;
+        const OIIO::stride_t ys = OIIO::stride_t(rows.row_stride) * 4;
+        if (!out->write_tiles(0, spec.width, y0, y1, 0, 1, OIIO::TypeDesc::FLOAT, rows.data,
+                              xs, ys))
+            return output_error(path, "write failed: " + first_line(out->geterror()));
+        return {};
+    }
+
+    Status append_level(ConstImageView level) override {
+        OIIO::ImageSpec s = spec;
+        s.width = s.full_width = level.width;
+        s.height = s.full_height = level.height;
+        if (!out->open(file->temp_path(), s, OIIO::ImageOutput::AppendMIPLevel))
+            return output_error(path, "cannot add mip level: " + first_line(out->geterror()));
+        const OIIO::stride_t xs = OIIO::stride_t(level.channels) * 4;
+        const OIIO::stride_t ys = OIIO::stride_t(level.row_stride) * 4;
+        if (!out->write_image(OIIO::TypeDesc::FLOAT, level.data, xs, ys))
+            return output_error(path, "write failed: " + first_line(out->geterror()));
+        ++levels_written;
+        return {};
+    }
+
+    Status commit() override {
+        if (!out->close())
+            return output_error(path, "write failed: " + first_line(out->geterror()));
+        out.reset();
+        return file->commit();
+    }
+};
+}  // namespace
+
+Result<std::unique_ptr<TiledTextureWriter>> TiledTextureWriter::create(
+    const std::string& path, int width, int height, int channels,
+    const TextureWriteOptions& opt) {
+    if (Status s = check_output_path(path); !s) return s;
+    auto w = std::make_unique<OiioTiledWriter>();
+    w->path = path;
+    w->out = OIIO::ImageOutput::create(path);
+    if (!w->out) return output_error(path, "unknown output format (by extension)");
+    if (!w->out->supports("tiles"))
+        return output_error(path, std::string("format '") + w->out->format_name() +
+                                      "' cannot be tiled (use .exr or .tif)");
+    if (opt.mipmapped && !w->out->supports("mipmap"))
+        return output_error(path, std::string("format '") + w->out->format_name() +
+                                      "' cannot hold mip levels (use .exr or .tif)");
+    w->spec = make_spec(width, height, channels, opt.type, path, opt.compression,
+                        opt.channel_names, opt.alpha_channel, opt.alpha_premultiplied);
+    w->spec.tile_width = opt.tile_width;
+    w->spec.tile_height = opt.tile_height;
+    w->spec.tile_depth = 1;
+    if (opt.mipmapped) {
+        w->spec.attribute("textureformat", "Plain Texture");
+        if (is_exr(path)) w->spec.attribute("openexr:roundingmode", 0);  // floor rule
+    } else if (is_exr(path)) {
+        w->spec.attribute("openexr:levelmode", 0);  // ONE_LEVEL
+    }
+    for (const auto& [k, v] : opt.attributes) w->spec.attribute(k, v);
+    w->file = std::make_unique<AtomicFile>(path);
+    if (!w->out->open(w->file->temp_path(), w->spec))
+        return output_error(path, "cannot create: " + first_line(w->out->geterror()));
+    return std::unique_ptr<TiledTextureWriter>(std::move(w));
+}
+
+}  // namespace texkit

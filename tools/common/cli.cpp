@@ -1,0 +1,112 @@
+#include "common/cli.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <iostream>
+#include <new>
+
+namespace texkit_cli {
+
+int exit_code_for(texkit::ErrorCode code) {
+    using texkit::ErrorCode;
+    switch (code) {
+    case ErrorCode::Ok: return kExitOk;
+    case ErrorCode::InvalidArgument: return kExitUsage;
+    case ErrorCode::InputNotFound:
+    case ErrorCode::InputUnreadable:
+    case ErrorCode::UnsupportedInput: return kExitInput;
+    case ErrorCode::NonFiniteData: return kExitData;
+    case ErrorCode::OutputError: return kExitOutput;
+    case ErrorCode::ResourceLimit: return kExitResource;
+    case ErrorCode::Cancelled: return kExitCancelled;
+    case ErrorCode::Internal: return kExitInternal;
+    }
+    return kExitInternal;
+}
+
+int report_error(const std::string& prog, const texkit::Status& status) {
+    if (status.ok()) return kExitOk;
+    std::string msg = status.message();
+    for (char& c : msg)
+        if (c == '\n') c = ' ';
+    std::fprintf(stderr, "%s: error: %s\n", prog.c_str(), msg.c_str());
+    return exit_code_for(status.code());
+}
+
+void warn(const std::string& prog, const std::string& message) {
+    std::fprintf(stderr, "%s: warning: %s\n", prog.c_str(), message.c_str());
+}
+
+std::string version_string(const std::string& tool) {
+    return tool + " (texkit) " TEXKIT_CLI_VERSION;
+}
+
+void set_formatter(CLI::App& app) {
+    app.get_formatter()->column_width(34);
+    app.option_defaults()->always_capture_default();
+}
+
+int handle_parse_error(CLI::App& app, const CLI::ParseError& e, const std::string& prog) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    std::string what = e.what();
+    for (char& c : what)
+        if (c == '\n') c = ' ';
+    std::fprintf(stderr, "%s: error: %s (see --help)\n", prog.c_str(), what.c_str());
+    return kExitUsage;
+}
+
+int run_guarded(const std::string& prog, const std::function<int()>& fn) {
+    try {
+        return fn();
+    } catch (const std::bad_alloc&) {
+        std::fprintf(stderr, "%s: error: out of memory\n", prog.c_str());
+        return kExitResource;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "%s: error: internal error: %s\n", prog.c_str(), e.what());
+        return kExitInternal;
+    }
+}
+
+ProgressBar::ProgressBar(std::string label, bool enabled)
+    : m_label(std::move(label)), m_enabled(enabled && isatty(STDERR_FILENO)),
+      m_start(std::chrono::steady_clock::now()) {}
+
+ProgressBar::~ProgressBar() { finish(); }
+
+bool ProgressBar::update(float fraction) {
+    if (!m_enabled) return true;
+    const int percent = int(std::clamp(fraction, 0.f, 1.f) * 100.f);
+    if (percent == m_last_percent) return true;
+    const auto elapsed = std::chrono::steady_clock::now() - m_start;
+    if (!m_drawn && elapsed < std::chrono::milliseconds(500)) return true;
+    m_last_percent = percent;
+    m_drawn = true;
+    constexpr int kWidth = 30;
+    const int filled = percent * kWidth / 100;
+    std::string bar(size_t(filled), '#');
+    bar.append(size_t(kWidth - filled), '.');
+    std::fprintf(stderr, "\r%s [%s] %3d%%", m_label.c_str(), bar.c_str(), percent);
+    std::fflush(stderr);
+    return true;
+}
+
+void ProgressBar::finish() {
+    if (m_enabled && m_drawn) {
+        std::fprintf(stderr, "\r\033[K");
+        std::fflush(stderr);
+        m_drawn = false;
+    }
+}
+
+std::function<bool(float)> ProgressBar::callback() {
+    return [this](float f) { return update(f); };
+}
+
+void add_threads_option(CLI::App& app, int* threads) {
+    app.add_option("--threads", *threads,
+                   "Worker threads (0 = one per core). Results are identical for any value.")
+        ->check(CLI::Range(0, 1024));
+}
+
+}  // namespace texkit_cli

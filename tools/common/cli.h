@@ -1,0 +1,67 @@
+// Helpers shared by every texkit CLI: exit codes, error lines, --threads, progress bar.
+//
+// Exit codes (docs/cli.md), the same for every tool:
+//   0 success (or nothing to do: output up to date)
+//   2 usage: bad flag or option value          3 input: missing, unreadable, unsupported
+//   4 data: NaN/Inf texels refused             5 output: cannot write the output
+//   6 resource limit: too large for the limits 7 cancelled
+//  70 internal error (a bug)
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <functional>
+#include <string>
+
+#include "texkit/exec.h"
+#include "texkit/result.h"
+
+namespace texkit_cli {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitUsage = 2;
+inline constexpr int kExitInput = 3;
+inline constexpr int kExitData = 4;
+inline constexpr int kExitOutput = 5;
+inline constexpr int kExitResource = 6;
+inline constexpr int kExitCancelled = 7;
+inline constexpr int kExitInternal = 70;
+
+int exit_code_for(texkit::ErrorCode code);
+
+// Prints "PROG: error: MESSAGE" on stderr (one line) and returns the exit code.
+int report_error(const std::string& prog, const texkit::Status& status);
+// Prints "PROG: warning: MESSAGE" on stderr.
+void warn(const std::string& prog, const std::string& message);
+
+std::string version_string(const std::string& tool);
+void set_formatter(CLI::App& app);
+// CLI11 parse errors: --help/--version print and return 0, others one line + exit 2.
+int handle_parse_error(CLI::App& app, const CLI::ParseError& e, const std::string& prog);
+// Runs fn, turning an escaped exception into an internal-error line (exit 70) or
+// std::bad_alloc into a resource-limit line (exit 6).
+int run_guarded(const std::string& prog, const std::function<int()>& fn);
+
+// A progress bar on stderr, drawn only when stderr is a terminal and the job has run
+// for more than half a second. update() is cheap and thread-compatible (call it from
+// one thread). Returns true (never cancels).
+class ProgressBar {
+public:
+    explicit ProgressBar(std::string label, bool enabled = true);
+    ~ProgressBar();
+    bool update(float fraction);
+    void finish();
+    std::function<bool(float)> callback();
+
+private:
+    std::string m_label;
+    bool m_enabled;
+    bool m_drawn = false;
+    int m_last_percent = -1;
+    std::chrono::steady_clock::time_point m_start;
+};
+
+// Adds --threads N (0 = all cores) to app, stored in *threads.
+void add_threads_option(CLI::App& app, int* threads);
+
+}  // namespace texkit_cli
