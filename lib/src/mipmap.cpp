@@ -144,7 +144,10 @@ float coverage_scale(ConstImageView level, int alpha, float cutoff, double targe
         else
             hi = mid;
     }
-    return hi;
+    // Coverage is a step function of the scale: take the side nearer the target.
+    const double c_lo = alpha_coverage(level, alpha, cutoff, lo);
+    const double c_hi = alpha_coverage(level, alpha, cutoff, hi);
+    return std::fabs(c_lo - target) < std::fabs(c_hi - target) ? lo : hi;
 }
 
 int premult_channels(const MipmapOptions& o, int channels) {

@@ -1,12 +1,35 @@
 #include "common/cli.h"
 
+#include <fcntl.h>
 #include <unistd.h>
+
+#include <cstdlib>
 
 #include <cstdio>
 #include <iostream>
 #include <new>
 
 namespace texkit_cli {
+namespace {
+FILE* g_diag = nullptr;
+}
+
+FILE* diag() { return g_diag ? g_diag : stderr; }
+
+void silence_library_stderr() {
+    if (g_diag) return;
+    const char* keep = std::getenv("TEXKIT_LIBRARY_STDERR");
+    if (keep && *keep && *keep != '0') return;
+    std::fflush(stderr);
+    const int saved = ::dup(STDERR_FILENO);
+    const int null = ::open("/dev/null", O_WRONLY);
+    if (saved < 0 || null < 0) return;
+    g_diag = ::fdopen(saved, "w");
+    if (!g_diag) return;
+    std::setvbuf(g_diag, nullptr, _IOLBF, 0);
+    ::dup2(null, STDERR_FILENO);
+    ::close(null);
+}
 
 int exit_code_for(texkit::ErrorCode code) {
     using texkit::ErrorCode;
@@ -30,12 +53,12 @@ int report_error(const std::string& prog, const texkit::Status& status) {
     std::string msg = status.message();
     for (char& c : msg)
         if (c == '\n') c = ' ';
-    std::fprintf(stderr, "%s: error: %s\n", prog.c_str(), msg.c_str());
+    std::fprintf(diag(), "%s: error: %s\n", prog.c_str(), msg.c_str());
     return exit_code_for(status.code());
 }
 
 void warn(const std::string& prog, const std::string& message) {
-    std::fprintf(stderr, "%s: warning: %s\n", prog.c_str(), message.c_str());
+    std::fprintf(diag(), "%s: warning: %s\n", prog.c_str(), message.c_str());
 }
 
 std::string version_string(const std::string& tool) {
@@ -60,10 +83,10 @@ int run_guarded(const std::string& prog, const std::function<int()>& fn) {
     try {
         return fn();
     } catch (const std::bad_alloc&) {
-        std::fprintf(stderr, "%s: error: out of memory\n", prog.c_str());
+        std::fprintf(diag(), "%s: error: out of memory\n", prog.c_str());
         return kExitResource;
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "%s: error: internal error: %s\n", prog.c_str(), e.what());
+        std::fprintf(diag(), "%s: error: internal error: %s\n", prog.c_str(), e.what());
         return kExitInternal;
     }
 }
@@ -86,15 +109,15 @@ bool ProgressBar::update(float fraction) {
     const int filled = percent * kWidth / 100;
     std::string bar(size_t(filled), '#');
     bar.append(size_t(kWidth - filled), '.');
-    std::fprintf(stderr, "\r%s [%s] %3d%%", m_label.c_str(), bar.c_str(), percent);
-    std::fflush(stderr);
+    std::fprintf(diag(), "\r%s [%s] %3d%%", m_label.c_str(), bar.c_str(), percent);
+    std::fflush(diag());
     return true;
 }
 
 void ProgressBar::finish() {
     if (m_enabled && m_drawn) {
-        std::fprintf(stderr, "\r\033[K");
-        std::fflush(stderr);
+        std::fprintf(diag(), "\r\033[K");
+        std::fflush(diag());
         m_drawn = false;
     }
 }

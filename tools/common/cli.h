@@ -10,6 +10,7 @@
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <cstdio>
 #include <functional>
 #include <string>
 
@@ -28,6 +29,15 @@ inline constexpr int kExitCancelled = 7;
 inline constexpr int kExitInternal = 70;
 
 int exit_code_for(texkit::ErrorCode code);
+
+// Where texkit's own diagnostics go: stderr, or (after silence_library_stderr) the
+// saved original stderr.
+FILE* diag();
+// Points file descriptor 2 at /dev/null for the rest of the process, so that messages
+// libraries print on their own (libpng's "libpng error: ...", libtiff warnings) do not
+// add lines to the tool's one-line errors; texkit's messages keep going to the
+// original stderr through diag(). Set TEXKIT_LIBRARY_STDERR=1 to keep them.
+void silence_library_stderr();
 
 // Prints "PROG: error: MESSAGE" on stderr (one line) and returns the exit code.
 int report_error(const std::string& prog, const texkit::Status& status);

@@ -86,6 +86,8 @@ class OiioReader final : public ImageReader {
 public:
     std::unique_ptr<OIIO::ImageInput> in;
     ImageInfo m_info;
+    OIIO::ImageSpec m_spec;  // of the current subimage / mip level
+    std::vector<char> m_tile_rows;
     int subimage = 0, miplevel = 0;
 
     const ImageInfo& info() const override { return m_info; }
@@ -97,10 +99,33 @@ public:
         if (y0 == y1) return {};
         const OIIO::stride_t xs = OIIO::stride_t(dst.channels) * 4;
         const OIIO::stride_t ys = OIIO::stride_t(dst.row_stride) * 4;
-        const int yorigin = in->spec(subimage, miplevel).y;
-        if (!in->read_scanlines(subimage, miplevel, yorigin + y0, yorigin + y1, 0, 0,
+        if (m_spec.tile_width > 0)
+            return read_tiled_rows(y0, y1, OIIO::TypeDesc::FLOAT, dst.data, ys);
+        if (!in->read_scanlines(subimage, miplevel, m_spec.y + y0, m_spec.y + y1, 0, 0,
                                 m_info.channels, OIIO::TypeDesc::FLOAT, dst.data, xs, ys))
             return read_error(y0, y1);
+        return {};
+    }
+
+    // OIIO 2.4's read_scanlines dies with SIGFPE on tiled files, so tiled inputs are
+    // read a tile row at a time (read_tiles wants tile-aligned bounds) and the wanted
+    // rows copied out.
+    Status read_tiled_rows(int y0, int y1, OIIO::TypeDesc type, void* dst,
+                           OIIO::stride_t dst_ystride) {
+        const int th = m_spec.tile_height;
+        const size_t px = size_t(m_info.channels) * type.size();
+        const size_t row_bytes = size_t(m_spec.width) * px;
+        for (int ty = (y0 / th) * th; ty < y1; ty += th) {
+            const int te = std::min(m_spec.height, ty + th);
+            m_tile_rows.resize(size_t(te - ty) * row_bytes);
+            if (!in->read_tiles(subimage, miplevel, m_spec.x, m_spec.x + m_spec.width,
+                                m_spec.y + ty, m_spec.y + te, m_spec.z, m_spec.z + 1, 0,
+                                m_info.channels, type, m_tile_rows.data()))
+                return read_error(y0, y1);
+            for (int y = std::max(y0, ty); y < std::min(y1, te); ++y)
+                std::memcpy(static_cast<char*>(dst) + ptrdiff_t(y - y0) * dst_ystride,
+                            m_tile_rows.data() + size_t(y - ty) * row_bytes, row_bytes);
+        }
         return {};
     }
 
@@ -108,9 +133,12 @@ public:
         if (y0 < 0 || y1 > m_info.height || y0 > y1)
             return {ErrorCode::Internal, "read_rows_native: bad row range"};
         if (y0 == y1) return {};
-        const int yorigin = in->spec(subimage, miplevel).y;
-        if (!in->read_scanlines(subimage, miplevel, yorigin + y0, yorigin + y1, 0, 0,
-                                m_info.channels, to_oiio(type), dst))
+        const OIIO::TypeDesc t = to_oiio(type);
+        if (m_spec.tile_width > 0)
+            return read_tiled_rows(y0, y1, t, dst,
+                                   OIIO::stride_t(m_spec.width) * m_info.channels * t.size());
+        if (!in->read_scanlines(subimage, miplevel, m_spec.y + y0, m_spec.y + y1, 0, 0,
+                                m_info.channels, t, dst))
             return read_error(y0, y1);
         return {};
     }
@@ -123,7 +151,8 @@ public:
         subimage = s;
         miplevel = m;
         const int subimages = m_info.subimages;
-        fill_info(in->spec(s, m), m_info.path, in->format_name(), m_info);
+        m_spec = in->spec(s, m);
+        fill_info(m_spec, m_info.path, in->format_name(), m_info);
         m_info.subimages = subimages;
         int levels = 0;
         while (in->seek_subimage(s, levels)) ++levels;
@@ -276,6 +305,7 @@ Result<std::unique_ptr<ImageReader>> ImageReader::open(const std::string& path,
     while (in->seek_subimage(0, levels)) ++levels;
     r->m_info.miplevels = std::max(1, levels);
     in->seek_subimage(0, 0);
+    r->m_spec = in->spec();
     r->in = std::move(in);
     return std::unique_ptr<ImageReader>(std::move(r));
 }
@@ -401,9 +431,12 @@ Status write_subimages(const std::string& path, const std::vector<ConstImageView
     return write_views(path, images, options);
 }
 
+// OpenEXR holds mip levels natively; TIFF holds them as successive subimages, which
+// OIIO reads back as mip levels of a "Plain Texture" (maketx's convention).
 bool format_supports_mipmaps(const std::string& path) {
     auto out = OIIO::ImageOutput::create(path);
-    return out && out->supports("mipmap") && out->supports("tiles");
+    return out && out->supports("tiles") &&
+           (out->supports("mipmap") || out->supports("multiimage"));
 }
 
 namespace {
@@ -431,7 +464,9 @@ public:
         OIIO::ImageSpec s = spec;
         s.width = s.full_width = level.width;
         s.height = s.full_height = level.height;
-        if (!out->open(file->temp_path(), s, OIIO::ImageOutput::AppendMIPLevel))
+        const auto mode = out->supports("mipmap") ? OIIO::ImageOutput::AppendMIPLevel
+                                                  : OIIO::ImageOutput::AppendSubimage;
+        if (!out->open(file->temp_path(), s, mode))
             return output_error(path, "cannot add mip level: " + first_line(out->geterror()));
         const OIIO::stride_t xs = OIIO::stride_t(level.channels) * 4;
         const OIIO::stride_t ys = OIIO::stride_t(level.row_stride) * 4;
@@ -461,7 +496,7 @@ Result<std::unique_ptr<TiledTextureWriter>> TiledTextureWriter::create(
     if (!w->out->supports("tiles"))
         return output_error(path, std::string("format '") + w->out->format_name() +
                                       "' cannot be tiled (use .exr or .tif)");
-    if (opt.mipmapped && !w->out->supports("mipmap"))
+    if (opt.mipmapped && !w->out->supports("mipmap") && !w->out->supports("multiimage"))
         return output_error(path, std::string("format '") + w->out->format_name() +
                                       "' cannot hold mip levels (use .exr or .tif)");
     w->spec = make_spec(width, height, channels, opt.type, path, opt.compression,

@@ -14,23 +14,32 @@ struct OcioProcessor {
 };
 
 namespace {
-// The $OCIO config, loaded once; null when $OCIO is unset or fails to load.
+// The $OCIO config, loaded once per distinct value of $OCIO; null when $OCIO is unset
+// or fails to load (`why` then says which).
 OCIO::ConstConfigRcPtr env_config(std::string* why) {
-    static std::once_flag once;
+    static std::mutex mutex;
+    static std::string loaded_from;
+    static bool loaded = false;
     static OCIO::ConstConfigRcPtr config;
     static std::string error;
-    std::call_once(once, [] {
-        const char* env = std::getenv("OCIO");
-        if (!env || !*env) {
+    std::lock_guard<std::mutex> lock(mutex);
+    const char* env = std::getenv("OCIO");
+    const std::string path = env ? env : "";
+    if (!loaded || path != loaded_from) {
+        loaded = true;
+        loaded_from = path;
+        config.reset();
+        error.clear();
+        if (path.empty()) {
             error = "no $OCIO config is set";
-            return;
+        } else {
+            try {
+                config = OCIO::Config::CreateFromFile(path.c_str());
+            } catch (const OCIO::Exception& e) {
+                error = std::string("cannot load the $OCIO config: ") + e.what();
+            }
         }
-        try {
-            config = OCIO::Config::CreateFromEnv();
-        } catch (const OCIO::Exception& e) {
-            error = std::string("cannot load the $OCIO config: ") + e.what();
-        }
-    });
+    }
     if (why) *why = error;
     return config;
 }

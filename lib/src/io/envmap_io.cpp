@@ -1,0 +1,527 @@
+// Environment maps on disk: layout detection, the six-file faces layout, multi-subimage
+// cube files, OpenEXR lat-long files with the `envmap` attribute, and the whole
+// conversion job behind texconv (texkit/envmap_io.h).
+#include "texkit/envmap_io.h"
+
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfCompression.h>
+#include <OpenEXR/ImfEnvmapAttribute.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfStringAttribute.h>
+
+#include <Imath/half.h>
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <unistd.h>
+
+#include "texkit/color.h"
+#include "util.h"
+
+namespace fs = std::filesystem;
+
+namespace texkit {
+namespace {
+
+Error input_error(ErrorCode code, const std::string& path, const std::string& what) {
+    return Error{code, path + ": " + what};
+}
+
+// Splits "DIR/NAME.EXT" into "DIR/NAME" and ".EXT".
+void split_ext(const std::string& path, std::string* stem, std::string* ext) {
+    const fs::path p(path);
+    *ext = p.extension().string();
+    *stem = path.substr(0, path.size() - ext->size());
+}
+
+// If path names one face file ("sky_px.exr", "sky-nz.hdr", "sky.py.exr"), the
+// pattern with "{face}" in place of the suffix.
+std::optional<std::string> face_pattern_of(const std::string& path) {
+    std::string stem, ext;
+    split_ext(path, &stem, &ext);
+    const std::string name = fs::path(stem).filename().string();
+    if (name.size() < 3) return std::nullopt;
+    const std::string suf = detail::lower(name.substr(name.size() - 2));
+    const char sep = name[name.size() - 3];
+    if (sep != '_' && sep != '-' && sep != '.') return std::nullopt;
+    for (int f = 0; f < 6; ++f)
+        if (suf == face_suffix(f))
+            return stem.substr(0, stem.size() - 2) + "{face}" + ext;
+    return std::nullopt;
+}
+
+std::string apply_pattern(const std::string& pattern, int face) {
+    std::string r = pattern;
+    const size_t at = r.find("{face}");
+    if (at != std::string::npos) r.replace(at, 6, std::string(face_suffix(face)));
+    return r;
+}
+
+bool file_exists(const std::string& p) {
+    std::error_code ec;
+    return fs::is_regular_file(fs::path(p), ec);
+}
+
+Result<EnvImage> read_faces(const std::string& pattern, EnvFileInfo* info,
+                            const ReadLimits& limits) {
+    EnvImage env;
+    env.projection = EnvProjection::Cube;
+    std::vector<std::string> paths;
+    for (int f = 0; f < 6; ++f) {
+        const std::string p = apply_pattern(pattern, f);
+        if (!file_exists(p))
+            return input_error(ErrorCode::InputNotFound, p,
+                               "missing cube face file (face " + std::string(face_suffix(f)) +
+                                   ")");
+        paths.push_back(p);
+    }
+    for (int f = 0; f < 6; ++f) {
+        ImageInfo ii;
+        auto img = read_image(paths[f], &ii, limits);
+        if (!img) return img.error();
+        if (f == 0 && info) info->info = ii;
+        if (img->width() != img->height())
+            return input_error(ErrorCode::UnsupportedInput, paths[f],
+                               "cube face is not square (" + std::to_string(img->width()) +
+                                   "x" + std::to_string(img->height()) + ")");
+        if (f > 0 && (img->width() != env.planes[0].width() ||
+                      img->channels() != env.planes[0].channels()))
+            return input_error(ErrorCode::UnsupportedInput, paths[f],
+                               "cube face is " + std::to_string(img->width()) + "x" +
+                                   std::to_string(img->height()) + "x" +
+                                   std::to_string(img->channels()) + " but " + paths[0] +
+                                   " is " + std::to_string(env.planes[0].width()) + "x" +
+                                   std::to_string(env.planes[0].height()) + "x" +
+                                   std::to_string(env.planes[0].channels()));
+        env.planes.push_back(std::move(img.value()));
+    }
+    if (info) {
+        info->layout = EnvLayout::Faces;
+        info->paths = paths;
+    }
+    return env;
+}
+
+std::vector<std::pair<std::string, std::string>> env_attributes(EnvLayout layout,
+                                                                int face = -1) {
+    std::vector<std::pair<std::string, std::string>> a;
+    a.emplace_back("texkit:envlayout", std::string(to_string(layout)));
+    a.emplace_back("oiio:updirection", "y");
+    if (face >= 0) a.emplace_back("texkit:cubeface", std::string(face_suffix(face)));
+    return a;
+}
+
+bool is_exr(const std::string& path) { return detail::ends_with_ci(path, ".exr"); }
+
+std::optional<Imf::Compression> exr_compression(const std::string& name) {
+    const std::string n = detail::lower(name);
+    if (n.empty() || n == "zip") return Imf::ZIP_COMPRESSION;
+    if (n == "none") return Imf::NO_COMPRESSION;
+    if (n == "zips") return Imf::ZIPS_COMPRESSION;
+    if (n == "piz") return Imf::PIZ_COMPRESSION;
+    if (n == "rle") return Imf::RLE_COMPRESSION;
+    if (n == "pxr24") return Imf::PXR24_COMPRESSION;
+    if (n == "b44") return Imf::B44_COMPRESSION;
+    if (n == "dwaa") return Imf::DWAA_COMPRESSION;
+    if (n == "dwab") return Imf::DWAB_COMPRESSION;
+    return std::nullopt;
+}
+
+std::vector<std::string> default_channel_names(int channels, int alpha) {
+    std::vector<std::string> n;
+    if (channels == 1) return {"Y"};
+    if (channels == 2) return {"Y", "A"};
+    static const char* rgba[4] = {"R", "G", "B", "A"};
+    for (int c = 0; c < channels; ++c)
+        n.push_back(c < 4 ? std::string(rgba[c]) : "channel" + std::to_string(c));
+    if (alpha >= 0 && alpha < channels) n[alpha] = "A";
+    return n;
+}
+
+// A scanline OpenEXR written through OpenEXR itself, so that the lat-long `envmap`
+// attribute (which OIIO writes only into mip-mapped textures) can be set. Atomic.
+Status write_exr(const std::string& path, ConstImageView img, const WriteOptions& opt,
+                 bool latlong_envmap,
+                 const std::vector<std::pair<std::string, std::string>>& attrs) {
+    if (Status s = check_output_path(path); !s) return s;
+    const auto comp = exr_compression(opt.compression);
+    if (!comp)
+        return {ErrorCode::InvalidArgument,
+                path + ": unknown OpenEXR compression '" + opt.compression + "'"};
+    const bool full = opt.type == PixelType::Float;
+    if (opt.type != PixelType::Auto && opt.type != PixelType::Half && !full)
+        return {ErrorCode::InvalidArgument,
+                path + ": OpenEXR holds half or float, not " + std::string(to_string(opt.type))};
+    std::vector<std::string> names = opt.channel_names;
+    if (names.size() != size_t(img.channels))
+        names = default_channel_names(img.channels, opt.alpha_channel);
+    AtomicFile file(path);
+    try {
+        Imf::Header header(img.width, img.height);
+        header.compression() = *comp;
+        const Imf::PixelType pt = full ? Imf::FLOAT : Imf::HALF;
+        for (const auto& n : names) header.channels().insert(n, Imf::Channel(pt));
+        if (latlong_envmap) header.insert("envmap", Imf::EnvmapAttribute(Imf::ENVMAP_LATLONG));
+        for (const auto& [k, v] : attrs) header.insert(k, Imf::StringAttribute(v));
+        for (const auto& [k, v] : opt.attributes) header.insert(k, Imf::StringAttribute(v));
+        std::vector<Imath::half> halfbuf;
+        Imf::FrameBuffer fb;
+        const size_t C = size_t(img.channels);
+        if (full) {
+            for (size_t c = 0; c < C; ++c)
+                fb.insert(names[c], Imf::Slice(Imf::FLOAT, (char*)(img.data + c),
+                                               sizeof(float) * C,
+                                               sizeof(float) * img.row_stride));
+        } else {
+            halfbuf.resize(img.pixel_count() * C);
+            for (int y = 0; y < img.height; ++y) {
+                const float* r = img.row(y);
+                Imath::half* d = halfbuf.data() + size_t(y) * img.width * C;
+                for (size_t i = 0; i < size_t(img.width) * C; ++i) d[i] = Imath::half(r[i]);
+            }
+            for (size_t c = 0; c < C; ++c)
+                fb.insert(names[c],
+                          Imf::Slice(Imf::HALF, (char*)(halfbuf.data() + c),
+                                     sizeof(Imath::half) * C,
+                                     sizeof(Imath::half) * C * size_t(img.width)));
+        }
+        Imf::OutputFile out(file.temp_path().c_str(), header);
+        out.setFrameBuffer(fb);
+        out.writePixels(img.height);
+    } catch (const std::exception& e) {
+        return {ErrorCode::OutputError, path + ": write failed: " + e.what()};
+    }
+    return file.commit();
+}
+
+// One image file of the environment, EXR through write_exr, the rest through io.h.
+Status write_one(const std::string& path, ConstImageView img, const WriteOptions& base,
+                 bool latlong, const std::vector<std::pair<std::string, std::string>>& attrs) {
+    if (is_exr(path)) return write_exr(path, img, base, latlong, attrs);
+    WriteOptions o = base;
+    for (const auto& a : attrs) o.attributes.push_back(a);
+    return write_image(path, img, o);
+}
+
+// Writes the six faces as tiled mip-mapped textures (seam-aware levels).
+Status write_mip_face(const std::string& path, const EnvImage& cube,
+                      const std::vector<EnvImage>& levels, int face,
+                      const WriteOptions& base, const std::string& final_path) {
+    TextureWriteOptions to;
+    to.type = base.type == PixelType::Auto ? (is_exr(final_path) ? PixelType::Half
+                                                                 : PixelType::UInt8)
+                                           : base.type;
+    if (!base.compression.empty()) to.compression = base.compression;
+    to.channel_names = base.channel_names;
+    to.alpha_channel = base.alpha_channel;
+    to.attributes = env_attributes(EnvLayout::Faces, face);
+    const Image& l0 = cube.planes[face];
+    auto w = TiledTextureWriter::create(path, l0.width(), l0.height(), l0.channels(), to);
+    if (!w) return w.status();
+    if (Status s = w.value()->write_level0_rows(0, l0.cview()); !s) return s;
+    for (const EnvImage& l : levels)
+        if (Status s = w.value()->append_level(l.planes[face].cview()); !s) return s;
+    return w.value()->commit();
+}
+
+}  // namespace
+
+std::string face_file_path(const std::string& path, int face) {
+    if (path.find("{face}") != std::string::npos) return apply_pattern(path, face);
+    std::string stem, ext;
+    split_ext(path, &stem, &ext);
+    return stem + "_" + std::string(face_suffix(face)) + ext;
+}
+
+Result<EnvImage> read_env(const std::string& path, std::optional<EnvLayout> layout,
+                          EnvFileInfo* info, const ReadLimits& limits) {
+    EnvFileInfo local;
+    EnvFileInfo* fi = info ? info : &local;
+    // Faces: an explicit pattern, a face file's name, or NAME.EXT with NAME_px.EXT.
+    if (path.find("{face}") != std::string::npos) {
+        if (layout && *layout != EnvLayout::Faces)
+            return input_error(ErrorCode::UnsupportedInput, path,
+                               "a {face} pattern is the faces layout, not " +
+                                   std::string(to_string(*layout)));
+        return read_faces(path, fi, limits);
+    }
+    const bool exists = file_exists(path);
+    if (!layout || *layout == EnvLayout::Faces) {
+        if (auto pat = face_pattern_of(path); pat && (exists || layout)) {
+            return read_faces(*pat, fi, limits);
+        }
+        if (!exists) {
+            const std::string pat = face_file_path(path, 0);
+            std::string stem, ext;
+            split_ext(path, &stem, &ext);
+            if (file_exists(pat) || layout) return read_faces(stem + "_{face}" + ext, fi, limits);
+        }
+    }
+    if (!exists) {
+        std::error_code ec;
+        if (fs::is_directory(fs::path(path), ec))
+            return input_error(ErrorCode::InputNotFound, path, "is a directory");
+        return input_error(ErrorCode::InputNotFound, path, "no such file");
+    }
+    if (layout && *layout == EnvLayout::Faces)
+        return input_error(ErrorCode::UnsupportedInput, path,
+                           "--from-layout faces needs six face files (NAME_px.EXT ...)");
+
+    auto reader = ImageReader::open(path, limits);
+    if (!reader) return reader.error();
+    const ImageInfo first = reader.value()->info();
+    fi->info = first;
+    fi->paths = {path};
+    // Six equal square subimages: a cube file.
+    bool six = first.subimages == 6 && first.width == first.height;
+    if (six && (!layout || *layout == EnvLayout::Subimages)) {
+        EnvImage env;
+        env.projection = EnvProjection::Cube;
+        for (int f = 0; f < 6; ++f) {
+            auto img = read_image(path, nullptr, limits, f);
+            if (!img) return img.error();
+            if (img->width() != first.width || img->height() != first.height ||
+                img->channels() != first.channels) {
+                six = false;
+                break;
+            }
+            env.planes.push_back(std::move(img.value()));
+        }
+        if (six) {
+            fi->layout = EnvLayout::Subimages;
+            return env;
+        }
+        if (layout)
+            return input_error(ErrorCode::UnsupportedInput, path,
+                               "subimages differ in size or channels; a cube file needs six "
+                               "equal square subimages");
+    } else if (layout && *layout == EnvLayout::Subimages) {
+        return input_error(ErrorCode::UnsupportedInput, path,
+                           "has " + std::to_string(first.subimages) + " subimage(s) of " +
+                               std::to_string(first.width) + "x" +
+                               std::to_string(first.height) +
+                               "; a cube file needs six equal square subimages");
+    }
+    const std::optional<EnvLayout> lay = layout ? layout : detect_layout(first.width, first.height);
+    if (!lay)
+        return input_error(
+            ErrorCode::UnsupportedInput, path,
+            "cannot tell the environment layout of a " + std::to_string(first.width) + "x" +
+                std::to_string(first.height) +
+                " image (lat-long is 2:1, strips 6:1 or 1:6, crosses 4:3 or 3:4; square "
+                "maps may be lightprobe, mirrorball or octahedral): use --from-layout");
+    auto img = read_image(path, nullptr, limits);
+    if (!img) return img.error();
+    fi->layout = *lay;
+    EnvImage env;
+    env.projection = projection_of(*lay);
+    if (env.projection == EnvProjection::Cube) {
+        auto cube = unpack_cube(img->cview(), *lay);
+        if (!cube) return input_error(ErrorCode::UnsupportedInput, path, cube.error().message);
+        return cube;
+    }
+    env.planes.push_back(std::move(img.value()));
+    if (Status s = env.validate(); !s)
+        return input_error(ErrorCode::UnsupportedInput, path,
+                           s.message() + " (layout " + std::string(to_string(*lay)) + ")");
+    return env;
+}
+
+Result<std::vector<std::string>> write_env(const std::string& path, const EnvImage& env,
+                                           const EnvWriteOptions& options,
+                                           const Executor& exec) {
+    if (Status s = env.validate(); !s) return s;
+    const EnvLayout layout = options.layout;
+    if (projection_of(layout) != env.projection)
+        return Error{ErrorCode::InvalidArgument,
+                     "layout " + std::string(to_string(layout)) + " cannot hold a " +
+                         std::string(to_string(env.projection)) + " map"};
+    if (options.mipmap && layout != EnvLayout::Faces)
+        return Error{ErrorCode::InvalidArgument,
+                     "--mipmap is supported for the faces layout only"};
+    const bool latlong = env.projection == EnvProjection::LatLong;
+    if (layout == EnvLayout::Faces) {
+        std::vector<std::string> finals;
+        for (int f = 0; f < 6; ++f) {
+            finals.push_back(face_file_path(path, f));
+            if (Status s = check_output_path(finals.back()); !s) return s;
+        }
+        std::vector<EnvImage> levels;
+        if (options.mipmap) {
+            if (!format_supports_mipmaps(finals[0]))
+                return Error{ErrorCode::InvalidArgument,
+                             finals[0] + ": format cannot hold mip levels (use .exr or .tif)"};
+            auto chain = build_cube_mip_chain(env, exec);
+            if (!chain) return chain.error();
+            levels = std::move(chain.value());
+        }
+        // Write all six to temporaries that keep the extension, then rename them all.
+        std::vector<std::string> temps;
+        auto cleanup = [&] {
+            for (const auto& t : temps) std::remove(t.c_str());
+        };
+        for (int f = 0; f < 6; ++f) {
+            const fs::path fp(finals[f]);
+            const std::string tmp =
+                (fp.parent_path() / (".texconv-tmp-" + std::to_string(::getpid()) + "-" +
+                                     fp.filename().string()))
+                    .string();
+            temps.push_back(tmp);
+            Status s = options.mipmap
+                           ? write_mip_face(tmp, env, levels, f, options.write, finals[f])
+                           : write_one(tmp, env.planes[f].cview(), options.write, false,
+                                       env_attributes(layout, f));
+            if (!s) {
+                cleanup();
+                // Name the final file, not the temporary.
+                std::string msg = s.message();
+                const size_t at = msg.find(tmp);
+                if (at != std::string::npos) msg.replace(at, tmp.size(), finals[f]);
+                return Error{s.code(), msg};
+            }
+        }
+        for (int f = 0; f < 6; ++f) {
+            std::error_code ec;
+            fs::rename(temps[f], finals[f], ec);
+            if (ec) {
+                cleanup();
+                return Error{ErrorCode::OutputError,
+                             finals[f] + ": cannot rename into place: " + ec.message()};
+            }
+        }
+        return finals;
+    }
+    if (layout == EnvLayout::Subimages) {
+        std::vector<ConstImageView> views;
+        for (const Image& p : env.planes) views.push_back(p.cview());
+        WriteOptions o = options.write;
+        for (const auto& a : env_attributes(layout)) o.attributes.push_back(a);
+        if (Status s = write_subimages(path, views, o); !s) return s;
+        return std::vector<std::string>{path};
+    }
+    if (env.projection == EnvProjection::Cube) {
+        auto packed = pack_cube(env, layout);
+        if (!packed) return packed.error();
+        if (Status s = write_one(path, packed->cview(), options.write, false,
+                                 env_attributes(layout));
+            !s)
+            return s;
+        return std::vector<std::string>{path};
+    }
+    if (Status s = write_one(path, env.planes[0].cview(), options.write, latlong,
+                             env_attributes(layout));
+        !s)
+        return s;
+    return std::vector<std::string>{path};
+}
+
+namespace {
+// Straight alpha -> premultiplied (and back), colour channels only.
+void premultiply(EnvImage& env, int alpha, int color_channels, bool inverse) {
+    for (Image& p : env.planes) {
+        float* d = p.data();
+        const int C = p.channels();
+        for (size_t i = 0; i < p.size(); i += size_t(C)) {
+            const float a = d[i + alpha];
+            for (int c = 0; c < color_channels; ++c) {
+                if (c == alpha) continue;
+                if (inverse)
+                    d[i + c] = a > 0 ? d[i + c] / a : 0.f;
+                else
+                    d[i + c] *= a;
+            }
+        }
+    }
+}
+}  // namespace
+
+Result<EnvJobResult> run_env_conversion(const EnvConvertJob& job, const Executor& exec) {
+    EnvJobResult res;
+    res.layout = job.layout ? *job.layout
+                            : (job.to == EnvProjection::Cube ? EnvLayout::Faces
+                                                             : parse_env_layout(to_string(job.to))
+                                                                   .value_or(EnvLayout::LatLong));
+    if (projection_of(res.layout) != job.to)
+        return Error{ErrorCode::InvalidArgument,
+                     "--layout " + std::string(to_string(res.layout)) + " does not hold a " +
+                         std::string(to_string(job.to)) + " map"};
+    if (job.mipmap && res.layout != EnvLayout::Faces)
+        return Error{ErrorCode::InvalidArgument,
+                     "--mipmap needs --to cube with --layout faces"};
+    // Check the outputs before the expensive work.
+    if (!job.dry_run) {
+        if (res.layout == EnvLayout::Faces) {
+            for (int f = 0; f < 6; ++f)
+                if (Status s = check_output_path(face_file_path(job.output, f), job.input); !s)
+                    return s;
+        } else if (Status s = check_output_path(job.output, job.input); !s) {
+            return s;
+        }
+    }
+    auto env = read_env(job.input, job.from_layout, &res.input);
+    if (!env) return env.error();
+    const ImageInfo& ii = res.input.info;
+
+    // Colour: decode to linear light; alpha straight -> premultiplied.
+    const std::string space =
+        job.colorspace.empty() ? default_colorspace(ii) : canonical_colorspace(job.colorspace);
+    const int C = env->channels();
+    const int alpha = ii.alpha_channel < C ? ii.alpha_channel : -1;
+    const int ncolor = std::min(C, color_channel_count(C, alpha));
+    const bool convert_color = !is_data_colorspace(space) && space != "linear";
+    ColorConverter to_linear, from_linear;
+    if (convert_color) {
+        auto a = ColorConverter::create(space, "linear");
+        if (!a) return a.error();
+        auto b = ColorConverter::create("linear", space);
+        if (!b) return b.error();
+        to_linear = std::move(a.value());
+        from_linear = std::move(b.value());
+        for (Image& p : env->planes) to_linear.apply(p.view(), ncolor, exec);
+    }
+    // NaN / Inf.
+    for (size_t k = 0; k < env->planes.size(); ++k) {
+        const NonFiniteStats nf = find_nonfinite(env->planes[k].cview(), exec);
+        if (nf.count == 0) continue;
+        const std::string& file = res.input.paths[std::min(k, res.input.paths.size() - 1)];
+        if (job.nan == NanPolicy::Refuse)
+            return Error{ErrorCode::NonFiniteData,
+                         file + ": " + std::to_string(nf.count) +
+                             " NaN/Inf value(s), first at (" + std::to_string(nf.first_x) +
+                             ", " + std::to_string(nf.first_y) +
+                             "); use --nan black or --nan neighbors"};
+        repair_nonfinite(env->planes[k].view(), job.nan, exec);
+        res.nonfinite_repaired += nf.count;
+    }
+    const bool straight = alpha >= 0 && !ii.alpha_premultiplied;
+    if (straight) premultiply(env.value(), alpha, C, false);
+
+    res.size = job.size > 0 ? job.size : auto_env_size(env.value(), job.to);
+    if (job.to == EnvProjection::LatLong && res.size % 2) ++res.size;
+    res.report = env_conversion_report(env.value(), job.to, res.size, job.convert, exec);
+    if (job.dry_run) return res;
+
+    auto out = convert_env(env.value(), job.to, res.size, job.convert, exec);
+    if (!out) return out.error();
+    if (straight) premultiply(out.value(), alpha, C, true);
+    if (convert_color)
+        for (Image& p : out->planes) from_linear.apply(p.view(), ncolor, exec);
+
+    EnvWriteOptions wo;
+    wo.layout = res.layout;
+    wo.mipmap = job.mipmap;
+    wo.write.type = job.type;
+    wo.write.compression = job.compression;
+    wo.write.channel_names = ii.channel_names;
+    wo.write.alpha_channel = alpha;
+    wo.write.alpha_premultiplied = ii.alpha_premultiplied;
+    auto written = write_env(job.output, out.value(), wo, exec);
+    if (!written) return written.error();
+    res.outputs = std::move(written.value());
+    return res;
+}
+
+}  // namespace texkit

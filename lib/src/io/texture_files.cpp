@@ -1,0 +1,668 @@
+// Rip-map and summed-area-table files through the OpenEXR API (texkit/texture_files.h,
+// docs/sat-format.md, docs/sampling.md).
+#include "texkit/texture_files.h"
+
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfCompression.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfInputFile.h>
+#include <OpenEXR/ImfIntAttribute.h>
+#include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfStringAttribute.h>
+#include <OpenEXR/ImfTestFile.h>
+#include <OpenEXR/ImfTiledInputFile.h>
+#include <OpenEXR/ImfTiledOutputFile.h>
+#include <Imath/half.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <new>
+#include <sstream>
+
+#include "texkit/color.h"
+#include "util.h"
+
+namespace texkit {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::optional<Imf::Compression> parse_compression(const std::string& name) {
+    const std::string n = detail::lower(name);
+    if (n.empty() || n == "zip") return Imf::ZIP_COMPRESSION;
+    if (n == "none") return Imf::NO_COMPRESSION;
+    if (n == "rle") return Imf::RLE_COMPRESSION;
+    if (n == "zips") return Imf::ZIPS_COMPRESSION;
+    if (n == "piz") return Imf::PIZ_COMPRESSION;
+    if (n == "pxr24") return Imf::PXR24_COMPRESSION;
+    if (n == "b44") return Imf::B44_COMPRESSION;
+    if (n == "b44a") return Imf::B44A_COMPRESSION;
+    if (n == "dwaa") return Imf::DWAA_COMPRESSION;
+    if (n == "dwab") return Imf::DWAB_COMPRESSION;
+    return std::nullopt;
+}
+
+std::vector<std::string> default_names(int channels) {
+    switch (channels) {
+    case 1: return {"Y"};
+    case 2: return {"Y", "A"};
+    case 3: return {"R", "G", "B"};
+    case 4: return {"R", "G", "B", "A"};
+    default: break;
+    }
+    std::vector<std::string> v;
+    for (int c = 0; c < channels; ++c) v.push_back("channel" + std::to_string(c));
+    return v;
+}
+
+std::string join(const std::vector<std::string>& v) {
+    std::string s;
+    for (size_t i = 0; i < v.size(); ++i) {
+        if (i) s += ',';
+        s += v[i];
+    }
+    return s;
+}
+
+std::vector<std::string> split(const std::string& s, char sep) {
+    std::vector<std::string> v;
+    std::string cur;
+    for (char ch : s) {
+        if (ch == sep) {
+            v.push_back(cur);
+            cur.clear();
+        } else {
+            cur += ch;
+        }
+    }
+    v.push_back(cur);
+    return v;
+}
+
+const std::string* string_attr(const Imf::Header& h, const char* name) {
+    const auto* a = h.findTypedAttribute<Imf::StringAttribute>(name);
+    return a ? &a->value() : nullptr;
+}
+
+// The channel order to read: the file's texkit:channels attribute, else the usual
+// R, G, B, A / Y, A order, else the file's (alphabetical) order.
+std::vector<std::string> channel_order(const Imf::Header& h) {
+    std::vector<std::string> names;
+    for (auto it = h.channels().begin(); it != h.channels().end(); ++it)
+        names.push_back(it.name());
+    if (const std::string* a = string_attr(h, "texkit:channels")) {
+        std::vector<std::string> want = split(*a, ',');
+        bool all = want.size() == names.size();
+        for (const auto& w : want)
+            all = all && std::find(names.begin(), names.end(), w) != names.end();
+        if (all) return want;
+    }
+    static const char* kOrder[] = {"R", "G", "B", "Y", "A"};
+    std::vector<std::string> out;
+    for (const char* o : kOrder)
+        if (std::find(names.begin(), names.end(), o) != names.end()) out.push_back(o);
+    for (const auto& n : names)
+        if (std::find(out.begin(), out.end(), n) == out.end()) out.push_back(n);
+    return out;
+}
+
+Status check_input(const std::string& path) {
+    std::error_code ec;
+    if (!fs::exists(path, ec)) return {ErrorCode::InputNotFound, path + ": no such file"};
+    if (fs::is_directory(path, ec))
+        return {ErrorCode::InputNotFound, path + ": is a directory, not a file"};
+    if (fs::file_size(path, ec) == 0) return {ErrorCode::InputUnreadable, path + ": empty file"};
+    return {};
+}
+
+std::string first_line(const std::string& s) {
+    const size_t p = s.find('\n');
+    return p == std::string::npos ? s : s.substr(0, p);
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------------ rip-maps
+
+Status write_ripmap_exr(const std::string& path, const Ripmap& rip,
+                        const RipmapWriteOptions& opt) {
+    if (rip.empty()) return {ErrorCode::InvalidArgument, path + ": empty rip-map"};
+    const auto comp = parse_compression(opt.compression);
+    if (!comp)
+        return {ErrorCode::InvalidArgument,
+                "unknown OpenEXR compression '" + opt.compression + "'"};
+    Imf::PixelType type;
+    if (opt.type == PixelType::Half || opt.type == PixelType::Auto)
+        type = Imf::HALF;
+    else if (opt.type == PixelType::Float)
+        type = Imf::FLOAT;
+    else
+        return {ErrorCode::InvalidArgument,
+                "rip-maps are OpenEXR files: --type must be half or float"};
+    if (opt.tile < 1 || opt.tile > 4096)
+        return {ErrorCode::InvalidArgument, "tile size must be 1..4096"};
+    const int C = rip.channels();
+    const std::vector<std::string> names =
+        opt.channel_names.empty() ? default_names(C) : opt.channel_names;
+    if (int(names.size()) != C)
+        return {ErrorCode::InvalidArgument, "channel name count does not match channels"};
+    if (Status s = check_output_path(path); !s) return s;
+
+    AtomicFile file(path);
+    try {
+        Imf::Header h(rip.width(), rip.height());
+        h.compression() = *comp;
+        h.setTileDescription(
+            Imf::TileDescription(opt.tile, opt.tile, Imf::RIPMAP_LEVELS, Imf::ROUND_DOWN));
+        for (const auto& n : names) h.channels().insert(n, Imf::Channel(type));
+        h.insert("texkit:channels", Imf::StringAttribute(join(names)));
+        h.insert("texkit:kind", Imf::StringAttribute("ripmap"));
+        if (rip.max_delta() < (1 << 29))
+            h.insert("texkit:ripmapMaxDelta", Imf::IntAttribute(rip.max_delta()));
+        for (const auto& [k, v] : opt.attributes) h.insert(k, Imf::StringAttribute(v));
+        Imf::TiledOutputFile out(file.temp_path().c_str(), h,
+                                 std::max(0, opt.threads) > 1 ? opt.threads : 0);
+        // Output slices must have the file's pixel type: half levels are converted
+        // level by level (one level's worth of memory at a time).
+        const bool is_half = type == Imf::HALF;
+        const std::vector<float> zero_f(is_half ? 0 : size_t(rip.width()) * size_t(C), 0.f);
+        const std::vector<Imath::half> zero_h(is_half ? size_t(rip.width()) * size_t(C) : 0,
+                                              Imath::half(0.f));
+        std::vector<Imath::half> hbuf;
+        for (int j = 0; j < out.numYLevels(); ++j)
+            for (int i = 0; i < out.numXLevels(); ++i) {
+                Imf::FrameBuffer fb;
+                const Imath::Box2i dw = out.dataWindowForLevel(i, j);
+                if (rip.has_level(i, j)) {
+                    const ConstImageView l = rip.level(i, j);
+                    const size_t n = l.pixel_count() * size_t(C);
+                    const char* base = reinterpret_cast<const char*>(l.data);
+                    size_t es = sizeof(float);
+                    if (is_half) {
+                        hbuf.resize(n);
+                        for (int y = 0; y < l.height; ++y) {
+                            const float* r = l.row(y);
+                            Imath::half* d = hbuf.data() + size_t(y) * size_t(l.width) * C;
+                            for (size_t k = 0; k < size_t(l.width) * C; ++k) d[k] = r[k];
+                        }
+                        base = reinterpret_cast<const char*>(hbuf.data());
+                        es = sizeof(Imath::half);
+                    }
+                    for (int c = 0; c < C; ++c)
+                        fb.insert(names[size_t(c)],
+                                  Imf::Slice::Make(type, base + es * size_t(c), dw,
+                                                   es * size_t(C),
+                                                   is_half ? es * size_t(C) * size_t(l.width)
+                                                        : sizeof(float) * l.row_stride));
+                } else {
+                    // Not in the band: every row reads the same zero row (y stride 0;
+                    // OpenEXR needs a non-zero x stride).
+                    const size_t es = is_half ? sizeof(Imath::half) : sizeof(float);
+                    const char* z = is_half ? reinterpret_cast<const char*>(zero_h.data())
+                                         : reinterpret_cast<const char*>(zero_f.data());
+                    for (int c = 0; c < C; ++c)
+                        fb.insert(names[size_t(c)],
+                                  Imf::Slice(type, const_cast<char*>(z) + es * size_t(c),
+                                             es * size_t(C), 0));
+                }
+                out.setFrameBuffer(fb);
+                out.writeTiles(0, out.numXTiles(i) - 1, 0, out.numYTiles(j) - 1, i, j);
+            }
+    } catch (const std::bad_alloc&) {
+        return {ErrorCode::ResourceLimit, path + ": out of memory while writing"};
+    } catch (const std::exception& e) {
+        return {ErrorCode::OutputError, path + ": cannot write: " + first_line(e.what())};
+    }
+    return file.commit();
+}
+
+Result<Ripmap> read_ripmap_exr(const std::string& path, const ReadLimits& limits) {
+    if (Status s = check_input(path); !s) return s;
+    try {
+        bool tiled = false;
+        if (!Imf::isOpenExrFile(path.c_str(), tiled))
+            return Error{ErrorCode::UnsupportedInput, path + ": not an OpenEXR rip-map"};
+        if (!tiled)
+            return Error{ErrorCode::UnsupportedInput,
+                         path + ": not a rip-map (a scanline OpenEXR file)"};
+        Imf::TiledInputFile in(path.c_str());
+        const Imf::TileDescription td = in.header().tileDescription();
+        if (td.mode != Imf::RIPMAP_LEVELS)
+            return Error{ErrorCode::UnsupportedInput,
+                         path + ": not a rip-map (OpenEXR level mode is not RIPMAP_LEVELS)"};
+        if (td.roundingMode != Imf::ROUND_DOWN)
+            return Error{ErrorCode::UnsupportedInput,
+                         path + ": rip-map levels round up; texkit needs ROUND_DOWN"};
+        const Imath::Box2i dw = in.header().dataWindow();
+        const int W = dw.max.x - dw.min.x + 1, H = dw.max.y - dw.min.y + 1;
+        const std::vector<std::string> names = channel_order(in.header());
+        const int C = int(names.size());
+        if (C < 1 || C > limits.max_channels)
+            return Error{ErrorCode::ResourceLimit,
+                         path + ": " + std::to_string(C) + " channels is over the limit"};
+        if (uint64_t(W) * uint64_t(H) > limits.max_pixels)
+            return Error{ErrorCode::ResourceLimit, path + ": " + std::to_string(W) + "x" +
+                                                       std::to_string(H) +
+                                                       " is over the pixel limit"};
+        int delta = 1 << 30;
+        if (const auto* a = in.header().findTypedAttribute<Imf::IntAttribute>(
+                "texkit:ripmapMaxDelta"))
+            delta = std::max(0, a->value());
+        const int nx = in.numXLevels(), ny = in.numYLevels();
+        std::vector<Image> levels(size_t(nx) * size_t(ny));
+        for (int j = 0; j < ny; ++j)
+            for (int i = 0; i < nx; ++i) {
+                if (!ripmap_level_kept(i, j, nx, ny, delta)) continue;
+                const Imath::Box2i ldw = in.dataWindowForLevel(i, j);
+                auto img = Image::create(ldw.max.x - ldw.min.x + 1, ldw.max.y - ldw.min.y + 1, C);
+                if (!img) return img.status();
+                Imf::FrameBuffer fb;
+                for (int c = 0; c < C; ++c)
+                    fb.insert(names[size_t(c)],
+                              Imf::Slice::Make(Imf::FLOAT, img->data() + c, ldw,
+                                               sizeof(float) * size_t(C),
+                                               sizeof(float) * size_t(C) * img->width()));
+                in.setFrameBuffer(fb);
+                in.readTiles(0, in.numXTiles(i) - 1, 0, in.numYTiles(j) - 1, i, j);
+                levels[size_t(i) + size_t(j) * size_t(nx)] = std::move(img.value());
+            }
+        auto r = Ripmap::from_levels(W, H, C, delta, std::move(levels));
+        if (!r) return Error{ErrorCode::InputUnreadable, path + ": " + r.error().message};
+        return r;
+    } catch (const std::bad_alloc&) {
+        return Error{ErrorCode::ResourceLimit, path + ": out of memory while reading"};
+    } catch (const std::exception& e) {
+        return Error{ErrorCode::InputUnreadable,
+                     path + ": cannot read rip-map: " + first_line(e.what())};
+    }
+}
+
+// ------------------------------------------------------------- summed-area tables
+
+namespace {
+std::string doubles_to_string(const std::vector<double>& v) {
+    std::string s;
+    char buf[64];
+    for (size_t i = 0; i < v.size(); ++i) {
+        std::snprintf(buf, sizeof buf, "%.17g", v[i]);
+        if (i) s += ',';
+        s += buf;
+    }
+    return s;
+}
+bool parse_doubles(const std::string& s, size_t n, std::vector<double>& out) {
+    out.clear();
+    for (const auto& p : split(s, ',')) {
+        char* end = nullptr;
+        const double d = std::strtod(p.c_str(), &end);
+        if (p.empty() || *end != 0 || !std::isfinite(d)) return false;
+        out.push_back(d);
+    }
+    return out.size() == n;
+}
+}  // namespace
+
+Status write_sat_exr(const std::string& path, const SummedAreaTable& sat,
+                     const SatWriteOptions& opt) {
+    if (sat.empty()) return {ErrorCode::InvalidArgument, path + ": empty summed-area table"};
+    const auto comp = parse_compression(opt.compression);
+    if (!comp || *comp == Imf::PXR24_COMPRESSION || *comp == Imf::B44_COMPRESSION ||
+        *comp == Imf::B44A_COMPRESSION || *comp == Imf::DWAA_COMPRESSION ||
+        *comp == Imf::DWAB_COMPRESSION)
+        return {ErrorCode::InvalidArgument,
+                "summed-area tables need lossless compression (none, rle, zips, zip, piz), "
+                "not '" + opt.compression + "'"};
+    const int C = sat.channels();
+    const std::vector<std::string> names =
+        opt.channel_names.empty() ? default_names(C) : opt.channel_names;
+    if (int(names.size()) != C)
+        return {ErrorCode::InvalidArgument, "channel name count does not match channels"};
+    if (Status s = check_output_path(path); !s) return s;
+    AtomicFile file(path);
+    try {
+        Imf::Header h(sat.width(), sat.height());
+        h.compression() = *comp;
+        for (const auto& n : names) h.channels().insert(n, Imf::Channel(Imf::UINT));
+        h.insert("texkit:kind", Imf::StringAttribute("sat"));
+        h.insert("texkit:satVersion", Imf::IntAttribute(1));
+        h.insert("texkit:satBlock", Imf::IntAttribute(SummedAreaTable::kBlock));
+        h.insert("texkit:satQuantBits", Imf::IntAttribute(24));
+        h.insert("texkit:channels", Imf::StringAttribute(join(names)));
+        h.insert("texkit:satOffsets", Imf::StringAttribute(doubles_to_string(sat.offsets())));
+        h.insert("texkit:satScales", Imf::StringAttribute(doubles_to_string(sat.scales())));
+        for (const auto& [k, v] : opt.attributes) h.insert(k, Imf::StringAttribute(v));
+        Imf::OutputFile out(file.temp_path().c_str(), h,
+                            std::max(0, opt.threads) > 1 ? opt.threads : 0);
+        Imf::FrameBuffer fb;
+        const Imath::Box2i dw = h.dataWindow();
+        for (int c = 0; c < C; ++c)
+            fb.insert(names[size_t(c)],
+                      Imf::Slice::Make(Imf::UINT, sat.local().data() + c, dw,
+                                       sizeof(uint32_t) * size_t(C),
+                                       sizeof(uint32_t) * size_t(C) * size_t(sat.width())));
+        out.setFrameBuffer(fb);
+        out.writePixels(sat.height());
+    } catch (const std::bad_alloc&) {
+        return {ErrorCode::ResourceLimit, path + ": out of memory while writing"};
+    } catch (const std::exception& e) {
+        return {ErrorCode::OutputError, path + ": cannot write: " + first_line(e.what())};
+    }
+    return file.commit();
+}
+
+Result<SummedAreaTable> read_sat_exr(const std::string& path, const ReadLimits& limits) {
+    if (Status s = check_input(path); !s) return s;
+    try {
+        bool tiled = false;
+        if (!Imf::isOpenExrFile(path.c_str(), tiled))
+            return Error{ErrorCode::UnsupportedInput,
+                         path + ": not a summed-area table (not an OpenEXR file)"};
+        Imf::InputFile in(path.c_str());
+        const Imf::Header& h = in.header();
+        const std::string* kind = string_attr(h, "texkit:kind");
+        if (!kind || *kind != "sat")
+            return Error{ErrorCode::UnsupportedInput,
+                         path + ": not a summed-area table (no texkit:kind=sat)"};
+        const auto* ver = h.findTypedAttribute<Imf::IntAttribute>("texkit:satVersion");
+        const auto* blk = h.findTypedAttribute<Imf::IntAttribute>("texkit:satBlock");
+        if (!ver || ver->value() != 1 || !blk || blk->value() != SummedAreaTable::kBlock)
+            return Error{ErrorCode::UnsupportedInput,
+                         path + ": unsupported summed-area table version or block size"};
+        const Imath::Box2i dw = h.dataWindow();
+        const int W = dw.max.x - dw.min.x + 1, H = dw.max.y - dw.min.y + 1;
+        const std::vector<std::string> names = channel_order(h);
+        const int C = int(names.size());
+        if (C < 1 || C > limits.max_channels)
+            return Error{ErrorCode::ResourceLimit, path + ": too many channels"};
+        if (uint64_t(W) * uint64_t(H) > limits.max_pixels)
+            return Error{ErrorCode::ResourceLimit, path + ": over the pixel limit"};
+        for (const auto& n : names)
+            if (h.channels().find(n).channel().type != Imf::UINT)
+                return Error{ErrorCode::InputUnreadable,
+                             path + ": summed-area channel " + n + " is not UINT"};
+        std::vector<double> offsets, scales;
+        const std::string* so = string_attr(h, "texkit:satOffsets");
+        const std::string* ss = string_attr(h, "texkit:satScales");
+        if (!so || !ss || !parse_doubles(*so, size_t(C), offsets) ||
+            !parse_doubles(*ss, size_t(C), scales))
+            return Error{ErrorCode::InputUnreadable,
+                         path + ": missing or malformed texkit:satOffsets/satScales"};
+        std::vector<uint32_t> local(size_t(W) * size_t(H) * size_t(C));
+        Imf::FrameBuffer fb;
+        for (int c = 0; c < C; ++c)
+            fb.insert(names[size_t(c)],
+                      Imf::Slice::Make(Imf::UINT, local.data() + c, dw,
+                                       sizeof(uint32_t) * size_t(C),
+                                       sizeof(uint32_t) * size_t(C) * size_t(W)));
+        in.setFrameBuffer(fb);
+        in.readPixels(dw.min.y, dw.max.y);
+        auto t = SummedAreaTable::from_local(W, H, C, std::move(local), std::move(offsets),
+                                             std::move(scales));
+        if (!t) return Error{ErrorCode::InputUnreadable, path + ": " + t.error().message};
+        return t;
+    } catch (const std::bad_alloc&) {
+        return Error{ErrorCode::ResourceLimit, path + ": out of memory while reading"};
+    } catch (const std::exception& e) {
+        return Error{ErrorCode::InputUnreadable,
+                     path + ": cannot read summed-area table: " + first_line(e.what())};
+    }
+}
+
+// ------------------------------------------------------------------------ loading
+
+std::string_view to_string(TextureFileKind kind) {
+    switch (kind) {
+    case TextureFileKind::Image: return "image";
+    case TextureFileKind::MipMapped: return "mipmap";
+    case TextureFileKind::Ripmap: return "ripmap";
+    case TextureFileKind::Sat: return "sat";
+    }
+    return "image";
+}
+
+Result<TextureFileKind> probe_texture_file(const std::string& path) {
+    if (Status s = check_input(path); !s) return s;
+    try {
+        bool tiled = false;
+        if (Imf::isOpenExrFile(path.c_str(), tiled)) {
+            Imf::InputFile in(path.c_str());
+            const std::string* kind = string_attr(in.header(), "texkit:kind");
+            if (kind && *kind == "sat") return TextureFileKind::Sat;
+            if (in.header().hasTileDescription() &&
+                in.header().tileDescription().mode == Imf::RIPMAP_LEVELS)
+                return TextureFileKind::Ripmap;
+        }
+    } catch (const std::exception& e) {
+        return Error{ErrorCode::InputUnreadable, path + ": " + first_line(e.what())};
+    }
+    auto r = ImageReader::open(path);
+    if (!r) return r.status();
+    return r.value()->info().miplevels > 1 ? TextureFileKind::MipMapped
+                                           : TextureFileKind::Image;
+}
+
+Result<SamplerTexture> load_sampler_texture(const std::string& path,
+                                            const TextureLoadOptions& options,
+                                            TextureFileKind* kind_out, ImageInfo* info_out) {
+    auto kind = probe_texture_file(path);
+    if (!kind) return kind.status();
+    if (kind_out) *kind_out = *kind;
+    if (*kind == TextureFileKind::Sat) {
+        auto t = read_sat_exr(path, options.limits);
+        if (!t) return t.status();
+        if (info_out) {
+            info_out->path = path;
+            info_out->width = t->width();
+            info_out->height = t->height();
+            info_out->channels = t->channels();
+        }
+        return SamplerTexture::from_sat(std::move(t.value()));
+    }
+    if (*kind == TextureFileKind::Ripmap) {
+        auto r = read_ripmap_exr(path, options.limits);
+        if (!r) return r.status();
+        if (info_out) {
+            info_out->path = path;
+            info_out->width = r->width();
+            info_out->height = r->height();
+            info_out->channels = r->channels();
+        }
+        return SamplerTexture::from_ripmap(std::move(r.value()));
+    }
+    ImageInfo info;
+    auto l0 = read_image(path, &info, options.limits, 0, 0);
+    if (!l0) return l0.status();
+    if (info_out) *info_out = info;
+    const std::string space =
+        options.colorspace.empty() ? default_colorspace(info) : options.colorspace;
+    auto conv = ColorConverter::create(space, "linear");
+    if (!conv) return conv.status();
+    const int alpha = options.alpha_channel == -2 ? info.alpha_channel : options.alpha_channel;
+    const int cc = color_channel_count(info.channels, alpha);
+    Executor exec(1);
+    std::vector<Image> levels;
+    levels.push_back(std::move(l0.value()));
+    if (*kind == TextureFileKind::MipMapped) {
+        const int n = mip_level_count(info.width, info.height);
+        bool ok = info.miplevels == n;
+        for (int l = 1; ok && l < n; ++l) {
+            auto img = read_image(path, nullptr, options.limits, 0, l);
+            const LevelSize s = mip_level_size(info.width, info.height, l);
+            if (!img || img->width() != s.width || img->height() != s.height) {
+                ok = false;
+                break;
+            }
+            levels.push_back(std::move(img.value()));
+        }
+        if (!ok) levels.resize(1);  // not the floor rule: rebuild from level 0
+    }
+    if (!conv->is_identity())
+        for (Image& l : levels) conv->apply(l.view(), cc, exec);
+    if (levels.size() > 1) return SamplerTexture::from_mip_chain(std::move(levels));
+    return SamplerTexture::from_image(std::move(levels[0]));
+}
+
+}  // namespace texkit
+
+// ------------------------------------------------------------------ file to file
+
+namespace texkit {
+namespace {
+
+struct Prepared {
+    Image image;
+    ImageInfo info;
+    std::string space;
+    int alpha = -1;
+    size_t repaired = 0;
+};
+
+// Reads, linearises, checks NaN/Inf and premultiplies (see texture_files.h).
+Result<Prepared> prepare_input(const std::string& input, const std::string& colorspace,
+                               int alpha_channel, NanPolicy nan, bool normal_map,
+                               const ReadLimits& limits, const Executor& exec) {
+    Prepared p;
+    auto img = read_image(input, &p.info, limits);
+    if (!img) return img.status();
+    p.image = std::move(img.value());
+    const int C = p.image.channels();
+    p.alpha = alpha_channel == -2 ? p.info.alpha_channel : alpha_channel;
+    if (p.alpha >= C)
+        return Error{ErrorCode::InvalidArgument,
+                     input + ": alpha channel " + std::to_string(p.alpha) +
+                         " does not exist (" + std::to_string(C) + " channels)"};
+    p.space = normal_map ? "data"
+              : colorspace.empty() ? default_colorspace(p.info)
+                                   : canonical_colorspace(colorspace);
+    const NonFiniteStats nf = find_nonfinite(p.image.cview(), exec);
+    if (nf.count) {
+        if (nan == NanPolicy::Refuse)
+            return Error{ErrorCode::NonFiniteData,
+                         input + ": " + std::to_string(nf.count) +
+                             " NaN/Inf values, the first at texel (" +
+                             std::to_string(nf.first_x) + ", " + std::to_string(nf.first_y) +
+                             ") channel " + std::to_string(nf.first_channel) +
+                             " (use --nan black|neighbors to repair)"};
+        repair_nonfinite(p.image.view(), nan, exec);
+        p.repaired = nf.count;
+    }
+    if (!is_data_colorspace(p.space)) {
+        auto conv = ColorConverter::create(p.space, "linear");
+        if (!conv) return conv.status();
+        if (!conv->is_identity())
+            conv->apply(p.image.view(), color_channel_count(C, p.alpha), exec);
+    }
+    if (normal_map && C >= 3) {  // decode 0.5 n + 0.5
+        ImageView v = p.image.view();
+        for (int y = 0; y < v.height; ++y)
+            for (int x = 0; x < v.width; ++x)
+                for (int c = 0; c < 3; ++c) v.at(x, y, c) = v.at(x, y, c) * 2 - 1;
+    }
+    if (p.alpha >= 0 && !p.info.alpha_premultiplied) {
+        ImageView v = p.image.view();
+        for (int y = 0; y < v.height; ++y)
+            for (int x = 0; x < v.width; ++x) {
+                float* px = v.pixel(x, y);
+                for (int c = 0; c < C; ++c)
+                    if (c != p.alpha) px[c] *= px[p.alpha];
+            }
+    }
+    return p;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+Result<MakeRipmapReport> make_ripmap_file(const std::string& input, const std::string& output,
+                                          const MakeRipmapOptions& options,
+                                          const Executor& exec) {
+    const auto t0 = std::chrono::steady_clock::now();
+    if (Status s = check_output_path(output, input); !s) return s;
+    if (options.write.type != PixelType::Half && options.write.type != PixelType::Float &&
+        options.write.type != PixelType::Auto)
+        return Error{ErrorCode::InvalidArgument,
+                     "rip-maps are OpenEXR files: --type must be half or float"};
+    const bool normal = options.rip.mip.normal_map;
+    auto p = prepare_input(input, options.colorspace, options.alpha_channel, options.nan,
+                           normal, options.limits, exec);
+    if (!p) return p.status();
+    RipmapOptions ro = options.rip;
+    ro.mip.alpha_channel = p->alpha;
+    ro.mip.premultiply = false;  // already premultiplied: keep it so in the file
+    auto rip = Ripmap::build(p->image.cview(), ro, exec);
+    if (!rip) return rip.status();
+    p->image = Image();
+    if (normal && rip->channels() >= 3) {
+        // Re-encode 0.5 n + 0.5 in every kept level (levels are unit vectors now).
+        for (int j = 0; j < rip->levels_y(); ++j)
+            for (int i = 0; i < rip->levels_x(); ++i) {
+                if (!rip->has_level(i, j)) continue;
+                const ConstImageView l = rip->level(i, j);
+                float* d = const_cast<float*>(l.data);
+                for (size_t k = 0; k < l.pixel_count(); ++k)
+                    for (int c = 0; c < 3; ++c)
+                        d[k * size_t(l.channels) + size_t(c)] =
+                            d[k * size_t(l.channels) + size_t(c)] * 0.5f + 0.5f;
+            }
+    }
+    RipmapWriteOptions wo = options.write;
+    if (wo.type == PixelType::Auto) wo.type = PixelType::Half;
+    wo.attributes.emplace_back("wrapmodes", std::string(to_oiio_name(ro.mip.wrap_s)) + "," +
+                                                std::string(to_oiio_name(ro.mip.wrap_t)));
+    wo.attributes.emplace_back("texkit:filter", std::string(to_string(ro.mip.filter)));
+    wo.attributes.emplace_back("oiio:ColorSpace", normal || is_data_colorspace(p->space)
+                                                      ? "data" : "Linear");
+    if (wo.threads == 0) wo.threads = exec.threads();
+    if (Status s = write_ripmap_exr(output, rip.value(), wo); !s) return s;
+    MakeRipmapReport r;
+    r.width = rip->width();
+    r.height = rip->height();
+    r.channels = rip->channels();
+    r.levels_x = rip->levels_x();
+    r.levels_y = rip->levels_y();
+    for (int j = 0; j < r.levels_y; ++j)
+        for (int i = 0; i < r.levels_x; ++i) r.levels_kept += rip->has_level(i, j);
+    r.texels = rip->texel_count();
+    r.input_colorspace = p->space;
+    r.alpha_channel = p->alpha;
+    r.nonfinite_repaired = p->repaired;
+    r.seconds = seconds_since(t0);
+    return r;
+}
+
+Result<MakeSatReport> make_sat_file(const std::string& input, const std::string& output,
+                                    const MakeSatOptions& options, const Executor& exec) {
+    const auto t0 = std::chrono::steady_clock::now();
+    if (Status s = check_output_path(output, input); !s) return s;
+    auto p = prepare_input(input, options.colorspace, options.alpha_channel, options.nan,
+                           false, options.limits, exec);
+    if (!p) return p.status();
+    auto sat = SummedAreaTable::build(p->image.cview(), exec);
+    if (!sat) return Error{sat.error().code, input + ": " + sat.error().message};
+    p->image = Image();
+    SatWriteOptions wo = options.write;
+    wo.attributes.emplace_back("oiio:ColorSpace",
+                               is_data_colorspace(p->space) ? "data" : "Linear");
+    if (wo.threads == 0) wo.threads = exec.threads();
+    if (Status s = write_sat_exr(output, sat.value(), wo); !s) return s;
+    MakeSatReport r;
+    r.width = sat->width();
+    r.height = sat->height();
+    r.channels = sat->channels();
+    r.input_colorspace = p->space;
+    r.alpha_channel = p->alpha;
+    r.nonfinite_repaired = p->repaired;
+    r.offsets = sat->offsets();
+    r.scales = sat->scales();
+    r.seconds = seconds_since(t0);
+    return r;
+}
+
+}  // namespace texkit

@@ -1,0 +1,112 @@
+// Shared helpers for texkit's tests: tiny images from ASCII rows, temporary
+// directories, and running a tool with its exit code and output captured.
+#pragma once
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "texkit/image.h"
+
+namespace texkit_test {
+
+// One-channel image from rows of digits: "0" -> 0.0, "9" -> 1.0 (value = d / 9).
+// Rows are separated by spaces: from_ascii("010 111 010").
+inline texkit::Image from_ascii(const std::string& rows) {
+    std::vector<std::string> r;
+    std::string cur;
+    for (char c : rows) {
+        if (c == ' ') {
+            if (!cur.empty()) r.push_back(cur);
+            cur.clear();
+        } else {
+            cur += c;
+        }
+    }
+    if (!cur.empty()) r.push_back(cur);
+    texkit::Image img(int(r[0].size()), int(r.size()), 1);
+    for (size_t y = 0; y < r.size(); ++y)
+        for (size_t x = 0; x < r[y].size(); ++x) img.at(int(x), int(y), 0) = float(r[y][x] - '0') / 9.f;
+    return img;
+}
+
+// Image filled with uniform random values in [lo, hi) from a fixed seed.
+inline texkit::Image random_image(int w, int h, int c, unsigned seed = 1, float lo = 0.f,
+                                  float hi = 1.f) {
+    texkit::Image img(w, h, c);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> d(lo, hi);
+    for (size_t i = 0; i < img.size(); ++i) img.data()[i] = d(rng);
+    return img;
+}
+
+inline double image_mean(texkit::ConstImageView v, int channel) {
+    double s = 0;
+    for (int y = 0; y < v.height; ++y)
+        for (int x = 0; x < v.width; ++x) s += v.at(x, y, channel);
+    return s / double(v.pixel_count());
+}
+
+// A fresh directory under the system temp dir, removed when the object dies.
+class TempDir {
+public:
+    TempDir() {
+        std::random_device rd;
+        m_path = std::filesystem::temp_directory_path() /
+                 ("texkit-test-" + std::to_string(::getpid()) + "-" + std::to_string(rd()));
+        std::filesystem::create_directories(m_path);
+    }
+    ~TempDir() {
+        std::error_code ec;
+        std::filesystem::remove_all(m_path, ec);
+    }
+    std::string file(const std::string& name) const { return (m_path / name).string(); }
+    const std::filesystem::path& path() const { return m_path; }
+
+private:
+    std::filesystem::path m_path;
+};
+
+struct RunResult {
+    int exit_code = -1;
+    std::string out, err;
+};
+
+// Runs a shell command line, capturing stdout and stderr separately.
+inline RunResult run(const std::string& cmdline) {
+    TempDir tmp;
+    const std::string o = tmp.file("stdout"), e = tmp.file("stderr");
+    const std::string full = cmdline + " >" + o + " 2>" + e + " </dev/null";
+    const int status = std::system(full.c_str());
+    RunResult r;
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    auto slurp = [](const std::string& p) {
+        std::ifstream f(p);
+        return std::string(std::istreambuf_iterator<char>(f), {});
+    };
+    r.out = slurp(o);
+    r.err = slurp(e);
+    return r;
+}
+
+inline bool have_program(const std::string& name) {
+    return std::system(("command -v " + name + " >/dev/null 2>&1").c_str()) == 0;
+}
+
+inline std::string quote(const std::string& s) { return "'" + s + "'"; }
+
+inline size_t count_lines(const std::string& s) {
+    size_t n = 0;
+    for (char c : s) n += c == '\n';
+    return n;
+}
+
+}  // namespace texkit_test

@@ -1,0 +1,136 @@
+// File I/O: round trips, atomic writes, tiled mip writer, error classification.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "test_util.h"
+#include "texkit/io.h"
+
+using namespace texkit;
+using texkit_test::TempDir;
+
+TEST(IO, FloatExrRoundTripsExactly) {
+    TempDir d;
+    Image img = texkit_test::random_image(13, 7, 3, 9, -2.f, 5.f);
+    WriteOptions o;
+    o.type = PixelType::Float;
+    ASSERT_TRUE(write_image(d.file("a.exr"), img.cview(), o).ok());
+    ImageInfo info;
+    auto back = read_image(d.file("a.exr"), &info);
+    ASSERT_TRUE(back);
+    EXPECT_EQ(info.width, 13);
+    EXPECT_EQ(info.channels, 3);
+    EXPECT_TRUE(info.is_float);
+    EXPECT_EQ(default_colorspace(info), "linear");
+    for (size_t i = 0; i < img.size(); ++i) ASSERT_EQ(back->data()[i], img.data()[i]);
+}
+
+TEST(IO, EightBitPngIsSrgbAndStraightAlpha) {
+    TempDir d;
+    Image img(4, 4, 4);
+    for (int y = 0; y < 4; ++y)
+        for (int x = 0; x < 4; ++x) {
+            img.at(x, y, 0) = 1.f;  // colour under alpha 0 must survive (straight)
+            img.at(x, y, 3) = x == 0 ? 0.f : 1.f;
+        }
+    WriteOptions o;
+    o.alpha_channel = 3;
+    ASSERT_TRUE(write_image(d.file("a.png"), img.cview(), o).ok());
+    ImageInfo info;
+    auto back = read_image(d.file("a.png"), &info);
+    ASSERT_TRUE(back);
+    EXPECT_EQ(info.type, PixelType::UInt8);
+    EXPECT_EQ(info.alpha_channel, 3);
+    EXPECT_FALSE(info.alpha_premultiplied);
+    EXPECT_EQ(default_colorspace(info), "srgb");
+    EXPECT_EQ(back->at(0, 0, 0), 1.f);
+    EXPECT_EQ(back->at(0, 0, 3), 0.f);
+}
+
+TEST(IO, ErrorsAreClassified) {
+    TempDir d;
+    EXPECT_EQ(ImageReader::open(d.file("missing.png")).error().code, ErrorCode::InputNotFound);
+    EXPECT_EQ(ImageReader::open(d.path().string()).error().code, ErrorCode::InputNotFound);
+    { std::ofstream(d.file("empty.png")); }
+    auto e = ImageReader::open(d.file("empty.png"));
+    EXPECT_EQ(e.error().code, ErrorCode::InputUnreadable);
+    EXPECT_NE(e.error().message.find("empty.png"), std::string::npos);
+    { std::ofstream(d.file("text.png")) << "this is not a png\n"; }
+    EXPECT_EQ(ImageReader::open(d.file("text.png")).error().code, ErrorCode::InputUnreadable);
+    // A header declaring 10^6 x 10^6 pixels is refused before any allocation.
+    { std::ofstream(d.file("bomb.ppm")) << "P6\n1000000 1000000\n255\n" << std::string(64, 'x'); }
+    auto bomb = ImageReader::open(d.file("bomb.ppm"));
+    ASSERT_FALSE(bomb);
+    EXPECT_EQ(bomb.error().code, ErrorCode::ResourceLimit);
+}
+
+TEST(IO, TruncatedFileFailsOnRead) {
+    TempDir d;
+    Image img = texkit_test::random_image(64, 64, 3, 1);
+    ASSERT_TRUE(write_image(d.file("full.png"), img.cview()).ok());
+    const auto size = std::filesystem::file_size(d.file("full.png"));
+    std::filesystem::copy_file(d.file("full.png"), d.file("cut.png"));
+    std::filesystem::resize_file(d.file("cut.png"), size / 2);
+    auto r = read_image(d.file("cut.png"));
+    ASSERT_FALSE(r);
+    EXPECT_EQ(r.error().code, ErrorCode::InputUnreadable);
+}
+
+TEST(IO, FailedWriteLeavesNoFileAndDoesNotClobber) {
+    TempDir d;
+    Image img(2, 2, 1);
+    EXPECT_EQ(write_image(d.file("nodir/a.exr"), img.cview()).code(), ErrorCode::OutputError);
+    EXPECT_EQ(write_image(d.path().string(), img.cview()).code(), ErrorCode::OutputError);
+    EXPECT_EQ(write_image(d.file("a.unknownext"), img.cview()).code(), ErrorCode::OutputError);
+    // Existing file kept when the write fails part-way (16 channels into PNG).
+    { std::ofstream(d.file("keep.png")) << "old"; }
+    Image wide(2, 2, 16);
+    EXPECT_FALSE(write_image(d.file("keep.png"), wide.cview()).ok());
+    std::ifstream f(d.file("keep.png"));
+    std::string content((std::istreambuf_iterator<char>(f)), {});
+    EXPECT_EQ(content, "old");
+    // No temporaries left behind.
+    for (auto& e : std::filesystem::directory_iterator(d.path()))
+        EXPECT_EQ(e.path().filename().string().find(".texkit-tmp"), std::string::npos)
+            << e.path();
+}
+
+TEST(IO, OutputSameAsInputIsRefused) {
+    TempDir d;
+    Image img(2, 2, 1);
+    ASSERT_TRUE(write_image(d.file("a.exr"), img.cview()).ok());
+    const Status s = check_output_path(d.file("./a.exr"), d.file("a.exr"));
+    EXPECT_EQ(s.code(), ErrorCode::OutputError);
+    EXPECT_NE(s.message().find("same file"), std::string::npos);
+}
+
+TEST(IO, TiledWriterWritesAMipChainOiioReads) {
+    TempDir d;
+    TextureWriteOptions o;
+    o.type = PixelType::Float;
+    o.tile_width = o.tile_height = 4;
+    auto w = TiledTextureWriter::create(d.file("t.exr"), 8, 6, 1, o);
+    ASSERT_TRUE(w);
+    Image l0(8, 6, 1);
+    for (size_t i = 0; i < l0.size(); ++i) l0.data()[i] = float(i);
+    ASSERT_TRUE(w.value()->write_level0_rows(0, l0.cview().rows(0, 4)).ok());
+    ASSERT_TRUE(w.value()->write_level0_rows(4, l0.cview().rows(4, 6)).ok());
+    for (auto [lw, lh] : {std::pair{4, 3}, {2, 1}, {1, 1}}) {
+        Image l(lw, lh, 1);
+        ASSERT_TRUE(w.value()->append_level(l.cview()).ok());
+    }
+    ASSERT_FALSE(std::filesystem::exists(d.file("t.exr")));  // not until commit
+    ASSERT_TRUE(w.value()->commit().ok());
+    auto r = ImageReader::open(d.file("t.exr"));
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r.value()->info().miplevels, 4);
+    EXPECT_TRUE(r.value()->info().tiled);
+    auto back = read_image(d.file("t.exr"));
+    ASSERT_TRUE(back);
+    EXPECT_EQ(back->at(7, 5, 0), 47.f);
+    auto lvl = read_image(d.file("t.exr"), nullptr, {}, 0, 2);
+    ASSERT_TRUE(lvl);
+    EXPECT_EQ(lvl->width(), 2);
+    EXPECT_EQ(lvl->height(), 1);
+}
