@@ -237,9 +237,39 @@ void weighted_row_sum(const float* const* rows, const float* weights, int taps,
     }
 }
 
+namespace {
+// Box filter, exactly 2:1 on both axes: each output texel is the mean of a 2x2 block.
+// The operations (0.5a + 0.5b per row, then 0.5 of each row sum) are the ones the
+// general separable path performs with its exact 0.5 weights, in the same order, so
+// the result is bit-identical to it; only the tap bookkeeping is gone.
+void box_2x2(ConstImageView src, ImageView dst, const Executor& exec) {
+    const int C = src.channels;
+    const size_t out_len = size_t(dst.width) * size_t(C);
+    exec.parallel_for(0, size_t(dst.height), Executor::row_grain(out_len), [&](size_t y0,
+                                                                                 size_t y1) {
+        for (size_t y = y0; y < y1; ++y) {
+            const float* a = src.row(int(2 * y));
+            const float* b = src.row(int(2 * y + 1));
+            float* o = dst.row(int(y));
+            for (int x = 0; x < dst.width; ++x) {
+                const float* a0 = a + size_t(2 * x) * C;
+                const float* b0 = b + size_t(2 * x) * C;
+                for (int c = 0; c < C; ++c) {
+                    const float h0 = 0.5f * a0[c] + 0.5f * a0[C + c];
+                    const float h1 = 0.5f * b0[c] + 0.5f * b0[C + c];
+                    o[size_t(x) * C + c] = 0.5f * h0 + 0.5f * h1;
+                }
+            }
+        }
+    });
+}
+}  // namespace
+
 void resample(ConstImageView src, ImageView dst, FilterKind kind, WrapMode wrap_s,
               WrapMode wrap_t, const Executor& exec) {
     assert(src.channels == dst.channels);
+    if (kind == FilterKind::Box && src.width == 2 * dst.width && src.height == 2 * dst.height)
+        return box_2x2(src, dst, exec);
     const AxisWeights wx = make_axis_weights(src.width, dst.width, kind, wrap_s);
     const AxisWeights wy = make_axis_weights(src.height, dst.height, kind, wrap_t);
     Image tmp(dst.width, src.height, src.channels);

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <future>
 
 #include "mip_stream.h"
 #include "texkit/color.h"
@@ -329,15 +330,30 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
 
     // Level 0, one strip (tile row) at a time.
     const int strip = o.tile_height;
-    auto raw_alloc = Image::create(W, std::min(strip, H), C);
-    if (!raw_alloc) return raw_alloc.error();
-    Image raw = std::move(raw_alloc.value());
+    // Two raw strip buffers: while one strip is processed, the next is decoded on a
+    // second thread (decoding is serial inside OIIO and dominates for PNG/EXR input;
+    // overlapping it with filtering and encoding is pure I/O pipelining and does not
+    // change any value).
+    Image raw[2];
+    for (auto& r : raw) {
+        auto alloc = Image::create(W, std::min(strip, H), C);
+        if (!alloc) return alloc.error();
+        r = std::move(alloc.value());
+    }
+    auto read_strip = [&](int y0, int slot) {
+        const int y1 = std::min(H, y0 + strip);
+        return std::async(std::launch::async, [&reader, &raw, y0, y1, slot] {
+            return reader.read_rows(y0, y1, raw[slot].view().rows(0, y1 - y0));
+        });
+    };
     Image lin(W, std::min(strip, H), C);
     NonFiniteStats nonfinite;
-    for (int y0 = 0; y0 < H; y0 += strip) {
+    std::future<Status> pending = read_strip(0, 0);
+    for (int y0 = 0, slot = 0; y0 < H; y0 += strip, slot ^= 1) {
         const int y1 = std::min(H, y0 + strip);
-        ImageView rv = raw.view().rows(0, y1 - y0);
-        if (Status s = reader.read_rows(y0, y1, rv); !s) return s;
+        ImageView rv = raw[slot].view().rows(0, y1 - y0);
+        if (Status s = pending.get(); !s) return s;
+        if (y1 < H) pending = read_strip(y1, slot ^ 1);
         if (info.is_float) {
             NonFiniteStats s = find_nonfinite(rv, exec);
             if (s.count) {
