@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <future>
 
 #include "mip_stream.h"
@@ -296,7 +297,18 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
     };
     if (o.mip.normal_map) attrs.emplace_back("texkit:normalmap", "1");
 
+    const bool coverage_on = o.mip.alpha_coverage_cutoff > 0.f && p.alpha >= 0;
+    size_t coverage_above = 0;
+    // Every level streamed when the output takes tiles of any level in any order
+    // (OpenEXR) and no level needs a whole-level pass (coverage scaling does).
+    const bool stream_all = p.mipfile && supports_streaming_mips(output) && !coverage_on;
+
+    MipmapOptions fin = o.mip;  // storage form of levels 1..
+    fin.alpha_channel = p.alpha;
+    fin.premultiply = !p.out_premult;  // un-premultiply for straight-alpha outputs
+
     std::unique_ptr<TiledTextureWriter> writer;
+    std::unique_ptr<StreamingMipWriter> stream_writer;
     Image level0_copy;  // only with --levels-as-files (no streaming writer for those)
     if (p.mipfile) {
         TextureWriteOptions wo;
@@ -309,24 +321,61 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
         wo.alpha_channel = p.alpha;
         wo.alpha_premultiplied = p.out_premult;
         wo.attributes = attrs;
-        auto w = TiledTextureWriter::create(output, W, H, C, wo);
-        if (!w) return w.error();
-        writer = std::move(w.value());
+        if (stream_all) {
+            auto w = StreamingMipWriter::create(output, W, H, C, wo);
+            if (!w) return w.error();
+            stream_writer = std::move(w.value());
+        } else {
+            auto w = TiledTextureWriter::create(output, W, H, C, wo);
+            if (!w) return w.error();
+            writer = std::move(w.value());
+        }
     } else {
         auto img = Image::create(W, H, C);
         if (!img) return img.error();
         level0_copy = std::move(img.value());
     }
 
-    const bool has_level1 = p.levels > 1;
-    const LevelSize l1 = mip_level_size(W, H, 1);
-    std::unique_ptr<detail::StreamingDownsampler> down;
-    if (has_level1)
-        down = std::make_unique<detail::StreamingDownsampler>(W, H, C, l1.width, l1.height,
-                                                              o.mip.filter, o.mip.wrap_s,
-                                                              o.mip.wrap_t);
-    const bool coverage_on = o.mip.alpha_coverage_cutoff > 0.f && p.alpha >= 0;
-    size_t coverage_above = 0;
+    // downs[l] builds level l from level l-1. Without stream_all only level 1 exists
+    // (kept whole); with it, every level's finished rows feed the next level and are
+    // written a tile row at a time, so no level is ever held whole.
+    std::vector<std::unique_ptr<detail::StreamingDownsampler>> downs(size_t(p.levels));
+    struct TileRows {
+        std::vector<std::unique_ptr<Image>> buf;  // per tile row of the level
+        std::vector<int> filled;
+    };
+    std::vector<TileRows> tiles(size_t(p.levels));
+    Status stream_status;
+    std::function<void(int, int, const float*)> on_row = [&](int l, int k, const float* row) {
+        if (!stream_status.ok()) return;
+        const LevelSize sz = mip_level_size(W, H, l);
+        if (l + 1 < p.levels) downs[size_t(l + 1)]->push_row(k, row);
+        const int th = o.tile_height, t = k / th;
+        TileRows& tr = tiles[size_t(l)];
+        const int rows_here = std::min(th, sz.height - t * th);
+        if (!tr.buf[size_t(t)]) tr.buf[size_t(t)] = std::make_unique<Image>(sz.width, rows_here, C);
+        Image& b = *tr.buf[size_t(t)];
+        std::copy(row, row + size_t(sz.width) * C, b.view().row(k - t * th));
+        if (++tr.filled[size_t(t)] < rows_here) return;
+        finish_level(b.cview(), b.view(), fin, -1.0, exec);
+        encode_level(b.view(), from_linear.value(), o.mip.normal_map, p.alpha, exec);
+        stream_status = stream_writer->write_rows(l, t * th, b.cview());
+        tr.buf[size_t(t)].reset();
+    };
+    for (int l = 1; l < p.levels && (l == 1 || stream_all); ++l) {
+        const LevelSize prev = mip_level_size(W, H, l - 1), sz = mip_level_size(W, H, l);
+        detail::StreamingDownsampler::RowSink sink;
+        if (stream_all) {
+            sink = [&on_row, l](int k, const float* row) { on_row(l, k, row); };
+            const int ntiles = (sz.height + o.tile_height - 1) / o.tile_height;
+            tiles[size_t(l)].buf.resize(size_t(ntiles));
+            tiles[size_t(l)].filled.assign(size_t(ntiles), 0);
+        }
+        downs[size_t(l)] = std::make_unique<detail::StreamingDownsampler>(
+            prev.width, prev.height, C, sz.width, sz.height, o.mip.filter, o.mip.wrap_s,
+            o.mip.wrap_t, sink);
+    }
+    detail::StreamingDownsampler* down = p.levels > 1 ? downs[1].get() : nullptr;
 
     // Level 0, one strip (tile row) at a time.
     const int strip = o.tile_height;
@@ -391,7 +440,10 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
             encode_level(enc.view(), from_linear.value(), o.mip.normal_map, p.alpha, exec);
             out0 = enc.cview();
         }
-        if (writer) {
+        if (stream_writer) {
+            if (Status s = stream_writer->write_rows(0, y0, out0); !s) return s;
+            if (!stream_status.ok()) return stream_status;
+        } else if (writer) {
             if (Status s = writer->write_level0_rows(y0, out0); !s) return s;
         } else {
             for (int y = 0; y < out0.height; ++y)
@@ -430,11 +482,8 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
     // Levels 1..: filtered (premultiplied, linear) chain in memory.
     const double coverage_target =
         coverage_on ? double(coverage_above) / double(size_t(W) * size_t(H)) : -1.0;
-    MipmapOptions fin = o.mip;
-    fin.alpha_channel = p.alpha;
-    fin.premultiply = !p.out_premult;  // un-premultiply for straight-alpha outputs
     Image filtered;
-    for (int l = 1; l < p.levels; ++l) {
+    for (int l = 1; l < p.levels && !stream_all; ++l) {
         const LevelSize sz = mip_level_size(W, H, l);
         if (l == 1) {
             filtered = down->take();
@@ -463,6 +512,14 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
         }
         if (progress && !progress(0.7f + 0.3f * float(l) / float(p.levels)))
             return Error{ErrorCode::Cancelled, "cancelled"};
+    }
+    if (stream_writer) {
+        if (!stream_status.ok()) return stream_status;
+        for (int l = 1; l < p.levels; ++l)
+            if (!downs[size_t(l)]->done())
+                return Error{ErrorCode::Internal, "level " + std::to_string(l) + " incomplete"};
+        if (Status s = stream_writer->commit(); !s) return s;
+        report.outputs.push_back(output);
     }
     if (writer) {
         if (Status s = writer->commit(); !s) return s;

@@ -379,3 +379,24 @@ TEST(TexgenMipmapBadInput, FailureNeverClobbersThePreviousOutput) {
     EXPECT_EQ(slurp(out), before);
     EXPECT_FALSE(has_temp_files(d.path()));
 }
+
+TEST(TexgenMipmap, StreamedExrChainEqualsTheInMemoryChain) {
+    // OpenEXR output streams every level (no level held whole); TIFF output builds
+    // levels 1.. in memory. Both must give the same values for every filter and wrap.
+    TempDir d;
+    texkit::Image img = random_image(203, 97, 4, 17);
+    for (size_t i = 3; i < img.size(); i += 4) img.data()[i] = 1.f;  // opaque alpha
+    write_float_exr(d.file("in.exr"), img);
+    for (const char* opts : {"--filter lanczos3 --wrap repeat", "--filter box --swrap mirror",
+                             "--filter mitchell --wrap black"}) {
+        ASSERT_EQ(mipmap(d.file("in.exr") + " -o " + d.file("a.exr") + " -q --type float " + opts).exit_code, 0);
+        ASSERT_EQ(mipmap(d.file("in.exr") + " -o " + d.file("b.tif") + " -q --type float " + opts).exit_code, 0);
+        ASSERT_EQ(mip_levels(d.file("a.exr")), mip_levels(d.file("b.tif")));
+        for (int l = 0; l < mip_levels(d.file("a.exr")); ++l) {
+            auto a = read_level(d.file("a.exr"), l), b = read_level(d.file("b.tif"), l);
+            ASSERT_EQ(a.size(), b.size());
+            for (size_t i = 0; i < a.size(); ++i)
+                ASSERT_NEAR(a[i], b[i], 1e-6) << opts << " level " << l << " at " << i;
+        }
+    }
+}

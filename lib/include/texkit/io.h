@@ -150,4 +150,22 @@ public:
 // Formats that can hold a mip chain in one file (by the output's extension).
 bool format_supports_mipmaps(const std::string& path);
 
+// OpenEXR only, through the OpenEXR API: tiles of any level may be written in any
+// order (line order RANDOM_Y), so every level of a chain can be streamed and none has
+// to be held whole. Levels follow the floor rule (ROUND_DOWN). Atomic like the others.
+class StreamingMipWriter {
+public:
+    static Result<std::unique_ptr<StreamingMipWriter>> create(
+        const std::string& path, int width, int height, int channels,
+        const TextureWriteOptions& options);
+    virtual ~StreamingMipWriter() = default;
+    virtual int levels() const = 0;
+    // Rows [y0, y0 + rows.height) of `level`: y0 a multiple of the tile height, and the
+    // rows a whole tile row (or the level's last, shorter one).
+    virtual Status write_rows(int level, int y0, ConstImageView rows) = 0;
+    virtual Status commit() = 0;
+};
+// True when `path` names a format StreamingMipWriter writes (.exr).
+bool supports_streaming_mips(const std::string& path);
+
 }  // namespace texkit

@@ -1,0 +1,170 @@
+// StreamingMipWriter over the OpenEXR API (OIIO's EXR writer wants levels in order,
+// which forces a whole level to be held; OpenEXR itself takes tiles of any level in
+// any order with RANDOM_Y line order).
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfCompression.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfStringAttribute.h>
+#include <OpenEXR/ImfTileDescription.h>
+#include <OpenEXR/ImfTiledOutputFile.h>
+#include <OpenEXR/ImfThreading.h>
+
+#include <Imath/half.h>
+
+#include <algorithm>
+#include <vector>
+#include <thread>
+
+#include "texkit/io.h"
+#include "util.h"
+
+namespace texkit {
+namespace {
+
+std::optional<Imf::Compression> exr_compression(const std::string& name) {
+    const std::string n = detail::lower(name);
+    if (n == "none") return Imf::NO_COMPRESSION;
+    if (n == "rle") return Imf::RLE_COMPRESSION;
+    if (n == "zips") return Imf::ZIPS_COMPRESSION;
+    if (n == "zip" || n.empty()) return Imf::ZIP_COMPRESSION;
+    if (n == "piz") return Imf::PIZ_COMPRESSION;
+    if (n == "pxr24") return Imf::PXR24_COMPRESSION;
+    if (n == "b44") return Imf::B44_COMPRESSION;
+    if (n == "b44a") return Imf::B44A_COMPRESSION;
+    if (n == "dwaa") return Imf::DWAA_COMPRESSION;
+    if (n == "dwab") return Imf::DWAB_COMPRESSION;
+    return std::nullopt;
+}
+
+class ExrStreamingMipWriter final : public StreamingMipWriter {
+public:
+    std::unique_ptr<AtomicFile> file;
+    std::unique_ptr<Imf::TiledOutputFile> out;
+    std::vector<std::string> names;
+    std::string path;
+    int channels = 0;
+    bool half_channels = true;
+    std::vector<Imath::half> halfbuf;
+
+    int levels() const override { return out->numLevels(); }
+
+    Status write_rows(int level, int y0, ConstImageView rows) override {
+        try {
+            const int tw = int(out->tileXSize()), th = int(out->tileYSize());
+            if (y0 % th != 0 || rows.width != out->levelWidth(level))
+                return {ErrorCode::Internal, "write_rows: rows not tile-aligned"};
+            // OpenEXR writes only slices of the channel's own type: convert to half
+            // here when the file stores half (round to nearest even, Imath's rule).
+            const char* data = reinterpret_cast<const char*>(rows.data);
+            size_t elem = sizeof(float), ys = sizeof(float) * rows.row_stride;
+            if (half_channels) {
+                const size_t n = size_t(rows.width) * size_t(channels);
+                halfbuf.resize(n * size_t(rows.height));
+                for (int y = 0; y < rows.height; ++y) {
+                    const float* src = rows.row(y);
+                    Imath::half* dst = halfbuf.data() + size_t(y) * n;
+                    for (size_t i = 0; i < n; ++i) dst[i] = Imath::half(src[i]);
+                }
+                data = reinterpret_cast<const char*>(halfbuf.data());
+                elem = sizeof(Imath::half);
+                ys = elem * n;
+            }
+            const size_t xs = elem * size_t(channels);
+            // The slice addresses pixel (x, y) of the level at base + x*xs + y*ys.
+            char* base = const_cast<char*>(data) - ptrdiff_t(size_t(y0) * ys);
+            Imf::FrameBuffer fb;
+            for (int c = 0; c < channels; ++c)
+                fb.insert(names[size_t(c)],
+                          Imf::Slice(half_channels ? Imf::HALF : Imf::FLOAT,
+                                     base + size_t(c) * elem, xs, ys));
+            out->setFrameBuffer(fb);
+            const int tx1 = (rows.width + tw - 1) / tw - 1;
+            const int ty = y0 / th;
+            out->writeTiles(0, tx1, ty, ty, level);
+        } catch (const std::exception& e) {
+            return {ErrorCode::OutputError, path + ": write failed: " + e.what()};
+        }
+        return {};
+    }
+
+    Status commit() override {
+        try {
+            out.reset();  // closes the file, writing the tile offset table
+        } catch (const std::exception& e) {
+            return {ErrorCode::OutputError, path + ": write failed: " + e.what()};
+        }
+        return file->commit();
+    }
+};
+
+}  // namespace
+
+bool supports_streaming_mips(const std::string& path) {
+    return detail::ends_with_ci(path, ".exr");
+}
+
+Result<std::unique_ptr<StreamingMipWriter>> StreamingMipWriter::create(
+    const std::string& path, int width, int height, int channels,
+    const TextureWriteOptions& opt) {
+    if (!supports_streaming_mips(path))
+        return Error{ErrorCode::InvalidArgument, path + ": streaming mip output is OpenEXR only"};
+    if (Status s = check_output_path(path); !s) return s;
+    auto comp = exr_compression(opt.compression);
+    if (!comp)
+        return Error{ErrorCode::InvalidArgument,
+                     "unknown OpenEXR compression '" + opt.compression +
+                         "' (none, rle, zips, zip, piz, pxr24, b44, b44a, dwaa, dwab)"};
+    Imf::PixelType pt;
+    switch (opt.type) {
+    case PixelType::Float: pt = Imf::FLOAT; break;
+    case PixelType::Half:
+    case PixelType::Auto: pt = Imf::HALF; break;
+    default:
+        return Error{ErrorCode::InvalidArgument,
+                     path + ": OpenEXR stores half or float, not " +
+                         std::string(to_string(opt.type))};
+    }
+    auto w = std::make_unique<ExrStreamingMipWriter>();
+    w->path = path;
+    w->channels = channels;
+    w->half_channels = pt == Imf::HALF;
+    static const char* rgba[] = {"R", "G", "B", "A"};
+    for (int c = 0; c < channels; ++c) {
+        std::string n;
+        if (opt.channel_names.size() == size_t(channels))
+            n = opt.channel_names[size_t(c)];
+        else if (channels == 1)
+            n = "Y";
+        else if (channels == 2)
+            n = c == 0 ? "Y" : "A";
+        else
+            n = c < 4 ? rgba[c] : "channel" + std::to_string(c);
+        w->names.push_back(n);
+    }
+    try {
+        Imf::Header header(width, height);
+        header.compression() = *comp;
+        header.lineOrder() = Imf::RANDOM_Y;
+        header.setTileDescription(Imf::TileDescription(unsigned(opt.tile_width),
+                                                       unsigned(opt.tile_height),
+                                                       opt.mipmapped ? Imf::MIPMAP_LEVELS
+                                                                     : Imf::ONE_LEVEL,
+                                                       Imf::ROUND_DOWN));
+        for (const auto& n : w->names) header.channels().insert(n, Imf::Channel(pt));
+        if (opt.mipmapped) header.insert("textureformat", Imf::StringAttribute("Plain Texture"));
+        for (const auto& [k, v] : opt.attributes)
+            if (k != "oiio:ColorSpace") header.insert(k, Imf::StringAttribute(v));
+        w->file = std::make_unique<AtomicFile>(path);
+        // OpenEXR compresses the tiles of one writeTiles call on its own thread pool.
+        if (Imf::globalThreadCount() == 0)
+            Imf::setGlobalThreadCount(int(std::max(1u, std::thread::hardware_concurrency())));
+        w->out = std::make_unique<Imf::TiledOutputFile>(w->file->temp_path().c_str(), header,
+                                                        Imf::globalThreadCount());
+    } catch (const std::exception& e) {
+        return Error{ErrorCode::OutputError, path + ": cannot create: " + e.what()};
+    }
+    return std::unique_ptr<StreamingMipWriter>(std::move(w));
+}
+
+}  // namespace texkit
