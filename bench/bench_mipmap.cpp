@@ -19,7 +19,8 @@ texkit::Image& source() {
     static texkit::Image img = [] {
         const int n = bench_size();
         texkit::Image im(n, n, 4);
-        for (size_t i = 0; i < im.size(); ++i) im.data()[i] = float((i * 2654435761u) & 1023) / 1023.f;
+        for (size_t i = 0; i < im.size(); ++i)
+            im.data()[i] = float((i * 2654435761u) & 1023) / 1023.f;
         return im;
     }();
     return img;
@@ -55,9 +56,17 @@ void BM_MipChain(benchmark::State& state, texkit::FilterKind filter) {
 
 BENCHMARK(BM_PlainCopy)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_MipChain, box, texkit::FilterKind::Box)
-    ->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK_CAPTURE(BM_MipChain, lanczos3, texkit::FilterKind::Lanczos3)
-    ->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK_CAPTURE(BM_MipChain, kaiser, texkit::FilterKind::Kaiser)
-    ->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK_MAIN();

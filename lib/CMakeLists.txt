@@ -34,4 +34,5 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/texkitConfigVersion
   COMPATIBILITY SameMajorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/texkitConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/texkitConfigVersion.cmake
+              ${PROJECT_SOURCE_DIR}/cmake/texkitTextures.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/texkit)

@@ -34,7 +34,8 @@ inline texkit::Image from_ascii(const std::string& rows) {
     if (!cur.empty()) r.push_back(cur);
     texkit::Image img(int(r[0].size()), int(r.size()), 1);
     for (size_t y = 0; y < r.size(); ++y)
-        for (size_t x = 0; x < r[y].size(); ++x) img.at(int(x), int(y), 0) = float(r[y][x] - '0') / 9.f;
+        for (size_t x = 0; x < r[y].size(); ++x)
+            img.at(int(x), int(y), 0) = float(r[y][x] - '0') / 9.f;
     return img;
 }
 
@@ -101,7 +102,9 @@ inline bool have_program(const std::string& name) {
     return std::system(("command -v " + name + " >/dev/null 2>&1").c_str()) == 0;
 }
 
-inline std::string quote(const std::string& s) { return "'" + s + "'"; }
+inline std::string quote(const std::string& s) {
+    return "'" + s + "'";
+}
 
 inline size_t count_lines(const std::string& s) {
     size_t n = 0;

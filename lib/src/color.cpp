@@ -30,7 +30,9 @@ std::string canonical_colorspace(std::string_view name) {
     return std::string(name);
 }
 
-bool is_data_colorspace(std::string_view name) { return canonical_colorspace(name) == "data"; }
+bool is_data_colorspace(std::string_view name) {
+    return canonical_colorspace(name) == "data";
+}
 
 double srgb_to_linear(double v) {
     const double a = std::fabs(v);
@@ -84,8 +86,7 @@ inline double decode(const Side& s, double v) {
 inline double encode(const Side& s, double v) {
     switch (s.curve) {
     case Curve::Srgb: return linear_to_srgb(v);
-    case Curve::Gamma:
-        return v < 0 ? -std::pow(-v, 1 / s.gamma) : std::pow(v, 1 / s.gamma);
+    case Curve::Gamma: return v < 0 ? -std::pow(-v, 1 / s.gamma) : std::pow(v, 1 / s.gamma);
     default: return v;
     }
 }
@@ -139,9 +140,15 @@ Result<ColorConverter> ColorConverter::create(std::string_view from_name,
     return cc;
 }
 
-bool ColorConverter::is_identity() const { return m_impl->identity; }
-const std::string& ColorConverter::from() const { return m_impl->from; }
-const std::string& ColorConverter::to() const { return m_impl->to; }
+bool ColorConverter::is_identity() const {
+    return m_impl->identity;
+}
+const std::string& ColorConverter::from() const {
+    return m_impl->from;
+}
+const std::string& ColorConverter::to() const {
+    return m_impl->to;
+}
 
 std::vector<float> ColorConverter::table(int levels) const {
     const Impl& m = *m_impl;
@@ -204,7 +211,8 @@ void ColorConverter::apply(float* pixels, size_t count, int channels,
     }
 }
 
-void ColorConverter::apply(ImageView image, int color_channels, const Executor& exec) const {
+void ColorConverter::apply(ImageView image, int color_channels,
+                           const Executor& exec) const {
     if (is_identity() || color_channels <= 0) return;
     exec.parallel_for(0, size_t(image.height), Executor::row_grain(size_t(image.width)),
                       [&](size_t y0, size_t y1) {

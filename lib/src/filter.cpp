@@ -115,7 +115,9 @@ float filter_radius(FilterKind kind) {
     return 0.5f;
 }
 
-float filter_eval(FilterKind kind, float x) { return float(eval_kernel(kind, x)); }
+float filter_eval(FilterKind kind, float x) {
+    return float(eval_kernel(kind, x));
+}
 
 AxisWeights make_axis_weights(int n_in, int n_out, FilterKind kind, WrapMode wrap) {
     AxisWeights w;
@@ -211,8 +213,8 @@ void resample_row(const float* src, float* dst, int channels, const AxisWeights&
     }
 }
 
-void weighted_row_sum(const float* const* rows, const float* weights, int taps,
-                      float* dst, size_t length) {
+void weighted_row_sum(const float* const* rows, const float* weights, int taps, float* dst,
+                      size_t length) {
     if (taps == 0) {
         std::fill(dst, dst + length, 0.f);
         return;
@@ -245,30 +247,31 @@ namespace {
 void box_2x2(ConstImageView src, ImageView dst, const Executor& exec) {
     const int C = src.channels;
     const size_t out_len = size_t(dst.width) * size_t(C);
-    exec.parallel_for(0, size_t(dst.height), Executor::row_grain(out_len), [&](size_t y0,
-                                                                                 size_t y1) {
-        for (size_t y = y0; y < y1; ++y) {
-            const float* a = src.row(int(2 * y));
-            const float* b = src.row(int(2 * y + 1));
-            float* o = dst.row(int(y));
-            for (int x = 0; x < dst.width; ++x) {
-                const float* a0 = a + size_t(2 * x) * C;
-                const float* b0 = b + size_t(2 * x) * C;
-                for (int c = 0; c < C; ++c) {
-                    const float h0 = 0.5f * a0[c] + 0.5f * a0[C + c];
-                    const float h1 = 0.5f * b0[c] + 0.5f * b0[C + c];
-                    o[size_t(x) * C + c] = 0.5f * h0 + 0.5f * h1;
-                }
-            }
-        }
-    });
+    exec.parallel_for(0, size_t(dst.height), Executor::row_grain(out_len),
+                      [&](size_t y0, size_t y1) {
+                          for (size_t y = y0; y < y1; ++y) {
+                              const float* a = src.row(int(2 * y));
+                              const float* b = src.row(int(2 * y + 1));
+                              float* o = dst.row(int(y));
+                              for (int x = 0; x < dst.width; ++x) {
+                                  const float* a0 = a + size_t(2 * x) * C;
+                                  const float* b0 = b + size_t(2 * x) * C;
+                                  for (int c = 0; c < C; ++c) {
+                                      const float h0 = 0.5f * a0[c] + 0.5f * a0[C + c];
+                                      const float h1 = 0.5f * b0[c] + 0.5f * b0[C + c];
+                                      o[size_t(x) * C + c] = 0.5f * h0 + 0.5f * h1;
+                                  }
+                              }
+                          }
+                      });
 }
 }  // namespace
 
 void resample(ConstImageView src, ImageView dst, FilterKind kind, WrapMode wrap_s,
               WrapMode wrap_t, const Executor& exec) {
     assert(src.channels == dst.channels);
-    if (kind == FilterKind::Box && src.width == 2 * dst.width && src.height == 2 * dst.height)
+    if (kind == FilterKind::Box && src.width == 2 * dst.width &&
+        src.height == 2 * dst.height)
         return box_2x2(src, dst, exec);
     const AxisWeights wx = make_axis_weights(src.width, dst.width, kind, wrap_s);
     const AxisWeights wy = make_axis_weights(src.height, dst.height, kind, wrap_t);
@@ -278,7 +281,8 @@ void resample(ConstImageView src, ImageView dst, FilterKind kind, WrapMode wrap_
     exec.parallel_for(0, size_t(src.height), Executor::row_grain(size_t(src.width)),
                       [&](size_t y0, size_t y1) {
                           for (size_t y = y0; y < y1; ++y)
-                              resample_row(src.row(int(y)), t.row(int(y)), src.channels, wx);
+                              resample_row(src.row(int(y)), t.row(int(y)), src.channels,
+                                           wx);
                       });
     exec.parallel_for(0, size_t(dst.height), Executor::row_grain(row_len),
                       [&](size_t y0, size_t y1) {

@@ -19,8 +19,8 @@ Result<Image> Image::create(int width, int height, int channels) {
                      "image size " + std::to_string(width) + "x" + std::to_string(height) +
                          "x" + std::to_string(channels) + " is not positive"};
     if (width > kMaxImageDimension || height > kMaxImageDimension)
-        return Error{ErrorCode::ResourceLimit, "image dimension over " +
-                                                   std::to_string(kMaxImageDimension)};
+        return Error{ErrorCode::ResourceLimit,
+                     "image dimension over " + std::to_string(kMaxImageDimension)};
     const unsigned __int128 n = (unsigned __int128)width * height * channels;
     if (n * sizeof(float) > std::numeric_limits<size_t>::max() / 2)
         return Error{ErrorCode::ResourceLimit, "image too large to address"};

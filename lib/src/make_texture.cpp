@@ -26,7 +26,9 @@ std::string hex64(uint64_t v) {
     return buf;
 }
 
-bool is_exr_path(const std::string& p) { return detail::ends_with_ci(p, ".exr"); }
+bool is_exr_path(const std::string& p) {
+    return detail::ends_with_ci(p, ".exr");
+}
 
 // OIIO's names for the spaces texkit writes into oiio:ColorSpace.
 std::string oiio_colorspace_name(const std::string& cs) {
@@ -100,7 +102,8 @@ Result<Plan> make_plan(const ImageInfo& info, const std::string& output,
     if (o.mip.normal_map) {
         if (info.channels < 3)
             return Error{ErrorCode::UnsupportedInput,
-                         info.path + ": --normal-map needs 3 or more channels, the file has " +
+                         info.path +
+                             ": --normal-map needs 3 or more channels, the file has " +
                              std::to_string(info.channels)};
         p.in_cs = p.out_cs = "data";
     } else {
@@ -124,11 +127,13 @@ Result<Plan> make_plan(const ImageInfo& info, const std::string& output,
     p.mipfile = !o.levels_as_files;
     if (p.mipfile && !format_supports_mipmaps(output))
         return Error{ErrorCode::InvalidArgument,
-                     output + ": this format cannot hold a mip chain; use .exr or .tif, or "
-                              "--levels-as-files for one file per level"};
+                     output +
+                         ": this format cannot hold a mip chain; use .exr or .tif, or "
+                         "--levels-as-files for one file per level"};
     p.levels = mip_level_count(info.width, info.height);
     if (o.mip.max_levels > 0) p.levels = std::min(p.levels, o.mip.max_levels);
-    if (o.tile_width < 1 || o.tile_height < 1 || o.tile_width > 8192 || o.tile_height > 8192)
+    if (o.tile_width < 1 || o.tile_height < 1 || o.tile_width > 8192 ||
+        o.tile_height > 8192)
         return Error{ErrorCode::InvalidArgument, "tile size must be 1..8192"};
     p.key = options_key(o, p.in_cs, p.out_cs, p.type, p.alpha);
     return p;
@@ -139,7 +144,9 @@ Result<Plan> make_plan(const ImageInfo& info, const std::string& output,
 class Decoder {
 public:
     Decoder(const ColorConverter& cc, const ImageInfo& info, bool normal_map, int alpha)
-        : m_cc(cc), m_normal(normal_map), m_alpha(alpha),
+        : m_cc(cc),
+          m_normal(normal_map),
+          m_alpha(alpha),
           m_color(color_channel_count(info.channels, alpha)) {
         if (!cc.is_identity() && !info.is_float &&
             (info.bits_per_sample == 8 || info.bits_per_sample == 16)) {
@@ -151,7 +158,8 @@ public:
         const int C = rows.channels;
         exec.parallel_for(0, size_t(rows.height), Executor::row_grain(size_t(rows.width)),
                           [&](size_t y0, size_t y1) {
-                              for (size_t y = y0; y < y1; ++y) apply_row(rows.row(int(y)), rows.width, C);
+                              for (size_t y = y0; y < y1; ++y)
+                                  apply_row(rows.row(int(y)), rows.width, C);
                           });
     }
 
@@ -159,7 +167,8 @@ private:
     void apply_row(float* r, int width, int C) const {
         if (m_normal) {
             for (int x = 0; x < width; ++x)
-                for (int c = 0; c < 3; ++c) r[size_t(x) * C + c] = 2.f * r[size_t(x) * C + c] - 1.f;
+                for (int c = 0; c < 3; ++c)
+                    r[size_t(x) * C + c] = 2.f * r[size_t(x) * C + c] - 1.f;
         } else if (!m_table.empty()) {
             const float scale = float(m_levels - 1);
             for (int x = 0; x < width; ++x)
@@ -208,12 +217,14 @@ void encode_level(ImageView img, const ColorConverter& to_out, bool normal_map, 
 
 }  // namespace
 
-const char* version() { return TEXKIT_VERSION_STRING; }
+const char* version() {
+    return TEXKIT_VERSION_STRING;
+}
 
 std::string level_file_name(const std::string& output, int level) {
     const fs::path p(output);
-    const std::string name = p.stem().string() + ".mip" + std::to_string(level) +
-                             p.extension().string();
+    const std::string name =
+        p.stem().string() + ".mip" + std::to_string(level) + p.extension().string();
     return (p.parent_path() / name).string();
 }
 
@@ -232,8 +243,8 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
                                               const Executor& exec,
                                               const ProgressCallback& progress) {
     const auto t_start = std::chrono::steady_clock::now();
-    if (Status s = check_output_path(o.levels_as_files ? level_file_name(output, 0) : output,
-                                     input);
+    if (Status s = check_output_path(
+            o.levels_as_files ? level_file_name(output, 0) : output, input);
         !s)
         return s;
     auto opened = ImageReader::open(input, o.limits);
@@ -266,9 +277,9 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
         if (existing && existing.value()->info().attribute("texkit:hash") == report.hash) {
             report.skipped = true;
             report.outputs.push_back(first_out);
-            report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() -
-                                                           t_start)
-                                 .count();
+            report.seconds =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start)
+                    .count();
             return report;
         }
     }
@@ -346,14 +357,16 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
     };
     std::vector<TileRows> tiles(size_t(p.levels));
     Status stream_status;
-    std::function<void(int, int, const float*)> on_row = [&](int l, int k, const float* row) {
+    std::function<void(int, int, const float*)> on_row = [&](int l, int k,
+                                                             const float* row) {
         if (!stream_status.ok()) return;
         const LevelSize sz = mip_level_size(W, H, l);
         if (l + 1 < p.levels) downs[size_t(l + 1)]->push_row(k, row);
         const int th = o.tile_height, t = k / th;
         TileRows& tr = tiles[size_t(l)];
         const int rows_here = std::min(th, sz.height - t * th);
-        if (!tr.buf[size_t(t)]) tr.buf[size_t(t)] = std::make_unique<Image>(sz.width, rows_here, C);
+        if (!tr.buf[size_t(t)])
+            tr.buf[size_t(t)] = std::make_unique<Image>(sz.width, rows_here, C);
         Image& b = *tr.buf[size_t(t)];
         std::copy(row, row + size_t(sz.width) * C, b.view().row(k - t * th));
         if (++tr.filled[size_t(t)] < rows_here) return;
@@ -419,7 +432,8 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
         if (coverage_on)
             for (int y = 0; y < rv.height; ++y)
                 for (int x = 0; x < W; ++x)
-                    if (rv.at(x, y, p.alpha) > o.mip.alpha_coverage_cutoff) ++coverage_above;
+                    if (rv.at(x, y, p.alpha) > o.mip.alpha_coverage_cutoff)
+                        ++coverage_above;
         // Linear, premultiplied working copy.
         ImageView lv = lin.view().rows(0, y1 - y0);
         std::copy(rv.data, rv.data + size_t(rv.height) * rv.row_stride, lv.data);
@@ -457,14 +471,15 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
         return Error{ErrorCode::NonFiniteData,
                      input + ": " + std::to_string(nonfinite.count) +
                          " non-finite values (NaN/Inf), the first at x=" +
-                         std::to_string(nonfinite.first_x) + " y=" +
-                         std::to_string(nonfinite.first_y) + " channel " +
+                         std::to_string(nonfinite.first_x) +
+                         " y=" + std::to_string(nonfinite.first_y) + " channel " +
                          std::to_string(nonfinite.first_channel) +
                          "; use --nan black or --nan neighbors to repair them"};
     report.nonfinite_repaired = nonfinite.count;
     if (nonfinite.count)
         report.warnings.push_back("repaired " + std::to_string(nonfinite.count) +
-                                  " non-finite values (" + std::string(to_string(o.nan)) + ")");
+                                  " non-finite values (" + std::string(to_string(o.nan)) +
+                                  ")");
 
     if (!p.mipfile) {
         WriteOptions wo;
@@ -489,8 +504,8 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
             filtered = down->take();
         } else {
             Image next(sz.width, sz.height, C);
-            resample(filtered.cview(), next.view(), o.mip.filter, o.mip.wrap_s, o.mip.wrap_t,
-                     exec);
+            resample(filtered.cview(), next.view(), o.mip.filter, o.mip.wrap_s,
+                     o.mip.wrap_t, exec);
             filtered = std::move(next);
         }
         Image stored(sz.width, sz.height, C);
@@ -517,7 +532,8 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
         if (!stream_status.ok()) return stream_status;
         for (int l = 1; l < p.levels; ++l)
             if (!downs[size_t(l)]->done())
-                return Error{ErrorCode::Internal, "level " + std::to_string(l) + " incomplete"};
+                return Error{ErrorCode::Internal,
+                             "level " + std::to_string(l) + " incomplete"};
         if (Status s = stream_writer->commit(); !s) return s;
         report.outputs.push_back(output);
     }

@@ -7,11 +7,16 @@ namespace texkit::detail {
 StreamingDownsampler::StreamingDownsampler(int width, int height, int channels,
                                            int out_width, int out_height, FilterKind filter,
                                            WrapMode wrap_s, WrapMode wrap_t, RowSink sink)
-    : m_width(width), m_height(height), m_channels(channels),
+    : m_width(width),
+      m_height(height),
+      m_channels(channels),
       m_wx(make_axis_weights(width, out_width, filter, wrap_s)),
-      m_wy(make_axis_weights(height, out_height, filter, wrap_t)), m_sink(std::move(sink)),
-      m_users(size_t(height)), m_missing(size_t(out_height)),
-      m_pending_users(size_t(height), 0), m_rows(size_t(height)) {
+      m_wy(make_axis_weights(height, out_height, filter, wrap_t)),
+      m_sink(std::move(sink)),
+      m_users(size_t(height)),
+      m_missing(size_t(out_height)),
+      m_pending_users(size_t(height), 0),
+      m_rows(size_t(height)) {
     if (!m_sink) m_out = Image(out_width, out_height, channels);
     for (int k = 0; k < out_height; ++k) {
         const int f = m_wy.first[size_t(k)], n = m_wy.count[size_t(k)];
@@ -52,13 +57,14 @@ void StreamingDownsampler::emit(const std::vector<int>& ready_in, const Executor
         }
     };
     if (exec)
-        exec->parallel_for(0, ready.size(), std::max<size_t>(1, Executor::row_grain(out_len)),
-                           sum_rows);
+        exec->parallel_for(0, ready.size(),
+                           std::max<size_t>(1, Executor::row_grain(out_len)), sum_rows);
     else
         sum_rows(0, ready.size());
     release(ready);
     if (m_sink)
-        for (size_t i = 0; i < ready.size(); ++i) m_sink(ready[i], scratch.get() + i * out_len);
+        for (size_t i = 0; i < ready.size(); ++i)
+            m_sink(ready[i], scratch.get() + i * out_len);
 }
 
 void StreamingDownsampler::release(const std::vector<int>& ready) {
@@ -80,12 +86,14 @@ void StreamingDownsampler::push(ConstImageView rows, const Executor& exec) {
     const size_t out_len = size_t(m_wx.n_out) * size_t(m_channels);
     // Horizontal pass on the new rows (only those some output row reads).
     for (int r = 0; r < n; ++r)
-        if (m_pending_users[size_t(y0 + r)] > 0) m_rows[size_t(y0 + r)].reset(new float[out_len]);
+        if (m_pending_users[size_t(y0 + r)] > 0)
+            m_rows[size_t(y0 + r)].reset(new float[out_len]);
     exec.parallel_for(0, size_t(n), Executor::row_grain(size_t(m_width)),
                       [&](size_t r0, size_t r1) {
                           for (size_t r = r0; r < r1; ++r) {
                               float* dst = m_rows[size_t(y0) + r].get();
-                              if (dst) resample_row(rows.row(int(r)), dst, m_channels, m_wx);
+                              if (dst)
+                                  resample_row(rows.row(int(r)), dst, m_channels, m_wx);
                           }
                       });
     std::vector<int> ready;

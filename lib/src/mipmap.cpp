@@ -125,7 +125,8 @@ double alpha_coverage(ConstImageView image, int alpha_channel, float cutoff, flo
     for (int y = 0; y < image.height; ++y) {
         const float* r = image.row(y);
         for (int x = 0; x < image.width; ++x)
-            if (std::min(1.f, r[size_t(x) * image.channels + alpha_channel] * scale) > cutoff)
+            if (std::min(1.f, r[size_t(x) * image.channels + alpha_channel] * scale) >
+                cutoff)
                 ++above;
     }
     return double(above) / double(image.pixel_count());
@@ -161,37 +162,38 @@ void finish_level(ConstImageView filtered, ImageView out, const MipmapOptions& o
     const int C = filtered.channels;
     const int pc = premult_channels(o, C);
     const size_t row_len = size_t(filtered.width) * size_t(C);
-    exec.parallel_for(
-        0, size_t(filtered.height), Executor::row_grain(row_len), [&](size_t y0, size_t y1) {
-            for (size_t y = y0; y < y1; ++y) {
-                const float* src = filtered.row(int(y));
-                float* dst = out.row(int(y));
-                if (dst != src) std::copy(src, src + row_len, dst);
-                for (int x = 0; x < filtered.width; ++x) {
-                    float* p = dst + size_t(x) * C;
-                    if (pc > 0) {
-                        const float a = p[o.alpha_channel];
-                        const float inv = a > 0.f ? 1.f / a : 0.f;
-                        for (int c = 0; c < pc; ++c) p[c] *= inv;
-                    }
-                    if (o.normal_map && C >= 3) {
-                        const float len = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
-                        if (len > 0.f) {
-                            p[0] /= len;
-                            p[1] /= len;
-                            p[2] /= len;
-                        } else {
-                            p[0] = p[1] = 0.f;
-                            p[2] = 1.f;
-                        }
-                    }
-                }
-            }
-        });
+    exec.parallel_for(0, size_t(filtered.height), Executor::row_grain(row_len),
+                      [&](size_t y0, size_t y1) {
+                          for (size_t y = y0; y < y1; ++y) {
+                              const float* src = filtered.row(int(y));
+                              float* dst = out.row(int(y));
+                              if (dst != src) std::copy(src, src + row_len, dst);
+                              for (int x = 0; x < filtered.width; ++x) {
+                                  float* p = dst + size_t(x) * C;
+                                  if (pc > 0) {
+                                      const float a = p[o.alpha_channel];
+                                      const float inv = a > 0.f ? 1.f / a : 0.f;
+                                      for (int c = 0; c < pc; ++c) p[c] *= inv;
+                                  }
+                                  if (o.normal_map && C >= 3) {
+                                      const float len = std::sqrt(
+                                          p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+                                      if (len > 0.f) {
+                                          p[0] /= len;
+                                          p[1] /= len;
+                                          p[2] /= len;
+                                      } else {
+                                          p[0] = p[1] = 0.f;
+                                          p[2] = 1.f;
+                                      }
+                                  }
+                              }
+                          }
+                      });
     if (o.alpha_coverage_cutoff > 0.f && coverage_target >= 0.0 && o.alpha_channel >= 0 &&
         o.alpha_channel < C) {
-        const float s = coverage_scale(out, o.alpha_channel, o.alpha_coverage_cutoff,
-                                       coverage_target);
+        const float s =
+            coverage_scale(out, o.alpha_channel, o.alpha_coverage_cutoff, coverage_target);
         for (int y = 0; y < out.height; ++y) {
             float* r = out.row(y);
             for (int x = 0; x < out.width; ++x) {
@@ -209,10 +211,10 @@ Result<std::vector<Image>> build_mip_chain(ConstImageView level0, const MipmapOp
         return Error{ErrorCode::InvalidArgument, "alpha channel index out of range"};
     const int C = level0.channels;
     const int pc = premult_channels(o, C);
-    const double coverage = o.alpha_coverage_cutoff > 0.f
-                                ? alpha_coverage(level0, o.alpha_channel,
-                                                 o.alpha_coverage_cutoff)
-                                : -1.0;
+    const double coverage =
+        o.alpha_coverage_cutoff > 0.f
+            ? alpha_coverage(level0, o.alpha_channel, o.alpha_coverage_cutoff)
+            : -1.0;
     // Premultiplied copy of level 0 when needed; otherwise filter straight from it.
     Image prem;
     ConstImageView prev = level0;

@@ -20,10 +20,15 @@ namespace OIIO = OIIO_NAMESPACE;
 
 namespace {
 const std::string kTexgen = TEXGEN_EXE;
-const std::string kSample = std::string(TEXKIT_SOURCE_DIR) + "/samples/checker_gradient.png";
+const std::string kSample =
+    std::string(TEXKIT_SOURCE_DIR) + "/samples/checker_gradient.png";
 
-RunResult texgen(const std::string& args) { return run(quote(kTexgen) + " " + args); }
-RunResult mipmap(const std::string& args) { return texgen("mipmap " + args); }
+RunResult texgen(const std::string& args) {
+    return run(quote(kTexgen) + " " + args);
+}
+RunResult mipmap(const std::string& args) {
+    return texgen("mipmap " + args);
+}
 
 // Level `level` of a texture as float, through OIIO directly.
 std::vector<float> read_level(const std::string& path, int level, int* w = nullptr,
@@ -62,7 +67,8 @@ std::string slurp(const std::string& p) {
 
 bool has_temp_files(const fs::path& dir) {
     for (auto& e : fs::directory_iterator(dir))
-        if (e.path().filename().string().find(".texkit-tmp") != std::string::npos) return true;
+        if (e.path().filename().string().find(".texkit-tmp") != std::string::npos)
+            return true;
     return false;
 }
 
@@ -82,10 +88,10 @@ void expect_clean_failure(const RunResult& r, int code, const std::string& name,
 TEST(TexgenMipmap, HelpDocumentsEveryOption) {
     auto r = texgen("mipmap --help");
     EXPECT_EQ(r.exit_code, 0);
-    for (const char* opt : {"--filter", "--wrap", "--swrap", "--twrap", "--colorspace",
-                            "--alpha-coverage", "--normal-map", "--nan", "--type",
-                            "--compression", "--tile", "--levels-as-files", "--update",
-                            "--json", "--threads", "lanczos3", "kaiser", "Default box"})
+    for (const char* opt :
+         {"--filter", "--wrap", "--swrap", "--twrap", "--colorspace", "--alpha-coverage",
+          "--normal-map", "--nan", "--type", "--compression", "--tile", "--levels-as-files",
+          "--update", "--json", "--threads", "lanczos3", "kaiser", "Default box"})
         EXPECT_NE(r.out.find(opt), std::string::npos) << opt;
     auto top = texgen("--help");
     EXPECT_EQ(top.exit_code, 0);
@@ -169,22 +175,28 @@ TEST(TexgenMipmap, AgreesWithMaketxOnEvenSizesAndKeepsTheMeanOnOddOnes) {
     // Linear float data, even size: box 2x2 averages, the two tools must agree.
     texkit::Image img = random_image(256, 128, 3, 42);
     write_float_exr(d.file("even.exr"), img);
-    ASSERT_EQ(mipmap(d.file("even.exr") + " -o " + d.file("ours.exr") + " -q --type float").exit_code, 0);
-    auto m = run("maketx --filter box --wrap clamp -d float " + d.file("even.exr") + " -o " +
-                 d.file("theirs.exr"));
+    ASSERT_EQ(mipmap(d.file("even.exr") + " -o " + d.file("ours.exr") + " -q --type float")
+                  .exit_code,
+              0);
+    auto m = run("maketx --filter box --wrap clamp -d float " + d.file("even.exr") +
+                 " -o " + d.file("theirs.exr"));
     ASSERT_EQ(m.exit_code, 0) << m.err;
     ASSERT_EQ(mip_levels(d.file("ours.exr")), mip_levels(d.file("theirs.exr")));
     for (int l = 0; l < mip_levels(d.file("ours.exr")); ++l) {
         auto a = read_level(d.file("ours.exr"), l), b = read_level(d.file("theirs.exr"), l);
         ASSERT_EQ(a.size(), b.size());
         double max_err = 0;
-        for (size_t i = 0; i < a.size(); ++i) max_err = std::max(max_err, double(std::fabs(a[i] - b[i])));
+        for (size_t i = 0; i < a.size(); ++i)
+            max_err = std::max(max_err, double(std::fabs(a[i] - b[i])));
         EXPECT_LT(max_err, 1e-5) << "level " << l;
     }
     // Odd size (57x43): every level keeps the image mean exactly (box area weights).
     texkit::Image odd = random_image(57, 43, 1, 7);
     write_float_exr(d.file("odd.exr"), odd);
-    ASSERT_EQ(mipmap(d.file("odd.exr") + " -o " + d.file("odd_tex.exr") + " -q --type float").exit_code, 0);
+    ASSERT_EQ(
+        mipmap(d.file("odd.exr") + " -o " + d.file("odd_tex.exr") + " -q --type float")
+            .exit_code,
+        0);
     const double mean = image_mean(odd.cview(), 0);
     for (int l = 1; l < mip_levels(d.file("odd_tex.exr")); ++l) {
         auto px = read_level(d.file("odd_tex.exr"), l);
@@ -254,7 +266,8 @@ TEST(TexgenMipmap, UpdateSkipsUpToDateOutputsAndRebuildsChangedOnes) {
 
 TEST(TexgenMipmap, LevelsAsFilesForPng) {
     TempDir d;
-    auto r = mipmap(quote(kSample) + " -o " + d.file("lv.png") + " --levels-as-files -q --max-levels 4");
+    auto r = mipmap(quote(kSample) + " -o " + d.file("lv.png") +
+                    " --levels-as-files -q --max-levels 4");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const int sizes[4][2] = {{1000, 750}, {500, 375}, {250, 187}, {125, 93}};
     for (int l = 0; l < 4; ++l) {
@@ -280,7 +293,10 @@ TEST(TexgenMipmap, NormalMapLevelsStayUnitLength) {
             for (int c = 0; c < 3; ++c) n.at(x, y, c) = 0.5f * v[c] / len + 0.5f;
         }
     write_float_exr(d.file("n.exr"), n);
-    ASSERT_EQ(mipmap(d.file("n.exr") + " -o " + d.file("nt.exr") + " -q --normal-map --type float").exit_code, 0);
+    ASSERT_EQ(mipmap(d.file("n.exr") + " -o " + d.file("nt.exr") +
+                     " -q --normal-map --type float")
+                  .exit_code,
+              0);
     for (int l = 1; l < 6; ++l) {
         auto px = read_level(d.file("nt.exr"), l);
         for (size_t i = 0; i < px.size(); i += 3) {
@@ -297,19 +313,26 @@ TEST(TexgenMipmapBadInput, MissingEmptyCorruptTruncatedAndDirectoryInputs) {
     const std::string out = d.file("o.exr");
     expect_clean_failure(mipmap(d.file("nope.png") + " -o " + out), 3, "nope.png", d, out);
     { std::ofstream(d.file("empty.png")); }
-    expect_clean_failure(mipmap(d.file("empty.png") + " -o " + out), 3, "empty.png", d, out);
+    expect_clean_failure(mipmap(d.file("empty.png") + " -o " + out), 3, "empty.png", d,
+                         out);
     { std::ofstream(d.file("junk.exr")) << "definitely not an exr file"; }
     expect_clean_failure(mipmap(d.file("junk.exr") + " -o " + out), 3, "junk.exr", d, out);
     fs::create_directory(d.file("adir"));
     expect_clean_failure(mipmap(d.file("adir") + " -o " + out), 3, "adir", d, out);
     const std::string full = slurp(kSample);
-    { std::ofstream(d.file("cut.png"), std::ios::binary) << full.substr(0, full.size() / 3); }
+    {
+        std::ofstream(d.file("cut.png"), std::ios::binary)
+            << full.substr(0, full.size() / 3);
+    }
     expect_clean_failure(mipmap(d.file("cut.png") + " -o " + out), 3, "cut.png", d, out);
 }
 
 TEST(TexgenMipmapBadInput, HugeDeclaredSizeIsRefusedBeforeAllocating) {
     TempDir d;
-    { std::ofstream(d.file("bomb.ppm")) << "P6\n1000000 1000000\n255\n" << std::string(99, 'x'); }
+    {
+        std::ofstream(d.file("bomb.ppm")) << "P6\n1000000 1000000\n255\n"
+                                          << std::string(99, 'x');
+    }
     const std::string out = d.file("o.exr");
     expect_clean_failure(mipmap(d.file("bomb.ppm") + " -o " + out), 6, "bomb.ppm", d, out);
     expect_clean_failure(mipmap(quote(kSample) + " -o " + out + " --max-pixels 1000"), 6,
@@ -328,7 +351,8 @@ TEST(TexgenMipmapBadInput, NonFiniteTexelsAreRefusedWithCountAndPosition) {
     EXPECT_NE(r.err.find("2 non-finite"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("x=7 y=4"), std::string::npos) << r.err;
     for (const char* policy : {"black", "neighbors"}) {
-        r = mipmap(d.file("nan.exr") + " -o " + out + " --nan " + policy + " -q --type float");
+        r = mipmap(d.file("nan.exr") + " -o " + out + " --nan " + policy +
+                   " -q --type float");
         ASSERT_EQ(r.exit_code, 0) << r.err;
         for (int l = 0; l < mip_levels(out); ++l)
             for (float v : read_level(out, l)) ASSERT_TRUE(std::isfinite(v)) << policy;
@@ -363,7 +387,9 @@ TEST(TexgenMipmapBadInput, BadOutputsAndOptions) {
     // --normal-map on a one-channel image: unsupported input.
     texkit::Image grey(4, 4, 1);
     write_float_exr(d.file("grey.exr"), grey);
-    EXPECT_EQ(mipmap(d.file("grey.exr") + " -o " + d.file("g.exr") + " --normal-map").exit_code, 3);
+    EXPECT_EQ(
+        mipmap(d.file("grey.exr") + " -o " + d.file("g.exr") + " --normal-map").exit_code,
+        3);
 }
 
 TEST(TexgenMipmapBadInput, FailureNeverClobbersThePreviousOutput) {
@@ -387,10 +413,17 @@ TEST(TexgenMipmap, StreamedExrChainEqualsTheInMemoryChain) {
     texkit::Image img = random_image(203, 97, 4, 17);
     for (size_t i = 3; i < img.size(); i += 4) img.data()[i] = 1.f;  // opaque alpha
     write_float_exr(d.file("in.exr"), img);
-    for (const char* opts : {"--filter lanczos3 --wrap repeat", "--filter box --swrap mirror",
-                             "--filter mitchell --wrap black"}) {
-        ASSERT_EQ(mipmap(d.file("in.exr") + " -o " + d.file("a.exr") + " -q --type float " + opts).exit_code, 0);
-        ASSERT_EQ(mipmap(d.file("in.exr") + " -o " + d.file("b.tif") + " -q --type float " + opts).exit_code, 0);
+    for (const char* opts :
+         {"--filter lanczos3 --wrap repeat", "--filter box --swrap mirror",
+          "--filter mitchell --wrap black"}) {
+        ASSERT_EQ(
+            mipmap(d.file("in.exr") + " -o " + d.file("a.exr") + " -q --type float " + opts)
+                .exit_code,
+            0);
+        ASSERT_EQ(
+            mipmap(d.file("in.exr") + " -o " + d.file("b.tif") + " -q --type float " + opts)
+                .exit_code,
+            0);
         ASSERT_EQ(mip_levels(d.file("a.exr")), mip_levels(d.file("b.tif")));
         for (int l = 0; l < mip_levels(d.file("a.exr")); ++l) {
             auto a = read_level(d.file("a.exr"), l), b = read_level(d.file("b.tif"), l);

@@ -14,7 +14,8 @@ TEST(Color, SrgbCurveMatchesIec61966) {
     EXPECT_NEAR(srgb_to_linear(0.5), 0.21404114, 1e-8);
     EXPECT_NEAR(srgb_to_linear(0.04045), 0.04045 / 12.92, 1e-12);
     EXPECT_NEAR(linear_to_srgb(0.5), 0.73535698, 1e-8);  // the "188 not 128" grey
-    for (double v = 0; v <= 1.0; v += 1.0 / 64) EXPECT_NEAR(linear_to_srgb(srgb_to_linear(v)), v, 1e-12);
+    for (double v = 0; v <= 1.0; v += 1.0 / 64)
+        EXPECT_NEAR(linear_to_srgb(srgb_to_linear(v)), v, 1e-12);
     EXPECT_NEAR(srgb_to_linear(-0.5), -srgb_to_linear(0.5), 1e-15);  // mirrored below 0
 }
 
@@ -85,7 +86,8 @@ TEST(Color, OcioConfigSpacesConvert) {
         "colorspaces:\n"
         "  - !<ColorSpace>\n    name: lin\n    isdata: false\n"
         "  - !<ColorSpace>\n    name: half\n    isdata: false\n"
-        "    to_scene_reference: !<MatrixTransform> {matrix: [2,0,0,0, 0,2,0,0, 0,0,2,0, 0,0,0,1]}\n",
+        "    to_scene_reference: !<MatrixTransform> {matrix: [2,0,0,0, 0,2,0,0, 0,0,2,0, "
+        "0,0,0,1]}\n",
         f);
     std::fclose(f);
     // texkit reads $OCIO once per process; ctest runs every test in its own process.

@@ -34,7 +34,8 @@ TEST(Filter, KernelsAreOneAtZeroAndVanishAtTheirRadius) {
 TEST(Filter, WeightsSumToOneAndStayInRange) {
     for (auto f : all_filters())
         for (auto w : {WrapMode::Clamp, WrapMode::Repeat, WrapMode::Mirror})
-            for (auto [in, out] : {std::pair{8, 4}, {5, 2}, {57, 28}, {3, 1}, {1, 1}, {4, 7}}) {
+            for (auto [in, out] :
+                 {std::pair{8, 4}, {5, 2}, {57, 28}, {3, 1}, {1, 1}, {4, 7}}) {
                 AxisWeights aw = make_axis_weights(in, out, f, w);
                 for (int i = 0; i < out; ++i) {
                     double s = 0;
@@ -94,7 +95,8 @@ TEST(Filter, ConstantStaysConstantUnderEveryFilterAndWrap) {
     for (size_t i = 0; i < src.size(); ++i) src.data()[i] = 0.7f;
     Executor exec(2);
     for (auto f : all_filters())
-        for (auto w : {WrapMode::Clamp, WrapMode::Repeat, WrapMode::Mirror, WrapMode::Black}) {
+        for (auto w :
+             {WrapMode::Clamp, WrapMode::Repeat, WrapMode::Mirror, WrapMode::Black}) {
             Image dst(18, 11, 3);
             resample(src.cview(), dst.view(), f, w, w, exec);
             for (int y = 0; y < dst.height(); ++y)
@@ -103,8 +105,8 @@ TEST(Filter, ConstantStaysConstantUnderEveryFilterAndWrap) {
                     // footprints tile the input) stays exact everywhere, wider kernels
                     // only away from the border.
                     const int m = int(std::ceil(filter_radius(f)));
-                    const bool border = x < m || y < m || x >= dst.width() - m ||
-                                        y >= dst.height() - m;
+                    const bool border =
+                        x < m || y < m || x >= dst.width() - m || y >= dst.height() - m;
                     if (w == WrapMode::Black && f != FilterKind::Box && border) continue;
                     ASSERT_NEAR(dst.at(x, y, 1), 0.7f, 2e-6)
                         << to_string(f) << " " << to_string(w) << " at " << x << "," << y;
@@ -117,7 +119,8 @@ TEST(Filter, BlackWrapDarkensOnlyTheBorder) {
     for (size_t i = 0; i < src.size(); ++i) src.data()[i] = 1.f;
     Image dst(4, 4, 1);
     Executor exec(1);
-    resample(src.cview(), dst.view(), FilterKind::Tent, WrapMode::Black, WrapMode::Black, exec);
+    resample(src.cview(), dst.view(), FilterKind::Tent, WrapMode::Black, WrapMode::Black,
+             exec);
     EXPECT_NEAR(dst.at(1, 1, 0), 1.f, 1e-6);
     EXPECT_NEAR(dst.at(0, 1, 0), 0.875f, 1e-6);  // the 1/8 tap outside reads black
     EXPECT_NEAR(dst.at(0, 0, 0), 0.875f * 0.875f, 1e-6);
@@ -126,10 +129,10 @@ TEST(Filter, BlackWrapDarkensOnlyTheBorder) {
 TEST(Filter, ResultsDoNotDependOnThreadCount) {
     Image src = texkit_test::random_image(301, 157, 4, 11);
     Image a(150, 78, 4), b(150, 78, 4);
-    resample(src.cview(), a.view(), FilterKind::Lanczos3, WrapMode::Repeat, WrapMode::Mirror,
-             Executor(1));
-    resample(src.cview(), b.view(), FilterKind::Lanczos3, WrapMode::Repeat, WrapMode::Mirror,
-             Executor(2));
+    resample(src.cview(), a.view(), FilterKind::Lanczos3, WrapMode::Repeat,
+             WrapMode::Mirror, Executor(1));
+    resample(src.cview(), b.view(), FilterKind::Lanczos3, WrapMode::Repeat,
+             WrapMode::Mirror, Executor(2));
     for (size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a.data()[i], b.data()[i]);
 }
 

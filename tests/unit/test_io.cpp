@@ -50,16 +50,21 @@ TEST(IO, EightBitPngIsSrgbAndStraightAlpha) {
 
 TEST(IO, ErrorsAreClassified) {
     TempDir d;
-    EXPECT_EQ(ImageReader::open(d.file("missing.png")).error().code, ErrorCode::InputNotFound);
+    EXPECT_EQ(ImageReader::open(d.file("missing.png")).error().code,
+              ErrorCode::InputNotFound);
     EXPECT_EQ(ImageReader::open(d.path().string()).error().code, ErrorCode::InputNotFound);
     { std::ofstream(d.file("empty.png")); }
     auto e = ImageReader::open(d.file("empty.png"));
     EXPECT_EQ(e.error().code, ErrorCode::InputUnreadable);
     EXPECT_NE(e.error().message.find("empty.png"), std::string::npos);
     { std::ofstream(d.file("text.png")) << "this is not a png\n"; }
-    EXPECT_EQ(ImageReader::open(d.file("text.png")).error().code, ErrorCode::InputUnreadable);
+    EXPECT_EQ(ImageReader::open(d.file("text.png")).error().code,
+              ErrorCode::InputUnreadable);
     // A header declaring 10^6 x 10^6 pixels is refused before any allocation.
-    { std::ofstream(d.file("bomb.ppm")) << "P6\n1000000 1000000\n255\n" << std::string(64, 'x'); }
+    {
+        std::ofstream(d.file("bomb.ppm")) << "P6\n1000000 1000000\n255\n"
+                                          << std::string(64, 'x');
+    }
     auto bomb = ImageReader::open(d.file("bomb.ppm"));
     ASSERT_FALSE(bomb);
     EXPECT_EQ(bomb.error().code, ErrorCode::ResourceLimit);
@@ -80,9 +85,11 @@ TEST(IO, TruncatedFileFailsOnRead) {
 TEST(IO, FailedWriteLeavesNoFileAndDoesNotClobber) {
     TempDir d;
     Image img(2, 2, 1);
-    EXPECT_EQ(write_image(d.file("nodir/a.exr"), img.cview()).code(), ErrorCode::OutputError);
+    EXPECT_EQ(write_image(d.file("nodir/a.exr"), img.cview()).code(),
+              ErrorCode::OutputError);
     EXPECT_EQ(write_image(d.path().string(), img.cview()).code(), ErrorCode::OutputError);
-    EXPECT_EQ(write_image(d.file("a.unknownext"), img.cview()).code(), ErrorCode::OutputError);
+    EXPECT_EQ(write_image(d.file("a.unknownext"), img.cview()).code(),
+              ErrorCode::OutputError);
     // Existing file kept when the write fails part-way (16 channels into PNG).
     { std::ofstream(d.file("keep.png")) << "old"; }
     Image wide(2, 2, 16);

@@ -53,7 +53,8 @@ TEST(Mipmap, SymmetricImageStaysSymmetricNoHalfTexelShift) {
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             const double dx = x + 0.5 - w / 2.0, dy = y + 0.5 - h / 2.0;
-            img.at(x, y, 0) = float(std::cos(dx * 0.4) * std::cos(dy * 0.3) + 0.01 * dx * dx);
+            img.at(x, y, 0) =
+                float(std::cos(dx * 0.4) * std::cos(dy * 0.3) + 0.01 * dx * dx);
         }
     for (auto f : all_filters()) {
         MipmapOptions o;
@@ -165,7 +166,8 @@ TEST(Mipmap, StreamingLevelOneEqualsInMemoryResample) {
     // The file pipeline builds level 1 from strips of rows; it must match resample()
     // exactly for every filter, wrap and odd size, whatever the strip height.
     for (auto f : all_filters())
-        for (auto wrap : {WrapMode::Clamp, WrapMode::Repeat, WrapMode::Mirror, WrapMode::Black})
+        for (auto wrap :
+             {WrapMode::Clamp, WrapMode::Repeat, WrapMode::Mirror, WrapMode::Black})
             for (auto [w, h] : {std::pair{37, 29}, {8, 3}, {5, 1}, {16, 12}}) {
                 Image src = random_image(w, h, 3, unsigned(w + h));
                 const LevelSize l1 = mip_level_size(w, h, 1);
@@ -181,8 +183,8 @@ TEST(Mipmap, StreamingLevelOneEqualsInMemoryResample) {
                     Image got = down.take();
                     for (size_t i = 0; i < ref.size(); ++i)
                         ASSERT_EQ(got.data()[i], ref.data()[i])
-                            << to_string(f) << " " << to_string(wrap) << " " << w << "x" << h
-                            << " strip " << strip;
+                            << to_string(f) << " " << to_string(wrap) << " " << w << "x"
+                            << h << " strip " << strip;
                 }
             }
 }

@@ -3,9 +3,8 @@
 #include <fcntl.h>
 #include <unistd.h>
 
-#include <cstdlib>
-
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <new>
 
@@ -14,7 +13,9 @@ namespace {
 FILE* g_diag = nullptr;
 }
 
-FILE* diag() { return g_diag ? g_diag : stderr; }
+FILE* diag() {
+    return g_diag ? g_diag : stderr;
+}
 
 void silence_library_stderr() {
     if (g_diag) return;
@@ -92,10 +93,13 @@ int run_guarded(const std::string& prog, const std::function<int()>& fn) {
 }
 
 ProgressBar::ProgressBar(std::string label, bool enabled)
-    : m_label(std::move(label)), m_enabled(enabled && isatty(STDERR_FILENO)),
+    : m_label(std::move(label)),
+      m_enabled(enabled && isatty(STDERR_FILENO)),
       m_start(std::chrono::steady_clock::now()) {}
 
-ProgressBar::~ProgressBar() { finish(); }
+ProgressBar::~ProgressBar() {
+    finish();
+}
 
 bool ProgressBar::update(float fraction) {
     if (!m_enabled) return true;
@@ -127,8 +131,9 @@ std::function<bool(float)> ProgressBar::callback() {
 }
 
 void add_threads_option(CLI::App& app, int* threads) {
-    app.add_option("--threads", *threads,
-                   "Worker threads (0 = one per core). Results are identical for any value.")
+    app.add_option(
+           "--threads", *threads,
+           "Worker threads (0 = one per core). Results are identical for any value.")
         ->check(CLI::Range(0, 1024));
 }
 

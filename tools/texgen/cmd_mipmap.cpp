@@ -1,10 +1,9 @@
 // texgen mipmap IN -o OUT: a tiled, mip-mapped texture (maketx's job), via
 // texkit::make_mipmap_texture.
-#include <nlohmann/json.hpp>
-
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 
 #include "common/cli.h"
 #include "subcommand.h"
@@ -44,8 +43,10 @@ bool parse_tile(const std::string& s, int* w, int* h) {
     int a = 0, b = 0;
     char x = 0;
     const int n = std::sscanf(s.c_str(), "%d%c%d", &a, &x, &b);
-    if (n == 1) b = a;
-    else if (n != 3 || (x != 'x' && x != 'X')) return false;
+    if (n == 1)
+        b = a;
+    else if (n != 3 || (x != 'x' && x != 'X'))
+        return false;
     *w = a;
     *h = b;
     return a > 0 && b > 0;
@@ -54,12 +55,16 @@ bool parse_tile(const std::string& s, int* w, int* h) {
 texkit::Status to_options(const MipmapArgs& a, texkit::MakeTextureOptions* o) {
     using texkit::ErrorCode;
     auto filter = texkit::parse_filter(a.filter);
-    if (!filter) return {ErrorCode::InvalidArgument, "unknown --filter '" + a.filter + "' (" + filter_names() + ")"};
+    if (!filter)
+        return {ErrorCode::InvalidArgument,
+                "unknown --filter '" + a.filter + "' (" + filter_names() + ")"};
     o->mip.filter = *filter;
     auto wrap_of = [&](const std::string& v, texkit::WrapMode* m) -> texkit::Status {
         if (v.empty()) return {};
         auto w = texkit::parse_wrap_mode(v);
-        if (!w) return {ErrorCode::InvalidArgument, "unknown wrap mode '" + v + "' (black|clamp|repeat|mirror)"};
+        if (!w)
+            return {ErrorCode::InvalidArgument,
+                    "unknown wrap mode '" + v + "' (black|clamp|repeat|mirror)"};
         *m = *w;
         return {};
     };
@@ -68,10 +73,14 @@ texkit::Status to_options(const MipmapArgs& a, texkit::MakeTextureOptions* o) {
     if (auto s = wrap_of(a.swrap, &o->mip.wrap_s); !s) return s;
     if (auto s = wrap_of(a.twrap, &o->mip.wrap_t); !s) return s;
     auto nan = texkit::parse_nan_policy(a.nan);
-    if (!nan) return {ErrorCode::InvalidArgument, "unknown --nan '" + a.nan + "' (refuse|black|neighbors)"};
+    if (!nan)
+        return {ErrorCode::InvalidArgument,
+                "unknown --nan '" + a.nan + "' (refuse|black|neighbors)"};
     o->nan = *nan;
     auto type = texkit::parse_pixel_type(a.type);
-    if (!type) return {ErrorCode::InvalidArgument, "unknown --type '" + a.type + "' (auto|uint8|uint16|half|float)"};
+    if (!type)
+        return {ErrorCode::InvalidArgument,
+                "unknown --type '" + a.type + "' (auto|uint8|uint16|half|float)"};
     o->type = *type;
     if (!parse_tile(a.tile, &o->tile_width, &o->tile_height))
         return {ErrorCode::InvalidArgument, "bad --tile '" + a.tile + "' (N or WxH)"};
@@ -107,7 +116,8 @@ int run_mipmap(const MipmapArgs& a) {
     if (auto s = to_options(a, &opts); !s) return fail(s);
     texkit::Executor exec(a.threads);
     texkit_cli::ProgressBar bar("mipmap", !a.quiet && !a.json);
-    auto result = texkit::make_mipmap_texture(a.input, a.output, opts, exec, bar.callback());
+    auto result =
+        texkit::make_mipmap_texture(a.input, a.output, opts, exec, bar.callback());
     bar.finish();
     if (!result) return fail(result.status());
     const auto& r = result.value();
@@ -115,30 +125,35 @@ int run_mipmap(const MipmapArgs& a) {
     if (a.json) {
         nlohmann::json levels = nlohmann::json::array();
         for (const auto& l : r.levels) levels.push_back({l.width, l.height});
-        nlohmann::json j = {{"status", r.skipped ? "up-to-date" : "ok"},
-                            {"input", a.input},
-                            {"outputs", r.outputs},
-                            {"levels", levels},
-                            {"filter", std::string(texkit::to_string(opts.mip.filter))},
-                            {"wrap", {std::string(texkit::to_string(opts.mip.wrap_s)),
-                                      std::string(texkit::to_string(opts.mip.wrap_t))}},
-                            {"colorspace", {{"input", r.input_colorspace},
-                                            {"output", r.output_colorspace}}},
-                            {"type", std::string(texkit::to_string(r.type))},
-                            {"alpha_channel", r.alpha_channel},
-                            {"premultiplied_output", r.output_premultiplied},
-                            {"nonfinite_repaired", r.nonfinite_repaired},
-                            {"hash", r.hash},
-                            {"seconds", r.seconds},
-                            {"threads", exec.threads()},
-                            {"warnings", r.warnings}};
+        nlohmann::json j = {
+            {"status", r.skipped ? "up-to-date" : "ok"},
+            {"input", a.input},
+            {"outputs", r.outputs},
+            {"levels", levels},
+            {"filter", std::string(texkit::to_string(opts.mip.filter))},
+            {"wrap",
+             {std::string(texkit::to_string(opts.mip.wrap_s)),
+              std::string(texkit::to_string(opts.mip.wrap_t))}},
+            {"colorspace",
+             {{"input", r.input_colorspace}, {"output", r.output_colorspace}}},
+            {"type", std::string(texkit::to_string(r.type))},
+            {"alpha_channel", r.alpha_channel},
+            {"premultiplied_output", r.output_premultiplied},
+            {"nonfinite_repaired", r.nonfinite_repaired},
+            {"hash", r.hash},
+            {"seconds", r.seconds},
+            {"threads", exec.threads()},
+            {"warnings", r.warnings}};
         std::cout << j.dump(2) << "\n";
     } else if (!a.quiet) {
         if (r.skipped)
-            std::printf("%s is up to date\n", r.outputs.empty() ? a.output.c_str() : r.outputs[0].c_str());
+            std::printf("%s is up to date\n",
+                        r.outputs.empty() ? a.output.c_str() : r.outputs[0].c_str());
         else
             std::printf("wrote %s (%zu levels, %dx%d, %.2f s)\n",
-                        r.outputs.size() == 1 ? r.outputs[0].c_str() : (a.output + " (one file per level)").c_str(),
+                        r.outputs.size() == 1
+                            ? r.outputs[0].c_str()
+                            : (a.output + " (one file per level)").c_str(),
                         r.levels.size(), r.levels[0].width, r.levels[0].height, r.seconds);
     }
     return texkit_cli::kExitOk;
@@ -146,16 +161,18 @@ int run_mipmap(const MipmapArgs& a) {
 
 std::function<int()> setup_mipmap(CLI::App& sub) {
     auto a = std::make_shared<MipmapArgs>();
-    sub.add_option("input", a->input, "Input image (any format OpenImageIO reads)")->required();
+    sub.add_option("input", a->input, "Input image (any format OpenImageIO reads)")
+        ->required();
     sub.add_option("-o,--output", a->output,
                    "Output texture: .exr or .tif (tiled, mip-mapped); other formats need "
                    "--levels-as-files")
         ->required();
-    sub.add_option("--filter", a->filter,
-                   "Downsampling filter: " + filter_names() +
-                       ". Default box: the exact area average of each 2x2 (polyphase 3-tap "
-                       "for odd sizes), mean-preserving, no ringing or negative HDR values, "
-                       "and what maketx uses; lanczos3/kaiser are sharper but ring");
+    sub.add_option(
+        "--filter", a->filter,
+        "Downsampling filter: " + filter_names() +
+            ". Default box: the exact area average of each 2x2 (polyphase 3-tap "
+            "for odd sizes), mean-preserving, no ringing or negative HDR values, "
+            "and what maketx uses; lanczos3/kaiser are sharper but ring");
     sub.add_option("--wrap", a->wrap,
                    "Wrap mode for both axes while filtering, recorded in the file for "
                    "renderers: black|clamp|repeat|mirror (default clamp)");
@@ -168,22 +185,25 @@ std::function<int()> setup_mipmap(CLI::App& sub) {
                    "Colour space written (default: the input's)");
     sub.add_option("--alpha-channel", a->alpha_channel,
                    "Alpha channel index, -1 for none (default: from the file)");
-    sub.add_option("--alpha-coverage", a->alpha_coverage,
-                   "Alpha-test cutoff in (0,1): scale each level's alpha so the fraction of "
-                   "texels above the cutoff stays level 0's (foliage does not thin out)");
+    sub.add_option(
+        "--alpha-coverage", a->alpha_coverage,
+        "Alpha-test cutoff in (0,1): scale each level's alpha so the fraction of "
+        "texels above the cutoff stays level 0's (foliage does not thin out)");
     sub.add_flag("--normal-map", a->normal_map,
                  "Input holds normals encoded 0.5n+0.5: decode, filter, renormalise, "
                  "re-encode; no colour conversion");
-    sub.add_option("--nan", a->nan,
-                   "Non-finite texels: refuse (error with count and first position), black, "
-                   "or neighbors (mean of the finite 8-neighbours in the same tile row)");
+    sub.add_option(
+        "--nan", a->nan,
+        "Non-finite texels: refuse (error with count and first position), black, "
+        "or neighbors (mean of the finite 8-neighbours in the same tile row)");
     sub.add_option("--type", a->type,
                    "Output pixel type: auto|uint8|uint16|half|float (auto: the input's; "
                    "8/16-bit become half in OpenEXR)");
     sub.add_option("--compression", a->compression,
                    "Output compression (zip, none, piz, dwaa, lzw, ...)");
     sub.add_option("--tile", a->tile, "Tile size N or WxH");
-    sub.add_option("--max-levels", a->max_levels, "Stop after this many levels (0: to 1x1)");
+    sub.add_option("--max-levels", a->max_levels,
+                   "Stop after this many levels (0: to 1x1)");
     sub.add_flag("--levels-as-files", a->levels_as_files,
                  "Write each level as its own file NAME.mipN.EXT (for PNG/JPEG)");
     sub.add_flag("--update", a->update,

@@ -25,7 +25,7 @@ std::string_view to_string(FilterKind kind);  // "box", "tent", "mitchell", ...
 // All kinds in a stable order, for --help texts and sweeps.
 const std::vector<FilterKind>& all_filters();
 
-float filter_radius(FilterKind kind);   // support half-width in output texels
+float filter_radius(FilterKind kind);         // support half-width in output texels
 float filter_eval(FilterKind kind, float x);  // un-normalised kernel value at x
 
 // Precomputed weights for resampling one axis from n_in to n_out texels. Output texel
@@ -34,9 +34,9 @@ float filter_eval(FilterKind kind, float x);  // un-normalised kernel value at x
 // they are dropped without renormalising (the outside reads as zero).
 struct AxisWeights {
     int n_in = 0, n_out = 0;
-    std::vector<int> first;    // per output: offset into taps
-    std::vector<int> count;    // per output: number of taps
-    std::vector<int> index;    // input texel index of each tap, in [0, n_in)
+    std::vector<int> first;  // per output: offset into taps
+    std::vector<int> count;  // per output: number of taps
+    std::vector<int> index;  // input texel index of each tap, in [0, n_in)
     std::vector<float> weight;
 };
 AxisWeights make_axis_weights(int n_in, int n_out, FilterKind kind, WrapMode wrap);
@@ -51,7 +51,7 @@ void resample(ConstImageView src, ImageView dst, FilterKind kind, WrapMode wrap_
 // w.n_in texels into dst row of w.n_out texels, `channels` interleaved).
 void resample_row(const float* src, float* dst, int channels, const AxisWeights& w);
 // dst = sum_k weight_k * rows_k over `length` floats.
-void weighted_row_sum(const float* const* rows, const float* weights, int taps,
-                      float* dst, size_t length);
+void weighted_row_sum(const float* const* rows, const float* weights, int taps, float* dst,
+                      size_t length);
 
 }  // namespace texkit

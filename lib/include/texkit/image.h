@@ -31,12 +31,18 @@ struct BasicImageView {
 
     BasicImageView() = default;
     BasicImageView(T* d, int w, int h, int c, size_t stride = 0)
-        : data(d), width(w), height(h), channels(c),
+        : data(d),
+          width(w),
+          height(h),
+          channels(c),
           row_stride(stride ? stride : size_t(w) * size_t(c)) {}
     // A mutable view converts to a const one.
     template <class U, class = std::enable_if_t<std::is_same_v<T, const U>>>
     BasicImageView(const BasicImageView<U>& o)
-        : data(o.data), width(o.width), height(o.height), channels(o.channels),
+        : data(o.data),
+          width(o.width),
+          height(o.height),
+          channels(o.channels),
           row_stride(o.row_stride) {}
 
     bool empty() const { return width <= 0 || height <= 0 || channels <= 0; }

@@ -39,7 +39,7 @@ struct ImageInfo {
     int miplevels = 1;                 // of subimage 0
     bool tiled = false;
     std::vector<std::pair<std::string, std::string>> attributes;  // string metadata
-    std::string attribute(std::string_view name) const;  // "" when absent
+    std::string attribute(std::string_view name) const;           // "" when absent
 };
 
 // The colour space texkit assumes for a file: its tag where it has one ("sRGB",
@@ -72,13 +72,12 @@ public:
 
 // Reads subimage `subimage`, mip level `miplevel` entirely as float.
 Result<Image> read_image(const std::string& path, ImageInfo* info = nullptr,
-                         const ReadLimits& limits = {}, int subimage = 0,
-                         int miplevel = 0);
+                         const ReadLimits& limits = {}, int subimage = 0, int miplevel = 0);
 
 struct WriteOptions {
-    PixelType type = PixelType::Auto;  // Auto: half for EXR, uint8 for 8-bit formats
-    std::string compression;           // "" = format default ("zip" for EXR/TIFF)
-    int tile = 0;                      // 0: scanline file; else square tiles
+    PixelType type = PixelType::Auto;        // Auto: half for EXR, uint8 for 8-bit formats
+    std::string compression;                 // "" = format default ("zip" for EXR/TIFF)
+    int tile = 0;                            // 0: scanline file; else square tiles
     std::vector<std::string> channel_names;  // default R,G,B,A / Y,A / channelN
     int alpha_channel = -1;
     bool alpha_premultiplied = false;  // false: colour is straight (unassociated)

@@ -44,8 +44,8 @@ struct MipmapOptions {
     FilterKind filter = FilterKind::Box;
     WrapMode wrap_s = WrapMode::Clamp;  // horizontal
     WrapMode wrap_t = WrapMode::Clamp;  // vertical
-    int alpha_channel = -1;    // index of alpha, -1 for none
-    bool premultiply = true;   // input has straight alpha: filter colour * alpha
+    int alpha_channel = -1;             // index of alpha, -1 for none
+    bool premultiply = true;            // input has straight alpha: filter colour * alpha
     // Alpha-test coverage preservation: > 0 enables. Each level's alpha is scaled so
     // that the fraction of texels with alpha > cutoff equals level 0's.
     float alpha_coverage_cutoff = 0.f;

@@ -26,16 +26,16 @@ namespace texkit {
 using ProgressCallback = std::function<bool(float fraction)>;
 
 struct MakeTextureOptions {
-    MipmapOptions mip;              // filter, wrap, coverage, normal_map, max_levels
+    MipmapOptions mip;  // filter, wrap, coverage, normal_map, max_levels
     NanPolicy nan = NanPolicy::Refuse;
     std::string colorspace;         // input space; "" = from the file (default_colorspace)
     std::string output_colorspace;  // "" = the input's; linear for OpenEXR outputs
     PixelType type = PixelType::Auto;  // Auto: the input's type (8/16-bit -> half in EXR)
     std::string compression = "zip";
     int tile_width = 64, tile_height = 64;
-    bool levels_as_files = false;   // one file per level: NAME.mipN.EXT
-    bool update = false;            // skip when OUT carries the same texkit:hash
-    int alpha_channel = -2;         // -2: from the file, -1: no alpha, else the index
+    bool levels_as_files = false;  // one file per level: NAME.mipN.EXT
+    bool update = false;           // skip when OUT carries the same texkit:hash
+    int alpha_channel = -2;        // -2: from the file, -1: no alpha, else the index
     ReadLimits limits;
 };
 

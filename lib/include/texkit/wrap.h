@@ -13,8 +13,8 @@ namespace texkit {
 enum class WrapMode { Black, Clamp, Repeat, Mirror };
 
 std::optional<WrapMode> parse_wrap_mode(std::string_view name);
-std::string_view to_string(WrapMode mode);       // "black", "clamp", "repeat", "mirror"
-std::string_view to_oiio_name(WrapMode mode);    // "black", "clamp", "periodic", "mirror"
+std::string_view to_string(WrapMode mode);     // "black", "clamp", "repeat", "mirror"
+std::string_view to_oiio_name(WrapMode mode);  // "black", "clamp", "periodic", "mirror"
 
 // Maps texel index i onto [0, n). Returns -1 for Black outside the image (the texel
 // reads as zero). n must be >= 1.

@@ -501,7 +501,8 @@ Result<EnvJobResult> run_env_conversion(const EnvConvertJob& job, const Executor
 
     res.size = job.size > 0 ? job.size : auto_env_size(env.value(), job.to);
     if (job.to == EnvProjection::LatLong && res.size % 2) ++res.size;
-    res.report = env_conversion_report(env.value(), job.to, res.size, job.convert, exec);
+    if (job.report || job.dry_run)
+        res.report = env_conversion_report(env.value(), job.to, res.size, job.convert, exec);
     if (job.dry_run) return res;
 
     auto out = convert_env(env.value(), job.to, res.size, job.convert, exec);

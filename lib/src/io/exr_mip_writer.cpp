@@ -1,20 +1,19 @@
 // StreamingMipWriter over the OpenEXR API (OIIO's EXR writer wants levels in order,
 // which forces a whole level to be held; OpenEXR itself takes tiles of any level in
 // any order with RANDOM_Y line order).
+#include <Imath/half.h>
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfCompression.h>
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfStringAttribute.h>
+#include <OpenEXR/ImfThreading.h>
 #include <OpenEXR/ImfTileDescription.h>
 #include <OpenEXR/ImfTiledOutputFile.h>
-#include <OpenEXR/ImfThreading.h>
-
-#include <Imath/half.h>
 
 #include <algorithm>
-#include <vector>
 #include <thread>
+#include <vector>
 
 #include "texkit/io.h"
 #include "util.h"
@@ -108,7 +107,8 @@ Result<std::unique_ptr<StreamingMipWriter>> StreamingMipWriter::create(
     const std::string& path, int width, int height, int channels,
     const TextureWriteOptions& opt) {
     if (!supports_streaming_mips(path))
-        return Error{ErrorCode::InvalidArgument, path + ": streaming mip output is OpenEXR only"};
+        return Error{ErrorCode::InvalidArgument,
+                     path + ": streaming mip output is OpenEXR only"};
     if (Status s = check_output_path(path); !s) return s;
     auto comp = exr_compression(opt.compression);
     if (!comp)
@@ -146,21 +146,21 @@ Result<std::unique_ptr<StreamingMipWriter>> StreamingMipWriter::create(
         Imf::Header header(width, height);
         header.compression() = *comp;
         header.lineOrder() = Imf::RANDOM_Y;
-        header.setTileDescription(Imf::TileDescription(unsigned(opt.tile_width),
-                                                       unsigned(opt.tile_height),
-                                                       opt.mipmapped ? Imf::MIPMAP_LEVELS
-                                                                     : Imf::ONE_LEVEL,
-                                                       Imf::ROUND_DOWN));
+        header.setTileDescription(Imf::TileDescription(
+            unsigned(opt.tile_width), unsigned(opt.tile_height),
+            opt.mipmapped ? Imf::MIPMAP_LEVELS : Imf::ONE_LEVEL, Imf::ROUND_DOWN));
         for (const auto& n : w->names) header.channels().insert(n, Imf::Channel(pt));
-        if (opt.mipmapped) header.insert("textureformat", Imf::StringAttribute("Plain Texture"));
+        if (opt.mipmapped)
+            header.insert("textureformat", Imf::StringAttribute("Plain Texture"));
         for (const auto& [k, v] : opt.attributes)
             if (k != "oiio:ColorSpace") header.insert(k, Imf::StringAttribute(v));
         w->file = std::make_unique<AtomicFile>(path);
         // OpenEXR compresses the tiles of one writeTiles call on its own thread pool.
         if (Imf::globalThreadCount() == 0)
-            Imf::setGlobalThreadCount(int(std::max(1u, std::thread::hardware_concurrency())));
-        w->out = std::make_unique<Imf::TiledOutputFile>(w->file->temp_path().c_str(), header,
-                                                        Imf::globalThreadCount());
+            Imf::setGlobalThreadCount(
+                int(std::max(1u, std::thread::hardware_concurrency())));
+        w->out = std::make_unique<Imf::TiledOutputFile>(w->file->temp_path().c_str(),
+                                                        header, Imf::globalThreadCount());
     } catch (const std::exception& e) {
         return Error{ErrorCode::OutputError, path + ": cannot create: " + e.what()};
     }

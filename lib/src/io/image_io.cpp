@@ -32,7 +32,9 @@ std::string first_line(std::string s) {
     return s;
 }
 
-std::string oiio_global_error() { return first_line(OIIO::geterror()); }
+std::string oiio_global_error() {
+    return first_line(OIIO::geterror());
+}
 
 OIIO::TypeDesc to_oiio(PixelType t) {
     switch (t) {
@@ -135,8 +137,8 @@ public:
         if (y0 == y1) return {};
         const OIIO::TypeDesc t = to_oiio(type);
         if (m_spec.tile_width > 0)
-            return read_tiled_rows(y0, y1, t, dst,
-                                   OIIO::stride_t(m_spec.width) * m_info.channels * t.size());
+            return read_tiled_rows(
+                y0, y1, t, dst, OIIO::stride_t(m_spec.width) * m_info.channels * t.size());
         if (!in->read_scanlines(subimage, miplevel, m_spec.y + y0, m_spec.y + y1, 0, 0,
                                 m_info.channels, t, dst))
             return read_error(y0, y1);
@@ -200,8 +202,8 @@ OIIO::ImageSpec make_spec(int w, int h, int channels, PixelType type,
                           const std::vector<std::string>& names, int alpha,
                           bool alpha_premultiplied) {
     OIIO::ImageSpec spec(w, h, channels, to_oiio(resolve_type(type, path)));
-    spec.channelnames = names.size() == size_t(channels) ? names
-                                                         : default_channel_names(channels, alpha);
+    spec.channelnames =
+        names.size() == size_t(channels) ? names : default_channel_names(channels, alpha);
     spec.alpha_channel = alpha;
     if (alpha >= 0 && !alpha_premultiplied) spec.attribute("oiio:UnassociatedAlpha", 1);
     if (!compression.empty())
@@ -260,7 +262,8 @@ Result<std::unique_ptr<ImageReader>> ImageReader::open(const std::string& path,
                                                        const ReadLimits& limits) {
     std::error_code ec;
     const auto st = fs::status(path, ec);
-    if (ec || !fs::exists(st)) return Error{ErrorCode::InputNotFound, path + ": no such file"};
+    if (ec || !fs::exists(st))
+        return Error{ErrorCode::InputNotFound, path + ": no such file"};
     if (fs::is_directory(st))
         return Error{ErrorCode::InputNotFound, path + ": is a directory, not an image"};
     if (fs::is_regular_file(st) && fs::file_size(path, ec) == 0)
@@ -284,7 +287,8 @@ Result<std::unique_ptr<ImageReader>> ImageReader::open(const std::string& path,
                                                      std::to_string(spec.width) + "x" +
                                                      std::to_string(spec.height) + ")"};
     if (spec.depth > 1)
-        return Error{ErrorCode::UnsupportedInput, path + ": volume images are not supported"};
+        return Error{ErrorCode::UnsupportedInput,
+                     path + ": volume images are not supported"};
     if (spec.nchannels <= 0 || spec.nchannels > limits.max_channels)
         return Error{ErrorCode::UnsupportedInput,
                      path + ": " + std::to_string(spec.nchannels) + " channels (1 to " +
@@ -374,8 +378,8 @@ Status AtomicFile::commit() {
     ::umask(mask);
     ::chmod(m_temp.c_str(), 0666 & ~mask);
     if (::rename(m_temp.c_str(), m_path.c_str()) != 0)
-        return output_error(m_path, std::string("cannot rename into place: ") +
-                                        std::strerror(errno));
+        return output_error(
+            m_path, std::string("cannot rename into place: ") + std::strerror(errno));
     m_committed = true;
     return {};
 }
@@ -397,7 +401,8 @@ Status write_views(const std::string& path, const std::vector<ConstImageView>& i
         OIIO::ImageSpec spec =
             make_spec(img.width, img.height, img.channels, opt.type, path, opt.compression,
                       opt.channel_names, opt.alpha_channel, opt.alpha_premultiplied);
-        if (opt.tile > 0 && out->supports("tiles")) spec.tile_width = spec.tile_height = opt.tile;
+        if (opt.tile > 0 && out->supports("tiles"))
+            spec.tile_width = spec.tile_height = opt.tile;
         for (const auto& [k, v] : opt.attributes) spec.attribute(k, v);
         for (const auto& [k, v] : opt.float_attributes) spec.attribute(k, v);
         for (const auto& [k, v] : opt.int_attributes) spec.attribute(k, v);
@@ -409,20 +414,24 @@ Status write_views(const std::string& path, const std::vector<ConstImageView>& i
     if (!ok) return output_error(path, "cannot create: " + first_line(out->geterror()));
     for (size_t i = 0; i < images.size(); ++i) {
         const auto& img = images[i];
-        if (i > 0 && !out->open(file.temp_path(), specs[i], OIIO::ImageOutput::AppendSubimage))
-            return output_error(path, "cannot add subimage: " + first_line(out->geterror()));
+        if (i > 0 &&
+            !out->open(file.temp_path(), specs[i], OIIO::ImageOutput::AppendSubimage))
+            return output_error(path,
+                                "cannot add subimage: " + first_line(out->geterror()));
         const OIIO::stride_t xs = OIIO::stride_t(img.channels) * 4;
         const OIIO::stride_t ys = OIIO::stride_t(img.row_stride) * 4;
         if (!out->write_image(OIIO::TypeDesc::FLOAT, img.data, xs, ys))
             return output_error(path, "write failed: " + first_line(out->geterror()));
     }
-    if (!out->close()) return output_error(path, "write failed: " + first_line(out->geterror()));
+    if (!out->close())
+        return output_error(path, "write failed: " + first_line(out->geterror()));
     out.reset();
     return file.commit();
 }
 }  // namespace
 
-Status write_image(const std::string& path, ConstImageView image, const WriteOptions& options) {
+Status write_image(const std::string& path, ConstImageView image,
+                   const WriteOptions& options) {
     return write_views(path, {image}, options);
 }
 
@@ -467,7 +476,8 @@ public:
         const auto mode = out->supports("mipmap") ? OIIO::ImageOutput::AppendMIPLevel
                                                   : OIIO::ImageOutput::AppendSubimage;
         if (!out->open(file->temp_path(), s, mode))
-            return output_error(path, "cannot add mip level: " + first_line(out->geterror()));
+            return output_error(path,
+                                "cannot add mip level: " + first_line(out->geterror()));
         const OIIO::stride_t xs = OIIO::stride_t(level.channels) * 4;
         const OIIO::stride_t ys = OIIO::stride_t(level.row_stride) * 4;
         if (!out->write_image(OIIO::TypeDesc::FLOAT, level.data, xs, ys))

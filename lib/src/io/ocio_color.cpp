@@ -59,15 +59,14 @@ Result<std::shared_ptr<const OcioProcessor>> make_ocio_processor(const std::stri
                      "unknown colour space '" + (from == "linear" ? to : from) + "' (" +
                          why + "; built-in spaces are srgb, linear, data, gammaN)"};
     try {
-        auto proc = config->getProcessor(resolve(from).c_str(),
-                                         resolve(to).c_str());
+        auto proc = config->getProcessor(resolve(from).c_str(), resolve(to).c_str());
         auto p = std::make_shared<OcioProcessor>();
         p->cpu = proc->getOptimizedCPUProcessor(OCIO::BIT_DEPTH_F32, OCIO::BIT_DEPTH_F32,
                                                 OCIO::OPTIMIZATION_DEFAULT);
         return std::shared_ptr<const OcioProcessor>(p);
     } catch (const OCIO::Exception& e) {
-        return Error{ErrorCode::InvalidArgument,
-                     "OpenColorIO cannot convert '" + from + "' to '" + to + "': " + e.what()};
+        return Error{ErrorCode::InvalidArgument, "OpenColorIO cannot convert '" + from +
+                                                     "' to '" + to + "': " + e.what()};
     }
 }
 

@@ -2,6 +2,7 @@
 // docs/sat-format.md, docs/sampling.md).
 #include "texkit/texture_files.h"
 
+#include <Imath/half.h>
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfCompression.h>
 #include <OpenEXR/ImfFrameBuffer.h>
@@ -13,7 +14,6 @@
 #include <OpenEXR/ImfTestFile.h>
 #include <OpenEXR/ImfTiledInputFile.h>
 #include <OpenEXR/ImfTiledOutputFile.h>
-#include <Imath/half.h>
 
 #include <algorithm>
 #include <chrono>
@@ -115,7 +115,8 @@ Status check_input(const std::string& path) {
     if (!fs::exists(path, ec)) return {ErrorCode::InputNotFound, path + ": no such file"};
     if (fs::is_directory(path, ec))
         return {ErrorCode::InputNotFound, path + ": is a directory, not a file"};
-    if (fs::file_size(path, ec) == 0) return {ErrorCode::InputUnreadable, path + ": empty file"};
+    if (fs::file_size(path, ec) == 0)
+        return {ErrorCode::InputUnreadable, path + ": empty file"};
     return {};
 }
 
@@ -194,16 +195,16 @@ Status write_ripmap_exr(const std::string& path, const Ripmap& rip,
                     }
                     for (int c = 0; c < C; ++c)
                         fb.insert(names[size_t(c)],
-                                  Imf::Slice::Make(type, base + es * size_t(c), dw,
-                                                   es * size_t(C),
-                                                   is_half ? es * size_t(C) * size_t(l.width)
-                                                        : sizeof(float) * l.row_stride));
+                                  Imf::Slice::Make(
+                                      type, base + es * size_t(c), dw, es * size_t(C),
+                                      is_half ? es * size_t(C) * size_t(l.width)
+                                              : sizeof(float) * l.row_stride));
                 } else {
                     // Not in the band: every row reads the same zero row (y stride 0;
                     // OpenEXR needs a non-zero x stride).
                     const size_t es = is_half ? sizeof(Imath::half) : sizeof(float);
                     const char* z = is_half ? reinterpret_cast<const char*>(zero_h.data())
-                                         : reinterpret_cast<const char*>(zero_f.data());
+                                            : reinterpret_cast<const char*>(zero_f.data());
                     for (int c = 0; c < C; ++c)
                         fb.insert(names[size_t(c)],
                                   Imf::Slice(type, const_cast<char*>(z) + es * size_t(c),
@@ -232,8 +233,9 @@ Result<Ripmap> read_ripmap_exr(const std::string& path, const ReadLimits& limits
         Imf::TiledInputFile in(path.c_str());
         const Imf::TileDescription td = in.header().tileDescription();
         if (td.mode != Imf::RIPMAP_LEVELS)
-            return Error{ErrorCode::UnsupportedInput,
-                         path + ": not a rip-map (OpenEXR level mode is not RIPMAP_LEVELS)"};
+            return Error{
+                ErrorCode::UnsupportedInput,
+                path + ": not a rip-map (OpenEXR level mode is not RIPMAP_LEVELS)"};
         if (td.roundingMode != Imf::ROUND_DOWN)
             return Error{ErrorCode::UnsupportedInput,
                          path + ": rip-map levels round up; texkit needs ROUND_DOWN"};
@@ -249,8 +251,8 @@ Result<Ripmap> read_ripmap_exr(const std::string& path, const ReadLimits& limits
                                                        std::to_string(H) +
                                                        " is over the pixel limit"};
         int delta = 1 << 30;
-        if (const auto* a = in.header().findTypedAttribute<Imf::IntAttribute>(
-                "texkit:ripmapMaxDelta"))
+        if (const auto* a =
+                in.header().findTypedAttribute<Imf::IntAttribute>("texkit:ripmapMaxDelta"))
             delta = std::max(0, a->value());
         const int nx = in.numXLevels(), ny = in.numYLevels();
         std::vector<Image> levels(size_t(nx) * size_t(ny));
@@ -258,7 +260,8 @@ Result<Ripmap> read_ripmap_exr(const std::string& path, const ReadLimits& limits
             for (int i = 0; i < nx; ++i) {
                 if (!ripmap_level_kept(i, j, nx, ny, delta)) continue;
                 const Imath::Box2i ldw = in.dataWindowForLevel(i, j);
-                auto img = Image::create(ldw.max.x - ldw.min.x + 1, ldw.max.y - ldw.min.y + 1, C);
+                auto img =
+                    Image::create(ldw.max.x - ldw.min.x + 1, ldw.max.y - ldw.min.y + 1, C);
                 if (!img) return img.status();
                 Imf::FrameBuffer fb;
                 for (int c = 0; c < C; ++c)
@@ -308,14 +311,16 @@ bool parse_doubles(const std::string& s, size_t n, std::vector<double>& out) {
 
 Status write_sat_exr(const std::string& path, const SummedAreaTable& sat,
                      const SatWriteOptions& opt) {
-    if (sat.empty()) return {ErrorCode::InvalidArgument, path + ": empty summed-area table"};
+    if (sat.empty())
+        return {ErrorCode::InvalidArgument, path + ": empty summed-area table"};
     const auto comp = parse_compression(opt.compression);
     if (!comp || *comp == Imf::PXR24_COMPRESSION || *comp == Imf::B44_COMPRESSION ||
         *comp == Imf::B44A_COMPRESSION || *comp == Imf::DWAA_COMPRESSION ||
         *comp == Imf::DWAB_COMPRESSION)
         return {ErrorCode::InvalidArgument,
                 "summed-area tables need lossless compression (none, rle, zips, zip, piz), "
-                "not '" + opt.compression + "'"};
+                "not '" +
+                    opt.compression + "'"};
     const int C = sat.channels();
     const std::vector<std::string> names =
         opt.channel_names.empty() ? default_names(C) : opt.channel_names;
@@ -332,7 +337,8 @@ Status write_sat_exr(const std::string& path, const SummedAreaTable& sat,
         h.insert("texkit:satBlock", Imf::IntAttribute(SummedAreaTable::kBlock));
         h.insert("texkit:satQuantBits", Imf::IntAttribute(24));
         h.insert("texkit:channels", Imf::StringAttribute(join(names)));
-        h.insert("texkit:satOffsets", Imf::StringAttribute(doubles_to_string(sat.offsets())));
+        h.insert("texkit:satOffsets",
+                 Imf::StringAttribute(doubles_to_string(sat.offsets())));
         h.insert("texkit:satScales", Imf::StringAttribute(doubles_to_string(sat.scales())));
         for (const auto& [k, v] : opt.attributes) h.insert(k, Imf::StringAttribute(v));
         Imf::OutputFile out(file.temp_path().c_str(), h,
@@ -341,7 +347,7 @@ Status write_sat_exr(const std::string& path, const SummedAreaTable& sat,
         const Imath::Box2i dw = h.dataWindow();
         for (int c = 0; c < C; ++c)
             fb.insert(names[size_t(c)],
-                      Imf::Slice::Make(Imf::UINT, sat.local().data() + c, dw,
+                      Imf::Slice::Make(Imf::UINT, sat.local() + c, dw,
                                        sizeof(uint32_t) * size_t(C),
                                        sizeof(uint32_t) * size_t(C) * size_t(sat.width())));
         out.setFrameBuffer(fb);
@@ -447,7 +453,8 @@ Result<TextureFileKind> probe_texture_file(const std::string& path) {
 
 Result<SamplerTexture> load_sampler_texture(const std::string& path,
                                             const TextureLoadOptions& options,
-                                            TextureFileKind* kind_out, ImageInfo* info_out) {
+                                            TextureFileKind* kind_out,
+                                            ImageInfo* info_out) {
     auto kind = probe_texture_file(path);
     if (!kind) return kind.status();
     if (kind_out) *kind_out = *kind;
@@ -481,7 +488,8 @@ Result<SamplerTexture> load_sampler_texture(const std::string& path,
         options.colorspace.empty() ? default_colorspace(info) : options.colorspace;
     auto conv = ColorConverter::create(space, "linear");
     if (!conv) return conv.status();
-    const int alpha = options.alpha_channel == -2 ? info.alpha_channel : options.alpha_channel;
+    const int alpha =
+        options.alpha_channel == -2 ? info.alpha_channel : options.alpha_channel;
     const int cc = color_channel_count(info.channels, alpha);
     Executor exec(1);
     std::vector<Image> levels;
@@ -535,7 +543,7 @@ Result<Prepared> prepare_input(const std::string& input, const std::string& colo
         return Error{ErrorCode::InvalidArgument,
                      input + ": alpha channel " + std::to_string(p.alpha) +
                          " does not exist (" + std::to_string(C) + " channels)"};
-    p.space = normal_map ? "data"
+    p.space = normal_map           ? "data"
               : colorspace.empty() ? default_colorspace(p.info)
                                    : canonical_colorspace(colorspace);
     const NonFiniteStats nf = find_nonfinite(p.image.cview(), exec);
@@ -544,8 +552,9 @@ Result<Prepared> prepare_input(const std::string& input, const std::string& colo
             return Error{ErrorCode::NonFiniteData,
                          input + ": " + std::to_string(nf.count) +
                              " NaN/Inf values, the first at texel (" +
-                             std::to_string(nf.first_x) + ", " + std::to_string(nf.first_y) +
-                             ") channel " + std::to_string(nf.first_channel) +
+                             std::to_string(nf.first_x) + ", " +
+                             std::to_string(nf.first_y) + ") channel " +
+                             std::to_string(nf.first_channel) +
                              " (use --nan black|neighbors to repair)"};
         repair_nonfinite(p.image.view(), nan, exec);
         p.repaired = nf.count;
@@ -580,7 +589,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
-Result<MakeRipmapReport> make_ripmap_file(const std::string& input, const std::string& output,
+Result<MakeRipmapReport> make_ripmap_file(const std::string& input,
+                                          const std::string& output,
                                           const MakeRipmapOptions& options,
                                           const Executor& exec) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -604,8 +614,8 @@ Result<MakeRipmapReport> make_ripmap_file(const std::string& input, const std::s
         for (int j = 0; j < rip->levels_y(); ++j)
             for (int i = 0; i < rip->levels_x(); ++i) {
                 if (!rip->has_level(i, j)) continue;
-                const ConstImageView l = rip->level(i, j);
-                float* d = const_cast<float*>(l.data);
+                const ImageView l = rip->mutable_level(i, j);
+                float* d = l.data;
                 for (size_t k = 0; k < l.pixel_count(); ++k)
                     for (int c = 0; c < 3; ++c)
                         d[k * size_t(l.channels) + size_t(c)] =
@@ -617,8 +627,8 @@ Result<MakeRipmapReport> make_ripmap_file(const std::string& input, const std::s
     wo.attributes.emplace_back("wrapmodes", std::string(to_oiio_name(ro.mip.wrap_s)) + "," +
                                                 std::string(to_oiio_name(ro.mip.wrap_t)));
     wo.attributes.emplace_back("texkit:filter", std::string(to_string(ro.mip.filter)));
-    wo.attributes.emplace_back("oiio:ColorSpace", normal || is_data_colorspace(p->space)
-                                                      ? "data" : "Linear");
+    wo.attributes.emplace_back("oiio:ColorSpace",
+                               normal || is_data_colorspace(p->space) ? "data" : "Linear");
     if (wo.threads == 0) wo.threads = exec.threads();
     if (Status s = write_ripmap_exr(output, rip.value(), wo); !s) return s;
     MakeRipmapReport r;
