@@ -1,0 +1,131 @@
+// texgen ao HEIGHT -o OUT: horizon-based ambient occlusion of a height map, via
+// texkit::make_ambient_occlusion_file.
+#include <cstdio>
+#include <memory>
+
+#include "common/cli.h"
+#include "subcommand.h"
+#include "texkit/ambient_occlusion.h"
+
+namespace {
+
+struct AoArgs {
+    std::string input, output;
+    std::string channel = "auto";
+    std::string wrap = "clamp";
+    std::string type = "auto";
+    std::string nan = "refuse";
+    std::string compression;
+    double height_scale = 1.0;
+    double height_range = 0.0, texel_size = 0.0;
+    int directions = 16;
+    float radius = 16.f;
+    int steps = 0;
+    uint64_t max_pixels = uint64_t(1) << 32;
+    bool quiet = false;
+    int threads = 0;
+};
+
+texkit::Status to_options(const AoArgs& a, const CLI::App& sub,
+                          texkit::AmbientOcclusionFileOptions* o) {
+    using texkit::ErrorCode;
+    auto bad = [](const std::string& what) {
+        return texkit::Status(ErrorCode::InvalidArgument, what);
+    };
+    auto ch = texkit::parse_height_channel(a.channel);
+    if (!ch) return bad("unknown --channel '" + a.channel + "' (r|g|b|a|luminance)");
+    o->channel = *ch;
+    auto wrap = texkit::parse_wrap_mode(a.wrap);
+    if (!wrap || *wrap == texkit::WrapMode::Black)
+        return bad("unknown --wrap '" + a.wrap + "' (clamp|repeat|mirror)");
+    o->ao.wrap = *wrap;
+    auto type = texkit::parse_pixel_type(a.type);
+    if (!type) return bad("unknown --type '" + a.type + "' (auto|uint8|uint16|half|float)");
+    o->type = *type;
+    auto nan = texkit::parse_nan_policy(a.nan);
+    if (!nan) return bad("unknown --nan '" + a.nan + "' (refuse|black|neighbors)");
+    o->nan = *nan;
+    const bool has_scale = sub.count("--height-scale") > 0;
+    const bool has_range = sub.count("--height-range") > 0,
+               has_texel = sub.count("--texel-size") > 0;
+    if (has_range != has_texel) return bad("--height-range and --texel-size go together");
+    if (has_range && has_scale)
+        return bad(
+            "give either --height-scale or --height-range with --texel-size, not both");
+    if (has_range) {
+        if (!(a.height_range > 0) || !(a.texel_size > 0))
+            return bad("--height-range and --texel-size must be > 0");
+        o->ao.height_scale = texkit::height_scale_from_range(a.height_range, a.texel_size);
+    } else {
+        o->ao.height_scale = a.height_scale;
+    }
+    o->ao.directions = a.directions;
+    o->ao.radius = a.radius;
+    o->ao.steps = a.steps;
+    o->compression = a.compression;
+    o->limits.max_pixels = a.max_pixels;
+    return {};
+}
+
+int run_ao(const AoArgs& a, const CLI::App& sub) {
+    const std::string prog = "texgen ao";
+    texkit::AmbientOcclusionFileOptions opts;
+    if (auto s = to_options(a, sub, &opts); !s) return texkit_cli::report_error(prog, s);
+    texkit::Executor exec(a.threads);
+    auto r = texkit::make_ambient_occlusion_file(a.input, a.output, opts, exec);
+    if (!r) return texkit_cli::report_error(prog, r.status());
+    for (const auto& w : r->warnings) texkit_cli::warn(prog, w);
+    if (!a.quiet)
+        std::printf("wrote %s (%dx%d, %s, height from %s, AO min %.3f mean %.3f, %.2f s)\n",
+                    a.output.c_str(), r->width, r->height,
+                    std::string(texkit::to_string(r->type)).c_str(),
+                    r->height_channel.c_str(), r->min_ao, r->mean_ao, r->seconds);
+    return texkit_cli::kExitOk;
+}
+
+std::function<int()> setup_ao(CLI::App& sub) {
+    auto a = std::make_shared<AoArgs>();
+    sub.add_option("input", a->input,
+                   "Height map (values as stored, integer files read as [0,1], no colour "
+                   "conversion)")
+        ->required();
+    sub.add_option("-o,--output", a->output, "Output: one channel, 1 = unoccluded")
+        ->required();
+    sub.add_option("--directions", a->directions,
+                   "Azimuths of the horizon search, at 2 pi (k + 0.5) / N (default 16)")
+        ->check(CLI::Range(1, 1024));
+    sub.add_option("--radius", a->radius,
+                   "Occluders are searched out to this many texels (default 16)");
+    sub.add_option(
+           "--steps", a->steps,
+           "Horizon samples per direction, evenly out to the radius (0 = 2 per texel "
+           "of radius)")
+        ->check(CLI::Range(0, 4096));
+    sub.add_option("--height-scale", a->height_scale,
+                   "Height in texels per stored unit: h = value * S (default 1)");
+    sub.add_option("--height-range", a->height_range,
+                   "World height of a stored value of 1 (with --texel-size: S = H / T)");
+    sub.add_option("--texel-size", a->texel_size, "World size of one texel");
+    sub.add_option("--channel", a->channel,
+                   "Height channel: r|g|b|a|luminance (default: the only channel of a grey "
+                   "image; a colour image is refused without --channel)");
+    sub.add_option("--wrap", a->wrap,
+                   "Borders: clamp (default), repeat (tileable) or mirror");
+    sub.add_option("--type", a->type,
+                   "Output pixel type: auto|uint8|uint16|half|float (auto: half for .exr, "
+                   "uint16 for .tif, uint8 otherwise)");
+    sub.add_option("--nan", a->nan,
+                   "Non-finite input values: refuse (default), black, neighbors");
+    sub.add_option("--compression", a->compression, "Output compression (format default)");
+    sub.add_option("--max-pixels", a->max_pixels,
+                   "Refuse inputs with more pixels than this (default 2^32)");
+    sub.add_flag("-q,--quiet", a->quiet, "No summary line");
+    texkit_cli::add_threads_option(sub, &a->threads);
+    CLI::App* subp = &sub;
+    return [a, subp] { return run_ao(*a, *subp); };
+}
+
+const bool registered = texgen::register_subcommand(
+    {"ao", "Bake ambient occlusion from a height map (horizon-based)", setup_ao, 41});
+
+}  // namespace
