@@ -101,7 +101,6 @@ texkit::Status to_options(const MipmapArgs& a, texkit::MakeTextureOptions* o) {
 
 int run_mipmap(const MipmapArgs& a) {
     const std::string prog = "texgen mipmap";
-    texkit_cli::silence_library_stderr();
     texkit::MakeTextureOptions opts;
     auto fail = [&](const texkit::Status& s) {
         if (a.json) {

@@ -40,6 +40,8 @@ int main(int argc, char** argv) {
     } catch (const CLI::ParseError& e) {
         return texkit_cli::handle_parse_error(app, e, "texgen");
     }
+    // Libraries' own stderr chatter (libpng, libtiff) would break one-line errors.
+    texkit_cli::silence_library_stderr();
     for (auto& [sub, run] : runners)
         if (sub->parsed()) return texkit_cli::run_guarded("texgen " + sub->get_name(), run);
     return texkit_cli::kExitUsage;

@@ -327,5 +327,6 @@ int main(int argc, char** argv) {
     } catch (const CLI::ParseError& e) {
         return texkit_cli::handle_parse_error(app, e, kProg);
     }
+    texkit_cli::silence_library_stderr();
     return texkit_cli::run_guarded(kProg, [&] { return run(a); });
 }

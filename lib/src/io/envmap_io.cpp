@@ -3,6 +3,7 @@
 // conversion job behind texconv (texkit/envmap_io.h).
 #include "texkit/envmap_io.h"
 
+#include <Imath/half.h>
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfCompression.h>
 #include <OpenEXR/ImfEnvmapAttribute.h>
@@ -10,13 +11,12 @@
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfOutputFile.h>
 #include <OpenEXR/ImfStringAttribute.h>
+#include <unistd.h>
 
-#include <Imath/half.h>
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <unistd.h>
 
 #include "texkit/color.h"
 #include "util.h"
@@ -48,8 +48,7 @@ std::optional<std::string> face_pattern_of(const std::string& path) {
     const char sep = name[name.size() - 3];
     if (sep != '_' && sep != '-' && sep != '.') return std::nullopt;
     for (int f = 0; f < 6; ++f)
-        if (suf == face_suffix(f))
-            return stem.substr(0, stem.size() - 2) + "{face}" + ext;
+        if (suf == face_suffix(f)) return stem.substr(0, stem.size() - 2) + "{face}" + ext;
     return std::nullopt;
 }
 
@@ -73,9 +72,9 @@ Result<EnvImage> read_faces(const std::string& pattern, EnvFileInfo* info,
     for (int f = 0; f < 6; ++f) {
         const std::string p = apply_pattern(pattern, f);
         if (!file_exists(p))
-            return input_error(ErrorCode::InputNotFound, p,
-                               "missing cube face file (face " + std::string(face_suffix(f)) +
-                                   ")");
+            return input_error(
+                ErrorCode::InputNotFound, p,
+                "missing cube face file (face " + std::string(face_suffix(f)) + ")");
         paths.push_back(p);
     }
     for (int f = 0; f < 6; ++f) {
@@ -114,7 +113,9 @@ std::vector<std::pair<std::string, std::string>> env_attributes(EnvLayout layout
     return a;
 }
 
-bool is_exr(const std::string& path) { return detail::ends_with_ci(path, ".exr"); }
+bool is_exr(const std::string& path) {
+    return detail::ends_with_ci(path, ".exr");
+}
 
 std::optional<Imf::Compression> exr_compression(const std::string& name) {
     const std::string n = detail::lower(name);
@@ -153,8 +154,8 @@ Status write_exr(const std::string& path, ConstImageView img, const WriteOptions
                 path + ": unknown OpenEXR compression '" + opt.compression + "'"};
     const bool full = opt.type == PixelType::Float;
     if (opt.type != PixelType::Auto && opt.type != PixelType::Half && !full)
-        return {ErrorCode::InvalidArgument,
-                path + ": OpenEXR holds half or float, not " + std::string(to_string(opt.type))};
+        return {ErrorCode::InvalidArgument, path + ": OpenEXR holds half or float, not " +
+                                                std::string(to_string(opt.type))};
     std::vector<std::string> names = opt.channel_names;
     if (names.size() != size_t(img.channels))
         names = default_channel_names(img.channels, opt.alpha_channel);
@@ -164,7 +165,8 @@ Status write_exr(const std::string& path, ConstImageView img, const WriteOptions
         header.compression() = *comp;
         const Imf::PixelType pt = full ? Imf::FLOAT : Imf::HALF;
         for (const auto& n : names) header.channels().insert(n, Imf::Channel(pt));
-        if (latlong_envmap) header.insert("envmap", Imf::EnvmapAttribute(Imf::ENVMAP_LATLONG));
+        if (latlong_envmap)
+            header.insert("envmap", Imf::EnvmapAttribute(Imf::ENVMAP_LATLONG));
         for (const auto& [k, v] : attrs) header.insert(k, Imf::StringAttribute(v));
         for (const auto& [k, v] : opt.attributes) header.insert(k, Imf::StringAttribute(v));
         std::vector<Imath::half> halfbuf;
@@ -172,9 +174,9 @@ Status write_exr(const std::string& path, ConstImageView img, const WriteOptions
         const size_t C = size_t(img.channels);
         if (full) {
             for (size_t c = 0; c < C; ++c)
-                fb.insert(names[c], Imf::Slice(Imf::FLOAT, (char*)(img.data + c),
-                                               sizeof(float) * C,
-                                               sizeof(float) * img.row_stride));
+                fb.insert(names[c],
+                          Imf::Slice(Imf::FLOAT, (char*)(img.data + c), sizeof(float) * C,
+                                     sizeof(float) * img.row_stride));
         } else {
             halfbuf.resize(img.pixel_count() * C);
             for (int y = 0; y < img.height; ++y) {
@@ -199,7 +201,8 @@ Status write_exr(const std::string& path, ConstImageView img, const WriteOptions
 
 // One image file of the environment, EXR through write_exr, the rest through io.h.
 Status write_one(const std::string& path, ConstImageView img, const WriteOptions& base,
-                 bool latlong, const std::vector<std::pair<std::string, std::string>>& attrs) {
+                 bool latlong,
+                 const std::vector<std::pair<std::string, std::string>>& attrs) {
     if (is_exr(path)) return write_exr(path, img, base, latlong, attrs);
     WriteOptions o = base;
     for (const auto& a : attrs) o.attributes.push_back(a);
@@ -211,9 +214,9 @@ Status write_mip_face(const std::string& path, const EnvImage& cube,
                       const std::vector<EnvImage>& levels, int face,
                       const WriteOptions& base, const std::string& final_path) {
     TextureWriteOptions to;
-    to.type = base.type == PixelType::Auto ? (is_exr(final_path) ? PixelType::Half
-                                                                 : PixelType::UInt8)
-                                           : base.type;
+    to.type = base.type == PixelType::Auto
+                  ? (is_exr(final_path) ? PixelType::Half : PixelType::UInt8)
+                  : base.type;
     if (!base.compression.empty()) to.compression = base.compression;
     to.channel_names = base.channel_names;
     to.alpha_channel = base.alpha_channel;
@@ -257,7 +260,8 @@ Result<EnvImage> read_env(const std::string& path, std::optional<EnvLayout> layo
             const std::string pat = face_file_path(path, 0);
             std::string stem, ext;
             split_ext(path, &stem, &ext);
-            if (file_exists(pat) || layout) return read_faces(stem + "_{face}" + ext, fi, limits);
+            if (file_exists(pat) || layout)
+                return read_faces(stem + "_{face}" + ext, fi, limits);
         }
     }
     if (!exists) {
@@ -295,9 +299,10 @@ Result<EnvImage> read_env(const std::string& path, std::optional<EnvLayout> layo
             return env;
         }
         if (layout)
-            return input_error(ErrorCode::UnsupportedInput, path,
-                               "subimages differ in size or channels; a cube file needs six "
-                               "equal square subimages");
+            return input_error(
+                ErrorCode::UnsupportedInput, path,
+                "subimages differ in size or channels; a cube file needs six "
+                "equal square subimages");
     } else if (layout && *layout == EnvLayout::Subimages) {
         return input_error(ErrorCode::UnsupportedInput, path,
                            "has " + std::to_string(first.subimages) + " subimage(s) of " +
@@ -305,7 +310,8 @@ Result<EnvImage> read_env(const std::string& path, std::optional<EnvLayout> layo
                                std::to_string(first.height) +
                                "; a cube file needs six equal square subimages");
     }
-    const std::optional<EnvLayout> lay = layout ? layout : detect_layout(first.width, first.height);
+    const std::optional<EnvLayout> lay =
+        layout ? layout : detect_layout(first.width, first.height);
     if (!lay)
         return input_error(
             ErrorCode::UnsupportedInput, path,
@@ -320,7 +326,8 @@ Result<EnvImage> read_env(const std::string& path, std::optional<EnvLayout> layo
     env.projection = projection_of(*lay);
     if (env.projection == EnvProjection::Cube) {
         auto cube = unpack_cube(img->cview(), *lay);
-        if (!cube) return input_error(ErrorCode::UnsupportedInput, path, cube.error().message);
+        if (!cube)
+            return input_error(ErrorCode::UnsupportedInput, path, cube.error().message);
         return cube;
     }
     env.planes.push_back(std::move(img.value()));
@@ -352,8 +359,9 @@ Result<std::vector<std::string>> write_env(const std::string& path, const EnvIma
         std::vector<EnvImage> levels;
         if (options.mipmap) {
             if (!format_supports_mipmaps(finals[0]))
-                return Error{ErrorCode::InvalidArgument,
-                             finals[0] + ": format cannot hold mip levels (use .exr or .tif)"};
+                return Error{
+                    ErrorCode::InvalidArgument,
+                    finals[0] + ": format cannot hold mip levels (use .exr or .tif)"};
             auto chain = build_cube_mip_chain(env, exec);
             if (!chain) return chain.error();
             levels = std::move(chain.value());
@@ -440,14 +448,16 @@ void premultiply(EnvImage& env, int alpha, int color_channels, bool inverse) {
 
 Result<EnvJobResult> run_env_conversion(const EnvConvertJob& job, const Executor& exec) {
     EnvJobResult res;
-    res.layout = job.layout ? *job.layout
-                            : (job.to == EnvProjection::Cube ? EnvLayout::Faces
-                                                             : parse_env_layout(to_string(job.to))
-                                                                   .value_or(EnvLayout::LatLong));
+    res.layout =
+        job.layout
+            ? *job.layout
+            : (job.to == EnvProjection::Cube
+                   ? EnvLayout::Faces
+                   : parse_env_layout(to_string(job.to)).value_or(EnvLayout::LatLong));
     if (projection_of(res.layout) != job.to)
         return Error{ErrorCode::InvalidArgument,
-                     "--layout " + std::string(to_string(res.layout)) + " does not hold a " +
-                         std::string(to_string(job.to)) + " map"};
+                     "--layout " + std::string(to_string(res.layout)) +
+                         " does not hold a " + std::string(to_string(job.to)) + " map"};
     if (job.mipmap && res.layout != EnvLayout::Faces)
         return Error{ErrorCode::InvalidArgument,
                      "--mipmap needs --to cube with --layout faces"};
@@ -455,7 +465,8 @@ Result<EnvJobResult> run_env_conversion(const EnvConvertJob& job, const Executor
     if (!job.dry_run) {
         if (res.layout == EnvLayout::Faces) {
             for (int f = 0; f < 6; ++f)
-                if (Status s = check_output_path(face_file_path(job.output, f), job.input); !s)
+                if (Status s = check_output_path(face_file_path(job.output, f), job.input);
+                    !s)
                     return s;
         } else if (Status s = check_output_path(job.output, job.input); !s) {
             return s;
@@ -466,8 +477,8 @@ Result<EnvJobResult> run_env_conversion(const EnvConvertJob& job, const Executor
     const ImageInfo& ii = res.input.info;
 
     // Colour: decode to linear light; alpha straight -> premultiplied.
-    const std::string space =
-        job.colorspace.empty() ? default_colorspace(ii) : canonical_colorspace(job.colorspace);
+    const std::string space = job.colorspace.empty() ? default_colorspace(ii)
+                                                     : canonical_colorspace(job.colorspace);
     const int C = env->channels();
     const int alpha = ii.alpha_channel < C ? ii.alpha_channel : -1;
     const int ncolor = std::min(C, color_channel_count(C, alpha));
@@ -502,7 +513,8 @@ Result<EnvJobResult> run_env_conversion(const EnvConvertJob& job, const Executor
     res.size = job.size > 0 ? job.size : auto_env_size(env.value(), job.to);
     if (job.to == EnvProjection::LatLong && res.size % 2) ++res.size;
     if (job.report || job.dry_run)
-        res.report = env_conversion_report(env.value(), job.to, res.size, job.convert, exec);
+        res.report =
+            env_conversion_report(env.value(), job.to, res.size, job.convert, exec);
     if (job.dry_run) return res;
 
     auto out = convert_env(env.value(), job.to, res.size, job.convert, exec);
