@@ -1,0 +1,423 @@
+// texkit/batch.h: manifest parsing, option rendering, sharding invariants, content-hash
+// up-to-date checks and run_batch with an in-process fake runner.
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "test_util.h"
+#include "texkit/batch.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using texkit::BatchJob;
+using texkit::BatchManifest;
+using texkit::JobStatus;
+using texkit::ManifestFormat;
+using texkit_test::TempDir;
+
+void write_file(const std::string& path, const std::string& text) {
+    fs::create_directories(fs::path(path).parent_path());
+    std::ofstream f(path, std::ios::binary | std::ios::trunc);
+    f << text;
+}
+
+std::string read_file(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+}
+
+BatchManifest parse_ok(const std::string& text, const std::string& base = "/base") {
+    auto m = texkit::parse_manifest(text, ManifestFormat::Json, base);
+    EXPECT_TRUE(m.ok()) << (m.ok() ? "" : m.error().message);
+    return m.ok() ? m.value() : BatchManifest{};
+}
+
+texkit::Error parse_error(const std::string& text) {
+    auto m = texkit::parse_manifest(text, ManifestFormat::Json, "/base", "m.json");
+    EXPECT_FALSE(m.ok());
+    return m.ok() ? texkit::Error{} : m.error();
+}
+
+// A manifest of n mipmap jobs j0..j(n-1), input in/jK.png, output out/jK.exr.
+std::string n_jobs(int n) {
+    nlohmann::json jobs = nlohmann::json::array();
+    for (int k = 0; k < n; ++k)
+        jobs.push_back(
+            {{"id", std::string("j").append(std::to_string(k))},
+             {"input", std::string("in/j").append(std::to_string(k)) + ".png"},
+             {"output", std::string("out/j").append(std::to_string(k)) + ".exr"}});
+    return nlohmann::json{{"defaults", {{"command", "mipmap"}}}, {"jobs", jobs}}.dump();
+}
+
+TEST(BatchManifest, DefaultsMergeAndOptionsRender) {
+    auto m = parse_ok(R"({
+      "version": 1,
+      "defaults": {"command": "mipmap", "options": {"filter": "kaiser", "wrap": "clamp"},
+                   "commands": {"normal": {"kernel": "sobel", "filter": null}}},
+      "jobs": [
+        {"input": "a.png", "output": "out/a.exr", "options": {"wrap": "repeat",
+          "normal-map": true, "levels-as-files": false, "max-levels": 3}},
+        {"id": "n", "command": "normal", "input": "h.png", "output": "out/n.png",
+         "options": {"height-scale": 0.5}, "args": ["--two-channel"]},
+        {"id": "sky", "tool": "texconv", "input": "/abs/sky.exr", "output": "out/sky.exr",
+         "options": {"to": "cube", "size": [8, 8]}}
+      ]})");
+    ASSERT_EQ(m.jobs.size(), 3u);
+    const BatchJob& a = m.jobs[0];
+    EXPECT_EQ(a.id, "out/a.exr");  // the output as written
+    EXPECT_EQ(a.command, "mipmap");
+    EXPECT_EQ(a.inputs, std::vector<std::string>{"/base/a.png"});
+    EXPECT_EQ(a.output, "/base/out/a.exr");
+    EXPECT_EQ(a.outputs, std::vector<std::string>{"/base/out/a.exr"});
+    // Keys in sorted order, job options over defaults, false dropped, true bare.
+    EXPECT_EQ(a.args, (std::vector<std::string>{"--filter", "kaiser", "--max-levels", "3",
+                                                "--normal-map", "--wrap", "repeat"}));
+    EXPECT_EQ(texkit::job_arguments(a),
+              (std::vector<std::string>{"mipmap", "/base/a.png", "-o", "/base/out/a.exr",
+                                        "--filter", "kaiser", "--max-levels", "3",
+                                        "--normal-map", "--wrap", "repeat"}));
+    const BatchJob& n = m.jobs[1];
+    // Per-command defaults apply; null removes the shared "filter" default.
+    EXPECT_EQ(n.args,
+              (std::vector<std::string>{"--height-scale", "0.5", "--kernel", "sobel",
+                                        "--wrap", "clamp", "--two-channel"}));
+    const BatchJob& s = m.jobs[2];
+    EXPECT_EQ(s.tool, texkit::BatchTool::Texconv);
+    EXPECT_TRUE(s.command.empty());
+    EXPECT_EQ(s.inputs, std::vector<std::string>{"/abs/sky.exr"});
+    EXPECT_EQ(texkit::job_arguments(s)[0], "/abs/sky.exr");
+    EXPECT_EQ(s.args, (std::vector<std::string>{"--filter", "kaiser", "--size", "8", "8",
+                                                "--to", "cube", "--wrap", "clamp"}));
+}
+
+TEST(BatchManifest, KeyUsesPathsAsWrittenAndIgnoresThreads) {
+    const std::string text =
+        R"({"jobs": [{"command": "mipmap", "input": "a.png", "output": "a.exr",
+            "options": {"threads": 4, "filter": "tent"}}]})";
+    auto m1 = parse_ok(text, "/machine1/assets");
+    auto m2 = parse_ok(R"({"jobs": [{"command": "mipmap", "input": "a.png",
+            "output": "a.exr", "options": {"threads": 1, "filter": "tent"}}]})",
+                       "/other/place");
+    EXPECT_EQ(m1.jobs[0].key, m2.jobs[0].key);
+    EXPECT_NE(m1.jobs[0].inputs, m2.jobs[0].inputs);
+    auto m3 = parse_ok(R"({"jobs": [{"command": "mipmap", "input": "a.png",
+            "output": "a.exr", "options": {"filter": "box"}}]})");
+    EXPECT_NE(m1.jobs[0].key, m3.jobs[0].key);
+}
+
+TEST(BatchManifest, Errors) {
+    using texkit::ErrorCode;
+    EXPECT_EQ(parse_error("{\"jobs\": [\n{\"output\": }]}").code,
+              ErrorCode::InputUnreadable);
+    EXPECT_NE(parse_error("{\"jobs\": [\n{\"output\": }]}").message.find("line 2"),
+              std::string::npos);
+    EXPECT_EQ(parse_error(R"({"jobs": {}})").code, ErrorCode::InvalidArgument);
+    EXPECT_NE(parse_error(R"({"jobs": [{"command": "mipmap", "ouptut": "x"}]})")
+                  .message.find("unknown key 'ouptut'"),
+              std::string::npos);
+    EXPECT_NE(parse_error(R"({"jobs": [{"command": "mipmap", "input": "a"}]})")
+                  .message.find("no \"output\""),
+              std::string::npos);
+    EXPECT_NE(parse_error(R"({"jobs": [{"input": "a", "output": "b"}]})")
+                  .message.find("no \"command\""),
+              std::string::npos);
+    EXPECT_NE(parse_error(R"({"jobs": [{"tool": "maketx", "output": "b"}]})")
+                  .message.find("unknown tool"),
+              std::string::npos);
+    EXPECT_NE(parse_error(R"({"defaults": {"command": "mipmap"}, "jobs": [
+                  {"id": "x", "input": "a", "output": "b"},
+                  {"id": "x", "input": "c", "output": "d"}]})")
+                  .message.find("duplicate id 'x'"),
+              std::string::npos);
+    EXPECT_NE(parse_error(R"({"defaults": {"command": "mipmap"}, "jobs": [
+                  {"input": "a", "output": "out/b.exr"},
+                  {"id": "y", "input": "c", "output": "out/../out/b.exr"}]})")
+                  .message.find("also written by job"),
+              std::string::npos);
+    EXPECT_NE(parse_error(R"({"defaults": {"command": "mipmap"}, "jobs": [
+                  {"command": "normal", "input": "h.png", "output": "n.png"},
+                  {"input": "n.png", "output": "n.exr"}]})")
+                  .message.find("jobs must be independent"),
+              std::string::npos);
+    EXPECT_NE(parse_error(R"({"jobs": [{"command": "mipmap", "input": "a", "output": "b",
+                  "options": {"o": "c"}}]})")
+                  .message.find("not an option"),
+              std::string::npos);
+    EXPECT_EQ(parse_error(R"({"version": 2, "jobs": []})").code,
+              ErrorCode::InvalidArgument);
+    EXPECT_EQ(texkit::read_manifest("/nonexistent/m.json").status().code(),
+              ErrorCode::InputNotFound);
+}
+
+TEST(BatchManifest, TomlMatchesJson) {
+    const std::string toml = R"(
+version = 1
+[defaults]
+command = "mipmap"
+[defaults.options]
+filter = "kaiser"
+[[jobs]]
+id = "a"
+input = "a.png"
+output = "out/a.exr"
+options = { wrap = "repeat", "max-levels" = 3, "normal-map" = true }
+[[jobs]]
+tool = "texconv"
+input = "sky.exr"
+output = "out/sky.exr"
+options = { to = "cube", size = [8, 8] }
+)";
+    auto t = texkit::parse_manifest(toml, ManifestFormat::Toml, "/base", "m.toml");
+    if (!texkit::toml_manifests_supported()) {
+        ASSERT_FALSE(t.ok());
+        EXPECT_EQ(t.error().code, texkit::ErrorCode::UnsupportedInput);
+        GTEST_SKIP() << "texkit built without toml++ (libtomlplusplus-dev)";
+    }
+    ASSERT_TRUE(t.ok()) << t.error().message;
+    auto j = parse_ok(R"({"version": 1, "defaults": {"command": "mipmap",
+        "options": {"filter": "kaiser"}}, "jobs": [
+        {"id": "a", "input": "a.png", "output": "out/a.exr",
+         "options": {"wrap": "repeat", "max-levels": 3, "normal-map": true}},
+        {"tool": "texconv", "input": "sky.exr", "output": "out/sky.exr",
+         "options": {"to": "cube", "size": [8, 8]}}]})");
+    ASSERT_EQ(t->jobs.size(), j.jobs.size());
+    for (size_t k = 0; k < j.jobs.size(); ++k) {
+        EXPECT_EQ(texkit::job_arguments(t->jobs[k]), texkit::job_arguments(j.jobs[k]));
+        EXPECT_EQ(t->jobs[k].key, j.jobs[k].key);
+    }
+    auto bad = texkit::parse_manifest("[[jobs]\n", ManifestFormat::Toml, "", "m.toml");
+    ASSERT_FALSE(bad.ok());
+    EXPECT_NE(bad.error().message.find("line 1"), std::string::npos) << bad.error().message;
+}
+
+TEST(BatchShard, Parse) {
+    auto s = texkit::parse_shard("2/5");
+    ASSERT_TRUE(s.ok());
+    EXPECT_EQ(s->index, 2);
+    EXPECT_EQ(s->count, 5);
+    for (const char* bad : {"5/5", "-1/3", "1/0", "1", "1/2/3", "a/b", "1/2x", ""})
+        EXPECT_FALSE(texkit::parse_shard(bad).ok()) << bad;
+}
+
+TEST(BatchShard, DisjointAndCoveringForEveryCount) {
+    auto m = parse_ok(n_jobs(100));
+    for (auto mode : {texkit::ShardMode::Hash, texkit::ShardMode::Index})
+        for (int n = 1; n <= 9; ++n) {
+            std::vector<int> seen(m.jobs.size(), 0);
+            for (int i = 0; i < n; ++i)
+                for (size_t k : texkit::jobs_in_shard(m, {i, n}, mode)) ++seen[k];
+            for (size_t k = 0; k < seen.size(); ++k)
+                ASSERT_EQ(seen[k], 1) << "job " << k << " n " << n;
+        }
+    // Index mode balances to within one job.
+    for (int i = 0; i < 7; ++i) {
+        const size_t c = texkit::jobs_in_shard(m, {i, 7}, texkit::ShardMode::Index).size();
+        EXPECT_TRUE(c == 14 || c == 15) << c;
+    }
+    // Hash mode spreads 100 jobs over 4 shards: none empty, none with over half.
+    for (int i = 0; i < 4; ++i) {
+        const size_t c = texkit::jobs_in_shard(m, {i, 4}).size();
+        EXPECT_GT(c, 0u);
+        EXPECT_LT(c, 50u);
+    }
+}
+
+TEST(BatchShard, HashModeIsStableWhenJobsAreAddedAndReordered) {
+    auto small = parse_ok(n_jobs(40));
+    auto big = parse_ok(n_jobs(60));
+    std::map<std::string, int> where;
+    for (size_t k = 0; k < small.jobs.size(); ++k)
+        where[small.jobs[k].id] =
+            texkit::shard_of(small.jobs[k], k, 5, texkit::ShardMode::Hash);
+    // The same ids at other positions (reversed) in a bigger manifest keep their shard.
+    for (size_t k = 0; k < big.jobs.size(); ++k) {
+        const auto& job = big.jobs[big.jobs.size() - 1 - k];
+        if (where.count(job.id)) {
+            EXPECT_EQ(texkit::shard_of(job, k, 5, texkit::ShardMode::Hash), where[job.id]);
+        }
+    }
+}
+
+// A fake tool: "runs" a job by writing its inputs' bytes plus its arguments to every
+// output, counting calls per job id.
+struct FakeRunner {
+    std::mutex mutex;
+    std::map<std::string, int> calls;
+    std::set<std::string> fail_ids;
+    texkit::JobRunner runner() {
+        return [this](const BatchJob& job) {
+            {
+                std::lock_guard<std::mutex> lock(mutex);
+                ++calls[job.id];
+            }
+            texkit::JobOutcome out;
+            if (fail_ids.count(job.id)) {
+                out.exit_code = 3;
+                out.error = "texgen mipmap: error: " + job.id + ": corrupt";
+                return out;
+            }
+            std::string content;
+            for (const auto& in : job.inputs) content += read_file(in);
+            for (const auto& a : job.args) content += a + " ";
+            for (const auto& o : job.outputs) write_file(o, content);
+            out.exit_code = 0;
+            return out;
+        };
+    }
+};
+
+TEST(BatchRun, SkipsUpToDateAndRedoesExactlyWhatChanged) {
+    TempDir tmp;
+    for (int k = 0; k < 6; ++k)
+        write_file(tmp.file(std::string("in/j").append(std::to_string(k)) + ".png"),
+                   std::string("pixels").append(std::to_string(k)));
+    write_file(tmp.file("m.json"), n_jobs(6));
+    auto m = texkit::read_manifest(tmp.file("m.json"));
+    ASSERT_TRUE(m.ok()) << m.error().message;
+    FakeRunner fake;
+    texkit::BatchOptions opt;
+    opt.jobs = 3;
+    auto r1 = texkit::run_batch(m.value(), opt, fake.runner());
+    ASSERT_TRUE(r1.ok());
+    EXPECT_TRUE(r1->ok());
+    EXPECT_EQ(r1->ran, 6u);
+    for (const auto& j : r1->jobs) {
+        EXPECT_EQ(j.status, JobStatus::Ok);
+        EXPECT_EQ(j.hash.size(), 16u);
+        EXPECT_TRUE(fs::exists(texkit::stamp_path(m->jobs[std::stoi(j.id.substr(1))])));
+    }
+    // Output directories are created; stamps sit beside the outputs.
+    EXPECT_TRUE(fs::exists(tmp.file("out/.j0.exr.texkit-batch")));
+
+    auto r2 = texkit::run_batch(m.value(), opt, fake.runner());
+    ASSERT_TRUE(r2.ok());
+    EXPECT_EQ(r2->up_to_date, 6u);
+    EXPECT_EQ(r2->ran, 0u);
+
+    // Same bytes rewritten (new mtime): still up to date. New bytes: rerun that one.
+    write_file(tmp.file("in/j1.png"), "pixels1");
+    write_file(tmp.file("in/j2.png"), "pixels2 changed");
+    // An output edited by hand is redone too.
+    write_file(tmp.file("out/j4.exr"), "tampered");
+    auto r3 = texkit::run_batch(m.value(), opt, fake.runner());
+    ASSERT_TRUE(r3.ok());
+    EXPECT_EQ(r3->ran, 2u);
+    EXPECT_EQ(r3->up_to_date, 4u);
+    EXPECT_EQ(r3->jobs[2].status, JobStatus::Ok);
+    EXPECT_EQ(r3->jobs[4].status, JobStatus::Ok);
+    EXPECT_EQ(fake.calls["j0"], 1);
+    EXPECT_EQ(fake.calls["j1"], 1);
+    EXPECT_EQ(fake.calls["j2"], 2);
+    EXPECT_EQ(fake.calls["j4"], 2);
+
+    // A changed option changes the hash of the jobs that get it.
+    auto m2 = texkit::parse_manifest(
+        R"({"defaults": {"command": "mipmap"}, "jobs": [
+            {"id": "j0", "input": "in/j0.png", "output": "out/j0.exr",
+             "options": {"filter": "kaiser"}},
+            {"id": "j3", "input": "in/j3.png", "output": "out/j3.exr",
+             "options": {"threads": 7}}]})",
+        ManifestFormat::Json, tmp.path().string());
+    ASSERT_TRUE(m2.ok());
+    auto r4 = texkit::run_batch(m2.value(), opt, fake.runner());
+    ASSERT_TRUE(r4.ok());
+    EXPECT_EQ(r4->jobs[0].status, JobStatus::Ok);        // filter changed
+    EXPECT_EQ(r4->jobs[1].status, JobStatus::UpToDate);  // threads do not change bytes
+
+    opt.force = true;
+    auto r5 = texkit::run_batch(m.value(), opt, fake.runner());
+    ASSERT_TRUE(r5.ok());
+    EXPECT_EQ(r5->ran, 6u);
+}
+
+TEST(BatchRun, FailuresStopOrKeepGoingAndAreReported) {
+    TempDir tmp;
+    for (int k = 0; k < 5; ++k)
+        write_file(tmp.file(std::string("in/j").append(std::to_string(k)) + ".png"),
+                   std::string("p").append(std::to_string(k)));
+    write_file(tmp.file("m.json"), n_jobs(5));
+    std::filesystem::remove(tmp.file("in/j3.png"));  // j3's input is missing
+    auto m = texkit::read_manifest(tmp.file("m.json"));
+    ASSERT_TRUE(m.ok());
+    FakeRunner fake;
+    fake.fail_ids = {"j1"};
+    texkit::BatchOptions opt;  // jobs = 1: manifest order
+    auto r = texkit::run_batch(m.value(), opt, fake.runner());
+    ASSERT_TRUE(r.ok());
+    EXPECT_FALSE(r->ok());
+    EXPECT_EQ(r->jobs[0].status, JobStatus::Ok);
+    EXPECT_EQ(r->jobs[1].status, JobStatus::Failed);
+    EXPECT_EQ(r->jobs[1].exit_code, 3);
+    EXPECT_EQ(r->jobs[1].error, "texgen mipmap: error: j1: corrupt");
+    for (int k = 2; k < 5; ++k) EXPECT_EQ(r->jobs[k].status, JobStatus::NotRun);
+    EXPECT_FALSE(fs::exists(texkit::stamp_path(m->jobs[1])));
+
+    opt.keep_going = true;
+    opt.jobs = 2;
+    auto k = texkit::run_batch(m.value(), opt, fake.runner());
+    ASSERT_TRUE(k.ok());
+    EXPECT_EQ(k->failed, 2u);
+    EXPECT_EQ(k->jobs[0].status, JobStatus::UpToDate);
+    EXPECT_EQ(k->jobs[2].status, JobStatus::Ok);
+    EXPECT_EQ(k->jobs[3].status, JobStatus::Failed);
+    EXPECT_NE(k->jobs[3].error.find("j3.png"), std::string::npos);
+    EXPECT_EQ(k->jobs[4].status, JobStatus::Ok);
+    EXPECT_EQ(fake.calls.count("j3"), 0u);  // never started: its input is missing
+
+    auto j = nlohmann::json::parse(texkit::batch_report_json(k.value()));
+    EXPECT_EQ(j["status"], "error");
+    EXPECT_EQ(j["failed"], 2);
+    EXPECT_EQ(j["manifest_jobs"], 5);
+    ASSERT_EQ(j["jobs"].size(), 5u);
+    EXPECT_EQ(j["jobs"][1]["status"], "failed");
+    EXPECT_EQ(j["jobs"][1]["exit_code"], 3);
+    EXPECT_EQ(j["jobs"][2]["status"], "ok");
+    EXPECT_EQ(j["jobs"][2]["output"], m->jobs[2].output);
+    EXPECT_TRUE(j["jobs"][2]["seconds"].is_number());
+    EXPECT_FALSE(j["jobs"][2].contains("error"));
+}
+
+TEST(BatchRun, DryRunRunsNothing) {
+    TempDir tmp;
+    for (int k = 0; k < 3; ++k)
+        write_file(tmp.file(std::string("in/j").append(std::to_string(k)) + ".png"), "x");
+    write_file(tmp.file("m.json"), n_jobs(3));
+    auto m = texkit::read_manifest(tmp.file("m.json"));
+    ASSERT_TRUE(m.ok());
+    FakeRunner fake;
+    texkit::BatchOptions opt;
+    opt.dry_run = true;
+    opt.shard = {1, 2};
+    auto r = texkit::run_batch(m.value(), opt, fake.runner());
+    ASSERT_TRUE(r.ok());
+    EXPECT_EQ(r->jobs.size(), texkit::jobs_in_shard(m.value(), {1, 2}).size());
+    for (const auto& j : r->jobs) EXPECT_EQ(j.status, JobStatus::Planned);
+    EXPECT_TRUE(fake.calls.empty());
+    opt.shard = {2, 2};
+    EXPECT_FALSE(texkit::run_batch(m.value(), opt, fake.runner()).ok());
+}
+
+TEST(BatchRun, MissingDeclaredOutputFailsTheJob) {
+    TempDir tmp;
+    write_file(tmp.file("a.png"), "x");
+    auto m = texkit::parse_manifest(
+        R"({"jobs": [{"command": "mipmap", "input": "a.png", "output": "a.exr",
+            "outputs": ["a.exr", "a.extra"]}]})",
+        ManifestFormat::Json, tmp.path().string());
+    ASSERT_TRUE(m.ok());
+    texkit::JobRunner writes_one = [](const BatchJob& job) {
+        write_file(job.output, "data");
+        return texkit::JobOutcome{0, {}};
+    };
+    auto r = texkit::run_batch(m.value(), {}, writes_one);
+    ASSERT_TRUE(r.ok());
+    EXPECT_EQ(r->jobs[0].status, JobStatus::Failed);
+    EXPECT_NE(r->jobs[0].error.find("a.extra"), std::string::npos);
+}
+
+}  // namespace

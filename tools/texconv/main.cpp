@@ -1,0 +1,233 @@
+// texconv: converts environment maps between lat-long, cube (faces, strips, crosses,
+// multi-subimage files), light-probe, mirror-ball and octahedral layouts.
+// All the work is texkit::run_env_conversion; this file parses flags and reports.
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "common/cli.h"
+#include "texkit/envmap.h"
+#include "texkit/envmap_io.h"
+#include "texkit/io.h"
+#include "texkit/mipmap.h"
+
+namespace {
+
+const char* kProg = "texconv";
+
+struct Args {
+    std::string input, output;
+    std::string to;
+    std::string from_layout, layout;
+    std::string face_size = "auto", width = "auto", size = "auto";
+    std::string up = "y";
+    bool flip = false;
+    double rotate = 0;
+    bool report = false, json = false, quiet = false, mipmap = false;
+    std::string colorspace, nan = "refuse", type = "auto", compression;
+    int threads = 0;
+    int min_samples = 2, max_aniso = 45;
+};
+
+int usage_error(const std::string& msg) {
+    std::fprintf(stderr, "%s: error: %s (see --help)\n", kProg, msg.c_str());
+    return texkit_cli::kExitUsage;
+}
+
+// "auto" -> 0; a positive integer -> itself; anything else -> -1.
+int parse_size(const std::string& s) {
+    if (s == "auto" || s.empty()) return 0;
+    try {
+        size_t used = 0;
+        const long v = std::stol(s, &used);
+        if (used != s.size() || v < 1 || v > texkit::kMaxImageDimension) return -1;
+        return int(v);
+    } catch (...) {
+        return -1;
+    }
+}
+
+nlohmann::json stats_json(const texkit::EnvMapStats& s) {
+    return {{"projection", std::string(texkit::to_string(s.projection))},
+            {"width", s.width},
+            {"height", s.height},
+            {"planes", s.planes},
+            {"texels", s.texels},
+            {"total_solid_angle", s.total_solid_angle},
+            {"min_texel_solid_angle", s.min_texel_solid_angle},
+            {"max_texel_solid_angle", s.max_texel_solid_angle},
+            {"distortion", s.distortion}};
+}
+
+void print_stats(const char* label, const texkit::EnvMapStats& s,
+                 const std::string& layout) {
+    std::printf(
+        "%s %s (%s), %d x %dx%d: %zu texels, solid angle %.6f sr, texel solid angle "
+        "min %.4g max %.4g sr, distortion max/min %.4g\n",
+        label, std::string(texkit::to_string(s.projection)).c_str(), layout.c_str(),
+        s.planes, s.width, s.height, s.texels, s.total_solid_angle, s.min_texel_solid_angle,
+        s.max_texel_solid_angle, s.distortion);
+}
+
+int run(const Args& a) {
+    using namespace texkit;
+    EnvConvertJob job;
+    job.input = a.input;
+    job.output = a.output;
+    const auto to = parse_env_projection(a.to);
+    if (!to)
+        return usage_error("--to: unknown projection '" + a.to +
+                           "' (cube, latlong, lightprobe, mirrorball, octahedral)");
+    job.to = *to;
+    if (!a.from_layout.empty()) {
+        job.from_layout = parse_env_layout(a.from_layout);
+        if (!job.from_layout)
+            return usage_error("--from-layout: unknown layout '" + a.from_layout + "' (" +
+                               env_layout_names() + ")");
+    }
+    if (!a.layout.empty()) {
+        job.layout = parse_env_layout(a.layout);
+        if (!job.layout)
+            return usage_error("--layout: unknown layout '" + a.layout + "' (" +
+                               env_layout_names() + ")");
+        if (projection_of(*job.layout) != job.to)
+            return usage_error("--layout " + a.layout + " does not hold a " + a.to +
+                               " map");
+    }
+    const std::string& size_opt = job.to == EnvProjection::Cube      ? a.face_size
+                                  : job.to == EnvProjection::LatLong ? a.width
+                                                                     : a.size;
+    const char* size_name = job.to == EnvProjection::Cube      ? "--face-size"
+                            : job.to == EnvProjection::LatLong ? "--width"
+                                                               : "--size";
+    job.size = parse_size(size_opt);
+    if (job.size < 0)
+        return usage_error(std::string(size_name) +
+                           ": expected a positive integer or auto, got '" + size_opt + "'");
+    if (job.to == EnvProjection::LatLong && job.size % 2 != 0)
+        return usage_error("--width must be even (lat-long maps are 2:1), got " + size_opt);
+    if (a.up == "y" || a.up == "Y")
+        job.convert.orientation.up = UpAxis::Y;
+    else if (a.up == "z" || a.up == "Z")
+        job.convert.orientation.up = UpAxis::Z;
+    else
+        return usage_error("--up: expected y or z, got '" + a.up + "'");
+    job.convert.orientation.flip = a.flip;
+    job.convert.orientation.rotate_degrees = a.rotate;
+    job.convert.min_samples = a.min_samples;
+    job.convert.max_aniso = a.max_aniso;
+    job.colorspace = a.colorspace;
+    const auto nan = parse_nan_policy(a.nan);
+    if (!nan)
+        return usage_error("--nan: expected refuse, black or neighbors, got '" + a.nan +
+                           "'");
+    job.nan = *nan;
+    const auto type = parse_pixel_type(a.type);
+    if (!type) return usage_error("--type: unknown pixel type '" + a.type + "'");
+    job.type = *type;
+    job.compression = a.compression;
+    job.mipmap = a.mipmap;
+    job.dry_run = a.output.empty();
+    job.report = a.report || a.json;
+    if (job.dry_run && !a.report && !a.json)
+        return usage_error("no output: give -o OUT (or --report to only report)");
+
+    Executor exec(a.threads);
+    auto res = run_env_conversion(job, exec);
+    if (!res) return texkit_cli::report_error(kProg, res.status());
+    const EnvJobResult& r = res.value();
+    if (a.json) {
+        nlohmann::json j;
+        j["input"] = stats_json(r.report.input);
+        j["input"]["layout"] = std::string(to_string(r.input.layout));
+        j["input"]["files"] = r.input.paths;
+        j["output"] = stats_json(r.report.output);
+        j["output"]["layout"] = std::string(to_string(r.layout));
+        j["output"]["files"] = r.outputs;
+        j["size"] = r.size;
+        j["output_texels_fillable"] = r.report.output_texels_fillable;
+        j["fillable_fraction"] = r.report.fillable_fraction;
+        j["nonfinite_repaired"] = r.nonfinite_repaired;
+        std::printf("%s\n", j.dump(2).c_str());
+    } else if (a.report) {
+        print_stats("input: ", r.report.input, std::string(to_string(r.input.layout)));
+        print_stats("output:", r.report.output, std::string(to_string(r.layout)));
+        std::printf(
+            "fillable: %zu of %zu output texels (%.1f%%) are at least as large as the "
+            "input "
+            "texel in their direction\n",
+            r.report.output_texels_fillable, r.report.output.texels,
+            100.0 * r.report.fillable_fraction);
+    }
+    if (!a.quiet && !a.json && !job.dry_run) {
+        std::fprintf(
+            stderr, "%s: wrote %s (%s, %s %d)%s\n", kProg,
+            r.outputs.size() == 6 ? face_file_path(a.output, 0).c_str() : a.output.c_str(),
+            std::string(to_string(r.layout)).c_str(), size_name, r.size,
+            r.outputs.size() == 6 ? " and 5 more faces" : "");
+    }
+    return texkit_cli::kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{
+        "texconv: convert environment maps between lat-long, cube-map layouts, light "
+        "probes and octahedral maps (texkit conventions: +Y up, lat-long centre +Z)"};
+    app.set_version_flag("--version", texkit_cli::version_string(kProg));
+    texkit_cli::set_formatter(app);
+    Args a;
+    app.add_option("input", a.input,
+                   "Input map: one file, a {face} pattern, or one face file of six")
+        ->required();
+    app.add_option("-o,--output", a.output,
+                   "Output file (faces layout: NAME.EXT -> NAME_px.EXT ..., or a {face} "
+                   "pattern)");
+    app.add_option("--to", a.to,
+                   "Output projection: cube, latlong, lightprobe, mirrorball, octahedral")
+        ->required();
+    app.add_option(
+        "--from-layout", a.from_layout,
+        "Input layout when its shape does not say: " + texkit::env_layout_names());
+    app.add_option(
+        "--layout", a.layout,
+        "Output layout (cube: faces [default], strip-h, strip-v, cross-h, cross-v, "
+        "subimages)");
+    app.add_option("--face-size", a.face_size, "Cube face size N, or auto");
+    app.add_option("--width", a.width, "Lat-long width (height = width/2), or auto");
+    app.add_option("--size", a.size,
+                   "Side of a light-probe/mirror-ball/octahedral output, or auto");
+    app.add_option("--up", a.up, "Up axis of the input: y (texkit, OpenEXR, USD) or z");
+    app.add_flag("--flip", a.flip, "Mirror the input horizontally (x -> -x)");
+    app.add_option("--rotate", a.rotate,
+                   "Rotate about the up axis by this many degrees (counter-clockwise seen "
+                   "from above)");
+    app.add_flag("--report", a.report,
+                 "Print texel solid-angle distortion and how many output texels the input "
+                 "can fill (without -o: report only)");
+    app.add_flag("--json", a.json, "Print the report as JSON on stdout");
+    app.add_flag("--mipmap", a.mipmap,
+                 "Cube faces as tiled mip-mapped textures, levels filtered across faces");
+    app.add_option(
+        "--colorspace", a.colorspace,
+        "Colour space of the input (default: the file's tag, else srgb for 8/16-bit, "
+        "linear for float); output is re-encoded to it");
+    app.add_option("--nan", a.nan, "NaN/Inf texels: refuse, black or neighbors");
+    app.add_option("--type", a.type, "Output pixel type: auto, uint8, uint16, half, float");
+    app.add_option("--compression", a.compression, "Output compression (format default)");
+    app.add_option(
+        "--min-samples", a.min_samples,
+        "Sub-samples per axis in an output texel that covers several input texels");
+    app.add_option(
+        "--max-aniso", a.max_aniso,
+        "At most N^2 sub-samples per output texel (long footprints next to a pole)");
+    app.add_flag("-q,--quiet", a.quiet, "No summary line");
+    texkit_cli::add_threads_option(app, &a.threads);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return texkit_cli::handle_parse_error(app, e, kProg);
+    }
+    return texkit_cli::run_guarded(kProg, [&] { return run(a); });
+}

@@ -1,0 +1,358 @@
+// texgen noise -o OUT --size WxH[xD]: Perlin noise textures and volumes, or values at
+// points with --at (docs/noise.md). All the maths is texkit/noise.h.
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "common/cli.h"
+#include "subcommand.h"
+#include "texkit/io.h"
+#include "texkit/noise.h"
+
+namespace {
+
+using texkit::ErrorCode;
+using texkit::Status;
+
+struct NoiseArgs {
+    std::string output;
+    std::string size;
+    std::string type = "perlin";
+    double frequency = 4;
+    std::string octaves = "auto";
+    bool octaves_given = false;
+    double lacunarity = 2;
+    double gain = 0.5;
+    uint32_t seed = 0;
+    std::string origin;
+    bool tileable = false;
+    double z = 0.5;
+    bool z_given = false;
+    std::vector<std::string> at;
+    bool raw = false;
+    std::string ramp;
+    std::string pixel_type = "auto";
+    bool no_dither = false;
+    std::string compression;
+    bool scalar = false;
+    bool quiet = false;
+    int threads = 0;
+};
+
+Status usage(std::string m) {
+    return {ErrorCode::InvalidArgument, std::move(m)};
+}
+
+// Parses "a,b[,c]" (commas or 'x' for sizes) into 2..3 doubles.
+bool parse_list(const std::string& s, char sep, std::vector<double>* out) {
+    out->clear();
+    size_t start = 0;
+    while (start <= s.size()) {
+        size_t end = s.find_first_of(sep == 'x' ? "xX" : ",", start);
+        if (end == std::string::npos) end = s.size();
+        const std::string item = s.substr(start, end - start);
+        if (item.empty()) return false;
+        char* endp = nullptr;
+        errno = 0;
+        const double v = std::strtod(item.c_str(), &endp);
+        if (*endp != '\0' || errno == ERANGE || !std::isfinite(v)) return false;
+        out->push_back(v);
+        if (end == s.size()) break;
+        start = end + 1;
+    }
+    return out->size() >= 2 && out->size() <= 3;
+}
+
+// "X,Y,Z", "X,Y" or whitespace-separated "X Y Z" (stdin lines).
+bool parse_position(std::string s, std::array<double, 3>* p) {
+    for (char& c : s)
+        if (c == ' ' || c == '\t' || c == ';') c = ',';
+    // Collapse repeated separators and trim.
+    std::string t;
+    for (char c : s)
+        if (!(c == ',' && (t.empty() || t.back() == ','))) t += c;
+    while (!t.empty() && (t.back() == ',' || t.back() == '\r' || t.back() == '\n'))
+        t.pop_back();
+    std::vector<double> v;
+    if (!parse_list(t, ',', &v)) return false;
+    *p = {v[0], v[1], v.size() > 2 ? v[2] : 0.0};
+    return true;
+}
+
+bool is_8bit_only_format(const std::string& path) {
+    const size_t dot = path.rfind('.');
+    if (dot == std::string::npos) return false;
+    std::string ext = path.substr(dot + 1);
+    for (char& c : ext) c = char(std::tolower((unsigned char)c));
+    return ext == "png" || ext == "jpg" || ext == "jpeg" || ext == "bmp" || ext == "tga" ||
+           ext == "gif" || ext == "ppm" || ext == "pgm" || ext == "pnm" || ext == "webp";
+}
+
+bool supports_volume(const std::string& path) {
+    const size_t dot = path.rfind('.');
+    if (dot == std::string::npos) return false;
+    std::string ext = path.substr(dot + 1);
+    for (char& c : ext) c = char(std::tolower((unsigned char)c));
+    return ext == "exr" || ext == "tif" || ext == "tiff";
+}
+
+Status to_options(const NoiseArgs& a, texkit::NoiseOptions* o) {
+    auto type = texkit::parse_noise_type(a.type);
+    if (!type)
+        return usage("unknown --type '" + a.type + "' (perlin|fbm|turbulence|ridged)");
+    o->type = *type;
+    o->frequency = a.frequency;
+    o->lacunarity = a.lacunarity;
+    o->gain = a.gain;
+    o->seed = a.seed;
+    o->tileable = a.tileable;
+    o->kernel = a.scalar ? 1 : 0;
+    if (o->type == texkit::NoiseType::Perlin) {
+        o->octaves = 1;
+    } else if (a.octaves == "auto") {
+        o->octaves = 0;
+    } else {
+        char* endp = nullptr;
+        const long n = std::strtol(a.octaves.c_str(), &endp, 10);
+        if (a.octaves.empty() || *endp != '\0' || n < 1 || n > texkit::kMaxNoiseOctaves)
+            return usage("--octaves must be 1.." +
+                         std::to_string(texkit::kMaxNoiseOctaves) + " or auto (got '" +
+                         a.octaves + "')");
+        o->octaves = int(n);
+    }
+    if (!a.origin.empty()) {
+        std::array<double, 3> p{};
+        if (!parse_position(a.origin, &p))
+            return usage("bad --origin '" + a.origin + "' (expected X,Y,Z)");
+        o->origin = p;
+    }
+    if (!a.size.empty()) {
+        std::vector<double> v;
+        if (!parse_list(a.size, 'x', &v))
+            return usage("bad --size '" + a.size + "' (WxH or WxHxD)");
+        for (double d : v)
+            if (d < 1 || d != std::floor(d) || d > texkit::kMaxImageDimension)
+                return usage("bad --size '" + a.size + "': sizes must be integers in 1.." +
+                             std::to_string(texkit::kMaxImageDimension));
+        o->width = int(v[0]);
+        o->height = int(v[1]);
+        o->depth = v.size() > 2 ? int(v[2]) : 1;
+    }
+    return {};
+}
+
+int run_at(const NoiseArgs& a, const texkit::NoisePlan& plan, const std::string& prog) {
+    std::vector<std::array<double, 3>> points;
+    for (const std::string& s : a.at) {
+        if (s == "-") {
+            std::string line;
+            int lineno = 0;
+            while (std::getline(std::cin, line)) {
+                ++lineno;
+                const size_t first = line.find_first_not_of(" \t\r");
+                if (first == std::string::npos || line[first] == '#') continue;
+                std::array<double, 3> p{};
+                if (!parse_position(line, &p))
+                    return texkit_cli::report_error(
+                        prog, {ErrorCode::InputUnreadable,
+                               "stdin line " + std::to_string(lineno) + ": '" + line +
+                                   "' is not a position X,Y,Z"});
+                points.push_back(p);
+            }
+        } else {
+            std::array<double, 3> p{};
+            if (!parse_position(s, &p))
+                return texkit_cli::report_error(
+                    prog, usage("bad --at '" + s + "' (expected X,Y,Z)"));
+            points.push_back(p);
+        }
+    }
+    std::string out;
+    char buf[64];
+    for (const auto& p : points) {
+        // Every octave's position must stay well inside double's integer range.
+        for (int axis = 0; axis < 3; ++axis)
+            for (const auto& oc : plan.octaves)
+                if (!(std::fabs(p[size_t(axis)] * oc.ratio[size_t(axis)] +
+                                oc.offset[size_t(axis)]) < 2251799813685248.0))  // 2^51
+                    return texkit_cli::report_error(
+                        prog,
+                        usage("--at position too far from the origin for the octaves "
+                              "(|position * lacunarity^octave| must stay below 2^51)"));
+        const double raw = texkit::evaluate_noise(plan, p[0], p[1], p[2]);
+        const double v = a.raw ? raw : plan.remap(raw);
+        std::snprintf(buf, sizeof buf, "%.17g\n", v);
+        out += buf;
+    }
+    std::fwrite(out.data(), 1, out.size(), stdout);
+    return texkit_cli::kExitOk;
+}
+
+int run_noise(const NoiseArgs& a) {
+    const std::string prog = "texgen noise";
+    texkit::NoiseOptions opts;
+    if (Status s = to_options(a, &opts); !s) return texkit_cli::report_error(prog, s);
+    const bool at_mode = !a.at.empty();
+    if (at_mode && !a.output.empty())
+        return texkit_cli::report_error(prog, usage("--at prints values: do not give -o"));
+    if (!at_mode && a.output.empty())
+        return texkit_cli::report_error(prog, usage("-o OUT is required (or --at X,Y,Z)"));
+    if (!at_mode && a.size.empty())
+        return texkit_cli::report_error(prog, usage("--size WxH[xD] is required"));
+    if (at_mode && !a.ramp.empty())
+        return texkit_cli::report_error(prog, usage("--ramp does not apply to --at"));
+    if (opts.depth > 1 && a.z_given)
+        return texkit_cli::report_error(prog, usage("--z selects a slice of a 2D output; "
+                                                    "a WxHxD volume holds every slice"));
+    if (a.octaves_given && opts.type == texkit::NoiseType::Perlin)
+        texkit_cli::warn(prog, "--octaves is ignored for --type perlin (one octave)");
+
+    auto plan_r = texkit::plan_noise(opts);
+    if (!plan_r) return texkit_cli::report_error(prog, plan_r.status());
+    const texkit::NoisePlan& plan = plan_r.value();
+    if (at_mode) return run_at(a, plan, prog);
+
+    auto ptype = texkit::parse_pixel_type(a.pixel_type);
+    if (!ptype)
+        return texkit_cli::report_error(prog,
+                                        usage("unknown --pixel-type '" + a.pixel_type +
+                                              "' (auto|uint8|uint16|half|float)"));
+    if (opts.depth > 1 && !supports_volume(a.output))
+        return texkit_cli::report_error(
+            prog,
+            usage("a WxHxD volume needs an .exr or .tif output (one subimage per slice): " +
+                  a.output));
+    if (Status s = texkit::check_output_path(a.output); !s)
+        return texkit_cli::report_error(prog, s);
+
+    texkit::NoiseOutputOptions out_opts;
+    out_opts.raw = a.raw;
+    if (!a.ramp.empty()) {
+        if (a.raw)
+            return texkit_cli::report_error(prog,
+                                            usage("--ramp and --raw exclude each other"));
+        auto ramp = texkit::parse_ramp(a.ramp);
+        if (!ramp) return texkit_cli::report_error(prog, ramp.status());
+        out_opts.ramp = ramp.value();
+    }
+    const bool eight_bit =
+        *ptype == texkit::PixelType::UInt8 ||
+        (*ptype == texkit::PixelType::Auto && is_8bit_only_format(a.output));
+    if (eight_bit && !a.no_dither && !a.raw) out_opts.dither_bits = 8;
+    if (a.raw && (eight_bit || *ptype == texkit::PixelType::UInt16))
+        texkit_cli::warn(prog, "--raw values outside [0,1] clip in integer output");
+    if (plan.aliasing)
+        texkit_cli::warn(prog,
+                         "octaves above the Nyquist limit alias: " + plan.octave_reason);
+
+    texkit::Executor exec(a.threads);
+    const auto t0 = std::chrono::steady_clock::now();
+    auto images = texkit::render_noise(plan, a.z, out_opts, exec);
+    if (!images) return texkit_cli::report_error(prog, images.status());
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+    texkit::WriteOptions wopts;
+    wopts.type = *ptype;
+    wopts.compression = a.compression;
+    const int channels = images.value()[0].channels();
+    if (channels == 1) wopts.channel_names = {"Y"};
+    std::ostringstream desc;
+    desc << "type=" << texkit::to_string(opts.type) << " frequency=" << opts.frequency
+         << " octaves=" << plan.octaves.size() << " lacunarity=" << opts.lacunarity
+         << " gain=" << opts.gain << " seed=" << opts.seed
+         << " tileable=" << (opts.tileable ? 1 : 0) << (a.raw ? " raw" : " remapped");
+    wopts.attributes.push_back({"texkit:noise", desc.str()});
+    wopts.attributes.push_back({"ImageDescription", "texgen noise " + desc.str()});
+    Status ws;
+    if (opts.depth > 1) {
+        wopts.int_attributes.push_back({"texkit:volume_depth", opts.depth});
+        std::vector<texkit::ConstImageView> views;
+        for (const auto& img : images.value()) views.push_back(img.cview());
+        ws = texkit::write_subimages(a.output, views, wopts);
+    } else {
+        ws = texkit::write_image(a.output, images.value()[0].cview(), wopts);
+    }
+    if (!ws) return texkit_cli::report_error(prog, ws);
+    if (!a.quiet) {
+        std::printf("wrote %s (%dx%d%s, %s, %s; range [%g, %g] -> %s; %s kernel, %.3f s)\n",
+                    a.output.c_str(), opts.width, opts.height,
+                    opts.depth > 1 ? ("x" + std::to_string(opts.depth)).c_str() : "",
+                    std::string(texkit::to_string(opts.type)).c_str(),
+                    plan.octave_reason.c_str(), plan.raw_min, plan.raw_max,
+                    a.raw ? "raw" : "[0,1]", plan.kernel_name.c_str(), seconds);
+        if (opts.tileable) {
+            std::printf("tileable lattice periods (x,y%s) per octave:",
+                        opts.depth > 1 ? ",z" : "");
+            for (const auto& oc : plan.octaves) {
+                std::printf(" %lld,%lld", (long long)oc.period.x, (long long)oc.period.y);
+                if (opts.depth > 1) std::printf(",%lld", (long long)oc.period.z);
+            }
+            std::printf("\n");
+        }
+    }
+    return texkit_cli::kExitOk;
+}
+
+std::function<int()> setup_noise(CLI::App& sub) {
+    auto a = std::make_shared<NoiseArgs>();
+    sub.add_option("-o,--output", a->output,
+                   "Output image (.exr, .tif, .png, ...); a WxHxD volume needs .exr/.tif");
+    sub.add_option("--size", a->size,
+                   "Grid size WxH (image) or WxHxD (volume, one subimage "
+                   "per depth slice)");
+    sub.add_option("--type", a->type, "perlin|fbm|turbulence|ridged")
+        ->capture_default_str();
+    sub.add_option("--frequency", a->frequency, "Lattice cells across the width (octave 0)")
+        ->capture_default_str();
+    auto* oct = sub.add_option("--octaves", a->octaves,
+                               "Octaves of fbm/turbulence/ridged: N or auto (all below the "
+                               "Nyquist limit of the grid)")
+                    ->capture_default_str();
+    sub.add_option("--lacunarity", a->lacunarity, "Frequency ratio between octaves")
+        ->capture_default_str();
+    sub.add_option("--gain", a->gain, "Amplitude ratio between octaves")
+        ->capture_default_str();
+    sub.add_option("--seed", a->seed, "Permutation seed; 0 = Perlin's reference table")
+        ->capture_default_str();
+    sub.add_option(
+        "--origin", a->origin,
+        "Noise-space position X,Y,Z of the grid's top-left-front corner (default 0,0,0.5)");
+    sub.add_flag("--tileable", a->tileable,
+                 "Integer lattice periods per octave: the output tiles exactly");
+    auto* z =
+        sub.add_option("--z", a->z,
+                       "Texel-space depth of a 2D output (slice k of a volume is k+0.5)")
+            ->capture_default_str();
+    sub.add_option("--at", a->at,
+                   "Print the value at noise-space X,Y,Z instead of writing an image "
+                   "(repeatable; '-' reads positions from stdin, one per line)");
+    sub.add_flag("--raw", a->raw, "Keep raw noise values (no [0,1] remap, no dither)");
+    sub.add_option("--ramp", a->ramp,
+                   "Colour ramp 'pos:#rrggbb,...' or grey|terrain|fire (RGB output)");
+    sub.add_option("--pixel-type", a->pixel_type, "auto|uint8|uint16|half|float")
+        ->capture_default_str();
+    sub.add_flag("--no-dither", a->no_dither, "No dither for 8-bit output (on by default)");
+    sub.add_option("--compression", a->compression, "Output compression (format default)");
+    sub.add_flag("--scalar", a->scalar, "Use the baseline (non-AVX2) kernel");
+    sub.add_flag("-q,--quiet", a->quiet, "Print nothing on success");
+    texkit_cli::add_threads_option(sub, &a->threads);
+    return [a, oct, z] {
+        a->octaves_given = oct->count() > 0;
+        a->z_given = z->count() > 0;
+        return run_noise(*a);
+    };
+}
+
+const bool registered = texgen::register_subcommand(
+    {"noise", "Perlin noise textures and volumes (perlin, fbm, turbulence, ridged)",
+     setup_noise, 40});
+
+}  // namespace
