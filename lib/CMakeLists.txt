@@ -16,7 +16,7 @@ target_compile_definitions(texkit PRIVATE TEXKIT_VERSION_STRING="${PROJECT_VERSI
 target_link_libraries(texkit
   PRIVATE OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util
           OpenEXR::OpenEXR Imath::Imath OpenColorIO::OpenColorIO
-          TBB::tbb glm::glm ${XXHASH_LIBRARY})
+          TBB::tbb glm::glm nlohmann_json::nlohmann_json ${XXHASH_LIBRARY})
 
 install(TARGETS texkit EXPORT texkitTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -8,9 +8,15 @@ PACKAGES=(
   libopenimageio-dev openimageio-tools
   libopenexr-dev libimath-dev libopencolorio-dev
   libglm-dev libcli11-dev libfmt-dev libtbb-dev nlohmann-json3-dev
-  libgtest-dev libgmock-dev libbenchmark-dev libxxhash-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libxxhash-dev libtomlplusplus-dev
   clang-format
+  # The batch runner's integration test starts a one-node Slurm on localhost.
+  slurmctld slurmd slurm-client munge
 )
+# Only for the cross-tool comparisons in bench/ (not needed to build or test):
+# `scripts/install-deps.sh --bench` adds them.
+BENCH_PACKAGES=(libvips-tools libnoise-dev python3-noise time)
+if [ "${1:-}" = "--bench" ]; then PACKAGES+=("${BENCH_PACKAGES[@]}"); fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

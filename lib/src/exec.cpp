@@ -20,6 +20,9 @@ struct Executor::Impl {
 
 Executor::Executor(int threads) {
     if (threads <= 0) threads = int(std::max(1u, std::thread::hardware_concurrency()));
+    // TBB refuses (with a warning) arenas wider than the machine; more threads than
+    // cores would not run concurrently anyway. Chunking never depends on this number.
+    threads = std::min(threads, int(std::max(1u, std::thread::hardware_concurrency())));
     m_threads = threads;
     if (threads > 1) m_impl = std::make_unique<Impl>(threads);
 }

@@ -30,7 +30,7 @@ struct Args {
 };
 
 int usage_error(const std::string& msg) {
-    std::fprintf(stderr, "%s: error: %s (see --help)\n", kProg, msg.c_str());
+    std::fprintf(texkit_cli::diag(), "%s: error: %s (see --help)\n", kProg, msg.c_str());
     return texkit_cli::kExitUsage;
 }
 
@@ -160,8 +160,8 @@ int run(const Args& a) {
             100.0 * r.report.fillable_fraction);
     }
     if (!a.quiet && !a.json && !job.dry_run) {
-        std::fprintf(
-            stderr, "%s: wrote %s (%s, %s %d)%s\n", kProg,
+        std::printf(
+            "%s: wrote %s (%s, %s %d)%s\n", kProg,
             r.outputs.size() == 6 ? face_file_path(a.output, 0).c_str() : a.output.c_str(),
             std::string(to_string(r.layout)).c_str(), size_name, r.size,
             r.outputs.size() == 6 ? " and 5 more faces" : "");
@@ -229,5 +229,6 @@ int main(int argc, char** argv) {
     } catch (const CLI::ParseError& e) {
         return texkit_cli::handle_parse_error(app, e, kProg);
     }
+    texkit_cli::silence_library_stderr();
     return texkit_cli::run_guarded(kProg, [&] { return run(a); });
 }

@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <memory>
 
+#include "io/exr_util.h"
 #include "texkit/color.h"
 #include "util.h"
 
@@ -117,20 +118,6 @@ bool is_exr(const std::string& path) {
     return detail::ends_with_ci(path, ".exr");
 }
 
-std::optional<Imf::Compression> exr_compression(const std::string& name) {
-    const std::string n = detail::lower(name);
-    if (n.empty() || n == "zip") return Imf::ZIP_COMPRESSION;
-    if (n == "none") return Imf::NO_COMPRESSION;
-    if (n == "zips") return Imf::ZIPS_COMPRESSION;
-    if (n == "piz") return Imf::PIZ_COMPRESSION;
-    if (n == "rle") return Imf::RLE_COMPRESSION;
-    if (n == "pxr24") return Imf::PXR24_COMPRESSION;
-    if (n == "b44") return Imf::B44_COMPRESSION;
-    if (n == "dwaa") return Imf::DWAA_COMPRESSION;
-    if (n == "dwab") return Imf::DWAB_COMPRESSION;
-    return std::nullopt;
-}
-
 std::vector<std::string> default_channel_names(int channels, int alpha) {
     std::vector<std::string> n;
     if (channels == 1) return {"Y"};
@@ -148,7 +135,7 @@ Status write_exr(const std::string& path, ConstImageView img, const WriteOptions
                  bool latlong_envmap,
                  const std::vector<std::pair<std::string, std::string>>& attrs) {
     if (Status s = check_output_path(path); !s) return s;
-    const auto comp = exr_compression(opt.compression);
+    const auto comp = detail::exr_compression(opt.compression);
     if (!comp)
         return {ErrorCode::InvalidArgument,
                 path + ": unknown OpenEXR compression '" + opt.compression + "'"};

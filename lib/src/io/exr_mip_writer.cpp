@@ -15,26 +15,12 @@
 #include <thread>
 #include <vector>
 
+#include "io/exr_util.h"
 #include "texkit/io.h"
 #include "util.h"
 
 namespace texkit {
 namespace {
-
-std::optional<Imf::Compression> exr_compression(const std::string& name) {
-    const std::string n = detail::lower(name);
-    if (n == "none") return Imf::NO_COMPRESSION;
-    if (n == "rle") return Imf::RLE_COMPRESSION;
-    if (n == "zips") return Imf::ZIPS_COMPRESSION;
-    if (n == "zip" || n.empty()) return Imf::ZIP_COMPRESSION;
-    if (n == "piz") return Imf::PIZ_COMPRESSION;
-    if (n == "pxr24") return Imf::PXR24_COMPRESSION;
-    if (n == "b44") return Imf::B44_COMPRESSION;
-    if (n == "b44a") return Imf::B44A_COMPRESSION;
-    if (n == "dwaa") return Imf::DWAA_COMPRESSION;
-    if (n == "dwab") return Imf::DWAB_COMPRESSION;
-    return std::nullopt;
-}
 
 class ExrStreamingMipWriter final : public StreamingMipWriter {
 public:
@@ -110,7 +96,7 @@ Result<std::unique_ptr<StreamingMipWriter>> StreamingMipWriter::create(
         return Error{ErrorCode::InvalidArgument,
                      path + ": streaming mip output is OpenEXR only"};
     if (Status s = check_output_path(path); !s) return s;
-    auto comp = exr_compression(opt.compression);
+    auto comp = detail::exr_compression(opt.compression);
     if (!comp)
         return Error{ErrorCode::InvalidArgument,
                      "unknown OpenEXR compression '" + opt.compression +

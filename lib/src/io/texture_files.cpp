@@ -23,6 +23,7 @@
 #include <new>
 #include <sstream>
 
+#include "io/exr_util.h"
 #include "texkit/color.h"
 #include "util.h"
 
@@ -30,21 +31,6 @@ namespace texkit {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::optional<Imf::Compression> parse_compression(const std::string& name) {
-    const std::string n = detail::lower(name);
-    if (n.empty() || n == "zip") return Imf::ZIP_COMPRESSION;
-    if (n == "none") return Imf::NO_COMPRESSION;
-    if (n == "rle") return Imf::RLE_COMPRESSION;
-    if (n == "zips") return Imf::ZIPS_COMPRESSION;
-    if (n == "piz") return Imf::PIZ_COMPRESSION;
-    if (n == "pxr24") return Imf::PXR24_COMPRESSION;
-    if (n == "b44") return Imf::B44_COMPRESSION;
-    if (n == "b44a") return Imf::B44A_COMPRESSION;
-    if (n == "dwaa") return Imf::DWAA_COMPRESSION;
-    if (n == "dwab") return Imf::DWAB_COMPRESSION;
-    return std::nullopt;
-}
 
 std::vector<std::string> default_names(int channels) {
     switch (channels) {
@@ -132,7 +118,7 @@ std::string first_line(const std::string& s) {
 Status write_ripmap_exr(const std::string& path, const Ripmap& rip,
                         const RipmapWriteOptions& opt) {
     if (rip.empty()) return {ErrorCode::InvalidArgument, path + ": empty rip-map"};
-    const auto comp = parse_compression(opt.compression);
+    const auto comp = detail::exr_compression(opt.compression);
     if (!comp)
         return {ErrorCode::InvalidArgument,
                 "unknown OpenEXR compression '" + opt.compression + "'"};
@@ -313,7 +299,7 @@ Status write_sat_exr(const std::string& path, const SummedAreaTable& sat,
                      const SatWriteOptions& opt) {
     if (sat.empty())
         return {ErrorCode::InvalidArgument, path + ": empty summed-area table"};
-    const auto comp = parse_compression(opt.compression);
+    const auto comp = detail::exr_compression(opt.compression);
     if (!comp || *comp == Imf::PXR24_COMPRESSION || *comp == Imf::B44_COMPRESSION ||
         *comp == Imf::B44A_COMPRESSION || *comp == Imf::DWAA_COMPRESSION ||
         *comp == Imf::DWAB_COMPRESSION)
