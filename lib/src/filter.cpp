@@ -244,24 +244,35 @@ namespace {
 // The operations (0.5a + 0.5b per row, then 0.5 of each row sum) are the ones the
 // general separable path performs with its exact 0.5 weights, in the same order, so
 // the result is bit-identical to it; only the tap bookkeeping is gone.
+template <int C>  // C <= 0: channel count at run time
+void box_2x2_rows(ConstImageView src, ImageView dst, size_t y0, size_t y1) {
+    const int ch = C > 0 ? C : src.channels;
+    for (size_t y = y0; y < y1; ++y) {
+        const float* a = src.row(int(2 * y));
+        const float* b = src.row(int(2 * y + 1));
+        float* o = dst.row(int(y));
+        for (int x = 0; x < dst.width; ++x) {
+            const float* a0 = a + size_t(2 * x) * ch;
+            const float* b0 = b + size_t(2 * x) * ch;
+            for (int c = 0; c < ch; ++c) {
+                const float h0 = 0.5f * a0[c] + 0.5f * a0[ch + c];
+                const float h1 = 0.5f * b0[c] + 0.5f * b0[ch + c];
+                o[size_t(x) * ch + c] = 0.5f * h0 + 0.5f * h1;
+            }
+        }
+    }
+}
+
 void box_2x2(ConstImageView src, ImageView dst, const Executor& exec) {
-    const int C = src.channels;
-    const size_t out_len = size_t(dst.width) * size_t(C);
+    const size_t out_len = size_t(dst.width) * size_t(src.channels);
     exec.parallel_for(0, size_t(dst.height), Executor::row_grain(out_len),
                       [&](size_t y0, size_t y1) {
-                          for (size_t y = y0; y < y1; ++y) {
-                              const float* a = src.row(int(2 * y));
-                              const float* b = src.row(int(2 * y + 1));
-                              float* o = dst.row(int(y));
-                              for (int x = 0; x < dst.width; ++x) {
-                                  const float* a0 = a + size_t(2 * x) * C;
-                                  const float* b0 = b + size_t(2 * x) * C;
-                                  for (int c = 0; c < C; ++c) {
-                                      const float h0 = 0.5f * a0[c] + 0.5f * a0[C + c];
-                                      const float h1 = 0.5f * b0[c] + 0.5f * b0[C + c];
-                                      o[size_t(x) * C + c] = 0.5f * h0 + 0.5f * h1;
-                                  }
-                              }
+                          switch (src.channels) {
+                          case 1: return box_2x2_rows<1>(src, dst, y0, y1);
+                          case 2: return box_2x2_rows<2>(src, dst, y0, y1);
+                          case 3: return box_2x2_rows<3>(src, dst, y0, y1);
+                          case 4: return box_2x2_rows<4>(src, dst, y0, y1);
+                          default: return box_2x2_rows<0>(src, dst, y0, y1);
                           }
                       });
 }
@@ -275,7 +286,7 @@ void resample(ConstImageView src, ImageView dst, FilterKind kind, WrapMode wrap_
         return box_2x2(src, dst, exec);
     const AxisWeights wx = make_axis_weights(src.width, dst.width, kind, wrap_s);
     const AxisWeights wy = make_axis_weights(src.height, dst.height, kind, wrap_t);
-    Image tmp(dst.width, src.height, src.channels);
+    Image tmp = Image::uninitialized(dst.width, src.height, src.channels);
     ImageView t = tmp.view();
     const size_t row_len = size_t(dst.width) * size_t(dst.channels);
     exec.parallel_for(0, size_t(src.height), Executor::row_grain(size_t(src.width)),

@@ -38,8 +38,18 @@ Result<Image> Image::create(int width, int height, int channels) {
     return img;
 }
 
+Image Image::uninitialized(int width, int height, int channels) {
+    assert(width > 0 && height > 0 && channels > 0);
+    Image img;
+    img.m_width = width;
+    img.m_height = height;
+    img.m_channels = channels;
+    img.m_data.reset(new float[img.size()]);
+    return img;
+}
+
 Image Image::copy_of(ConstImageView v) {
-    Image img(v.width, v.height, v.channels);
+    Image img = uninitialized(v.width, v.height, v.channels);
     const size_t row = size_t(v.width) * size_t(v.channels);
     for (int y = 0; y < v.height; ++y)
         std::memcpy(img.m_data.get() + size_t(y) * row, v.row(y), row * sizeof(float));

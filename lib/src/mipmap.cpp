@@ -233,12 +233,19 @@ Result<std::vector<Image>> build_mip_chain(ConstImageView level0, const MipmapOp
     int levels = mip_level_count(level0.width, level0.height);
     if (o.max_levels > 0) levels = std::min(levels, o.max_levels);
     std::vector<Image> out;
+    out.reserve(size_t(std::max(0, levels - 1)));
     Image filtered_prev;
     for (int l = 1; l < levels; ++l) {
         const LevelSize sz = mip_level_size(level0.width, level0.height, l);
-        Image filtered(sz.width, sz.height, C);
+        Image filtered = Image::uninitialized(sz.width, sz.height, C);
         resample(prev, filtered.view(), o.filter, o.wrap_s, o.wrap_t, exec);
-        Image finished(sz.width, sz.height, C);
+        if (pc == 0 && !o.normal_map && coverage < 0) {
+            // Storage form equals the filtered level: keep one copy.
+            out.push_back(std::move(filtered));
+            prev = out.back().cview();
+            continue;
+        }
+        Image finished = Image::uninitialized(sz.width, sz.height, C);
         finish_level(filtered.cview(), finished.view(), o, coverage, exec);
         out.push_back(std::move(finished));
         filtered_prev = std::move(filtered);

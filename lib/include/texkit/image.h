@@ -80,6 +80,9 @@ public:
     // Checked allocation: fails with ResourceLimit when the size overflows or memory
     // is not available, with InvalidArgument for non-positive sizes.
     static Result<Image> create(int width, int height, int channels);
+    // Like the constructor but leaves the values unset, for outputs that are written in
+    // full (saves a pass over the memory). Throws std::bad_alloc on failure.
+    static Image uninitialized(int width, int height, int channels);
 
     Image(Image&&) noexcept = default;
     Image& operator=(Image&&) noexcept = default;
