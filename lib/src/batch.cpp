@@ -484,7 +484,11 @@ Result<std::string> job_hash(const BatchJob& job) {
 
 std::string stamp_path(const BatchJob& job) {
     const fs::path p(job.output);
-    return (p.parent_path() / ("." + p.filename().string() + ".texkit-batch")).string();
+    // Built with += (GCC 12 warns falsely, -Wrestrict, on "." + std::string).
+    std::string name = ".";
+    name += p.filename().string();
+    name += ".texkit-batch";
+    return (p.parent_path() / name).string();
 }
 
 bool job_up_to_date(const BatchJob& job, const std::string& hash) {

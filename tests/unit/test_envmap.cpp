@@ -288,7 +288,9 @@ TEST(EnvLayout, CrossesAreContinuousAcrossSharedEdges) {
                     const Dir3 b{p.at(x2, y2, 0), p.at(x2, y2, 1), p.at(x2, y2, 2)};
                     if (l == EnvLayout::StripH) {
                         // A strip has no promise across cells: only inside faces.
-                        if (!across) EXPECT_LT(angle(a, b), max_step);
+                        if (!across) {
+                            EXPECT_LT(angle(a, b), max_step);
+                        }
                         continue;
                     }
                     EXPECT_LT(angle(a, b), max_step) << to_string(l) << " at " << x << ","
@@ -296,8 +298,9 @@ TEST(EnvLayout, CrossesAreContinuousAcrossSharedEdges) {
                     seams += across;
                 }
             }
-        if (l != EnvLayout::StripH)
+        if (l != EnvLayout::StripH) {
             EXPECT_EQ(seams, 5 * n) << to_string(l);  // 5 shared edges
+        }
     }
 }
 
