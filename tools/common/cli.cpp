@@ -130,6 +130,47 @@ std::function<bool(float)> ProgressBar::callback() {
     return [this](float f) { return update(f); };
 }
 
+texkit::Status parse_filter_option(const std::string& value, texkit::FilterKind* out) {
+    if (value.empty()) return {};
+    auto f = texkit::parse_filter(value);
+    if (!f) {
+        std::string names;
+        for (auto k : texkit::all_filters())
+            names += (names.empty() ? "" : "|") + std::string(texkit::to_string(k));
+        return {texkit::ErrorCode::InvalidArgument,
+                "unknown --filter '" + value + "' (" + names + ")"};
+    }
+    *out = *f;
+    return {};
+}
+
+texkit::Status parse_wrap_options(const std::string& wrap, const std::string& swrap,
+                                  const std::string& twrap, texkit::WrapMode* s,
+                                  texkit::WrapMode* t) {
+    auto one = [](const std::string& v, texkit::WrapMode* m) -> texkit::Status {
+        if (v.empty()) return {};
+        auto w = texkit::parse_wrap_mode(v);
+        if (!w)
+            return {texkit::ErrorCode::InvalidArgument,
+                    "unknown wrap mode '" + v + "' (black|clamp|repeat|mirror)"};
+        *m = *w;
+        return {};
+    };
+    for (auto [v, m] : {std::pair{&wrap, s}, {&wrap, t}, {&swrap, s}, {&twrap, t}})
+        if (auto st = one(*v, m); !st) return st;
+    return {};
+}
+
+texkit::Status parse_nan_option(const std::string& value, texkit::NanPolicy* out) {
+    if (value.empty()) return {};
+    auto n = texkit::parse_nan_policy(value);
+    if (!n)
+        return {texkit::ErrorCode::InvalidArgument,
+                "unknown --nan '" + value + "' (refuse|black|neighbors)"};
+    *out = *n;
+    return {};
+}
+
 void add_threads_option(CLI::App& app, int* threads) {
     app.add_option(
            "--threads", *threads,

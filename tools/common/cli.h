@@ -15,7 +15,10 @@
 #include <string>
 
 #include "texkit/exec.h"
+#include "texkit/filter.h"
+#include "texkit/mipmap.h"
 #include "texkit/result.h"
+#include "texkit/wrap.h"
 
 namespace texkit_cli {
 
@@ -70,6 +73,15 @@ private:
     int m_last_percent = -1;
     std::chrono::steady_clock::time_point m_start;
 };
+
+// Option values shared by several tools, parsed into the library's enums with one
+// error message each (InvalidArgument -> exit 2). An empty string leaves *out alone.
+texkit::Status parse_filter_option(const std::string& value, texkit::FilterKind* out);
+// --wrap sets both axes, then --swrap / --twrap override one each.
+texkit::Status parse_wrap_options(const std::string& wrap, const std::string& swrap,
+                                  const std::string& twrap, texkit::WrapMode* s,
+                                  texkit::WrapMode* t);
+texkit::Status parse_nan_option(const std::string& value, texkit::NanPolicy* out);
 
 // Adds --threads N (0 = all cores) to app, stored in *threads.
 void add_threads_option(CLI::App& app, int* threads);

@@ -54,29 +54,12 @@ bool parse_tile(const std::string& s, int* w, int* h) {
 
 texkit::Status to_options(const MipmapArgs& a, texkit::MakeTextureOptions* o) {
     using texkit::ErrorCode;
-    auto filter = texkit::parse_filter(a.filter);
-    if (!filter)
-        return {ErrorCode::InvalidArgument,
-                "unknown --filter '" + a.filter + "' (" + filter_names() + ")"};
-    o->mip.filter = *filter;
-    auto wrap_of = [&](const std::string& v, texkit::WrapMode* m) -> texkit::Status {
-        if (v.empty()) return {};
-        auto w = texkit::parse_wrap_mode(v);
-        if (!w)
-            return {ErrorCode::InvalidArgument,
-                    "unknown wrap mode '" + v + "' (black|clamp|repeat|mirror)"};
-        *m = *w;
-        return {};
-    };
-    if (auto s = wrap_of(a.wrap, &o->mip.wrap_s); !s) return s;
-    if (auto s = wrap_of(a.wrap, &o->mip.wrap_t); !s) return s;
-    if (auto s = wrap_of(a.swrap, &o->mip.wrap_s); !s) return s;
-    if (auto s = wrap_of(a.twrap, &o->mip.wrap_t); !s) return s;
-    auto nan = texkit::parse_nan_policy(a.nan);
-    if (!nan)
-        return {ErrorCode::InvalidArgument,
-                "unknown --nan '" + a.nan + "' (refuse|black|neighbors)"};
-    o->nan = *nan;
+    if (auto s = texkit_cli::parse_filter_option(a.filter, &o->mip.filter); !s) return s;
+    if (auto s = texkit_cli::parse_wrap_options(a.wrap, a.swrap, a.twrap, &o->mip.wrap_s,
+                                                &o->mip.wrap_t);
+        !s)
+        return s;
+    if (auto s = texkit_cli::parse_nan_option(a.nan, &o->nan); !s) return s;
     auto type = texkit::parse_pixel_type(a.type);
     if (!type)
         return {ErrorCode::InvalidArgument,

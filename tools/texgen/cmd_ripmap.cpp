@@ -30,27 +30,13 @@ struct RipmapArgs {
 
 texkit::Status to_options(const RipmapArgs& a, texkit::MakeRipmapOptions* o) {
     using texkit::ErrorCode;
-    auto filter = texkit::parse_filter(a.filter);
-    if (!filter) return {ErrorCode::InvalidArgument, "unknown --filter '" + a.filter + "'"};
-    o->rip.mip.filter = *filter;
-    auto wrap_of = [&](const std::string& v, texkit::WrapMode* m) -> texkit::Status {
-        if (v.empty()) return {};
-        auto w = texkit::parse_wrap_mode(v);
-        if (!w)
-            return {ErrorCode::InvalidArgument,
-                    "unknown wrap mode '" + v + "' (black|clamp|repeat|mirror)"};
-        *m = *w;
-        return {};
-    };
-    if (auto s = wrap_of(a.wrap, &o->rip.mip.wrap_s); !s) return s;
-    if (auto s = wrap_of(a.wrap, &o->rip.mip.wrap_t); !s) return s;
-    if (auto s = wrap_of(a.swrap, &o->rip.mip.wrap_s); !s) return s;
-    if (auto s = wrap_of(a.twrap, &o->rip.mip.wrap_t); !s) return s;
-    auto nan = texkit::parse_nan_policy(a.nan);
-    if (!nan)
-        return {ErrorCode::InvalidArgument,
-                "unknown --nan '" + a.nan + "' (refuse|black|neighbors)"};
-    o->nan = *nan;
+    if (auto s = texkit_cli::parse_filter_option(a.filter, &o->rip.mip.filter); !s)
+        return s;
+    if (auto s = texkit_cli::parse_wrap_options(a.wrap, a.swrap, a.twrap,
+                                                &o->rip.mip.wrap_s, &o->rip.mip.wrap_t);
+        !s)
+        return s;
+    if (auto s = texkit_cli::parse_nan_option(a.nan, &o->nan); !s) return s;
     auto type = texkit::parse_pixel_type(a.type);
     if (!type || (*type != texkit::PixelType::Half && *type != texkit::PixelType::Float))
         return {
