@@ -96,6 +96,11 @@ Status write_image(const std::string& path, ConstImageView image,
 Status write_subimages(const std::string& path, const std::vector<ConstImageView>& images,
                        const WriteOptions& options = {});
 
+// Checks that `input` names a readable, non-empty regular file: InputNotFound (missing,
+// a directory) or InputUnreadable (empty, no read permission). ImageReader::open and
+// the SAT/ripmap readers start with it.
+Status check_input_path(const std::string& input);
+
 // Checks that `output` can be written as a new file: its directory exists and is
 // writable, it is not a directory, and it is not the same file as `input` (which may
 // be empty). Call before doing expensive work.

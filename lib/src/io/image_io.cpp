@@ -258,18 +258,22 @@ std::string default_colorspace(const ImageInfo& info) {
     return info.is_float ? "linear" : "srgb";
 }
 
-Result<std::unique_ptr<ImageReader>> ImageReader::open(const std::string& path,
-                                                       const ReadLimits& limits) {
+Status check_input_path(const std::string& path) {
     std::error_code ec;
     const auto st = fs::status(path, ec);
-    if (ec || !fs::exists(st))
-        return Error{ErrorCode::InputNotFound, path + ": no such file"};
+    if (ec || !fs::exists(st)) return {ErrorCode::InputNotFound, path + ": no such file"};
     if (fs::is_directory(st))
-        return Error{ErrorCode::InputNotFound, path + ": is a directory, not an image"};
+        return {ErrorCode::InputNotFound, path + ": is a directory, not an image"};
     if (fs::is_regular_file(st) && fs::file_size(path, ec) == 0)
-        return Error{ErrorCode::InputUnreadable, path + ": empty file"};
+        return {ErrorCode::InputUnreadable, path + ": empty file"};
     if (::access(path.c_str(), R_OK) != 0)
-        return Error{ErrorCode::InputUnreadable, path + ": " + std::strerror(errno)};
+        return {ErrorCode::InputUnreadable, path + ": " + std::strerror(errno)};
+    return {};
+}
+
+Result<std::unique_ptr<ImageReader>> ImageReader::open(const std::string& path,
+                                                       const ReadLimits& limits) {
+    if (Status s = check_input_path(path); !s) return s;
 
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);  // give us straight alpha as stored

@@ -96,16 +96,6 @@ std::vector<std::string> channel_order(const Imf::Header& h) {
     return out;
 }
 
-Status check_input(const std::string& path) {
-    std::error_code ec;
-    if (!fs::exists(path, ec)) return {ErrorCode::InputNotFound, path + ": no such file"};
-    if (fs::is_directory(path, ec))
-        return {ErrorCode::InputNotFound, path + ": is a directory, not a file"};
-    if (fs::file_size(path, ec) == 0)
-        return {ErrorCode::InputUnreadable, path + ": empty file"};
-    return {};
-}
-
 std::string first_line(const std::string& s) {
     const size_t p = s.find('\n');
     return p == std::string::npos ? s : s.substr(0, p);
@@ -208,7 +198,7 @@ Status write_ripmap_exr(const std::string& path, const Ripmap& rip,
 }
 
 Result<Ripmap> read_ripmap_exr(const std::string& path, const ReadLimits& limits) {
-    if (Status s = check_input(path); !s) return s;
+    if (Status s = check_input_path(path); !s) return s;
     try {
         bool tiled = false;
         if (!Imf::isOpenExrFile(path.c_str(), tiled))
@@ -347,7 +337,7 @@ Status write_sat_exr(const std::string& path, const SummedAreaTable& sat,
 }
 
 Result<SummedAreaTable> read_sat_exr(const std::string& path, const ReadLimits& limits) {
-    if (Status s = check_input(path); !s) return s;
+    if (Status s = check_input_path(path); !s) return s;
     try {
         bool tiled = false;
         if (!Imf::isOpenExrFile(path.c_str(), tiled))
@@ -417,7 +407,7 @@ std::string_view to_string(TextureFileKind kind) {
 }
 
 Result<TextureFileKind> probe_texture_file(const std::string& path) {
-    if (Status s = check_input(path); !s) return s;
+    if (Status s = check_input_path(path); !s) return s;
     try {
         bool tiled = false;
         if (Imf::isOpenExrFile(path.c_str(), tiled)) {
