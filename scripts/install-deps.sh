@@ -10,6 +10,10 @@ PACKAGES=(
   libglm-dev libcli11-dev libfmt-dev libtbb-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libxxhash-dev libtomlplusplus-dev
   clang-format
+  # Fuzz targets and the sanitizer build (libFuzzer, ASan, UBSan runtimes).
+  clang libclang-rt-14-dev
+  # texbench's report page is checked in a real browser (headless).
+  chromium fonts-dejavu-core
   # The batch runner's integration test starts a one-node Slurm on localhost.
   slurmctld slurmd slurm-client munge
 )

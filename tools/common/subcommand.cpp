@@ -1,0 +1,50 @@
+#include "common/subcommand.h"
+
+#include <algorithm>
+#include <vector>
+
+#include "common/cli.h"
+
+namespace texkit_cli {
+namespace {
+std::vector<SubcommandDef>& registry() {
+    static std::vector<SubcommandDef> defs;
+    return defs;
+}
+}  // namespace
+
+bool register_subcommand(SubcommandDef def) {
+    registry().push_back(std::move(def));
+    return true;
+}
+
+int run_subcommand_tool(const std::string& tool, const std::string& description,
+                        int argc, char** argv) {
+    CLI::App app{description};
+    app.set_version_flag("--version", version_string(tool));
+    app.require_subcommand(1);
+    app.fallthrough(false);
+    set_formatter(app);
+
+    auto defs = registry();
+    std::stable_sort(defs.begin(), defs.end(),
+                     [](const auto& a, const auto& b) { return a.order < b.order; });
+    std::vector<std::pair<CLI::App*, std::function<int()>>> runners;
+    for (auto& d : defs) {
+        CLI::App* sub = app.add_subcommand(d.name, d.description);
+        set_formatter(*sub);
+        runners.emplace_back(sub, d.setup(*sub));
+    }
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return handle_parse_error(app, e, tool);
+    }
+    // Libraries' own stderr chatter (libpng, libtiff) would break one-line errors.
+    silence_library_stderr();
+    for (auto& [sub, run] : runners)
+        if (sub->parsed()) return run_guarded(tool + " " + sub->get_name(), run);
+    return kExitUsage;
+}
+
+}  // namespace texkit_cli
