@@ -11,6 +11,16 @@ endif()
 
 option(TEXKIT_BUILD_TESTS "Build the test suite" ON)
 option(TEXKIT_BUILD_BENCH "Build the benchmarks (target: bench)" ON)
+# Hardening builds (scripts/sanitize.sh, docs/security.md). TEXKIT_SANITIZE compiles
+# and links every target with AddressSanitizer + UndefinedBehaviorSanitizer, any UB
+# report fatal; TEXKIT_FUZZ (clang only) adds the libFuzzer targets in fuzz/.
+option(TEXKIT_SANITIZE "Build everything with ASan + UBSan" OFF)
+option(TEXKIT_FUZZ "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
+if(TEXKIT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 include(GNUInstallDirs)
 
@@ -53,6 +63,12 @@ add_subdirectory(tools)
 if(TEXKIT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(TEXKIT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "TEXKIT_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_subdirectory(fuzz)
 endif()
 if(TEXKIT_BUILD_BENCH)
   find_package(benchmark CONFIG)

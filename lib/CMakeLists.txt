@@ -1,6 +1,9 @@
 # libtexkit: all the maths and I/O. One .cpp per operation family in src/; only
 # src/io/ includes OpenImageIO / OpenEXR / OpenColorIO.
 file(GLOB TEXKIT_SOURCES CONFIGURE_DEPENDS src/*.cpp src/io/*.cpp)
+# cairo draws texbench's chart (src/bench_chart.cpp) as SVG and PNG.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 add_library(texkit SHARED ${TEXKIT_SOURCES})
 add_library(texkit::texkit ALIAS texkit)
 set_target_properties(texkit PROPERTIES
@@ -16,7 +19,8 @@ target_compile_definitions(texkit PRIVATE TEXKIT_VERSION_STRING="${PROJECT_VERSI
 target_link_libraries(texkit
   PRIVATE OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util
           OpenEXR::OpenEXR Imath::Imath OpenColorIO::OpenColorIO
-          TBB::tbb glm::glm nlohmann_json::nlohmann_json ${XXHASH_LIBRARY})
+          TBB::tbb glm::glm nlohmann_json::nlohmann_json ${XXHASH_LIBRARY}
+          PkgConfig::CAIRO)
 
 install(TARGETS texkit EXPORT texkitTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -12,8 +12,12 @@ PACKAGES=(
   clang-format
   # Fuzz targets and the sanitizer build (libFuzzer, ASan, UBSan runtimes).
   clang libclang-rt-14-dev
+  # The bad-input catalogue writes a CMYK JPEG through libjpeg (tests/badinput/).
+  libjpeg-dev
   # texbench's report page is checked in a real browser (headless).
   chromium fonts-dejavu-core
+  # texbench chart draws its chart (SVG and PNG) with cairo.
+  libcairo2-dev
   # The batch runner's integration test starts a one-node Slurm on localhost.
   slurmctld slurmd slurm-client munge
 )

@@ -35,6 +35,7 @@ constexpr MethodName kMethodNames[] = {
     {SampleMethod::Ripmap, "ripmap"},
     {SampleMethod::Sat, "sat"},
     {SampleMethod::Ewa, "ewa"},
+    {SampleMethod::Auto, "auto"},
 };
 
 struct CubicName {
@@ -295,7 +296,8 @@ TextureStructure structure_for(SampleMethod method) {
     case SampleMethod::MipNearest:
     case SampleMethod::Trilinear:
     case SampleMethod::Aniso:
-    case SampleMethod::Ewa: return TextureStructure::MipChain;
+    case SampleMethod::Ewa:
+    case SampleMethod::Auto: return TextureStructure::MipChain;
     case SampleMethod::Ripmap: return TextureStructure::Ripmap;
     case SampleMethod::Sat: return TextureStructure::Sat;
     }
@@ -413,6 +415,8 @@ Result<Sampler> Sampler::create(const SamplerTexture& texture,
         return Error{ErrorCode::InvalidArgument, "supersample count must be 1..256"};
     if (!(options.max_aniso >= 1) || !std::isfinite(options.max_aniso))
         return Error{ErrorCode::InvalidArgument, "max anisotropy must be >= 1"};
+    if (!(options.tolerance >= 0) || !std::isfinite(options.tolerance))
+        return Error{ErrorCode::InvalidArgument, "tolerance must be finite and >= 0"};
     const TextureStructure s = structure_for(options.method);
     if (!texture.has(s)) {
         const char* what = s == TextureStructure::MipChain ? "a mip chain"
@@ -425,6 +429,7 @@ Result<Sampler> Sampler::create(const SamplerTexture& texture,
     Sampler sm;
     sm.m_tex = &texture;
     sm.m_opt = options;
+    sm.m_auto = MethodSelector(options.tolerance, options.max_aniso);
     return sm;
 }
 
@@ -522,6 +527,20 @@ uint32_t sample_supersample(const Env& e, double x, double y, double ax, double 
     return uint32_t(4 * N * N);
 }
 
+// n trilinear probes spread along the major axis (ax, ay) of length la, at
+// D = log2(la / n): each probe covers la / n texels of the major axis.
+uint32_t aniso_probes(const Env& e, double x, double y, double ax, double ay, double la,
+                      int n, float* out) {
+    const double D = la > 0 ? std::log2(la / n) : 0;
+    const float w = 1.f / float(n);
+    uint32_t reads = 0;
+    for (int k = 0; k < n; ++k) {
+        const double s = (k + 0.5) / n - 0.5;
+        reads += trilinear_at(e, x + s * ax, y + s * ay, D, w, out);
+    }
+    return reads;
+}
+
 uint32_t sample_aniso(const Env& e, double x, double y, double ax, double ay, double bx,
                       double by, float* out) {
     double la = std::sqrt(ax * ax + ay * ay), lb = std::sqrt(bx * bx + by * by);
@@ -535,14 +554,7 @@ uint32_t sample_aniso(const Env& e, double x, double y, double ax, double ay, do
         n = int(std::min<double>(std::ceil(ratio), maxn));
         n = std::max(n, 1);
     }
-    const double D = la > 0 ? std::log2(la / n) : 0;
-    const float w = 1.f / float(n);
-    uint32_t reads = 0;
-    for (int k = 0; k < n; ++k) {
-        const double s = (k + 0.5) / n - 0.5;
-        reads += trilinear_at(e, x + s * ax, y + s * ay, D, w, out);
-    }
-    return reads;
+    return aniso_probes(e, x, y, ax, ay, la, n, out);
 }
 
 // Quadrilinear rip-map sample over the footprint's axis-aligned bounds.
@@ -755,6 +767,23 @@ uint32_t Sampler::sample(double u, double v, const Footprint& fp, float* out) co
         return sample_sat(e, x - hx, y - hy, x + hx, y + hy, out);
     }
     case SampleMethod::Ewa: return sample_ewa(e, x, y, ax, ay, bx, by, out);
+    case SampleMethod::Auto: {
+        // The same axes as aniso: major = max(|a|, |b|), minor = min(|a|, |b|).
+        double la = std::sqrt(ax * ax + ay * ay), lb = std::sqrt(bx * bx + by * by);
+        if (la < lb) std::swap(la, lb);
+        const MethodChoice c = m_auto.choose(la, lb);
+        switch (c.method) {
+        case SampleMethod::Bilinear: add_bilinear(L0, x, y, e.k, 1, out); return 4;
+        case SampleMethod::Bicubic: return sample_bicubic(e, x, y, out);
+        case SampleMethod::Aniso: {
+            const bool a_major = ax * ax + ay * ay >= bx * bx + by * by;
+            return aniso_probes(e, x, y, a_major ? ax : bx, a_major ? ay : by, la,
+                                std::max(1, c.probes), out);
+        }
+        case SampleMethod::Ewa: return sample_ewa(e, x, y, ax, ay, bx, by, out);
+        default: return trilinear_at(e, x, y, la > 0 ? std::log2(la) : 0, 1, out);
+        }
+    }
     }
     return 0;
 }

@@ -59,7 +59,7 @@ SamplerTexture level_valued(int size) {
 }  // namespace
 
 TEST(Sampler, NamesRoundTrip) {
-    EXPECT_EQ(all_sample_methods().size(), 11u);
+    EXPECT_EQ(all_sample_methods().size(), 12u);  // auto is the last
     for (SampleMethod m : all_sample_methods()) {
         auto p = parse_sample_method(to_string(m));
         ASSERT_TRUE(p.has_value()) << to_string(m);

@@ -1,5 +1,8 @@
 #include "common/cli.h"
 
+#include "common/limits.h"
+#include "texkit/interrupt.h"
+
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -7,6 +10,9 @@
 #include <cstdlib>
 #include <iostream>
 #include <new>
+#include <nlohmann/json.hpp>
+
+#include "common/scripting.h"
 
 namespace texkit_cli {
 namespace {
@@ -54,6 +60,13 @@ int report_error(const std::string& prog, const texkit::Status& status) {
     std::string msg = status.message();
     for (char& c : msg)
         if (c == '\n') c = ' ';
+    if (json_errors()) {
+        const nlohmann::json j = {{"status", "error"},
+                                  {"code", std::string(texkit::to_string(status.code()))},
+                                  {"message", msg}};
+        std::printf("%s\n", j.dump(2).c_str());
+        std::fflush(stdout);
+    }
     std::fprintf(diag(), "%s: error: %s\n", prog.c_str(), msg.c_str());
     return exit_code_for(status.code());
 }
@@ -81,6 +94,10 @@ int handle_parse_error(CLI::App& app, const CLI::ParseError& e, const std::strin
 }
 
 int run_guarded(const std::string& prog, const std::function<int()>& fn) {
+    // SIGINT/SIGTERM/SIGHUP remove in-flight temporaries and end the process with the
+    // signal (texkit/interrupt.h); the data segment is capped at --max-memory.
+    texkit::install_interrupt_cleanup();
+    apply_memory_cap();
     try {
         return fn();
     } catch (const std::bad_alloc&) {

@@ -1,4 +1,6 @@
 // Helpers shared by every texkit CLI: exit codes, error lines, --threads, progress bar.
+// --verbose, --json errors, help examples and the generated Markdown reference are in
+// common/scripting.h.
 //
 // Exit codes (docs/cli.md), the same for every tool:
 //   0 success (or nothing to do: output up to date)

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "common/cli.h"
+#include "common/scripting.h"
 
 namespace texkit_cli {
 namespace {
@@ -18,8 +19,12 @@ bool register_subcommand(SubcommandDef def) {
     return true;
 }
 
-int run_subcommand_tool(const std::string& tool, const std::string& description,
-                        int argc, char** argv) {
+const std::vector<SubcommandDef>& registered_subcommands() {
+    return registry();
+}
+
+int run_subcommand_tool(const std::string& tool, const std::string& description, int argc,
+                        char** argv, const std::vector<std::string>& examples) {
     CLI::App app{description};
     app.set_version_flag("--version", version_string(tool));
     app.require_subcommand(1);
@@ -34,7 +39,15 @@ int run_subcommand_tool(const std::string& tool, const std::string& description,
         CLI::App* sub = app.add_subcommand(d.name, d.description);
         set_formatter(*sub);
         runners.emplace_back(sub, d.setup(*sub));
+        add_verbose_flag(*sub);
+        if (!d.examples.empty()) {
+            const std::string own = sub->get_footer();  // e.g. batch's manifest notes
+            set_examples(*sub, d.examples);
+            if (!own.empty()) sub->footer(own + "\n" + sub->get_footer());
+        }
     }
+    if (!examples.empty()) set_examples(app, examples);
+    if (maybe_print_help_markdown(app, tool, argc, argv)) return kExitOk;
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -42,8 +55,16 @@ int run_subcommand_tool(const std::string& tool, const std::string& description,
     }
     // Libraries' own stderr chatter (libpng, libtiff) would break one-line errors.
     silence_library_stderr();
-    for (auto& [sub, run] : runners)
-        if (sub->parsed()) return run_guarded(tool + " " + sub->get_name(), run);
+    for (auto& [sub, run] : runners) {
+        if (!sub->parsed()) continue;
+        const std::string prog = tool + " " + sub->get_name();
+        log_options(prog, *sub);
+        const Stopwatch clock;
+        const int code = run_guarded(prog, run);
+        verbose_line(prog, "exit " + std::to_string(code) + " after " +
+                               std::to_string(clock.seconds()) + " s");
+        return code;
+    }
     return kExitUsage;
 }
 

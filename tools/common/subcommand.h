@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace texkit_cli {
 
@@ -17,14 +18,23 @@ struct SubcommandDef {
     std::string description;
     std::function<std::function<int()>(CLI::App& sub)> setup;
     int order = 100;  // position in `TOOL --help`
+    // 2-3 real command lines shown under "Examples:" in --help and in
+    // docs/cli-reference.md (set_examples in common/scripting.h).
+    std::vector<std::string> examples = {};
 };
 
 bool register_subcommand(SubcommandDef def);
+// Every registered subcommand, in registration order (fuzz/fuzz_cli_args.cpp builds
+// the same app without running a job).
+const std::vector<SubcommandDef>& registered_subcommands();
 
 // The whole main() of a subcommand tool: builds the CLI11 app from the registered
-// subcommands (sorted by order), parses, silences library stderr chatter, and runs the
-// chosen subcommand under run_guarded. Returns the process exit code.
-int run_subcommand_tool(const std::string& tool, const std::string& description,
-                        int argc, char** argv);
+// subcommands (sorted by order), gives every subcommand -v/--verbose and its examples
+// footer, answers the hidden --help-markdown (docs/cli-reference.md), parses,
+// silences library stderr chatter, logs the options in effect under --verbose, and
+// runs the chosen subcommand under run_guarded (with its total time under --verbose).
+// `examples` is the tool's own --help footer. Returns the process exit code.
+int run_subcommand_tool(const std::string& tool, const std::string& description, int argc,
+                        char** argv, const std::vector<std::string>& examples = {});
 
 }  // namespace texkit_cli

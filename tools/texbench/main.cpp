@@ -6,5 +6,7 @@
 int main(int argc, char** argv) {
     return texkit_cli::run_subcommand_tool(
         "texbench", "texbench: speed against accuracy for texkit's sampling methods", argc,
-        argv);
+        argv,
+        {"texbench chart samples/scenes/plane.json -o out/chart",
+         "texbench stability --quick -o out/stability", "texbench SUBCOMMAND --help"});
 }

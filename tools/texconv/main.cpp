@@ -6,6 +6,8 @@
 #include <string>
 
 #include "common/cli.h"
+#include "common/scripting.h"
+#include "common/limits.h"
 #include "texkit/envmap.h"
 #include "texkit/envmap_io.h"
 #include "texkit/io.h"
@@ -25,8 +27,10 @@ struct Args {
     double rotate = 0;
     bool report = false, json = false, quiet = false, mipmap = false;
     std::string colorspace, nan = "refuse", type = "auto", compression;
+    std::string format, dds_header = "auto";  // .ktx2/.dds cube outputs
     int threads = 0;
     int min_samples = 2, max_aniso = 45;
+    texkit::ReadLimits limits;  // --max-pixels / --max-memory (common/limits.h)
 };
 
 int usage_error(const std::string& msg) {
@@ -85,7 +89,26 @@ int run(const Args& a) {
             return usage_error("--from-layout: unknown layout '" + a.from_layout + "' (" +
                                env_layout_names() + ")");
     }
-    if (!a.layout.empty()) {
+    // A .ktx2/.dds output is itself the cube layout ("--layout cube" or none).
+    const bool container = container_kind_for_path(a.output).has_value();
+    if (container && !a.layout.empty() && a.layout != "cube")
+        return usage_error("--layout " + a.layout + ": a .ktx2/.dds output holds the cube "
+                           "itself (use --layout cube or no --layout)");
+    if (!container && a.layout == "cube")
+        return usage_error("--layout cube needs a .ktx2 or .dds output");
+    if (!a.format.empty()) {
+        job.container.format = parse_container_format(a.format);
+        if (!job.container.format)
+            return usage_error("--format: unknown format '" + a.format + "' (" +
+                               container_format_names() + ")");
+        if (!container) return usage_error("--format applies to .ktx2/.dds outputs only");
+    }
+    if (auto h = parse_dds_header(a.dds_header))
+        job.container.dds_header = *h;
+    else
+        return usage_error("--dds-header: expected auto, dx10 or legacy, got '" +
+                           a.dds_header + "'");
+    if (!a.layout.empty() && !container) {
         job.layout = parse_env_layout(a.layout);
         if (!job.layout)
             return usage_error("--layout: unknown layout '" + a.layout + "' (" +
@@ -127,6 +150,7 @@ int run(const Args& a) {
     job.type = *type;
     job.compression = a.compression;
     job.mipmap = a.mipmap;
+    job.limits = a.limits;
     job.dry_run = a.output.empty();
     job.report = a.report || a.json;
     if (job.dry_run && !a.report && !a.json)
@@ -136,13 +160,18 @@ int run(const Args& a) {
     auto res = run_env_conversion(job, exec);
     if (!res) return texkit_cli::report_error(kProg, res.status());
     const EnvJobResult& r = res.value();
+    texkit_cli::verbose_line(
+        kProg, "input " + std::string(to_string(r.input.layout)) + " " +
+                   std::to_string(r.input.info.width) + "x" +
+                   std::to_string(r.input.info.height) + " -> " + a.to + " size " +
+                   std::to_string(r.size) + " (" + size_name + ")");
     if (a.json) {
         nlohmann::json j;
         j["input"] = stats_json(r.report.input);
         j["input"]["layout"] = std::string(to_string(r.input.layout));
         j["input"]["files"] = r.input.paths;
         j["output"] = stats_json(r.report.output);
-        j["output"]["layout"] = std::string(to_string(r.layout));
+        j["output"]["layout"] = container ? "cube" : std::string(to_string(r.layout));
         j["output"]["files"] = r.outputs;
         j["size"] = r.size;
         j["output_texels_fillable"] = r.report.output_texels_fillable;
@@ -163,7 +192,7 @@ int run(const Args& a) {
         std::printf(
             "%s: wrote %s (%s, %s %d)%s\n", kProg,
             r.outputs.size() == 6 ? face_file_path(a.output, 0).c_str() : a.output.c_str(),
-            std::string(to_string(r.layout)).c_str(), size_name, r.size,
+            container ? "cube" : std::string(to_string(r.layout)).c_str(), size_name, r.size,
             r.outputs.size() == 6 ? " and 5 more faces" : "");
     }
     return texkit_cli::kExitOk;
@@ -178,6 +207,7 @@ int main(int argc, char** argv) {
     app.set_version_flag("--version", texkit_cli::version_string(kProg));
     texkit_cli::set_formatter(app);
     Args a;
+    texkit_cli::add_limit_options(app, &a.limits);
     app.add_option("input", a.input,
                    "Input map: one file, a {face} pattern, or one face file of six")
         ->required();
@@ -193,7 +223,14 @@ int main(int argc, char** argv) {
     app.add_option(
         "--layout", a.layout,
         "Output layout (cube: faces [default], strip-h, strip-v, cross-h, cross-v, "
-        "subimages)");
+        "subimages; cube for a .ktx2/.dds cube map)");
+    app.add_option("--format", a.format,
+                   "KTX2/DDS cube outputs: " + texkit::container_format_names() +
+                       " (default from the input: rgba8-srgb/rgba8, rgba16f for half, "
+                       "rgba32f for float)");
+    app.add_option("--dds-header", a.dds_header,
+                   "DDS header: auto (legacy for rgba8/rg8/r8, DX10 otherwise), dx10 or "
+                   "legacy (docs/containers.md)");
     app.add_option("--face-size", a.face_size, "Cube face size N, or auto");
     app.add_option("--width", a.width, "Lat-long width (height = width/2), or auto");
     app.add_option("--size", a.size,
@@ -224,11 +261,18 @@ int main(int argc, char** argv) {
         "At most N^2 sub-samples per output texel (long footprints next to a pole)");
     app.add_flag("-q,--quiet", a.quiet, "No summary line");
     texkit_cli::add_threads_option(app, &a.threads);
+    texkit_cli::add_verbose_flag(app);
+    texkit_cli::set_examples(
+        app, {"texconv sky.exr --to cube --layout cross-h -o sky_cross.exr",
+              "texconv sky.exr --to cube --face-size 512 --mipmap -o sky.ktx2 --format rgba16f",
+              "texconv sky_px.exr --to latlong --width 2048 -o sky_latlong.exr --json"});
+    if (texkit_cli::maybe_print_help_markdown(app, kProg, argc, argv)) return 0;
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
         return texkit_cli::handle_parse_error(app, e, kProg);
     }
     texkit_cli::silence_library_stderr();
+    texkit_cli::log_options(kProg, app);
     return texkit_cli::run_guarded(kProg, [&] { return run(a); });
 }

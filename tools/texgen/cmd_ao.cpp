@@ -3,7 +3,11 @@
 #include <cstdio>
 #include <memory>
 
+#include <nlohmann/json.hpp>
+
 #include "common/cli.h"
+#include "common/scripting.h"
+#include "common/limits.h"
 #include "subcommand.h"
 #include "texkit/ambient_occlusion.h"
 
@@ -21,8 +25,8 @@ struct AoArgs {
     int directions = 16;
     float radius = 16.f;
     int steps = 0;
-    uint64_t max_pixels = uint64_t(1) << 32;
-    bool quiet = false;
+    texkit::ReadLimits limits;  // --max-pixels / --max-memory (common/limits.h)
+    bool quiet = false, json = false;
     int threads = 0;
 };
 
@@ -63,7 +67,7 @@ texkit::Status to_options(const AoArgs& a, const CLI::App& sub,
     o->ao.radius = a.radius;
     o->ao.steps = a.steps;
     o->compression = a.compression;
-    o->limits.max_pixels = a.max_pixels;
+    o->limits = a.limits;
     return {};
 }
 
@@ -75,7 +79,19 @@ int run_ao(const AoArgs& a, const CLI::App& sub) {
     auto r = texkit::make_ambient_occlusion_file(a.input, a.output, opts, exec);
     if (!r) return texkit_cli::report_error(prog, r.status());
     for (const auto& w : r->warnings) texkit_cli::warn(prog, w);
-    if (!a.quiet)
+    if (a.json) {
+        const nlohmann::json j = {{"status", "ok"},
+                                  {"input", a.input},
+                                  {"output", a.output},
+                                  {"size", {r->width, r->height}},
+                                  {"type", std::string(texkit::to_string(r->type))},
+                                  {"height_channel", r->height_channel},
+                                  {"min_ao", r->min_ao},
+                                  {"mean_ao", r->mean_ao},
+                                  {"seconds", r->seconds},
+                                  {"warnings", r->warnings}};
+        std::printf("%s\n", j.dump(2).c_str());
+    } else if (!a.quiet)
         std::printf("wrote %s (%dx%d, %s, height from %s, AO min %.3f mean %.3f, %.2f s)\n",
                     a.output.c_str(), r->width, r->height,
                     std::string(texkit::to_string(r->type)).c_str(),
@@ -117,8 +133,8 @@ std::function<int()> setup_ao(CLI::App& sub) {
     sub.add_option("--nan", a->nan,
                    "Non-finite input values: refuse (default), black, neighbors");
     sub.add_option("--compression", a->compression, "Output compression (format default)");
-    sub.add_option("--max-pixels", a->max_pixels,
-                   "Refuse inputs with more pixels than this (default 2^32)");
+    texkit_cli::add_limit_options(sub, &a->limits);
+    texkit_cli::add_json_flag(sub, &a->json);
     sub.add_flag("-q,--quiet", a->quiet, "No summary line");
     texkit_cli::add_threads_option(sub, &a->threads);
     CLI::App* subp = &sub;
@@ -126,6 +142,8 @@ std::function<int()> setup_ao(CLI::App& sub) {
 }
 
 const bool registered = texgen::register_subcommand(
-    {"ao", "Bake ambient occlusion from a height map (horizon-based)", setup_ao, 41});
+    {"ao", "Bake ambient occlusion from a height map (horizon-based)", setup_ao, 41,
+     {"texgen ao height.png -o ao.png --radius 16",
+      "texgen ao height.exr -o ao.exr --directions 16 --height-scale 8"}});
 
 }  // namespace

@@ -6,7 +6,10 @@
 #include <nlohmann/json.hpp>
 
 #include "common/cli.h"
+#include "common/limits.h"
+#include "common/scripting.h"
 #include "subcommand.h"
+#include "texkit/containers.h"
 #include "texkit/texture.h"
 
 namespace {
@@ -23,9 +26,10 @@ struct MipmapArgs {
     float alpha_coverage = 0.f;
     int alpha_channel = -2;
     int max_levels = 0;
-    uint64_t max_pixels = uint64_t(1) << 32;
+    texkit::ReadLimits limits;  // --max-pixels / --max-memory (common/limits.h)
     bool normal_map = false, levels_as_files = false, update = false, json = false;
     bool quiet = false;
+    std::string format, dds_header = "auto";  // KTX2/DDS outputs (docs/containers.md)
     int threads = 0;
 };
 
@@ -78,7 +82,7 @@ texkit::Status to_options(const MipmapArgs& a, texkit::MakeTextureOptions* o) {
     o->levels_as_files = a.levels_as_files;
     o->update = a.update;
     o->alpha_channel = a.alpha_channel;
-    o->limits.max_pixels = a.max_pixels;
+    o->limits = a.limits;
     return {};
 }
 
@@ -97,13 +101,48 @@ int run_mipmap(const MipmapArgs& a) {
     };
     if (auto s = to_options(a, &opts); !s) return fail(s);
     texkit::Executor exec(a.threads);
+    // KTX2/DDS: the in-memory chain written as an engine container.
+    texkit::ContainerTextureOptions copts;
+    const bool container = texkit::container_kind_for_path(a.output).has_value();
+    if (!a.format.empty()) {
+        copts.format = texkit::parse_container_format(a.format);
+        if (!copts.format)
+            return fail({texkit::ErrorCode::InvalidArgument,
+                         "unknown --format '" + a.format + "' (" +
+                             texkit::container_format_names() + ")"});
+        if (!container)
+            return fail({texkit::ErrorCode::InvalidArgument,
+                         "--format applies to .ktx2 and .dds outputs only"});
+    }
+    if (auto h = texkit::parse_dds_header(a.dds_header))
+        copts.dds_header = *h;
+    else
+        return fail({texkit::ErrorCode::InvalidArgument,
+                     "unknown --dds-header '" + a.dds_header + "' (auto|dx10|legacy)"});
     texkit_cli::ProgressBar bar("mipmap", !a.quiet && !a.json);
     auto result =
-        texkit::make_mipmap_texture(a.input, a.output, opts, exec, bar.callback());
+        container
+            ? texkit::make_container_texture(a.input, a.output, opts, copts, exec)
+            : texkit::make_mipmap_texture(a.input, a.output, opts, exec, bar.callback());
     bar.finish();
     if (!result) return fail(result.status());
     const auto& r = result.value();
     for (const auto& w : r.warnings) texkit_cli::warn(prog, w);
+    if (texkit_cli::verbose()) {
+        std::string sizes;
+        for (const auto& l : r.levels)
+            sizes += " " + std::to_string(l.width) + "x" + std::to_string(l.height);
+        texkit_cli::verbose_line(prog, std::to_string(r.levels.size()) + " levels:" + sizes);
+        texkit_cli::verbose_line(
+            prog, "colour " + r.input_colorspace + " -> " + r.output_colorspace + ", type " +
+                      std::string(texkit::to_string(r.type)) +
+                      (r.container_format.empty() ? "" : ", container format " +
+                                                             r.container_format) +
+                      ", alpha channel " + std::to_string(r.alpha_channel));
+        texkit_cli::verbose_line(prog, "read + filter + write: " +
+                                           std::to_string(r.seconds) + " s on " +
+                                           std::to_string(exec.threads()) + " threads");
+    }
     if (a.json) {
         nlohmann::json levels = nlohmann::json::array();
         for (const auto& l : r.levels) levels.push_back({l.width, l.height});
@@ -119,6 +158,7 @@ int run_mipmap(const MipmapArgs& a) {
             {"colorspace",
              {{"input", r.input_colorspace}, {"output", r.output_colorspace}}},
             {"type", std::string(texkit::to_string(r.type))},
+            {"container_format", r.container_format},
             {"alpha_channel", r.alpha_channel},
             {"premultiplied_output", r.output_premultiplied},
             {"nonfinite_repaired", r.nonfinite_repaired},
@@ -191,8 +231,15 @@ std::function<int()> setup_mipmap(CLI::App& sub) {
     sub.add_flag("--update", a->update,
                  "Do nothing if OUT was made from the same input bytes with the same "
                  "options (texkit:hash metadata)");
-    sub.add_option("--max-pixels", a->max_pixels,
-                   "Refuse inputs with more pixels than this (default 2^32)");
+    texkit_cli::add_limit_options(sub, &a->limits);
+    sub.add_option("--format", a->format,
+                   "KTX2/DDS outputs: " + texkit::container_format_names() +
+                       " (default: r8/rg8 for 1/2 channels, rgba8-srgb or rgba8 for "
+                       "3/4, rgba16f/rgba32f for half/float input; 3 channels get "
+                       "alpha 1)");
+    sub.add_option("--dds-header", a->dds_header,
+                   "DDS header: auto (legacy for rgba8/rg8/r8, which OpenImageIO 2.4 "
+                   "reads; DX10 for rgba8-srgb and float), dx10 or legacy");
     sub.add_flag("--json", a->json, "Print a JSON report on stdout");
     sub.add_flag("-q,--quiet", a->quiet, "No progress bar or summary line");
     texkit_cli::add_threads_option(sub, &a->threads);
@@ -200,6 +247,9 @@ std::function<int()> setup_mipmap(CLI::App& sub) {
 }
 
 const bool registered = texgen::register_subcommand(
-    {"mipmap", "Build a tiled, mip-mapped texture (like maketx)", setup_mipmap, 10});
+    {"mipmap", "Build a tiled, mip-mapped texture (like maketx)", setup_mipmap, 10,
+     {"texgen mipmap albedo.png -o albedo.tx.exr --filter lanczos3 --wrap repeat",
+      "texgen mipmap albedo.png -o albedo.ktx2 --format rgba8-srgb",
+      "texgen mipmap scan.exr -o scan.dds --format rgba16f --json"}});
 
 }  // namespace

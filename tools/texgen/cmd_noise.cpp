@@ -11,7 +11,10 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "common/cli.h"
+#include "common/scripting.h"
 #include "subcommand.h"
 #include "texkit/io.h"
 #include "texkit/noise.h"
@@ -42,7 +45,7 @@ struct NoiseArgs {
     bool no_dither = false;
     std::string compression;
     bool scalar = false;
-    bool quiet = false;
+    bool quiet = false, json = false;
     int threads = 0;
 };
 
@@ -281,7 +284,23 @@ int run_noise(const NoiseArgs& a) {
         ws = texkit::write_image(a.output, images.value()[0].cview(), wopts);
     }
     if (!ws) return texkit_cli::report_error(prog, ws);
-    if (!a.quiet) {
+    if (a.json) {
+        nlohmann::json periods = nlohmann::json::array();
+        for (const auto& oc : plan.octaves)
+            periods.push_back({oc.period.x, oc.period.y, oc.period.z});
+        const nlohmann::json j = {{"status", "ok"},
+                                  {"output", a.output},
+                                  {"size", {opts.width, opts.height, opts.depth}},
+                                  {"type", std::string(texkit::to_string(opts.type))},
+                                  {"octaves", plan.octaves.size()},
+                                  {"octave_reason", plan.octave_reason},
+                                  {"raw_range", {plan.raw_min, plan.raw_max}},
+                                  {"remapped", !a.raw},
+                                  {"tileable_periods", opts.tileable ? periods : nlohmann::json()},
+                                  {"kernel", plan.kernel_name},
+                                  {"seconds", seconds}};
+        std::printf("%s\n", j.dump(2).c_str());
+    } else if (!a.quiet) {
         std::printf("wrote %s (%dx%d%s, %s, %s; range [%g, %g] -> %s; %s kernel, %.3f s)\n",
                     a.output.c_str(), opts.width, opts.height,
                     opts.depth > 1 ? ("x" + std::to_string(opts.depth)).c_str() : "",
@@ -342,6 +361,7 @@ std::function<int()> setup_noise(CLI::App& sub) {
     sub.add_flag("--no-dither", a->no_dither, "No dither for 8-bit output (on by default)");
     sub.add_option("--compression", a->compression, "Output compression (format default)");
     sub.add_flag("--scalar", a->scalar, "Use the baseline (non-AVX2) kernel");
+    texkit_cli::add_json_flag(sub, &a->json);
     sub.add_flag("-q,--quiet", a->quiet, "Print nothing on success");
     texkit_cli::add_threads_option(sub, &a->threads);
     return [a, oct, z] {
@@ -353,6 +373,8 @@ std::function<int()> setup_noise(CLI::App& sub) {
 
 const bool registered = texgen::register_subcommand(
     {"noise", "Perlin noise textures and volumes (perlin, fbm, turbulence, ridged)",
-     setup_noise, 40});
+     setup_noise, 40,
+     {"texgen noise -o clouds.png --size 512x512 --type fbm --octaves 6 --tileable",
+      "texgen noise -o perlin.exr --size 256x256 --type perlin --frequency 8"}});
 
 }  // namespace

@@ -3,7 +3,11 @@
 #include <cstdio>
 #include <memory>
 
+#include <nlohmann/json.hpp>
+
 #include "common/cli.h"
+#include "common/scripting.h"
+#include "common/limits.h"
 #include "subcommand.h"
 #include "texkit/normalmap.h"
 
@@ -26,8 +30,9 @@ struct NormalArgs {
     double height_range = 0.0, texel_size = 0.0;
     float base_roughness = 0.f;
     int tile = 64;
-    uint64_t max_pixels = uint64_t(1) << 32;
+    texkit::ReadLimits limits;  // --max-pixels / --max-memory (common/limits.h)
     bool two_channel = false, dither = false, mipmap = false, quiet = false;
+    bool json = false;
     int threads = 0;
 };
 
@@ -109,7 +114,7 @@ texkit::Status to_options(const NormalArgs& a, const CLI::App& sub,
     o->dither = a.dither;
     o->mipmap = a.mipmap;
     o->compression = a.compression;
-    o->limits.max_pixels = a.max_pixels;
+    o->limits = a.limits;
     return {};
 }
 
@@ -121,7 +126,21 @@ int run_normal(const NormalArgs& a, const CLI::App& sub) {
     auto r = texkit::make_normal_map_file(a.input, a.output, opts, exec);
     if (!r) return texkit_cli::report_error(prog, r.status());
     for (const auto& w : r->warnings) texkit_cli::warn(prog, w);
-    if (!a.quiet)
+    if (a.json) {
+        const nlohmann::json j = {
+            {"status", "ok"},
+            {"input", a.input},
+            {"output", a.output},
+            {"size", {r->width, r->height}},
+            {"channels", r->channels},
+            {"levels", r->levels},
+            {"type", std::string(texkit::to_string(r->type))},
+            {"convention", std::string(texkit::to_string(opts.normal.convention))},
+            {"height_channel", r->height_channel},
+            {"seconds", r->seconds},
+            {"warnings", r->warnings}};
+        std::printf("%s\n", j.dump(2).c_str());
+    } else if (!a.quiet)
         std::printf(
             "wrote %s (%dx%d, %d channels, %d level%s, %s, %s, height from %s, %.2f s)\n",
             a.output.c_str(), r->width, r->height, r->channels, r->levels,
@@ -196,8 +215,8 @@ std::function<int()> setup_normal(CLI::App& sub) {
                    "Non-finite input values: refuse (default), black, neighbors");
     sub.add_option("--compression", a->compression, "Output compression (format default)");
     sub.add_option("--tile", a->tile, "Tile size of --mipmap output (default 64)");
-    sub.add_option("--max-pixels", a->max_pixels,
-                   "Refuse inputs with more pixels than this (default 2^32)");
+    texkit_cli::add_limit_options(sub, &a->limits);
+    texkit_cli::add_json_flag(sub, &a->json);
     sub.add_flag("-q,--quiet", a->quiet, "No summary line");
     texkit_cli::add_threads_option(sub, &a->threads);
     CLI::App* subp = &sub;
@@ -205,6 +224,8 @@ std::function<int()> setup_normal(CLI::App& sub) {
 }
 
 const bool registered = texgen::register_subcommand(
-    {"normal", "Bake a tangent-space normal map from a height map", setup_normal, 40});
+    {"normal", "Bake a tangent-space normal map from a height map", setup_normal, 40,
+     {"texgen normal height.png -o normal.png --height-scale 4",
+      "texgen normal height.exr -o normal.exr --convention directx"}});
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/cli.h"
+#include "common/limits.h"
 #include "subcommand.h"
 #include "texkit/texture_files.h"
 
@@ -23,7 +24,7 @@ struct RipmapArgs {
     int max_aniso = 0;
     float alpha_coverage = 0.f;
     int alpha_channel = -2;
-    uint64_t max_pixels = uint64_t(1) << 32;
+    texkit::ReadLimits limits;  // --max-pixels / --max-memory (common/limits.h)
     bool normal_map = false, json = false, quiet = false;
     int threads = 0;
 };
@@ -55,7 +56,7 @@ texkit::Status to_options(const RipmapArgs& a, texkit::MakeRipmapOptions* o) {
     o->alpha_channel = a.alpha_channel;
     o->write.compression = a.compression;
     o->write.tile = a.tile;
-    o->limits.max_pixels = a.max_pixels;
+    o->limits = a.limits;
     return {};
 }
 
@@ -122,7 +123,7 @@ std::function<int()> setup_ripmap(CLI::App& sub) {
     sub.add_option("--compression", a->compression,
                    "OpenEXR compression: zip, zips, piz, rle, none, pxr24, b44, dwaa...");
     sub.add_option("--tile", a->tile, "Tile size");
-    sub.add_option("--max-pixels", a->max_pixels, "Refuse inputs with more pixels");
+    texkit_cli::add_limit_options(sub, &a->limits);
     sub.add_flag("--json", a->json, "Print a JSON report on stdout");
     sub.add_flag("-q,--quiet", a->quiet, "No summary line");
     texkit_cli::add_threads_option(sub, &a->threads);
@@ -131,6 +132,8 @@ std::function<int()> setup_ripmap(CLI::App& sub) {
 
 const bool registered = texgen::register_subcommand(
     {"ripmap", "Build a rip-map (all W/2^i x H/2^j levels) as a tiled OpenEXR",
-     setup_ripmap, 20});
+     setup_ripmap, 20,
+     {"texgen ripmap floor.png -o floor.rip.exr",
+      "texgen ripmap floor.png -o floor.rip.exr --filter lanczos3 --wrap repeat --json"}});
 
 }  // namespace

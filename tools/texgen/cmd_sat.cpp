@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/cli.h"
+#include "common/limits.h"
 #include "subcommand.h"
 #include "texkit/texture_files.h"
 
@@ -17,7 +18,7 @@ struct SatArgs {
     std::string nan = "refuse";
     std::string compression = "zip";
     int alpha_channel = -2;
-    uint64_t max_pixels = uint64_t(1) << 32;
+    texkit::ReadLimits limits;  // --max-pixels / --max-memory (common/limits.h)
     bool json = false, quiet = false;
     int threads = 0;
 };
@@ -34,7 +35,7 @@ int run_sat(const SatArgs& a) {
     opts.colorspace = a.colorspace;
     opts.alpha_channel = a.alpha_channel;
     opts.write.compression = a.compression;
-    opts.limits.max_pixels = a.max_pixels;
+    opts.limits = a.limits;
     texkit::Executor exec(a.threads);
     auto result = texkit::make_sat_file(a.input, a.output, opts, exec);
     if (!result) return texkit_cli::report_error(prog, result.status());
@@ -77,7 +78,7 @@ std::function<int()> setup_sat(CLI::App& sub) {
     sub.add_option("--compression", a->compression,
                    "Lossless OpenEXR compression: zip, "
                    "zips, piz, rle, none");
-    sub.add_option("--max-pixels", a->max_pixels, "Refuse inputs with more pixels");
+    texkit_cli::add_limit_options(sub, &a->limits);
     sub.add_flag("--json", a->json, "Print a JSON report on stdout");
     sub.add_flag("-q,--quiet", a->quiet, "No summary line");
     texkit_cli::add_threads_option(sub, &a->threads);
@@ -86,6 +87,8 @@ std::function<int()> setup_sat(CLI::App& sub) {
 
 const bool registered = texgen::register_subcommand(
     {"sat", "Build an exact summed-area table (box averages of any rectangle) as OpenEXR",
-     setup_sat, 21});
+     setup_sat, 21,
+     {"texgen sat albedo.png -o albedo.sat.exr",
+      "texgen sat scan.exr -o scan.sat.exr --nan black --json"}});
 
 }  // namespace

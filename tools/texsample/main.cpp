@@ -14,6 +14,9 @@
 #include <vector>
 
 #include "common/cli.h"
+#include "common/scripting.h"
+#include "common/limits.h"
+#include "texkit/sample_query.h"
 #include "texkit/sampler.h"
 #include "texkit/texture_files.h"
 
@@ -32,24 +35,15 @@ struct Args {
     int samples = 8;
     unsigned seed = 0;
     float max_aniso = 16;
+    float tolerance = texkit::SampleOptions{}.tolerance;
+    std::string nan = "refuse";
     int threads = 0;
+    texkit::ReadLimits limits;  // --max-pixels / --max-memory (common/limits.h)
 };
 
-// Parses exactly n numbers separated by commas (or whitespace).
+// Parses exactly n numbers separated by commas or whitespace (texkit/sample_query.h).
 bool parse_numbers(const std::string& s, size_t n, std::vector<double>* out) {
-    std::string t = s;
-    for (char& c : t)
-        if (c == ',') c = ' ';
-    std::istringstream in(t);
-    out->clear();
-    std::string tok;
-    while (in >> tok) {
-        char* end = nullptr;
-        const double d = std::strtod(tok.c_str(), &end);
-        if (end == tok.c_str() || *end != 0) return false;
-        out->push_back(d);
-    }
-    return out->size() == n;
+    return texkit::parse_number_list(s, n, out);
 }
 
 std::string fmt_value(double v) {
@@ -172,11 +166,15 @@ int run(const Args& a) {
     so.supersample = a.samples;
     so.seed = a.seed;
     so.max_aniso = a.max_aniso;
+    so.tolerance = a.tolerance;
     // Wrap: flags, else the file's "wrapmodes" metadata (OIIO names), else clamp.
     texkit::ImageInfo info;
     texkit::TextureFileKind kind = texkit::TextureFileKind::Image;
     texkit::TextureLoadOptions lo;
     lo.colorspace = a.colorspace;
+    lo.limits = a.limits;
+    if (auto st = texkit_cli::parse_nan_option(a.nan, &lo.nan); !st.ok())
+        return texkit_cli::report_error(kProg, st);
     auto tex = texkit::load_sampler_texture(a.file, lo, &kind, &info);
     if (!tex) return texkit_cli::report_error(kProg, tex.status());
     if (!a.box.empty()) return run_box(a, tex.value(), kind);
@@ -258,10 +256,10 @@ int run(const Args& a) {
     std::vector<Query> qs;
     std::string line;
     for (size_t lineno = 1; std::getline(*in, line); ++lineno) {
-        const size_t first = line.find_first_not_of(" \t\r");
-        if (first == std::string::npos || line[first] == '#') continue;
-        std::vector<double> n;
-        if (!parse_numbers(line, 2, &n) && !parse_numbers(line, 6, &n)) {
+        texkit::SampleQuery sq;
+        const texkit::QueryLine kind = texkit::parse_query_line(line, &sq);
+        if (kind == texkit::QueryLine::Skip) continue;
+        if (kind == texkit::QueryLine::Malformed) {
             std::string shown = line.substr(0, 60);
             while (!shown.empty() && (shown.back() == '\r' || shown.back() == '\n'))
                 shown.pop_back();
@@ -272,9 +270,9 @@ int run(const Args& a) {
                      ": expected 'U V' or 'U V DUDX DVDX DUDY DVDY', got '" + shown + "'"});
         }
         Query q;
-        q.u = n[0];
-        q.v = n[1];
-        if (n.size() == 6) q.fp = {n[2], n[3], n[4], n[5]};
+        q.u = sq.u;
+        q.v = sq.v;
+        q.fp = sq.fp;
         qs.push_back(q);
     }
     for (const Query& q : qs) emit(a, sampler.value(), q, out);
@@ -289,6 +287,7 @@ int main(int argc, char** argv) {
     app.set_version_flag("--version", texkit_cli::version_string("texsample"));
     texkit_cli::set_formatter(app);
     Args a;
+    texkit_cli::add_limit_options(app, &a.limits);
     std::string methods;
     for (auto m : texkit::all_sample_methods())
         methods += (methods.empty() ? "" : "|") + std::string(texkit::to_string(m));
@@ -317,16 +316,35 @@ int main(int argc, char** argv) {
     app.add_option("--seed", a.seed, "Supersample jitter seed");
     app.add_option("--max-aniso", a.max_aniso,
                    "Anisotropy limit for aniso probes and the EWA eccentricity bound");
+    app.add_option("--tolerance", a.tolerance,
+                   "auto: the RMS error accepted (value units of a [0,1] texture); auto "
+                   "picks the cheapest method expected to meet it")
+        ->capture_default_str();
+    app.add_option("--nan", a.nan,
+                   "NaN/Inf texels: refuse (exit 4) | black | neighbors (repair)")
+        ->capture_default_str();
     app.add_option("--colorspace", a.colorspace,
                    "Colour space of a plain image file (default: its tag, else srgb for "
                    "8/16-bit, linear for float); values are returned linear");
     app.add_flag("--json", a.json, "One JSON object per result on stdout");
+    bool quiet = false;
+    app.add_flag("-q,--quiet", quiet,
+                 "Print no values: only the exit code (and an error line) says whether "
+                 "every lookup succeeded");
     texkit_cli::add_threads_option(app, &a.threads);
+    texkit_cli::add_verbose_flag(app);
+    texkit_cli::set_examples(
+        app, {"texsample albedo.tx.exr --uv 0.25,0.5 --dx 0.01,0 --dy 0,0.01 --method ewa",
+              "texsample albedo.sat.exr --box 0,0,16,16 --json",
+              "texsample albedo.tx.exr --queries queries.txt --method trilinear"});
+    if (texkit_cli::maybe_print_help_markdown(app, kProg, argc, argv)) return 0;
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
         return texkit_cli::handle_parse_error(app, e, kProg);
     }
     texkit_cli::silence_library_stderr();
+    texkit_cli::log_options(kProg, app);
+    if (quiet && !std::freopen("/dev/null", "w", stdout)) return texkit_cli::kExitInternal;
     return texkit_cli::run_guarded(kProg, [&] { return run(a); });
 }

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "texkit/containers.h"
 #include "texkit/envmap.h"
 #include "texkit/exec.h"
 #include "texkit/io.h"
@@ -74,8 +75,12 @@ struct EnvConvertJob {
     PixelType type = PixelType::Auto;
     std::string compression;
     bool mipmap = false;
+    // A .ktx2/.dds output holds the cube itself (layout ignored; --to cube only):
+    // format and DDS header style (texkit/containers.h, write_cube_container).
+    ContainerTextureOptions container;
     bool dry_run = false;  // read and report only, write nothing
     bool report = false;   // fill EnvJobResult::report (one extra pass over the output)
+    ReadLimits limits;     // checked from the input's header (--max-pixels/--max-memory)
 };
 struct EnvJobResult {
     EnvFileInfo input;

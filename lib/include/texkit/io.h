@@ -48,9 +48,13 @@ struct ImageInfo {
 std::string default_colorspace(const ImageInfo& info);
 
 // Limits checked from the header, before any pixel memory is allocated.
+// max_bytes bounds the decoded float image (width * height * channels * 4 bytes), the
+// first and largest allocation of every reader; 0 means no byte limit. The tools set
+// both from --max-pixels / --max-memory (tools/common/limits.h, docs/security.md).
 struct ReadLimits {
     uint64_t max_pixels = uint64_t(1) << 32;  // 65536^2
     int max_channels = 64;
+    uint64_t max_bytes = 0;
 };
 
 // Streaming reader: rows in any order (sequential is fastest), converted to float.
@@ -107,7 +111,8 @@ Status check_input_path(const std::string& input);
 Status check_output_path(const std::string& output, const std::string& input = {});
 
 // A temporary file beside `path` that becomes `path` on commit() (rename), and is
-// removed if destroyed uncommitted. temp_path() keeps the extension's meaning only
+// removed if destroyed uncommitted. While it exists it is registered for removal by an
+// interrupt handler (texkit/interrupt.h). temp_path() keeps the extension's meaning only
 // through the writer (OIIO picks the format from the final name).
 class AtomicFile {
 public:
@@ -117,11 +122,13 @@ public:
     AtomicFile& operator=(const AtomicFile&) = delete;
     const std::string& path() const { return m_path; }
     const std::string& temp_path() const { return m_temp; }
+    // Refuses (Cancelled) once an interrupt has arrived (texkit/interrupt.h).
     Status commit();
 
 private:
     std::string m_path, m_temp;
     bool m_committed = false;
+    int m_slot = -1;  // in the interrupt-cleanup registry (texkit/interrupt.h)
 };
 
 // Multi-level tiled texture writer (OpenEXR MIPMAP_LEVELS or tiled TIFF with one

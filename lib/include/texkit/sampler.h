@@ -24,6 +24,7 @@
 
 #include "texkit/exec.h"
 #include "texkit/image.h"
+#include "texkit/method_select.h"
 #include "texkit/mipmap.h"
 #include "texkit/result.h"
 #include "texkit/ripmap.h"
@@ -54,6 +55,10 @@ enum class SampleMethod {
                   // the two mip levels around log2(minor axis); eccentricity bounded by
                   // max_aniso by growing the minor axis (pbrt), 1 added to A and C so the
                   // ellipse never covers less than a texel [~(2 minor+2)(2 major+2)]
+    Auto,         // per sample, the cheapest of bilinear, bicubic, trilinear, P aniso
+                  // probes (P as small as the anisotropy needs) and EWA whose expected
+                  // error (the measured model of texkit/method_select.h) meets
+                  // SampleOptions::tolerance; reads what the chosen method reads
 };
 std::optional<SampleMethod> parse_sample_method(std::string_view name);
 std::string_view to_string(SampleMethod method);  // "nearest", "mip-nearest", "ewa"...
@@ -77,6 +82,11 @@ struct SampleOptions {
     int supersample = 8;       // N: N x N samples per footprint (1..256)
     uint32_t seed = 0;         // jitter seed for supersample (deterministic)
     float max_aniso = 16;      // aniso probe limit, EWA eccentricity bound (>= 1)
+    // Auto: the RMS error per sample the caller accepts, in the texture's value units
+    // for a full-contrast texture spanning about [0, 1] (the model's broadband texture
+    // has standard deviation 0.15). 0.01 (~2.5 8-bit steps) by default; 0 asks for the
+    // most accurate candidate everywhere. Must be finite and >= 0.
+    float tolerance = 0.01f;
 };
 
 // Screen-space derivatives in uv units per pixel.
@@ -141,6 +151,7 @@ public:
 private:
     const SamplerTexture* m_tex = nullptr;
     SampleOptions m_opt;
+    MethodSelector m_auto;  // Auto's precomputed choice thresholds
 };
 
 }  // namespace texkit

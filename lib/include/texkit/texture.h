@@ -46,6 +46,7 @@ struct MakeTextureReport {
     std::string hash;                  // hex XXH3-64 of input bytes + options + version
     std::string input_colorspace, output_colorspace;
     PixelType type = PixelType::Auto;  // the output's pixel type
+    std::string container_format;      // KTX2/DDS (texkit/containers.h): "rgba8"...
     int alpha_channel = -1;
     bool output_premultiplied = false;
     size_t nonfinite_repaired = 0;

@@ -109,6 +109,10 @@ struct TextureLoadOptions {
     // and SAT files are linear already and never converted.
     std::string colorspace;
     int alpha_channel = -2;  // -2: from the file; -1: none
+    // NaN/Inf texels of plain and mip-mapped images (every level is checked): Refuse ->
+    // NonFiniteData naming the count and the first one; Black / Neighbors repair them
+    // (mipmap.h repair_nonfinite). SAT files cannot hold them; rip-maps are not checked.
+    NanPolicy nan = NanPolicy::Refuse;
 };
 // Loads any file for sampling: a SAT, a rip-map, a mip-mapped file (all levels, if
 // they follow the floor rule; level 0 only otherwise) or a plain image.

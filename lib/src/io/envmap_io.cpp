@@ -449,7 +449,13 @@ Result<EnvJobResult> run_env_conversion(const EnvConvertJob& job, const Executor
         return Error{ErrorCode::InvalidArgument,
                      "--mipmap needs --to cube with --layout faces"};
     // Check the outputs before the expensive work.
-    if (!job.dry_run) {
+    const bool container = !job.dry_run && container_kind_for_path(job.output);
+    if (container && job.to != EnvProjection::Cube)
+        return Error{ErrorCode::InvalidArgument,
+                     job.output + ": KTX2/DDS output holds cube maps only (--to cube)"};
+    if (container) {
+        if (Status s = check_output_path(job.output, job.input); !s) return s;
+    } else if (!job.dry_run) {
         if (res.layout == EnvLayout::Faces) {
             for (int f = 0; f < 6; ++f)
                 if (Status s = check_output_path(face_file_path(job.output, f), job.input);
@@ -459,7 +465,7 @@ Result<EnvJobResult> run_env_conversion(const EnvConvertJob& job, const Executor
             return s;
         }
     }
-    auto env = read_env(job.input, job.from_layout, &res.input);
+    auto env = read_env(job.input, job.from_layout, &res.input, job.limits);
     if (!env) return env.error();
     const ImageInfo& ii = res.input.info;
 
@@ -506,6 +512,18 @@ Result<EnvJobResult> run_env_conversion(const EnvConvertJob& job, const Executor
 
     auto out = convert_env(env.value(), job.to, res.size, job.convert, exec);
     if (!out) return out.error();
+    if (container) {  // linear, premultiplied faces: encoded by the container writer
+        CubeContainerOptions co;
+        co.container = job.container;
+        co.alpha_channel = alpha;
+        co.colorspace = space;
+        co.input_type = job.type == PixelType::Auto ? ii.type : job.type;
+        co.mipmap = job.mipmap;
+        if (Status s = write_cube_container(job.output, out.value(), co, exec); !s) return s;
+        res.layout = EnvLayout::Faces;
+        res.outputs = {job.output};
+        return res;
+    }
     if (straight) premultiply(out.value(), alpha, C, true);
     if (convert_color)
         for (Image& p : out->planes) from_linear.apply(p.view(), ncolor, exec);

@@ -6,6 +6,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cmath>
@@ -13,8 +14,10 @@
 #include <cstring>
 #include <filesystem>
 #include <random>
+#include <vector>
 
 #include "texkit/color.h"
+#include "texkit/interrupt.h"
 #include "texkit/io.h"
 #include "util.h"
 
@@ -214,6 +217,10 @@ OIIO::ImageSpec make_spec(int w, int h, int channels, PixelType type,
     return spec;
 }
 
+std::string kib(uint64_t bytes) {
+    return std::to_string((bytes + 1023) / 1024);
+}
+
 Status output_error(const std::string& path, const std::string& what) {
     return {ErrorCode::OutputError, path + ": " + what};
 }
@@ -271,9 +278,89 @@ Status check_input_path(const std::string& path) {
     return {};
 }
 
+namespace {
+
+// The width and height an OpenEXR (first part's dataWindow) or baseline TIFF (first
+// IFD) header declares, read from the file's first 64 KiB without any codec: OpenEXR
+// and libtiff allocate line-offset and strip tables from these numbers while OIIO opens
+// the file, before texkit sees the spec, so a bomb is refused here first. Returns false
+// when the file is neither format or the header is not in the first 64 KiB (then the
+// checks after OIIO's open apply as usual).
+bool declared_size(const std::string& path, int64_t* w, int64_t* h) {
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) return false;
+    std::vector<unsigned char> b(65536);
+    b.resize(std::fread(b.data(), 1, b.size(), f));
+    std::fclose(f);
+    const size_t n = b.size();
+    auto u32le = [&](size_t at) {
+        return uint32_t(b[at]) | uint32_t(b[at + 1]) << 8 | uint32_t(b[at + 2]) << 16 |
+               uint32_t(b[at + 3]) << 24;
+    };
+    if (n >= 8 && b[0] == 0x76 && b[1] == 0x2f && b[2] == 0x31 && b[3] == 0x01) {
+        // OpenEXR: attributes "name\0type\0" int32 size, value; an empty name ends them.
+        size_t at = 8;
+        while (at < n && b[at] != 0) {
+            const size_t name_end = std::find(b.begin() + long(at), b.end(), 0) - b.begin();
+            if (name_end >= n) return false;
+            const size_t type_end =
+                std::find(b.begin() + long(name_end) + 1, b.end(), 0) - b.begin();
+            if (type_end + 4 >= n) return false;
+            const uint32_t size = u32le(type_end + 1);
+            const size_t value = type_end + 5;
+            if (size > n || value + size > n) return false;
+            const std::string name(b.begin() + long(at), b.begin() + long(name_end));
+            if (name == "dataWindow" && size == 16) {
+                const auto i32 = [&](size_t k) { return int64_t(int32_t(u32le(value + k))); };
+                *w = i32(8) - i32(0) + 1;  // xMax - xMin + 1
+                *h = i32(12) - i32(4) + 1;
+                return true;
+            }
+            at = value + size;
+        }
+        return false;
+    }
+    const bool le = n >= 8 && b[0] == 'I' && b[1] == 'I' && b[2] == 42 && b[3] == 0;
+    const bool be = n >= 8 && b[0] == 'M' && b[1] == 'M' && b[2] == 0 && b[3] == 42;
+    if (!le && !be) return false;  // (BigTIFF is left to libtiff)
+    auto u16 = [&](size_t at) {
+        return le ? uint32_t(b[at]) | uint32_t(b[at + 1]) << 8
+                  : uint32_t(b[at]) << 8 | uint32_t(b[at + 1]);
+    };
+    auto u32 = [&](size_t at) {
+        return le ? u32le(at)
+                  : uint32_t(b[at]) << 24 | uint32_t(b[at + 1]) << 16 |
+                        uint32_t(b[at + 2]) << 8 | uint32_t(b[at + 3]);
+    };
+    const size_t ifd = u32(4);
+    if (ifd + 2 > n) return false;
+    const size_t count = u16(ifd);
+    int64_t got_w = -1, got_h = -1;
+    for (size_t i = 0; i < count && ifd + 2 + 12 * (i + 1) <= n; ++i) {
+        const size_t e = ifd + 2 + 12 * i;
+        const uint32_t tag = u16(e), type = u16(e + 2);
+        const int64_t v = type == 3 ? int64_t(u16(e + 8)) : int64_t(u32(e + 8));
+        if (tag == 256) got_w = v;
+        if (tag == 257) got_h = v;
+    }
+    if (got_w < 0 || got_h < 0) return false;
+    *w = got_w;
+    *h = got_h;
+    return true;
+}
+
+}  // namespace
+
 Result<std::unique_ptr<ImageReader>> ImageReader::open(const std::string& path,
                                                        const ReadLimits& limits) {
     if (Status s = check_input_path(path); !s) return s;
+    if (int64_t dw = 0, dh = 0; declared_size(path, &dw, &dh) && dw > 0 && dh > 0 &&
+                                (uint64_t(dw) * uint64_t(dh) > limits.max_pixels ||
+                                 dw > kMaxImageDimension || dh > kMaxImageDimension))
+        return Error{ErrorCode::ResourceLimit,
+                     path + ": header declares " + std::to_string(dw) + "x" +
+                         std::to_string(dh) + ", over the limit of " +
+                         std::to_string(limits.max_pixels) + " pixels"};
 
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);  // give us straight alpha as stored
@@ -304,6 +391,15 @@ Result<std::unique_ptr<ImageReader>> ImageReader::open(const std::string& path,
                      path + ": " + std::to_string(spec.width) + "x" +
                          std::to_string(spec.height) + " is over the limit of " +
                          std::to_string(limits.max_pixels) + " pixels"};
+    // The decoded float image is the reader's first and largest allocation.
+    const uint64_t bytes = pixels * uint64_t(spec.nchannels) * sizeof(float);
+    if (limits.max_bytes > 0 && bytes > limits.max_bytes)
+        return Error{ErrorCode::ResourceLimit,
+                     path + ": " + std::to_string(spec.width) + "x" +
+                         std::to_string(spec.height) + "x" +
+                         std::to_string(spec.nchannels) + " needs " + kib(bytes) +
+                         " KiB as float, over the limit of " + kib(limits.max_bytes) +
+                         " KiB (--max-memory is twice that)"};
     auto r = std::make_unique<OiioReader>();
     fill_info(spec, path, in->format_name(), r->m_info);
     int subimages = 0;
@@ -351,6 +447,9 @@ Status check_output_path(const std::string& output, const std::string& input) {
         return output_error(output, "existing file is not writable");
     if (!input.empty() && fs::exists(out, ec) && fs::equivalent(out, fs::path(input), ec))
         return output_error(output, "output is the same file as the input");
+    // KTX2 and DDS are written by texkit itself (texkit/containers.h), not by OIIO.
+    if (detail::ends_with_ci(output, ".ktx2") || detail::ends_with_ci(output, ".dds"))
+        return {};
     auto probe = OIIO::ImageOutput::create(output);
     if (!probe) return output_error(output, "unknown output format (by extension)");
     return {};
@@ -365,10 +464,12 @@ AtomicFile::AtomicFile(std::string path) : m_path(std::move(path)) {
                              std::to_string(::getpid()) + "-" + std::to_string(counter++) +
                              "-" + std::to_string(rd() & 0xffff);
     m_temp = (dir.empty() ? fs::path(name) : dir / name).string();
+    m_slot = register_temp_file(m_temp.c_str());
 }
 
 AtomicFile::~AtomicFile() {
     if (!m_committed) ::unlink(m_temp.c_str());
+    unregister_temp_file(m_slot);
 }
 
 Status AtomicFile::commit() {
@@ -381,6 +482,8 @@ Status AtomicFile::commit() {
     const mode_t mask = ::umask(0);
     ::umask(mask);
     ::chmod(m_temp.c_str(), 0666 & ~mask);
+    if (interrupt_signal() != 0)
+        return {ErrorCode::Cancelled, m_path + ": interrupted, output left unchanged"};
     if (::rename(m_temp.c_str(), m_path.c_str()) != 0)
         return output_error(
             m_path, std::string("cannot rename into place: ") + std::strerror(errno));

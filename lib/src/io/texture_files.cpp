@@ -484,6 +484,19 @@ Result<SamplerTexture> load_sampler_texture(const std::string& path,
         }
         if (!ok) levels.resize(1);  // not the floor rule: rebuild from level 0
     }
+    for (size_t l = 0; l < levels.size(); ++l) {
+        const NonFiniteStats nf = find_nonfinite(levels[l].cview(), exec);
+        if (!nf.count) continue;
+        if (options.nan == NanPolicy::Refuse)
+            return Error{ErrorCode::NonFiniteData,
+                         path + ": " + std::to_string(nf.count) +
+                             " non-finite values (NaN/Inf) in level " + std::to_string(l) +
+                             ", the first at x=" + std::to_string(nf.first_x) +
+                             " y=" + std::to_string(nf.first_y) + " channel " +
+                             std::to_string(nf.first_channel) +
+                             "; use --nan black or --nan neighbors to repair them"};
+        repair_nonfinite(levels[l].view(), options.nan, exec);
+    }
     if (!conv->is_identity())
         for (Image& l : levels) conv->apply(l.view(), cc, exec);
     if (levels.size() > 1) return SamplerTexture::from_mip_chain(std::move(levels));

@@ -1,0 +1,174 @@
+// encode_ktx2: a KTX 2.0 file (Khronos KTX File Format Specification 2.0) with one
+// basic Data Format Descriptor block (Khronos Data Format Specification 1.3).
+//
+// File layout (all integers little-endian):
+//   0   identifier  AB 4B 54 58 20 32 30 BB 0D 0A 1A 0A  ("«KTX 20»\r\n\x1A\n")
+//   12  header      vkFormat typeSize pixelWidth pixelHeight pixelDepth(0) layerCount(0)
+//                   faceCount(1|6) levelCount supercompressionScheme(0)   9 x u32
+//   48  index       dfdByteOffset dfdByteLength kvdByteOffset kvdByteLength (u32)
+//                   sgdByteOffset sgdByteLength (u64, both 0: no supercompression)
+//   80  level index levelCount x {byteOffset, byteLength, uncompressedByteLength} u64,
+//                   level 0 (the largest) first
+//   ..  DFD         dfdTotalSize (u32, counts itself) + one basic descriptor block
+//   ..  KVD         entries {u32 keyAndValueByteLength, key NUL, value NUL} sorted by
+//                   key, each padded with zeros to a multiple of 4 (padding not counted)
+//   ..  level data  smallest level first (mip padding before each level to a multiple
+//                   of lcm(texel size, 4)); a level holds its faces in order
+#include <cstring>
+#include <numeric>
+
+#include "texkit/containers.h"
+#include "texkit/texture.h"
+
+namespace texkit {
+namespace {
+
+// Khronos Data Format Specification 1.3 constants (khr_df.h).
+constexpr uint32_t kDfVersion13 = 2;            // KHR_DF_VERSIONNUMBER_1_3
+constexpr uint8_t kModelRgbsda = 1;             // KHR_DF_MODEL_RGBSDA
+constexpr uint8_t kPrimariesBt709 = 1;          // KHR_DF_PRIMARIES_BT709
+constexpr uint8_t kTransferLinear = 1;          // KHR_DF_TRANSFER_LINEAR
+constexpr uint8_t kTransferSrgb = 2;            // KHR_DF_TRANSFER_SRGB
+constexpr uint8_t kFlagAlphaPremultiplied = 1;  // KHR_DF_FLAG_ALPHA_PREMULTIPLIED
+constexpr uint8_t kChannelAlpha = 15;           // KHR_DF_CHANNEL_RGBSDA_ALPHA
+// Sample qualifier bits, stored above the 4-bit channel id in the channelType byte.
+constexpr uint8_t kQualifierLinear = 0x10;  // KHR_DF_SAMPLE_DATATYPE_LINEAR
+constexpr uint8_t kQualifierSigned = 0x40;  // KHR_DF_SAMPLE_DATATYPE_SIGNED
+constexpr uint8_t kQualifierFloat = 0x80;   // KHR_DF_SAMPLE_DATATYPE_FLOAT
+
+class Bytes {
+public:
+    void u8(uint8_t v) { m_b.push_back(v); }
+    void u32(uint32_t v) {
+        for (int k = 0; k < 4; ++k) m_b.push_back(uint8_t(v >> (8 * k)));
+    }
+    void u64(uint64_t v) {
+        for (int k = 0; k < 8; ++k) m_b.push_back(uint8_t(v >> (8 * k)));
+    }
+    void str0(const std::string& s) {
+        m_b.insert(m_b.end(), s.begin(), s.end());
+        m_b.push_back(0);
+    }
+    void pad_to(size_t multiple) {
+        while (m_b.size() % multiple) m_b.push_back(0);
+    }
+    void put_u32(size_t at, uint32_t v) {
+        for (int k = 0; k < 4; ++k) m_b[at + size_t(k)] = uint8_t(v >> (8 * k));
+    }
+    void put_u64(size_t at, uint64_t v) {
+        for (int k = 0; k < 8; ++k) m_b[at + size_t(k)] = uint8_t(v >> (8 * k));
+    }
+    size_t size() const { return m_b.size(); }
+    std::vector<uint8_t>& data() { return m_b; }
+
+private:
+    std::vector<uint8_t> m_b;
+};
+
+// The basic descriptor block for `format`, preceded by dfdTotalSize.
+void write_dfd(Bytes& b, ContainerFormat format, bool premultiplied) {
+    const int n = container_channels(format);
+    const int texel = container_texel_bytes(format);
+    const int bits = texel * 8 / n;  // bits per channel: 8, 16 or 32
+    const bool flt = container_is_float(format);
+    const bool srgb = container_is_srgb(format);
+    const uint32_t block_size = 24 + 16 * uint32_t(n);
+    b.u32(4 + block_size);  // dfdTotalSize
+    b.u32(0);               // vendorId 0 (Khronos, 17 bits) | descriptorType 0 << 17
+    b.u32(kDfVersion13 | (block_size << 16));
+    b.u8(kModelRgbsda);
+    b.u8(kPrimariesBt709);
+    b.u8(srgb ? kTransferSrgb : kTransferLinear);
+    b.u8(premultiplied ? kFlagAlphaPremultiplied : 0);
+    for (int k = 0; k < 4; ++k) b.u8(0);  // texelBlockDimension0..3 (size - 1): 1x1x1x1
+    b.u8(uint8_t(texel));                 // bytesPlane0
+    for (int k = 1; k < 8; ++k) b.u8(0);  // bytesPlane1..7
+    for (int c = 0; c < n; ++c) {
+        // Channel ids R=0 G=1 B=2; the fourth channel of RGBA is alpha (15).
+        uint8_t type = uint8_t(c == 3 ? kChannelAlpha : c);
+        if (flt) type |= kQualifierFloat | kQualifierSigned;
+        if (srgb && c == 3) type |= kQualifierLinear;  // alpha is never sRGB-encoded
+        const uint32_t bit_offset = uint32_t(c * bits);
+        b.u32(bit_offset | (uint32_t(bits - 1) << 16) | (uint32_t(type) << 24));
+        b.u32(0);  // samplePosition0..3: the texel's origin
+        // sampleLower / sampleUpper: the integer range of UNORM, or -1.0f / 1.0f as
+        // IEEE float bit patterns for float samples (the spec's convention).
+        b.u32(flt ? 0xBF800000u : 0u);
+        b.u32(flt ? 0x3F800000u : (1u << bits) - 1u);
+    }
+}
+
+void write_kv(Bytes& b, const std::string& key, const std::string& value) {
+    b.u32(uint32_t(key.size() + 1 + value.size() + 1));
+    b.str0(key);
+    b.str0(value);
+    b.pad_to(4);
+}
+
+}  // namespace
+
+Result<std::vector<uint8_t>> encode_ktx2(const ContainerImage& image) {
+    if (Status s = validate_container(image); !s) return s;
+    const ContainerFormat f = image.format;
+    const int levels = int(image.levels.size());
+    const int faces = image.cube ? 6 : 1;
+    const ConstImageView& base = image.levels[0][0];
+    const int texel = container_texel_bytes(f);
+    const int channel_bits = texel * 8 / container_channels(f);
+
+    Bytes b;
+    static const uint8_t kIdentifier[12] = {0xAB, 0x4B, 0x54, 0x58, 0x20, 0x32,
+                                            0x30, 0xBB, 0x0D, 0x0A, 0x1A, 0x0A};
+    for (uint8_t v : kIdentifier) b.u8(v);
+    b.u32(vk_format_of(f));
+    b.u32(uint32_t(channel_bits / 8));  // typeSize: size of the data type in bytes
+    b.u32(uint32_t(base.width));
+    b.u32(uint32_t(base.height));
+    b.u32(0);  // pixelDepth: 2D
+    b.u32(0);  // layerCount: not an array
+    b.u32(uint32_t(faces));
+    b.u32(uint32_t(levels));
+    b.u32(0);  // supercompressionScheme: none
+    const size_t index_at = b.size();
+    for (int k = 0; k < 4; ++k) b.u32(0);  // dfd/kvd offsets and lengths, filled below
+    b.u64(0);                              // sgdByteOffset
+    b.u64(0);                              // sgdByteLength
+    const size_t level_index_at = b.size();
+    for (int l = 0; l < levels; ++l)
+        for (int k = 0; k < 3; ++k) b.u64(0);
+
+    const size_t dfd_at = b.size();
+    write_dfd(b, f, image.alpha_premultiplied);
+    const size_t dfd_len = b.size() - dfd_at;
+
+    const size_t kvd_at = b.size();
+    // Keys sorted by their UTF-8 bytes: "KTXorientation" < "KTXwriter".
+    // "rd": s increases to the right, t downward (row 0 is the top row).
+    write_kv(b, "KTXorientation", "rd");
+    write_kv(b, "KTXwriter", std::string("texkit ") + version());
+    const size_t kvd_len = b.size() - kvd_at;
+
+    b.put_u32(index_at, uint32_t(dfd_at));
+    b.put_u32(index_at + 4, uint32_t(dfd_len));
+    b.put_u32(index_at + 8, uint32_t(kvd_at));
+    b.put_u32(index_at + 12, uint32_t(kvd_len));
+
+    // Level data, smallest first; each level starts on a multiple of lcm(texel, 4).
+    const size_t align = size_t(std::lcm(texel, 4));
+    for (int l = levels - 1; l >= 0; --l) {
+        b.pad_to(align);
+        const size_t at = b.size();
+        for (int face = 0; face < faces; ++face)
+            if (Status s = pack_texels(image.levels[size_t(l)][size_t(face)], f, &b.data());
+                !s)
+                return s;
+        const uint64_t len = b.size() - at;
+        const size_t entry = level_index_at + size_t(l) * 24;
+        b.put_u64(entry, at);
+        b.put_u64(entry + 8, len);
+        b.put_u64(entry + 16, len);  // uncompressedByteLength: no supercompression
+    }
+    return std::move(b.data());
+}
+
+}  // namespace texkit

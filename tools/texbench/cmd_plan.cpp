@@ -1,0 +1,166 @@
+// texbench plan SCENE: the least texture a scene needs for a tolerance
+// (texkit::plan_scene): recommended size, --max-aniso for rip-maps, cheapest method.
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "common/cli.h"
+#include "common/subcommand.h"
+#include "texkit/scene.h"
+#include "texkit/scene_plan.h"
+
+namespace {
+
+struct PlanArgs {
+    std::string scene;
+    float tolerance = 0.01f, max_aniso = 16;
+    int reference_spp = 256;
+    std::string methods;  // comma-separated, empty: all but supersample
+    int width = 0, height = 0;
+    bool json = false, quiet = false;
+    int threads = 0;
+};
+
+int run_plan(const PlanArgs& a) {
+    const std::string prog = "texbench plan";
+    auto scene = texkit::load_scene(a.scene);
+    if (!scene) return texkit_cli::report_error(prog, scene.status());
+    if (a.width > 0) scene->width = a.width;
+    if (a.height > 0) scene->height = a.height;
+    texkit::ScenePlanOptions po;
+    po.tolerance = a.tolerance;
+    po.max_aniso = a.max_aniso;
+    po.reference_spp = a.reference_spp;
+    if (!a.methods.empty()) {
+        size_t b = 0;
+        while (b <= a.methods.size()) {
+            const size_t e = std::min(a.methods.find(',', b), a.methods.size());
+            const std::string name = a.methods.substr(b, e - b);
+            auto m = texkit::parse_sample_method(name);
+            if (!m)
+                return texkit_cli::report_error(prog, {texkit::ErrorCode::InvalidArgument,
+                                                       "unknown method '" + name + "'"});
+            po.methods.push_back(*m);
+            b = e + 1;
+        }
+    }
+    texkit_cli::ProgressBar bar("plan", !a.quiet && !a.json);
+    po.progress = bar.callback();
+    texkit::Executor exec(a.threads);
+    auto r = texkit::plan_scene(scene.value(), po, exec);
+    bar.finish();
+    if (!r) return texkit_cli::report_error(prog, r.status());
+    const texkit::ScenePlan& p = r.value();
+    if (a.json) {
+        nlohmann::json ms = nlohmann::json::array();
+        for (const auto& m : p.methods) {
+            nlohmann::json j = {{"method", std::string(texkit::to_string(m.method))},
+                                {"rms_error", m.rms_error},
+                                {"max_error", m.max_error},
+                                {"texels_per_pixel", m.texels_per_pixel},
+                                {"ns_per_pixel", m.ns_per_pixel},
+                                {"finest_level", m.finest_level},
+                                {"meets_tolerance", m.meets_tolerance}};
+            j["model_rms_error"] = m.model_rms_error < 0
+                                       ? nlohmann::json()
+                                       : nlohmann::json(m.model_rms_error);
+            ms.push_back(std::move(j));
+        }
+        nlohmann::json j = {
+            {"scene", a.scene},
+            {"tolerance", a.tolerance},
+            {"texture", {p.texture_width, p.texture_height}},
+            {"mip_levels", p.mip_levels},
+            {"hit_pixels", p.hit_pixels},
+            {"reference", p.reference},
+            {"level_histogram", p.level_histogram},
+            {"magnified_pixels", p.magnified_pixels},
+            {"min_D", p.min_D},
+            {"max_D", p.max_D},
+            {"trilinear_finest_level", p.trilinear_finest_level},
+            {"aniso_finest_level", p.aniso_finest_level},
+            {"anisotropy",
+             {{"p50", p.aniso_p50},
+              {"p90", p.aniso_p90},
+              {"p99", p.aniso_p99},
+              {"p99.9", p.aniso_p999},
+              {"max", p.aniso_max}}},
+            {"recommended_max_aniso", p.recommended_max_aniso},
+            {"tolerance_met", p.tolerance_met},
+            {"recommended_method", std::string(texkit::to_string(p.recommended_method))},
+            {"recommended_size", {p.recommended_width, p.recommended_height}},
+            {"methods", ms}};
+        std::cout << j.dump(2) << "\n";
+        return texkit_cli::kExitOk;
+    }
+    std::printf("scene %s: %llu hit pixels, texture %dx%d (%d mip levels), reference %s\n",
+                a.scene.c_str(), (unsigned long long)p.hit_pixels, p.texture_width,
+                p.texture_height, p.mip_levels, p.reference.c_str());
+    std::printf(
+        "level of detail D = log2(major axis in texels): min %.3f, max %.3f; "
+        "%llu pixels magnified\n",
+        p.min_D, p.max_D, (unsigned long long)p.magnified_pixels);
+    std::printf("pixels per level (trilinear's floor(D), level 0 includes D < 1):");
+    for (size_t l = 0; l < p.level_histogram.size(); ++l)
+        std::printf(" %zu:%llu", l, (unsigned long long)p.level_histogram[l]);
+    std::printf("\nfinest level read: trilinear %d, aniso/ewa (max-aniso %g) %d\n",
+                p.trilinear_finest_level, double(a.max_aniso), p.aniso_finest_level);
+    std::printf(
+        "anisotropy: p50 %.3g, p90 %.3g, p99 %.3g, p99.9 %.3g, max %.3g -> "
+        "texgen ripmap --max-aniso %d (covers 99%% of pixels)\n",
+        p.aniso_p50, p.aniso_p90, p.aniso_p99, p.aniso_p999, p.aniso_max,
+        p.recommended_max_aniso);
+    std::printf("%-12s %10s %10s %10s %10s %10s %6s %s\n", "method", "rms", "max", "model",
+                "texels/px", "ns/px", "level", "meets");
+    for (const auto& m : p.methods) {
+        char model[32] = "-";
+        if (m.model_rms_error >= 0)
+            std::snprintf(model, sizeof model, "%.4g", m.model_rms_error);
+        std::printf("%-12s %10.4g %10.4g %10s %10.1f %10.1f %6d %s\n",
+                    std::string(texkit::to_string(m.method)).c_str(), m.rms_error,
+                    m.max_error, model, m.texels_per_pixel, m.ns_per_pixel, m.finest_level,
+                    m.meets_tolerance ? "yes" : "no");
+    }
+    std::printf("%s %s (rms %s tolerance %g); ship the texture at %dx%d\n",
+                p.tolerance_met ? "recommended method:"
+                                : "no method meets the tolerance; most "
+                                  "accurate:",
+                std::string(texkit::to_string(p.recommended_method)).c_str(),
+                p.tolerance_met ? "<=" : ">", double(a.tolerance), p.recommended_width,
+                p.recommended_height);
+    return texkit_cli::kExitOk;
+}
+
+std::function<int()> setup_plan(CLI::App& sub) {
+    auto a = std::make_shared<PlanArgs>();
+    sub.add_option("scene", a->scene, "Scene JSON (samples/scenes/*.json)")->required();
+    sub.add_option("--tolerance", a->tolerance,
+                   "RMS error accepted against the reference (value units; also auto's)")
+        ->check(CLI::Range(0.0, 1e6));
+    sub.add_option("--max-aniso", a->max_aniso, "Aniso probe limit / EWA eccentricity")
+        ->check(CLI::Range(1.0, 1e6));
+    sub.add_option("--reference-spp", a->reference_spp,
+                   "Sub-rays per pixel of the supersampled reference (scenes without an "
+                   "analytic one)")
+        ->check(CLI::Range(1, 65536));
+    sub.add_option("--methods", a->methods,
+                   "Comma-separated methods to compare (default: all but supersample)");
+    sub.add_option("--width", a->width, "Override the scene's output width")
+        ->check(CLI::Range(1, 16384));
+    sub.add_option("--height", a->height, "Override the scene's output height")
+        ->check(CLI::Range(1, 16384));
+    sub.add_flag("--json", a->json, "Print a JSON report on stdout");
+    sub.add_flag("-q,--quiet", a->quiet, "No progress bar");
+    texkit_cli::add_threads_option(sub, &a->threads);
+    return [a] { return run_plan(*a); };
+}
+
+const bool registered = texkit_cli::register_subcommand(
+    {"plan", "The least texture a scene needs: mip level, anisotropy, cheapest method",
+     setup_plan,
+     30,
+     {"texbench plan samples/scenes/plane.json",
+      "texbench plan samples/scenes/plane.json --tolerance 0.02 --json"}});
+
+}  // namespace
