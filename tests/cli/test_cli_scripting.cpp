@@ -49,7 +49,8 @@ TEST(CliScripting, HelpShowsExamplesAndExitCodes) {
     for (const char* sub : {"mipmap", "ripmap", "sat", "noise", "normal", "ao", "batch"})
         cmds.push_back(kTexgen + " " + sub);
     cmds.push_back(kTexbench);
-    for (const char* sub : {"chart", "stability", "plan"}) cmds.push_back(kTexbench + " " + sub);
+    for (const char* sub : {"chart", "stability", "plan"})
+        cmds.push_back(kTexbench + " " + sub);
     for (const auto& c : cmds) {
         const auto r = run(c + " --help");
         EXPECT_EQ(r.exit_code, 0) << c;

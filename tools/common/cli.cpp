@@ -1,8 +1,5 @@
 #include "common/cli.h"
 
-#include "common/limits.h"
-#include "texkit/interrupt.h"
-
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -12,7 +9,9 @@
 #include <new>
 #include <nlohmann/json.hpp>
 
+#include "common/limits.h"
 #include "common/scripting.h"
+#include "texkit/interrupt.h"
 
 namespace texkit_cli {
 namespace {

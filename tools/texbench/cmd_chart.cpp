@@ -78,7 +78,8 @@ std::function<int()> setup_chart(CLI::App& sub) {
 }
 
 const bool registered = texkit_cli::register_subcommand(
-    {"chart", "Render a scene with every sampling method; chart error against time",
+    {"chart",
+     "Render a scene with every sampling method; chart error against time",
      setup_chart,
      10,
      {"texbench chart samples/scenes/plane.json -o out/chart-plane",

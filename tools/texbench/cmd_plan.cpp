@@ -157,7 +157,8 @@ std::function<int()> setup_plan(CLI::App& sub) {
 }
 
 const bool registered = texkit_cli::register_subcommand(
-    {"plan", "The least texture a scene needs: mip level, anisotropy, cheapest method",
+    {"plan",
+     "The least texture a scene needs: mip level, anisotropy, cheapest method",
      setup_plan,
      30,
      {"texbench plan samples/scenes/plane.json",

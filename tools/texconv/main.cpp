@@ -6,8 +6,8 @@
 #include <string>
 
 #include "common/cli.h"
-#include "common/scripting.h"
 #include "common/limits.h"
+#include "common/scripting.h"
 #include "texkit/envmap.h"
 #include "texkit/envmap_io.h"
 #include "texkit/io.h"
@@ -92,7 +92,8 @@ int run(const Args& a) {
     // A .ktx2/.dds output is itself the cube layout ("--layout cube" or none).
     const bool container = container_kind_for_path(a.output).has_value();
     if (container && !a.layout.empty() && a.layout != "cube")
-        return usage_error("--layout " + a.layout + ": a .ktx2/.dds output holds the cube "
+        return usage_error("--layout " + a.layout +
+                           ": a .ktx2/.dds output holds the cube "
                            "itself (use --layout cube or no --layout)");
     if (!container && a.layout == "cube")
         return usage_error("--layout cube needs a .ktx2 or .dds output");
@@ -160,11 +161,11 @@ int run(const Args& a) {
     auto res = run_env_conversion(job, exec);
     if (!res) return texkit_cli::report_error(kProg, res.status());
     const EnvJobResult& r = res.value();
-    texkit_cli::verbose_line(
-        kProg, "input " + std::string(to_string(r.input.layout)) + " " +
-                   std::to_string(r.input.info.width) + "x" +
-                   std::to_string(r.input.info.height) + " -> " + a.to + " size " +
-                   std::to_string(r.size) + " (" + size_name + ")");
+    texkit_cli::verbose_line(kProg, "input " + std::string(to_string(r.input.layout)) +
+                                        " " + std::to_string(r.input.info.width) + "x" +
+                                        std::to_string(r.input.info.height) + " -> " +
+                                        a.to + " size " + std::to_string(r.size) + " (" +
+                                        size_name + ")");
     if (a.json) {
         nlohmann::json j;
         j["input"] = stats_json(r.report.input);
@@ -192,8 +193,8 @@ int run(const Args& a) {
         std::printf(
             "%s: wrote %s (%s, %s %d)%s\n", kProg,
             r.outputs.size() == 6 ? face_file_path(a.output, 0).c_str() : a.output.c_str(),
-            container ? "cube" : std::string(to_string(r.layout)).c_str(), size_name, r.size,
-            r.outputs.size() == 6 ? " and 5 more faces" : "");
+            container ? "cube" : std::string(to_string(r.layout)).c_str(), size_name,
+            r.size, r.outputs.size() == 6 ? " and 5 more faces" : "");
     }
     return texkit_cli::kExitOk;
 }
@@ -263,9 +264,10 @@ int main(int argc, char** argv) {
     texkit_cli::add_threads_option(app, &a.threads);
     texkit_cli::add_verbose_flag(app);
     texkit_cli::set_examples(
-        app, {"texconv sky.exr --to cube --layout cross-h -o sky_cross.exr",
-              "texconv sky.exr --to cube --face-size 512 --mipmap -o sky.ktx2 --format rgba16f",
-              "texconv sky_px.exr --to latlong --width 2048 -o sky_latlong.exr --json"});
+        app,
+        {"texconv sky.exr --to cube --layout cross-h -o sky_cross.exr",
+         "texconv sky.exr --to cube --face-size 512 --mipmap -o sky.ktx2 --format rgba16f",
+         "texconv sky_px.exr --to latlong --width 2048 -o sky_latlong.exr --json"});
     if (texkit_cli::maybe_print_help_markdown(app, kProg, argc, argv)) return 0;
     try {
         app.parse(argc, argv);

@@ -2,12 +2,11 @@
 // texkit::make_ambient_occlusion_file.
 #include <cstdio>
 #include <memory>
-
 #include <nlohmann/json.hpp>
 
 #include "common/cli.h"
-#include "common/scripting.h"
 #include "common/limits.h"
+#include "common/scripting.h"
 #include "subcommand.h"
 #include "texkit/ambient_occlusion.h"
 
@@ -142,7 +141,10 @@ std::function<int()> setup_ao(CLI::App& sub) {
 }
 
 const bool registered = texgen::register_subcommand(
-    {"ao", "Bake ambient occlusion from a height map (horizon-based)", setup_ao, 41,
+    {"ao",
+     "Bake ambient occlusion from a height map (horizon-based)",
+     setup_ao,
+     41,
      {"texgen ao height.png -o ao.png --radius 16",
       "texgen ao height.exr -o ao.exr --directions 16 --height-scale 8"}});
 

@@ -170,8 +170,10 @@ std::function<int()> setup_batch(CLI::App& sub) {
 }
 
 const bool registered = texgen::register_subcommand(
-    {"batch", "Run a manifest of texgen/texconv jobs (parallel, cached, shardable)",
-     setup_batch, 90,
+    {"batch",
+     "Run a manifest of texgen/texconv jobs (parallel, cached, shardable)",
+     setup_batch,
+     90,
      {"texgen batch textures.json --jobs 4",
       "texgen batch textures.toml --shard 1/8 --keep-going --json"}});
 

@@ -132,16 +132,18 @@ int run_mipmap(const MipmapArgs& a) {
         std::string sizes;
         for (const auto& l : r.levels)
             sizes += " " + std::to_string(l.width) + "x" + std::to_string(l.height);
-        texkit_cli::verbose_line(prog, std::to_string(r.levels.size()) + " levels:" + sizes);
+        texkit_cli::verbose_line(prog,
+                                 std::to_string(r.levels.size()) + " levels:" + sizes);
         texkit_cli::verbose_line(
-            prog, "colour " + r.input_colorspace + " -> " + r.output_colorspace + ", type " +
-                      std::string(texkit::to_string(r.type)) +
-                      (r.container_format.empty() ? "" : ", container format " +
-                                                             r.container_format) +
-                      ", alpha channel " + std::to_string(r.alpha_channel));
-        texkit_cli::verbose_line(prog, "read + filter + write: " +
-                                           std::to_string(r.seconds) + " s on " +
-                                           std::to_string(exec.threads()) + " threads");
+            prog,
+            "colour " + r.input_colorspace + " -> " + r.output_colorspace + ", type " +
+                std::string(texkit::to_string(r.type)) +
+                (r.container_format.empty() ? ""
+                                            : ", container format " + r.container_format) +
+                ", alpha channel " + std::to_string(r.alpha_channel));
+        texkit_cli::verbose_line(
+            prog, "read + filter + write: " + std::to_string(r.seconds) + " s on " +
+                      std::to_string(exec.threads()) + " threads");
     }
     if (a.json) {
         nlohmann::json levels = nlohmann::json::array();
@@ -247,7 +249,10 @@ std::function<int()> setup_mipmap(CLI::App& sub) {
 }
 
 const bool registered = texgen::register_subcommand(
-    {"mipmap", "Build a tiled, mip-mapped texture (like maketx)", setup_mipmap, 10,
+    {"mipmap",
+     "Build a tiled, mip-mapped texture (like maketx)",
+     setup_mipmap,
+     10,
      {"texgen mipmap albedo.png -o albedo.tx.exr --filter lanczos3 --wrap repeat",
       "texgen mipmap albedo.png -o albedo.ktx2 --format rgba8-srgb",
       "texgen mipmap scan.exr -o scan.dds --format rgba16f --json"}});

@@ -7,11 +7,10 @@
 #include <cstdlib>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "common/cli.h"
 #include "common/scripting.h"
@@ -288,17 +287,18 @@ int run_noise(const NoiseArgs& a) {
         nlohmann::json periods = nlohmann::json::array();
         for (const auto& oc : plan.octaves)
             periods.push_back({oc.period.x, oc.period.y, oc.period.z});
-        const nlohmann::json j = {{"status", "ok"},
-                                  {"output", a.output},
-                                  {"size", {opts.width, opts.height, opts.depth}},
-                                  {"type", std::string(texkit::to_string(opts.type))},
-                                  {"octaves", plan.octaves.size()},
-                                  {"octave_reason", plan.octave_reason},
-                                  {"raw_range", {plan.raw_min, plan.raw_max}},
-                                  {"remapped", !a.raw},
-                                  {"tileable_periods", opts.tileable ? periods : nlohmann::json()},
-                                  {"kernel", plan.kernel_name},
-                                  {"seconds", seconds}};
+        const nlohmann::json j = {
+            {"status", "ok"},
+            {"output", a.output},
+            {"size", {opts.width, opts.height, opts.depth}},
+            {"type", std::string(texkit::to_string(opts.type))},
+            {"octaves", plan.octaves.size()},
+            {"octave_reason", plan.octave_reason},
+            {"raw_range", {plan.raw_min, plan.raw_max}},
+            {"remapped", !a.raw},
+            {"tileable_periods", opts.tileable ? periods : nlohmann::json()},
+            {"kernel", plan.kernel_name},
+            {"seconds", seconds}};
         std::printf("%s\n", j.dump(2).c_str());
     } else if (!a.quiet) {
         std::printf("wrote %s (%dx%d%s, %s, %s; range [%g, %g] -> %s; %s kernel, %.3f s)\n",
@@ -372,8 +372,10 @@ std::function<int()> setup_noise(CLI::App& sub) {
 }
 
 const bool registered = texgen::register_subcommand(
-    {"noise", "Perlin noise textures and volumes (perlin, fbm, turbulence, ridged)",
-     setup_noise, 40,
+    {"noise",
+     "Perlin noise textures and volumes (perlin, fbm, turbulence, ridged)",
+     setup_noise,
+     40,
      {"texgen noise -o clouds.png --size 512x512 --type fbm --octaves 6 --tileable",
       "texgen noise -o perlin.exr --size 256x256 --type perlin --frequency 8"}});
 

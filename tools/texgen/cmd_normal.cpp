@@ -2,12 +2,11 @@
 // normal map re-encoded), via texkit::make_normal_map_file.
 #include <cstdio>
 #include <memory>
-
 #include <nlohmann/json.hpp>
 
 #include "common/cli.h"
-#include "common/scripting.h"
 #include "common/limits.h"
+#include "common/scripting.h"
 #include "subcommand.h"
 #include "texkit/normalmap.h"
 
@@ -224,7 +223,10 @@ std::function<int()> setup_normal(CLI::App& sub) {
 }
 
 const bool registered = texgen::register_subcommand(
-    {"normal", "Bake a tangent-space normal map from a height map", setup_normal, 40,
+    {"normal",
+     "Bake a tangent-space normal map from a height map",
+     setup_normal,
+     40,
      {"texgen normal height.png -o normal.png --height-scale 4",
       "texgen normal height.exr -o normal.exr --convention directx"}});
 

@@ -131,8 +131,10 @@ std::function<int()> setup_ripmap(CLI::App& sub) {
 }
 
 const bool registered = texgen::register_subcommand(
-    {"ripmap", "Build a rip-map (all W/2^i x H/2^j levels) as a tiled OpenEXR",
-     setup_ripmap, 20,
+    {"ripmap",
+     "Build a rip-map (all W/2^i x H/2^j levels) as a tiled OpenEXR",
+     setup_ripmap,
+     20,
      {"texgen ripmap floor.png -o floor.rip.exr",
       "texgen ripmap floor.png -o floor.rip.exr --filter lanczos3 --wrap repeat --json"}});
 

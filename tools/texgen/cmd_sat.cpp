@@ -86,8 +86,10 @@ std::function<int()> setup_sat(CLI::App& sub) {
 }
 
 const bool registered = texgen::register_subcommand(
-    {"sat", "Build an exact summed-area table (box averages of any rectangle) as OpenEXR",
-     setup_sat, 21,
+    {"sat",
+     "Build an exact summed-area table (box averages of any rectangle) as OpenEXR",
+     setup_sat,
+     21,
      {"texgen sat albedo.png -o albedo.sat.exr",
       "texgen sat scan.exr -o scan.sat.exr --nan black --json"}});
 

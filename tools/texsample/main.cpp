@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "common/cli.h"
-#include "common/scripting.h"
 #include "common/limits.h"
+#include "common/scripting.h"
 #include "texkit/sample_query.h"
 #include "texkit/sampler.h"
 #include "texkit/texture_files.h"

@@ -519,7 +519,8 @@ Result<EnvJobResult> run_env_conversion(const EnvConvertJob& job, const Executor
         co.colorspace = space;
         co.input_type = job.type == PixelType::Auto ? ii.type : job.type;
         co.mipmap = job.mipmap;
-        if (Status s = write_cube_container(job.output, out.value(), co, exec); !s) return s;
+        if (Status s = write_cube_container(job.output, out.value(), co, exec); !s)
+            return s;
         res.layout = EnvLayout::Faces;
         res.outputs = {job.output};
         return res;

@@ -311,7 +311,9 @@ bool declared_size(const std::string& path, int64_t* w, int64_t* h) {
             if (size > n || value + size > n) return false;
             const std::string name(b.begin() + long(at), b.begin() + long(name_end));
             if (name == "dataWindow" && size == 16) {
-                const auto i32 = [&](size_t k) { return int64_t(int32_t(u32le(value + k))); };
+                const auto i32 = [&](size_t k) {
+                    return int64_t(int32_t(u32le(value + k)));
+                };
                 *w = i32(8) - i32(0) + 1;  // xMax - xMin + 1
                 *h = i32(12) - i32(4) + 1;
                 return true;
