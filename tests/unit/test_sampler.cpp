@@ -359,7 +359,7 @@ TEST(Sampler, DegenerateInputsGiveFiniteOutputForEveryMethod) {
             const Sampler s = make(t, m, w);
             for (const Footprint& fp : fps)
                 for (const auto& uv : uvs) {
-                    float out[3] = {kNaN, kNaN, kNaN};
+                    float out[3] = {float(kNaN), float(kNaN), float(kNaN)};
                     const uint32_t reads = s.sample(uv[0], uv[1], fp, out);
                     for (int c = 0; c < 3; ++c)
                         ASSERT_TRUE(std::isfinite(out[c]))
