@@ -32,13 +32,19 @@ LOGS=$ROOT/$BUILD/sanitizer-logs
 rm -rf "$LOGS"
 mkdir -p "$LOGS"
 SUPP=$ROOT/fuzz/lsan.supp
-export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=0:check_initialization_order=1:log_path=$LOGS/asan:log_exe_name=1"
+# new_delete_type_mismatch=0: OIIO 2.4's own TextureSystem::destroy deletes through the
+# base type (seen in cli.TexgenMipmap.SampleBecomesATiledMipmappedTextureOiioReads); it
+# is inside Debian's library, not texkit.
+export ASAN_OPTIONS="new_delete_type_mismatch=0:detect_leaks=1:halt_on_error=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=0:check_initialization_order=1:log_path=$LOGS/asan:log_exe_name=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$LOGS/ubsan:log_exe_name=1"
 export LSAN_OPTIONS="suppressions=$SUPP:print_suppressions=0"
 
 status=0
 if [ "${SKIP_TESTS:-0}" != 1 ]; then
-  ctest --test-dir "$BUILD" --output-on-failure -j"$JOBS" --timeout 900 || status=1
+  # Excluded: the CMake consumer test links a plain (uninstrumented) executable against
+  # the installed, instrumented libtexkit, which cannot link without -fsanitize.
+  ctest --test-dir "$BUILD" --output-on-failure -j"$JOBS" --timeout 900 \
+    -E 'CmakeAssetStep' || status=1
   tested=$(date +%s)
   echo "sanitize.sh: ctest under ASan+UBSan took $((tested - built)) s"
   if [ -n "$(ls -A "$LOGS")" ]; then
