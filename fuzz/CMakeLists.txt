@@ -4,26 +4,38 @@
 # silent corruption. libtexkit and the CLI helpers get coverage instrumentation
 # (-fsanitize=fuzzer-no-link) so the fuzzer can steer through our parsing code;
 # OpenImageIO and the codec libraries come from Debian and are not instrumented.
-foreach(_t texkit texkit_cli)
+foreach(_t texkit texkit_cli texgen_commands)
   target_compile_options(${_t} PRIVATE -fsanitize=fuzzer-no-link)
 endforeach()
 
 file(GLOB _fuzz_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
-# The texgen subcommands (not its main) for the argument-parsing target.
-file(GLOB _texgen_cmds CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/texgen/cmd_*.cpp)
 set(TEXKIT_FUZZ_TARGETS)
 foreach(src ${_fuzz_sources})
   get_filename_component(_name ${src} NAME_WE)
-  set(_extra)
-  if(_name STREQUAL "fuzz_cli_args")
-    set(_extra ${_texgen_cmds})
-  endif()
-  add_executable(${_name} ${src} ${_extra})
+  add_executable(${_name} ${src})
   target_compile_options(${_name} PRIVATE ${TEXKIT_WARNINGS} -fsanitize=fuzzer-no-link)
   target_link_options(${_name} PRIVATE -fsanitize=fuzzer)
   target_include_directories(${_name} PRIVATE ${PROJECT_SOURCE_DIR}/tools
     ${PROJECT_SOURCE_DIR}/tools/texgen)
   target_link_libraries(${_name} PRIVATE texkit::texkit texkit_cli)
+  if(_name STREQUAL "fuzz_cli_args")
+    # The texgen subcommands (the same objects as texgen's, not its main).
+    target_link_libraries(${_name} PRIVATE texgen_commands)
+  endif()
   list(APPEND TEXKIT_FUZZ_TARGETS ${_name})
 endforeach()
 add_custom_target(fuzz DEPENDS ${TEXKIT_FUZZ_TARGETS})
+
+# Every target is also a ctest test, fuzz.NAME (label "fuzz"): its seed corpus, then
+# TEXKIT_FUZZ_SECONDS of mutation (fuzz/run_fuzz.sh). The suite's short run; 60 s per
+# target is the documented full run (scripts/sanitize.sh FUZZ_SECONDS=60).
+set(TEXKIT_FUZZ_SECONDS 20 CACHE STRING "Seconds of mutation per fuzz target in ctest")
+foreach(_name ${TEXKIT_FUZZ_TARGETS})
+  string(REGEX REPLACE "^fuzz_" "" _short ${_name})
+  add_test(NAME fuzz.${_name}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh $<TARGET_FILE:${_name}>
+      ${TEXKIT_FUZZ_SECONDS} ${PROJECT_SOURCE_DIR}/tests/corpus/${_short}
+      ${CMAKE_CURRENT_BINARY_DIR}/corpus/${_short} ${CMAKE_CURRENT_BINARY_DIR}/artifacts)
+  math(EXPR _timeout "${TEXKIT_FUZZ_SECONDS} * 3 + 120")
+  set_tests_properties(fuzz.${_name} PROPERTIES LABELS fuzz TIMEOUT ${_timeout})
+endforeach()

@@ -21,6 +21,13 @@ target_link_libraries(texkit
           OpenEXR::OpenEXR Imath::Imath OpenColorIO::OpenColorIO
           TBB::tbb glm::glm nlohmann_json::nlohmann_json ${XXHASH_LIBRARY}
           PkgConfig::CAIRO)
+# A sanitizer build of libtexkit needs the sanitizer runtime in every program that
+# links it: the exported target says so, so an installed instrumented texkit (the
+# CMake asset-step test in scripts/sanitize.sh) links in a consumer built with the same
+# compiler.
+if(TEXKIT_SANITIZE)
+  target_link_options(texkit INTERFACE -fsanitize=address,undefined)
+endif()
 
 install(TARGETS texkit EXPORT texkitTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

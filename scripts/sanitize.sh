@@ -6,24 +6,69 @@
 #  2. runs the whole ctest suite under the sanitizers; any report fails the run (UB is
 #     fatal, every report is also logged to build-asan/sanitizer-logs/ and a non-empty
 #     log directory fails the run even if a test tolerated the exit status);
-#  3. runs every fuzz target for FUZZ_SECONDS (default 15; 60 is the documented full
-#     run) from its seed corpus in tests/corpus/NAME/ and prints executions per target.
-#     New crash inputs are left in build-asan/fuzz-artifacts/.
+#  3. runs the fuzz.* ctest tests (fuzz/run_fuzz.sh): every fuzz target on its seed
+#     corpus in tests/corpus/NAME/, then FUZZ_SECONDS of mutation (default 60, the
+#     documented full run), and prints executions per target. New crash inputs are
+#     left in build-asan/fuzz/artifacts/.
 # Environment: BUILD_DIR (default build-asan), FUZZ_SECONDS, JOBS (default nproc),
 # SKIP_TESTS=1 / SKIP_FUZZ=1 to run one half.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
 BUILD=${BUILD_DIR:-build-asan}
-FUZZ_SECONDS=${FUZZ_SECONDS:-15}
+FUZZ_SECONDS=${FUZZ_SECONDS:-60}
 JOBS=${JOBS:-$(nproc)}
 start=$(date +%s)
+
+# Can this machine run sanitized programs at all? A 5-line program that leaks once,
+# built the same way, run 8 times (each under a timeout):
+# - ASan must start. clang 14's ASan crashes at random, or loops printing DEADLYSIGNAL,
+#   when the kernel randomises more than 28 bits of the address space
+#   (vm.mmap_rnd_bits = 32 on recent distributions; llvm-project#57653,
+#   google/sanitizers#1614). Then everything sanitized runs with ASLR off for the
+#   process tree (setarch -R), and if even that fails, exit 77 so that
+#   scripts/test.sh falls back to the Release suite.
+# - LeakSanitizer must report the leak (it cannot where ptrace is forbidden, e.g. some
+#   containers); if it cannot, the run carries on without leak checks and says so.
+probe_dir=$(mktemp -d)
+trap 'rm -rf "$probe_dir"' EXIT
+printf '#include <cstdlib>\nint* p;\nint main() { p = new int[4]; p = nullptr; return 0; }\n' \
+  >"$probe_dir/p.cpp"
+if ! clang++ -fsanitize=address,undefined -O1 "$probe_dir/p.cpp" -o "$probe_dir/p" \
+  2>"$probe_dir/cc.log"; then
+  echo "sanitize.sh: clang++ cannot build a sanitized program: $(head -1 "$probe_dir/cc.log")" >&2
+  exit 77
+fi
+asan_runs() {  # asan_runs PREFIX...: 8 clean runs without leak checking
+  for _ in 1 2 3 4 5 6 7 8; do
+    ASAN_OPTIONS=detect_leaks=0 timeout 20 "$@" "$probe_dir/p" >/dev/null 2>"$probe_dir/run0.log" ||
+      return 1
+  done
+}
+NORAND=()
+if ! asan_runs; then
+  NORAND=(setarch "$(uname -m)" -R)
+  if asan_runs "${NORAND[@]}"; then
+    echo "sanitize.sh: ASan fails with this kernel's address-space randomisation (vm.mmap_rnd_bits = $(cat /proc/sys/vm/mmap_rnd_bits 2>/dev/null || echo ?)); running sanitized programs with ASLR off (setarch -R)" >&2
+  else
+    echo "sanitize.sh: AddressSanitizer cannot run on this machine: $(head -1 "$probe_dir/run0.log")" >&2
+    exit 77
+  fi
+fi
+LEAKS=1
+ASAN_OPTIONS=detect_leaks=1 timeout 20 "${NORAND[@]}" "$probe_dir/p" >/dev/null \
+  2>"$probe_dir/run1.log" || true
+if ! grep -q "detected memory leaks" "$probe_dir/run1.log"; then
+  LEAKS=0
+  echo "sanitize.sh: warning: LeakSanitizer does not work here ($(head -1 "$probe_dir/run1.log")); running without leak checks" >&2
+fi
 
 cmake -S . -B "$BUILD" -G Ninja \
   -DCMAKE_CXX_COMPILER=clang++ \
   -DCMAKE_BUILD_TYPE=Release \
   -DCMAKE_CXX_FLAGS_RELEASE="-O1 -gline-tables-only" \
-  -DTEXKIT_SANITIZE=ON -DTEXKIT_FUZZ=ON -DTEXKIT_BUILD_BENCH=OFF >/dev/null
+  -DTEXKIT_SANITIZE=ON -DTEXKIT_FUZZ=ON -DTEXKIT_FUZZ_SECONDS="$FUZZ_SECONDS" \
+  -DTEXKIT_BUILD_BENCH=OFF >/dev/null
 nice ninja -C "$BUILD" -j"$JOBS"
 built=$(date +%s)
 echo "sanitize.sh: build took $((built - start)) s"
@@ -35,16 +80,14 @@ SUPP=$ROOT/fuzz/lsan.supp
 # new_delete_type_mismatch=0: OIIO 2.4's own TextureSystem::destroy deletes through the
 # base type (seen in cli.TexgenMipmap.SampleBecomesATiledMipmappedTextureOiioReads); it
 # is inside Debian's library, not texkit.
-export ASAN_OPTIONS="new_delete_type_mismatch=0:detect_leaks=1:halt_on_error=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=0:check_initialization_order=1:log_path=$LOGS/asan:log_exe_name=1"
+export ASAN_OPTIONS="new_delete_type_mismatch=0:detect_leaks=$LEAKS:halt_on_error=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=0:check_initialization_order=1:log_path=$LOGS/asan:log_exe_name=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$LOGS/ubsan:log_exe_name=1"
 export LSAN_OPTIONS="suppressions=$SUPP:print_suppressions=0"
 
 status=0
 if [ "${SKIP_TESTS:-0}" != 1 ]; then
-  # Excluded: the CMake consumer test links a plain (uninstrumented) executable against
-  # the installed, instrumented libtexkit, which cannot link without -fsanitize.
-  ctest --test-dir "$BUILD" --output-on-failure -j"$JOBS" --timeout 900 \
-    -E 'CmakeAssetStep' || status=1
+  "${NORAND[@]}" ctest --test-dir "$BUILD" --output-on-failure -j"$JOBS" --timeout 900 \
+    -LE fuzz || status=1
   tested=$(date +%s)
   echo "sanitize.sh: ctest under ASan+UBSan took $((tested - built)) s"
   if [ -n "$(ls -A "$LOGS")" ]; then
@@ -55,29 +98,13 @@ if [ "${SKIP_TESTS:-0}" != 1 ]; then
 fi
 
 if [ "${SKIP_FUZZ:-0}" != 1 ]; then
-  ART=$ROOT/$BUILD/fuzz-artifacts
-  mkdir -p "$ART"
-  # libFuzzer prints its own reports on stderr; keep them there, not in the log dir.
-  export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:abort_on_error=0"
+  # The fuzz.* ctest tests (fuzz/run_fuzz.sh): each target's seed corpus, then
+  # FUZZ_SECONDS of mutation. libFuzzer prints its own reports; keep them in its log.
+  export ASAN_OPTIONS="detect_leaks=$LEAKS:halt_on_error=1:abort_on_error=0"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-  printf '%-22s %10s %8s %s\n' target executions exec/s result
-  for exe in "$BUILD"/fuzz/fuzz_*; do
-    [ -x "$exe" ] || continue
-    name=$(basename "$exe")
-    corpus_seed=$ROOT/tests/corpus/${name#fuzz_}
-    work=$ROOT/$BUILD/fuzz-corpus/${name#fuzz_}
-    mkdir -p "$work"
-    log=$ROOT/$BUILD/fuzz-$name.log
-    rc=0
-    "$exe" -max_total_time="$FUZZ_SECONDS" -timeout=10 -rss_limit_mb=2048 \
-      -max_len=65536 -print_final_stats=1 -artifact_prefix="$ART/$name-" \
-      "$work" "$corpus_seed" >"$log" 2>&1 || rc=$?
-    execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
-    eps=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
-    if [ "$rc" -eq 0 ]; then res=ok; else res="FAILED (exit $rc, see $log)"; status=1; fi
-    printf '%-22s %10s %8s %s\n' "$name" "${execs:-?}" "${eps:-?}" "$res"
-    [ "$rc" -eq 0 ] || grep -m5 -E "ERROR|SUMMARY|runtime error" "$log" >&2 || true
-  done
+  "${NORAND[@]}" ctest --test-dir "$BUILD" -L fuzz -j"$JOBS" -V >"$BUILD/fuzz-ctest.log" 2>&1 ||
+    status=1
+  grep -E '^[0-9]+: fuzz_|^[0-9]+: +[A-Z]|tests passed|tests failed' "$BUILD/fuzz-ctest.log" || true
 fi
 
 echo "sanitize.sh: total $(( $(date +%s) - start )) s, status $status"

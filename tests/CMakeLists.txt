@@ -7,7 +7,8 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-set(_tool_defs TEXKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set(_tool_defs TEXKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  TEXKIT_CXX_COMPILER="${CMAKE_CXX_COMPILER}")
 set(_tool_targets)
 foreach(tool texgen texconv texsample texbench)
   if(TARGET ${tool})
@@ -16,6 +17,29 @@ foreach(tool texgen texconv texsample texbench)
     list(APPEND _tool_targets ${tool})
   endif()
 endforeach()
+
+# Every test file compiles GoogleTest, and most nlohmann/json and OIIO's headers: they
+# are precompiled once, in texkit_test_pch, and every test reuses that header (the tests
+# share one set of flags and defines, which reuse requires).
+# (An executable, not an OBJECT library: with CMAKE_POSITION_INDEPENDENT_CODE the
+# tests compile with -fPIE and a library's objects with -fPIC, and a precompiled header
+# is only used with the flags it was made with.)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/test_pch_stub.cpp "int main() { return 0; }\n")
+add_executable(texkit_test_pch ${CMAKE_CURRENT_BINARY_DIR}/test_pch_stub.cpp)
+target_include_directories(texkit_test_pch PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+  ${PROJECT_SOURCE_DIR}/lib/src)
+target_compile_options(texkit_test_pch PRIVATE ${TEXKIT_WARNINGS})
+target_compile_definitions(texkit_test_pch PRIVATE ${_tool_defs})
+target_link_libraries(texkit_test_pch PRIVATE texkit::texkit GTest::gtest
+  OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util nlohmann_json::nlohmann_json)
+target_precompile_headers(texkit_test_pch PRIVATE <gtest/gtest.h> <nlohmann/json.hpp>
+  <OpenImageIO/imageio.h> <cmath> <filesystem> <fstream> <random> <string> <vector>)
+
+# ctest runs each TEST in its own process. Test files whose tests all read one
+# expensive fixture computed once per process run as a single ctest test instead, so
+# the fixture is computed once: test_stability (the --quick sweep, about 2 s in Release
+# and 11 s under ASan, read by 12 tests). A failure still names the TEST in the output.
+set(TEXKIT_ONE_PROCESS_TESTS test_stability)
 
 function(texkit_add_test_dir dir label)
   file(GLOB _sources CONFIGURE_DEPENDS ${dir}/test_*.cpp)
@@ -28,12 +52,18 @@ function(texkit_add_test_dir dir label)
     target_compile_options(${_exe} PRIVATE ${TEXKIT_WARNINGS})
     target_compile_definitions(${_exe} PRIVATE ${_tool_defs})
     target_link_libraries(${_exe} PRIVATE texkit::texkit GTest::gtest GTest::gtest_main
-      OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
+      OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util nlohmann_json::nlohmann_json)
+    target_precompile_headers(${_exe} REUSE_FROM texkit_test_pch)
     if(_tool_targets)
       add_dependencies(${_exe} ${_tool_targets})
     endif()
-    gtest_discover_tests(${_exe} TEST_PREFIX "${label}." DISCOVERY_TIMEOUT 60
-      PROPERTIES LABELS ${label})
+    if(_name IN_LIST TEXKIT_ONE_PROCESS_TESTS)
+      add_test(NAME ${label}.${_name} COMMAND ${_exe})
+      set_tests_properties(${label}.${_name} PROPERTIES LABELS ${label})
+    else()
+      gtest_discover_tests(${_exe} TEST_PREFIX "${label}." DISCOVERY_TIMEOUT 60
+        PROPERTIES LABELS ${label})
+    endif()
   endforeach()
 endfunction()
 

@@ -10,13 +10,16 @@
 #include <xxhash.h>
 
 #include <atomic>
+#include <cctype>
 #include <cerrno>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -26,8 +29,18 @@
 
 #if __has_include(<toml++/toml.h>)
 // Header-only use of toml++ (Debian's libtomlplusplus-dev): nothing to link.
+// toml++ 3.3 asserts some grammar facts it has not checked (a table header starts
+// with a key character, an array element is not '}'), and with NDEBUG it tells the
+// optimiser to assume them (__builtin_assume under clang): undefined behaviour on a
+// malformed manifest (found by fuzz_manifest). Its asserts are made no-ops and NDEBUG
+// is hidden while it is included, so no build assumes them; the parser then reports
+// those inputs as errors, which fuzz_manifest checks under ASan and UBSan.
 #define TOML_HEADER_ONLY 1
+#define TOML_ASSERT(expr) static_cast<void>(0)
+#pragma push_macro("NDEBUG")
+#undef NDEBUG
 #include <toml++/toml.h>
+#pragma pop_macro("NDEBUG")
 #define TEXKIT_HAVE_TOML 1
 #else
 #define TEXKIT_HAVE_TOML 0
@@ -154,6 +167,171 @@ json toml_to_json(const toml::node& n) {
 }
 #endif
 
+#if TEXKIT_HAVE_TOML
+// What texkit does to a TOML manifest before toml++ 3.3 (Debian 12) sees it, because
+// toml++ mis-handles some input:
+// - it reaches __builtin_unreachable (undefined behaviour in every build) when it asks
+//   whether a non-ASCII character in U+00A1..U+0499 or U+FB66..U+FEFE is whitespace,
+//   which its look-ahead does for such a character anywhere after a bare value on a
+//   malformed line (found by fuzz_manifest: `1="*""[\xcb\x9a`). So toml++ is only ever
+//   given ASCII: non-ASCII characters in basic strings become \uXXXX / \UXXXXXXXX
+//   escapes (toml++ decodes them back to the same UTF-8), literal strings ('...',
+//   '''...''') become the equivalent basic strings, non-ASCII bytes in comments become
+//   '?', and outside strings and comments they are an error (TOML allows none there);
+// - it asserts, rather than checks, that a table header starts with a key character
+//   ('[' then a newline, '#', '=' ...): that is an error here, with a clear message.
+// Control bytes other than tab, CR and LF outside strings and comments are errors too.
+// Strings and comments are found the way the TOML grammar defines them; a '[' that
+// starts a line while no array or inline-table value is open begins a header. Line
+// numbers in toml++'s messages stay right; columns count the rewritten line. Cost: one
+// pass. Returns the error in toml++'s "line L, column C" form, else fills *ascii.
+std::optional<std::string> toml_to_ascii(std::string_view t, std::string* ascii) {
+    std::string& out = *ascii;
+    out.clear();
+    out.reserve(t.size() + t.size() / 8);
+    size_t line = 1, line_start = 0;
+    int depth = 0;  // open '[' / '{' of values (not of headers)
+    bool at_line_start = true, in_header = false;
+    auto bare = [](unsigned char c) {
+        return std::isalnum(c) || c == '_' || c == '-' || c == '"' || c == '\'';
+    };
+    auto error_at = [&](size_t at, const std::string& what) {
+        const unsigned char b = at < t.size() ? static_cast<unsigned char>(t[at]) : 0;
+        char shown[16];
+        if (at >= t.size())
+            std::snprintf(shown, sizeof shown, "the end");
+        else if (b >= 0x20 && b < 0x7f)
+            std::snprintf(shown, sizeof shown, "'%c'", b);
+        else
+            std::snprintf(shown, sizeof shown, "byte 0x%02x", b);
+        return "parse error at line " + std::to_string(line) + ", column " +
+               std::to_string(at - line_start + 1) + ": " + what + ", saw " + shown;
+    };
+    // Decodes the UTF-8 sequence at t[i] (a byte >= 0x80) into out as an escape;
+    // returns its length, 0 if it is not valid UTF-8 (overlong, surrogate, > U+10FFFF).
+    auto escape_utf8 = [&](size_t i) -> size_t {
+        const unsigned char b0 = static_cast<unsigned char>(t[i]);
+        const size_t len = b0 >= 0xf0 ? 4 : b0 >= 0xe0 ? 3 : b0 >= 0xc0 ? 2 : 0;
+        if (len == 0 || b0 > 0xf4 || i + len > t.size()) return 0;
+        uint32_t cp = b0 & (0x7f >> len);
+        for (size_t k = 1; k < len; ++k) {
+            const unsigned char b = static_cast<unsigned char>(t[i + k]);
+            if ((b & 0xc0) != 0x80) return 0;
+            cp = cp << 6 | (b & 0x3f);
+        }
+        static constexpr uint32_t kMin[] = {0, 0, 0x80, 0x800, 0x10000};
+        if (cp < kMin[len] || cp > 0x10ffff || (cp >= 0xd800 && cp <= 0xdfff)) return 0;
+        char e[12];
+        if (cp <= 0xffff)
+            std::snprintf(e, sizeof e, "\\u%04X", unsigned(cp));
+        else
+            std::snprintf(e, sizeof e, "\\U%08X", unsigned(cp));
+        out += e;
+        return len;
+    };
+    for (size_t i = 0; i < t.size(); ++i) {
+        const char c = t[i];
+        if (c == '\n') {
+            ++line;
+            line_start = i + 1;
+            at_line_start = depth == 0 && !in_header;
+            out += c;
+            continue;
+        }
+        if (c == ' ' || c == '\t' || c == '\r') {
+            out += c;
+            continue;
+        }
+        if (c == '#') {  // comment: to the end of the line
+            for (; i < t.size() && t[i] != '\n'; ++i)
+                out += static_cast<unsigned char>(t[i]) >= 0x80 ? '?' : t[i];
+            --i;
+            continue;
+        }
+        if (c == '"' || c == '\'') {  // strings, with """ / ''' multi-line forms
+            const bool literal = c == '\'';
+            const bool triple = t.substr(i, 3) == std::string(3, c);
+            const size_t open = i;
+            const std::string quote(triple ? 3 : 1, '"');
+            out += quote;
+            size_t j = i + quote.size();
+            bool closed = false;
+            for (; j < t.size(); ++j) {
+                const unsigned char b = static_cast<unsigned char>(t[j]);
+                if (t[j] == c && (!triple || t.substr(j, 3) == std::string(3, c))) {
+                    // A multi-line string may end with one or two more quotes (content).
+                    size_t extra = 0;
+                    while (triple && extra < 2 && j + 3 < t.size() && t[j + 3] == c) {
+                        out += c;
+                        ++j, ++extra;
+                    }
+                    j += quote.size() - 1;
+                    closed = true;
+                    break;
+                }
+                if (t[j] == '\n') {
+                    if (!triple) break;
+                    ++line;
+                    line_start = j + 1;
+                }
+                if (b >= 0x80) {
+                    const size_t n = escape_utf8(j);
+                    if (n == 0) return error_at(j, "invalid UTF-8 in a string");
+                    j += n - 1;
+                } else if (literal && (t[j] == '\\' || t[j] == '"')) {
+                    out += '\\';  // literal -> basic: escape what basic strings interpret
+                    out += t[j];
+                } else if (!literal && t[j] == '\\' && j + 1 < t.size()) {
+                    if (static_cast<unsigned char>(t[j + 1]) >= 0x80)
+                        return error_at(j + 1, "invalid escape sequence in a string");
+                    out += t[j];
+                    out += t[++j];
+                    if (t[j] == '\n') {  // line-ending backslash in a multi-line string
+                        ++line;
+                        line_start = j + 1;
+                    }
+                } else {
+                    out += t[j];
+                }
+            }
+            if (!closed) {
+                i = open;
+                return error_at(open, "unterminated string");
+            }
+            out += quote;
+            i = j;
+            at_line_start = false;
+            continue;
+        }
+        if (c == '[' && at_line_start && depth == 0) {
+            size_t j = i + 1;
+            if (j < t.size() && t[j] == '[') ++j;
+            while (j < t.size() && (t[j] == ' ' || t[j] == '\t')) ++j;
+            if (j < t.size() && !bare(static_cast<unsigned char>(t[j])) && t[j] != ']')
+                return error_at(j,
+                                "expected a bare key or a quoted key in the table header");
+            out.append(t.substr(i, j - i));
+            in_header = true;
+            at_line_start = false;
+            i = j - 1;
+            continue;
+        }
+        const unsigned char b = static_cast<unsigned char>(c);
+        if (b >= 0x80 || b < 0x20 || b == 0x7f)
+            return error_at(i, "only ASCII is allowed outside strings and comments");
+        out += c;
+        at_line_start = false;
+        if (in_header) {
+            if (c == ']') in_header = false;
+            continue;
+        }
+        if (c == '[' || c == '{') ++depth;
+        if ((c == ']' || c == '}') && depth > 0) --depth;
+    }
+    return std::nullopt;
+}
+#endif
+
 Result<json> parse_text(std::string_view text, ManifestFormat format,
                         const std::string& name) {
     if (format == ManifestFormat::Json) {
@@ -165,11 +343,22 @@ Result<json> parse_text(std::string_view text, ManifestFormat format,
             return Error{
                 ErrorCode::InputUnreadable,
                 name + ": " + (pos == std::string::npos ? what : what.substr(pos))};
+        } catch (const json::exception& e) {
+            // out_of_range 406: a number too large for a double ("1e999"; found by
+            // fuzz_manifest), which nlohmann reports apart from syntax errors.
+            std::string what = e.what();
+            const auto pos = what.find("] ");
+            return Error{
+                ErrorCode::InputUnreadable,
+                name + ": " + (pos == std::string::npos ? what : what.substr(pos + 2))};
         }
     }
 #if TEXKIT_HAVE_TOML
+    std::string ascii;
+    if (auto problem = toml_to_ascii(text, &ascii))
+        return Error{ErrorCode::InputUnreadable, name + ": " + *problem};
     try {
-        toml::table t = toml::parse(text, name);
+        toml::table t = toml::parse(ascii, name);
         return toml_to_json(t);
     } catch (const toml::parse_error& e) {
         const auto& b = e.source().begin;

@@ -204,10 +204,7 @@ TEST(DecompressionBomb, TinyFilesDeclaringTeraPixelsAreRefusedWithSmallPeakMemor
               {TEXCONV_EXE, in, "--to", "cube", "-o", d.file("o.exr")},
               {TEXSAMPLE_EXE, in, "--uv", "0.5,0.5"}}) {
             const auto r = run_measured(cmd);
-            // texsample probes .exr files through the OpenEXR API first, which fails on
-            // the bomb's missing offset table (exit 3); everything else hits the limit.
-            const bool probe = cmd[0] == TEXSAMPLE_EXE && std::string(bomb) == "bomb.exr";
-            EXPECT_EQ(r.first, probe ? 3 : 6) << bomb << " " << cmd[1];
+            EXPECT_EQ(r.first, 6) << bomb << " " << cmd[1];
             EXPECT_LT(r.second, base.second + 64 * 1024)
                 << bomb << " " << cmd[1] << ": peak RSS " << r.second << " KiB vs "
                 << base.second << " KiB for a 1x1 image";

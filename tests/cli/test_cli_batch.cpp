@@ -274,7 +274,10 @@ TEST(CmakeAssetStep, ConsumerBuildsAgainstInstalledTexkitAndRebuildsOnlyWhatChan
         fs::copy(sample, proj, fs::copy_options::recursive);
         const std::string configure = "cmake -S " + quote(proj) + " -B " + quote(bld) +
                                       " -G " + quote(gen) +
-                                      " -DCMAKE_PREFIX_PATH=" + quote(prefix);
+                                      " -DCMAKE_PREFIX_PATH=" + quote(prefix) +
+                                      // the compiler texkit was built with (a
+                                      // sanitizer build's runtime must match)
+                                      " -DCMAKE_CXX_COMPILER=" + quote(TEXKIT_CXX_COMPILER);
         const std::string build = "cmake --build " + quote(bld) + " -j 2";
         auto c = run(configure);
         ASSERT_EQ(c.exit_code, 0) << c.out << c.err;

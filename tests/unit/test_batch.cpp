@@ -117,6 +117,12 @@ TEST(BatchManifest, Errors) {
     EXPECT_NE(parse_error("{\"jobs\": [\n{\"output\": }]}").message.find("line 2"),
               std::string::npos);
     EXPECT_EQ(parse_error(R"({"jobs": {}})").code, ErrorCode::InvalidArgument);
+    // A number past double range is nlohmann's out_of_range, not a parse_error (it used
+    // to escape as an exception: texgen batch exited 70, "internal error").
+    EXPECT_EQ(parse_error(R"({"version": 1e999, "jobs": []})").code,
+              ErrorCode::InputUnreadable);
+    EXPECT_NE(parse_error(R"({"version": 1e999})").message.find("number overflow"),
+              std::string::npos);
     EXPECT_NE(parse_error(R"({"jobs": [{"command": "mipmap", "ouptut": "x"}]})")
                   .message.find("unknown key 'ouptut'"),
               std::string::npos);
@@ -193,6 +199,95 @@ options = { to = "cube", size = [8, 8] }
     auto bad = texkit::parse_manifest("[[jobs]\n", ManifestFormat::Toml, "", "m.toml");
     ASSERT_FALSE(bad.ok());
     EXPECT_NE(bad.error().message.find("line 1"), std::string::npos) << bad.error().message;
+}
+
+// toml++ 3.3 asserts (or, under NDEBUG with clang, assumes) that a table header starts
+// with a key character, and reaches __builtin_unreachable on some non-ASCII bytes
+// outside strings; texkit checks both first (fuzz_manifest found `[[\x01` and `[\n`).
+// Bad input gets a located parse error; brackets, key-like and non-ASCII bytes inside
+// strings, comments and multi-line arrays must still parse.
+TEST(BatchManifest, TomlBadTableHeadersAreParseErrorsNotCrashes) {
+    if (!texkit::toml_manifests_supported()) GTEST_SKIP() << "built without toml++";
+    const std::pair<std::string, std::string> bad[] = {
+        {"[[\x01jobs]]\n", "line 1, column 3"},
+        {"version = 1\n[\xc3\xa9]\n", "line 2, column 2"},
+        {"version = 1\n  [[ =]]\n", "line 2, column 6"},
+        {"# c\n[\x7f]\n", "line 2, column 2"},
+        {"version = 1\n[\n", "line 2, column 2"},
+        {"[#\n", "line 1, column 2"},
+        {"\xc3\xa9 = 1\n", "only ASCII is allowed outside strings and comments"},
+        {"a = \"x\"\nb = 1\x01\n", "line 2, column 6"},
+    };
+    for (const auto& [text, where] : bad) {
+        auto m = texkit::parse_manifest(text, ManifestFormat::Toml, "", "m.toml");
+        ASSERT_FALSE(m.ok());
+        EXPECT_EQ(m.error().code, texkit::ErrorCode::InputUnreadable);
+        EXPECT_NE(m.error().message.find(where), std::string::npos) << m.error().message;
+        EXPECT_EQ(m.error().message.find('\n'), std::string::npos);
+    }
+    // Inputs toml++ itself asserts on ('}' where an array element starts): with its
+    // asserts off they are ordinary parse errors (the ASan build checks no UB).
+    for (const char* text : {"a = [}\n", "a = [ [}\n", "a = {b = [ [}\n"}) {
+        auto m = texkit::parse_manifest(text, ManifestFormat::Toml, "", "m.toml");
+        ASSERT_FALSE(m.ok()) << text;
+        EXPECT_EQ(m.error().code, texkit::ErrorCode::InputUnreadable) << text;
+    }
+    // Valid TOML whose only fault is an unknown top-level key: the scan must let it
+    // through to toml++ and on to the manifest check.
+    const std::string tricky =
+        "version = 1\n"
+        "extra = [\n"
+        "  [\n"
+        "    1, 2 ],\n"
+        "[\"\xc3\xa9\"],  # [\xc3\xa9 in a comment\n"
+        "]\n"
+        "s = \"\"\"\n"
+        "[\xc3\xa9 in a multi-line string\n"
+        "\"\"\"\n"
+        "l = '''\n"
+        "[\t'''\n"
+        "p = \"t\xc3\xa9xture.png\"  # \xc3\xa9 in a comment\n"
+        "[\"quoted key]\".x]\n"
+        "[ a ]\n";
+    auto m = texkit::parse_manifest(tricky, ManifestFormat::Toml, "", "m.toml");
+    ASSERT_FALSE(m.ok());
+    EXPECT_NE(m.error().message.find("unknown key"), std::string::npos)
+        << m.error().message;
+}
+
+// toml++ only ever sees ASCII (batch.cpp): non-ASCII text in every string form must
+// reach the jobs unchanged, byte for byte, as the JSON manifest gives it.
+TEST(BatchManifest, TomlNonAsciiStringsRoundTripLikeJson) {
+    if (!texkit::toml_manifests_supported()) GTEST_SKIP() << "built without toml++";
+    const std::string toml =
+        "version = 1  # caf\xc3\xa9\n"
+        "[defaults]\n"
+        "command = \"mipmap\"\n"
+        "[[jobs]]\n"
+        "input = \"t\xc3\xabxture \\\"\xe2\x82\xac\\\".png\"\n"
+        "output = 'out\\d\xc3\xafr/\"\xf0\x9f\x98\x80\".exr'\n"
+        "[[jobs]]\n"
+        "input = '''\n"
+        "\xd0\xba\xd0\xb8\xd1\x80''.png'''\n"
+        "output = \"\"\"\xce\xb1\\\n"
+        "   \xce\xb2.exr\"\"\"\n";
+    const std::string json = R"({"version": 1, "defaults": {"command": "mipmap"}, "jobs": [
+        {"input": "t\u00ebxture \"\u20ac\".png",
+         "output": "out\\d\u00efr/\"\ud83d\ude00\".exr"},
+        {"input": "\u043a\u0438\u0440''.png", "output": "\u03b1\u03b2.exr"}]})";
+    auto t = texkit::parse_manifest(toml, ManifestFormat::Toml, "", "m.toml");
+    ASSERT_TRUE(t.ok()) << t.error().message;
+    auto j = texkit::parse_manifest(json, ManifestFormat::Json, "", "m.json");
+    ASSERT_TRUE(j.ok()) << j.error().message;
+    ASSERT_EQ(t->jobs.size(), 2u);
+    for (size_t k = 0; k < 2; ++k)
+        EXPECT_EQ(texkit::job_arguments(t->jobs[k]), texkit::job_arguments(j->jobs[k]));
+    // Invalid UTF-8 and unterminated strings are located errors.
+    for (const char* bad : {"a = \"\xc3\x28\"\n", "a = \"\xed\xa0\x80\"\n", "a = 'x\n"}) {
+        auto m = texkit::parse_manifest(bad, ManifestFormat::Toml, "", "m.toml");
+        ASSERT_FALSE(m.ok()) << bad;
+        EXPECT_NE(m.error().message.find("line 1"), std::string::npos) << m.error().message;
+    }
 }
 
 TEST(BatchShard, Parse) {

@@ -1,6 +1,7 @@
 // File I/O: round trips, atomic writes, tiled mip writer, error classification.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -68,6 +69,37 @@ TEST(IO, ErrorsAreClassified) {
     auto bomb = ImageReader::open(d.file("bomb.ppm"));
     ASSERT_FALSE(bomb);
     EXPECT_EQ(bomb.error().code, ErrorCode::ResourceLimit);
+}
+
+// The format comes from the magic number, else the extension, and only that plugin
+// opens the file: a misnamed file is read by the right plugin, and a file no readable
+// format claims never reaches OIIO's other plugins (FFmpeg, LibRaw, DICOM, "null", ...).
+TEST(IO, FormatFromMagicNumberThenExtensionOnly) {
+    TempDir d;
+    Image img(3, 2, 3);
+    for (size_t i = 0; i < img.size(); ++i) img.data()[i] = float(i) / 17.f;
+    ASSERT_TRUE(write_image(d.file("a.png"), img.cview()).ok());
+    std::filesystem::copy_file(d.file("a.png"), d.file("misnamed.tga"));
+    auto r = ImageReader::open(d.file("misnamed.tga"));
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    EXPECT_EQ(r.value()->info().format, "png");
+    ASSERT_TRUE(write_image(d.file("b.tga"), img.cview()).ok());  // TGA: no magic number
+    auto t = ImageReader::open(d.file("b.tga"));
+    ASSERT_TRUE(t.ok()) << t.error().message;
+    EXPECT_EQ(t.value()->info().format, "targa");
+    for (const char* name : {"clip.mp4", "shot.cr2", "scan.dcm", "x.null", "y.xyz"}) {
+        { std::ofstream(d.file(name)) << "RES=100000x100000 not an image in any format\n"; }
+        auto e = ImageReader::open(d.file(name));
+        ASSERT_FALSE(e.ok()) << name;
+        EXPECT_EQ(e.error().code, ErrorCode::UnsupportedInput) << name;
+        EXPECT_NE(
+            e.error().message.find("not an image in a format texkit reads (png, jpeg"),
+            std::string::npos)
+            << e.error().message;
+    }
+    const auto& formats = readable_image_formats();
+    for (const char* never : {"ffmpeg", "raw", "dicom", "null", "openvdb", "heif"})
+        EXPECT_EQ(std::count(formats.begin(), formats.end(), never), 0) << never;
 }
 
 TEST(IO, TruncatedFileFailsOnRead) {

@@ -179,7 +179,9 @@ TEST(Mipmap, StreamingLevelOneEqualsInMemoryResample) {
                     for (int y = 0; y < h; y += strip)
                         down.push(src.cview().rows(y, std::min(h, y + strip)), Executor(2));
                     ASSERT_TRUE(down.done());
-                    if (h > 20 && strip < 8) EXPECT_LT(down.peak_rows_held(), size_t(h));
+                    if (h > 20 && strip < 8) {
+                        EXPECT_LT(down.peak_rows_held(), size_t(h));
+                    }
                     Image got = down.take();
                     for (size_t i = 0; i < ref.size(); ++i)
                         ASSERT_EQ(got.data()[i], ref.data()[i])

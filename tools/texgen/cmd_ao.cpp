@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/cli.h"
+#include "common/height_scale.h"
 #include "common/limits.h"
 #include "common/scripting.h"
 #include "subcommand.h"
@@ -19,8 +20,7 @@ struct AoArgs {
     std::string type = "auto";
     std::string nan = "refuse";
     std::string compression;
-    double height_scale = 1.0;
-    double height_range = 0.0, texel_size = 0.0;
+    texkit_cli::HeightScaleFlags height;
     int directions = 16;
     float radius = 16.f;
     int steps = 0;
@@ -48,20 +48,9 @@ texkit::Status to_options(const AoArgs& a, const CLI::App& sub,
     auto nan = texkit::parse_nan_policy(a.nan);
     if (!nan) return bad("unknown --nan '" + a.nan + "' (refuse|black|neighbors)");
     o->nan = *nan;
-    const bool has_scale = sub.count("--height-scale") > 0;
-    const bool has_range = sub.count("--height-range") > 0,
-               has_texel = sub.count("--texel-size") > 0;
-    if (has_range != has_texel) return bad("--height-range and --texel-size go together");
-    if (has_range && has_scale)
-        return bad(
-            "give either --height-scale or --height-range with --texel-size, not both");
-    if (has_range) {
-        if (!(a.height_range > 0) || !(a.texel_size > 0))
-            return bad("--height-range and --texel-size must be > 0");
-        o->ao.height_scale = texkit::height_scale_from_range(a.height_range, a.texel_size);
-    } else {
-        o->ao.height_scale = a.height_scale;
-    }
+    auto height = texkit_cli::resolve_height_scale(a.height, sub);
+    if (!height) return height.status();
+    o->ao.height_scale = height->scale;
     o->ao.directions = a.directions;
     o->ao.radius = a.radius;
     o->ao.steps = a.steps;
@@ -116,11 +105,7 @@ std::function<int()> setup_ao(CLI::App& sub) {
            "Horizon samples per direction, evenly out to the radius (0 = 2 per texel "
            "of radius)")
         ->check(CLI::Range(0, 4096));
-    sub.add_option("--height-scale", a->height_scale,
-                   "Height in texels per stored unit: h = value * S (default 1)");
-    sub.add_option("--height-range", a->height_range,
-                   "World height of a stored value of 1 (with --texel-size: S = H / T)");
-    sub.add_option("--texel-size", a->texel_size, "World size of one texel");
+    texkit_cli::add_height_scale_options(sub, &a->height);
     sub.add_option("--channel", a->channel,
                    "Height channel: r|g|b|a|luminance (default: the only channel of a grey "
                    "image; a colour image is refused without --channel)");

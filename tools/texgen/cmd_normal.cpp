@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/cli.h"
+#include "common/height_scale.h"
 #include "common/limits.h"
 #include "common/scripting.h"
 #include "subcommand.h"
@@ -25,8 +26,7 @@ struct NormalArgs {
     std::string variance = "none";
     std::string nan = "refuse";
     std::string compression;
-    double height_scale = 1.0;
-    double height_range = 0.0, texel_size = 0.0;
+    texkit_cli::HeightScaleFlags height;
     float base_roughness = 0.f;
     int tile = 64;
     texkit::ReadLimits limits;  // --max-pixels / --max-memory (common/limits.h)
@@ -88,22 +88,10 @@ texkit::Status to_options(const NormalArgs& a, const CLI::App& sub,
     if (!nan) return bad("unknown --nan '" + a.nan + "' (refuse|black|neighbors)");
     o->nan = *nan;
 
-    const bool has_scale = sub.count("--height-scale") > 0;
-    const bool has_range = sub.count("--height-range") > 0,
-               has_texel = sub.count("--texel-size") > 0;
-    if (has_range != has_texel) return bad("--height-range and --texel-size go together");
-    if (has_range && has_scale)
-        return bad(
-            "give either --height-scale or --height-range with --texel-size, not both");
-    if (has_range) {
-        if (!(a.height_range > 0) || !(a.texel_size > 0))
-            return bad("--height-range and --texel-size must be > 0");
-        o->normal.height_scale =
-            texkit::height_scale_from_range(a.height_range, a.texel_size);
-    } else {
-        o->normal.height_scale = a.height_scale;
-    }
-    if (o->source == texkit::NormalSource::Normal && (has_scale || has_range))
+    auto height = texkit_cli::resolve_height_scale(a.height, sub);
+    if (!height) return height.status();
+    o->normal.height_scale = height->scale;
+    if (o->source == texkit::NormalSource::Normal && height->given)
         return bad(
             "--from normal takes no height scale (the input is already a normal map)");
     if (a.tile < 8 || a.tile > 4096 || (a.tile & 7))
@@ -168,12 +156,7 @@ std::function<int()> setup_normal(CLI::App& sub) {
             ". Default central: the most accurate on smooth heights (0.74 deg max "
             "error at a 16-texel wavelength); sobel/scharr/sobel5 smooth noise at "
             "some accuracy cost; forward is biased by half a texel (15 deg)");
-    sub.add_option("--height-scale", a->height_scale,
-                   "Height in texels per stored unit: h = value * S (default 1)");
-    sub.add_option("--height-range", a->height_range,
-                   "World height of a stored value of 1 (with --texel-size: S = H / T)");
-    sub.add_option("--texel-size", a->texel_size,
-                   "World size of one texel (same unit as --height-range)");
+    texkit_cli::add_height_scale_options(sub, &a->height);
     sub.add_option(
         "--channel", a->channel,
         "Height channel: r|g|b|a|luminance (Rec.709 weights on the stored values). "

@@ -57,11 +57,19 @@ struct ReadLimits {
     uint64_t max_bytes = 0;
 };
 
+// The image formats the readers accept, by OpenImageIO plugin name ("png", "jpeg",
+// "tiff", "openexr", "hdr", "pnm", ...). A file's format is found from its magic
+// number, else its extension, and only that format's plugin opens it: OIIO's other
+// plugins (video, camera raw, DICOM, volumes, HEIF, ...) never see texkit's inputs
+// (docs/security.md).
+const std::vector<std::string>& readable_image_formats();
+
 // Streaming reader: rows in any order (sequential is fastest), converted to float.
 class ImageReader {
 public:
     // Errors: InputNotFound (missing path, directory), InputUnreadable (empty,
-    // truncated, corrupt, unknown format), ResourceLimit (over the limits).
+    // truncated, corrupt), UnsupportedInput (neither the magic number nor the extension
+    // names a readable format), ResourceLimit (over the limits).
     static Result<std::unique_ptr<ImageReader>> open(const std::string& path,
                                                      const ReadLimits& limits = {});
     virtual ~ImageReader() = default;

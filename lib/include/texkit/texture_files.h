@@ -99,8 +99,10 @@ Result<MakeSatReport> make_sat_file(const std::string& input, const std::string&
 
 enum class TextureFileKind { Image, MipMapped, Ripmap, Sat };
 std::string_view to_string(TextureFileKind kind);  // "image", "mipmap", "ripmap", "sat"
-// Looks at the header only. Errors: InputNotFound, InputUnreadable.
-Result<TextureFileKind> probe_texture_file(const std::string& path);
+// Looks at the header only. Errors: InputNotFound, InputUnreadable, ResourceLimit (the
+// header declares more pixels than limits allow; checked before any decoder opens it).
+Result<TextureFileKind> probe_texture_file(const std::string& path,
+                                           const ReadLimits& limits = {});
 
 struct TextureLoadOptions {
     ReadLimits limits;

@@ -7,6 +7,8 @@
 #include <optional>
 #include <string>
 
+#include "texkit/io.h"
+#include "texkit/result.h"
 #include "util.h"
 
 namespace texkit::detail {
@@ -26,6 +28,13 @@ inline std::optional<Imf::Compression> exr_compression(const std::string& name) 
     if (n == "dwab") return Imf::DWAB_COMPRESSION;
     return std::nullopt;
 }
+
+// Refuses (ResourceLimit) a file whose OpenEXR or TIFF header, read from its first 64
+// KiB without any codec, declares more than limits.max_pixels pixels or a side over
+// kMaxImageDimension. Call it before opening an EXR with the OpenEXR API or OIIO: both
+// allocate offset tables from the declared size while opening. Other formats, and
+// headers it cannot find, pass (the checks after opening apply). Defined in image_io.cpp.
+Status check_declared_size(const std::string& path, const ReadLimits& limits);
 
 inline const char* exr_compression_names() {
     return "none, rle, zips, zip, piz, pxr24, b44, b44a, dwaa, dwab";

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +17,7 @@
 #include <random>
 #include <vector>
 
+#include "io/exr_util.h"
 #include "texkit/color.h"
 #include "texkit/interrupt.h"
 #include "texkit/io.h"
@@ -351,24 +353,134 @@ bool declared_size(const std::string& path, int64_t* w, int64_t* h) {
     return true;
 }
 
+// The image formats texkit hands to OpenImageIO, by OIIO plugin name: the texture and
+// picture formats a pipeline meets. OIIO 2.4 in Debian also has plugins for video
+// (ffmpeg), camera raw (libraw), DICOM, OpenVDB volumes, HEIF, FITS, zfile and "null"
+// (synthetic images from parameters in the file name); texkit never gives a file to
+// those, because OIIO's ImageInput::open, when the reader the extension names refuses
+// a file, tries every plugin in turn: one malformed file would reach all of those
+// libraries (a large attack surface) at about 0.1 s per try.
+constexpr const char* kReadableFormats[] = {
+    "png",    "jpeg", "tiff",     "openexr", "hdr", "pnm",      "bmp",
+    "targa",  "dds",  "psd",      "webp",    "gif", "sgi",      "dpx",
+    "cineon", "iff",  "jpeg2000", "ico",     "rla", "softimage"};
+
+// The format of a file by its magic number and by its extension ("" where either
+// names no readable format). The magic number wins (so a misnamed file is read by the
+// right plugin); the extension serves TGA and RLA (no magic number) and a file whose
+// signature is damaged (the extension's plugin then gives its own error, "Not a PNG
+// file"). Reads the first 16 bytes.
+struct SniffedFormat {
+    std::string by_magic, by_extension;
+    const std::string& chosen() const { return by_magic.empty() ? by_extension : by_magic; }
+};
+
+std::string format_by_magic(const std::string& path) {
+    unsigned char b[16] = {};
+    size_t n = 0;
+    if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
+        n = std::fread(b, 1, sizeof b, f);
+        std::fclose(f);
+    }
+    auto is = [&](const char* magic, size_t len, size_t at = 0) {
+        return n >= at + len && std::memcmp(b + at, magic, len) == 0;
+    };
+    if (is("\x89PNG", 4)) return "png";
+    if (is("\xff\xd8\xff", 3)) return "jpeg";
+    if (is("II*\0", 4) || is("MM\0*", 4) || is("II+\0", 4) || is("MM\0+", 4)) return "tiff";
+    if (is("v/1\x01", 4)) return "openexr";
+    if (is("#?", 2)) return "hdr";
+    if (n >= 3 && b[0] == 'P' &&
+        ((b[1] >= '1' && b[1] <= '6') || b[1] == 'F' || b[1] == 'f') && std::isspace(b[2]))
+        return "pnm";
+    if (is("BM", 2)) return "bmp";
+    if (is("DDS ", 4)) return "dds";
+    if (is("8BPS", 4)) return "psd";
+    if (is("RIFF", 4) && is("WEBP", 4, 8)) return "webp";
+    if (is("GIF8", 4)) return "gif";
+    if (is("\x01\xda", 2)) return "sgi";
+    if (is("SDPX", 4) || is("XPDS", 4)) return "dpx";
+    if (is("\x80\x2a\x5f\xd7", 4) || is("\xd7\x5f\x2a\x80", 4)) return "cineon";
+    if (is("FORM", 4)) return "iff";
+    if (is("\0\0\0\x0cjP  ", 8) || is("\xff\x4f\xff\x51", 4)) return "jpeg2000";
+    if (is("\x53\x80\xf6\x34", 4)) return "softimage";
+    return "";
+}
+
+std::string format_by_extension(const std::string& path) {
+    static const std::pair<const char*, const char*> kByExtension[] = {
+        {"png", "png"},     {"jpg", "jpeg"},     {"jpeg", "jpeg"},    {"jpe", "jpeg"},
+        {"jfif", "jpeg"},   {"tif", "tiff"},     {"tiff", "tiff"},    {"tx", "tiff"},
+        {"exr", "openexr"}, {"sxr", "openexr"},  {"mxr", "openexr"},  {"hdr", "hdr"},
+        {"rgbe", "hdr"},    {"ppm", "pnm"},      {"pgm", "pnm"},      {"pbm", "pnm"},
+        {"pnm", "pnm"},     {"pfm", "pnm"},      {"bmp", "bmp"},      {"dib", "bmp"},
+        {"tga", "targa"},   {"tpic", "targa"},   {"dds", "dds"},      {"psd", "psd"},
+        {"webp", "webp"},   {"gif", "gif"},      {"sgi", "sgi"},      {"rgb", "sgi"},
+        {"rgba", "sgi"},    {"bw", "sgi"},       {"dpx", "dpx"},      {"cin", "cineon"},
+        {"iff", "iff"},     {"jp2", "jpeg2000"}, {"j2k", "jpeg2000"}, {"ico", "ico"},
+        {"rla", "rla"},     {"pic", "softimage"}};
+    std::string ext = fs::path(path).extension().string();
+    if (!ext.empty()) ext = detail::lower(ext.substr(1));
+    for (const auto& [e, format] : kByExtension)
+        if (ext == e) return format;
+    return "";
+}
+
+SniffedFormat sniff_image_format(const std::string& path) {
+    return {format_by_magic(path), format_by_extension(path)};
+}
+
 }  // namespace
 
-Result<std::unique_ptr<ImageReader>> ImageReader::open(const std::string& path,
-                                                       const ReadLimits& limits) {
-    if (Status s = check_input_path(path); !s) return s;
-    if (int64_t dw = 0, dh = 0; declared_size(path, &dw, &dh) && dw > 0 && dh > 0 &&
-                                (uint64_t(dw) * uint64_t(dh) > limits.max_pixels ||
-                                 dw > kMaxImageDimension || dh > kMaxImageDimension))
+namespace {
+std::string readable_format_list() {
+    std::string s;
+    for (const char* f : kReadableFormats) s += (s.empty() ? "" : ", ") + std::string(f);
+    return s;
+}
+}  // namespace
+
+const std::vector<std::string>& readable_image_formats() {
+    static const std::vector<std::string> v(std::begin(kReadableFormats),
+                                            std::end(kReadableFormats));
+    return v;
+}
+
+Status detail::check_declared_size(const std::string& path, const ReadLimits& limits) {
+    int64_t dw = 0, dh = 0;
+    if (declared_size(path, &dw, &dh) && dw > 0 && dh > 0 &&
+        (uint64_t(dw) * uint64_t(dh) > limits.max_pixels || dw > kMaxImageDimension ||
+         dh > kMaxImageDimension))
         return Error{ErrorCode::ResourceLimit,
                      path + ": header declares " + std::to_string(dw) + "x" +
                          std::to_string(dh) + ", over the limit of " +
                          std::to_string(limits.max_pixels) + " pixels"};
+    return {};
+}
 
+Result<std::unique_ptr<ImageReader>> ImageReader::open(const std::string& path,
+                                                       const ReadLimits& limits) {
+    if (Status s = check_input_path(path); !s) return s;
+    if (Status s = detail::check_declared_size(path, limits); !s) return s;
+
+    const SniffedFormat sniffed = sniff_image_format(path);
+    const std::string& format = sniffed.chosen();
+    if (format.empty())
+        return Error{ErrorCode::UnsupportedInput,
+                     path + ": not an image in a format texkit reads (" +
+                         readable_format_list() + ")"};
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);  // give us straight alpha as stored
-    auto in = OIIO::ImageInput::open(path, &config);
-    if (!in) {
-        std::string e = oiio_global_error();
+    // The plugin for `format` only: create() without opening does not fall back to
+    // other plugins, open() on the instance reports that plugin's own error.
+    auto in = OIIO::ImageInput::create(format, false, &config);
+    OIIO::ImageSpec opened;
+    if (!in || !in->open(path, opened, config)) {
+        std::string e = in ? in->geterror() : std::string();
+        if (e.empty()) e = oiio_global_error();
+        if (!sniffed.by_extension.empty() && sniffed.by_extension != format)
+            e = "it starts like a " + format + " file, not " + sniffed.by_extension +
+                (e.empty() ? "" : ": " + e);
         return Error{ErrorCode::InputUnreadable,
                      path + ": not a readable image" + (e.empty() ? "" : " (" + e + ")")};
     }

@@ -199,6 +199,7 @@ Status write_ripmap_exr(const std::string& path, const Ripmap& rip,
 
 Result<Ripmap> read_ripmap_exr(const std::string& path, const ReadLimits& limits) {
     if (Status s = check_input_path(path); !s) return s;
+    if (Status s = detail::check_declared_size(path, limits); !s) return s;
     try {
         bool tiled = false;
         if (!Imf::isOpenExrFile(path.c_str(), tiled))
@@ -338,6 +339,7 @@ Status write_sat_exr(const std::string& path, const SummedAreaTable& sat,
 
 Result<SummedAreaTable> read_sat_exr(const std::string& path, const ReadLimits& limits) {
     if (Status s = check_input_path(path); !s) return s;
+    if (Status s = detail::check_declared_size(path, limits); !s) return s;
     try {
         bool tiled = false;
         if (!Imf::isOpenExrFile(path.c_str(), tiled))
@@ -406,8 +408,10 @@ std::string_view to_string(TextureFileKind kind) {
     return "image";
 }
 
-Result<TextureFileKind> probe_texture_file(const std::string& path) {
+Result<TextureFileKind> probe_texture_file(const std::string& path,
+                                           const ReadLimits& limits) {
     if (Status s = check_input_path(path); !s) return s;
+    if (Status s = detail::check_declared_size(path, limits); !s) return s;
     try {
         bool tiled = false;
         if (Imf::isOpenExrFile(path.c_str(), tiled)) {
@@ -421,7 +425,7 @@ Result<TextureFileKind> probe_texture_file(const std::string& path) {
     } catch (const std::exception& e) {
         return Error{ErrorCode::InputUnreadable, path + ": " + first_line(e.what())};
     }
-    auto r = ImageReader::open(path);
+    auto r = ImageReader::open(path, limits);
     if (!r) return r.status();
     return r.value()->info().miplevels > 1 ? TextureFileKind::MipMapped
                                            : TextureFileKind::Image;
@@ -431,7 +435,7 @@ Result<SamplerTexture> load_sampler_texture(const std::string& path,
                                             const TextureLoadOptions& options,
                                             TextureFileKind* kind_out,
                                             ImageInfo* info_out) {
-    auto kind = probe_texture_file(path);
+    auto kind = probe_texture_file(path, options.limits);
     if (!kind) return kind.status();
     if (kind_out) *kind_out = *kind;
     if (*kind == TextureFileKind::Sat) {
