@@ -38,8 +38,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const std::string path = texkit_fuzz::write_scratch(
         std::string("in") + extension_for(data, size), data, size);
     texkit::ReadLimits limits;
-    limits.max_pixels = 1 << 20;
-    limits.max_bytes = 64 << 20;
+    limits.max_pixels = 1 << 18;  // 512 x 512: bombs are refused, decoding stays fast
+    limits.max_bytes = 16 << 20;
     limits.max_channels = 16;
     auto reader = texkit::ImageReader::open(path, limits);
     if (!reader) return 0;

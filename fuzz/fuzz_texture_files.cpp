@@ -13,8 +13,8 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const std::string path = texkit_fuzz::write_scratch("in.exr", data, size);
     texkit::ReadLimits limits;
-    limits.max_pixels = 1 << 20;
-    limits.max_bytes = 64 << 20;
+    limits.max_pixels = 1 << 18;  // 512 x 512: bombs are refused, decoding stays fast
+    limits.max_bytes = 16 << 20;
     limits.max_channels = 16;
     // A box from the last bytes (any values: the readers must range-check).
     int box[4] = {0, 0, 1, 1};

@@ -146,7 +146,6 @@ public:
     Decoder(const ColorConverter& cc, const ImageInfo& info, bool normal_map, int alpha)
         : m_cc(cc),
           m_normal(normal_map),
-          m_alpha(alpha),
           m_color(color_channel_count(info.channels, alpha)) {
         if (!cc.is_identity() && !info.is_float &&
             (info.bits_per_sample == 8 || info.bits_per_sample == 16)) {
@@ -183,7 +182,7 @@ private:
     }
     const ColorConverter& m_cc;
     bool m_normal;
-    int m_alpha, m_color;
+    int m_color;  // channels before alpha: the ones decoded
     int m_levels = 0;
     std::vector<float> m_table;
 };

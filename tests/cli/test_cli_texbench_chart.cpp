@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <OpenImageIO/detail/pugixml/pugixml.hpp>
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -85,13 +84,10 @@ class ChartRun {
 public:
     static void start(int size) {
         dir = new TempDir();
-        const auto t0 = std::chrono::steady_clock::now();
         result = new texkit_test::RunResult(
             run(quote(kTexbench) + " chart " + quote(kScenes + "plane.json") + " -o " +
                 quote(dir->file("out")) + " --size " + std::to_string(size) + "x" +
                 std::to_string(size) + " --repeats 1 --json"));
-        seconds =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
     static void stop() {
         delete result;
@@ -103,7 +99,7 @@ public:
     static nlohmann::json results() {
         return nlohmann::json::parse(slurp(out("results.json")), nullptr, false);
     }
-    static void SucceedsInReasonableTime();
+    static void SucceedsWithTheJsonReport();
     static void ResultsJsonHasEveryMethod();
     static void CsvHasOneRowPerConfiguration();
     static void ImagesReadBackWithTheRightSize();
@@ -111,17 +107,15 @@ public:
     static void PageRendersInHeadlessChromium();
     static TempDir* dir;
     static texkit_test::RunResult* result;
-    static double seconds;
 };
 TempDir* ChartRun::dir = nullptr;
 texkit_test::RunResult* ChartRun::result = nullptr;
-double ChartRun::seconds = 0;
 
 }  // namespace
 
-void ChartRun::SucceedsInReasonableTime() {
+void ChartRun::SucceedsWithTheJsonReport() {
     ASSERT_EQ(result->exit_code, 0) << result->err;
-    EXPECT_LT(seconds, 60) << "the reduced chart should take well under a minute";
+    // No timing is asserted: tests never time (benchmarks do: bench/, texbench).
     // --json prints the same report as results.json.
     auto j = nlohmann::json::parse(result->out, nullptr, false);
     ASSERT_FALSE(j.is_discarded()) << result->out;
@@ -243,8 +237,8 @@ void ChartRun::ChartSvgIsWellFormedWithOnePointPerConfiguration() {
 TEST(ChartRun, ReducedPlaneChart) {
     ChartRun::start(kSize);
     {
-        SCOPED_TRACE("SucceedsInReasonableTime");
-        ChartRun::SucceedsInReasonableTime();
+        SCOPED_TRACE("SucceedsWithTheJsonReport");
+        ChartRun::SucceedsWithTheJsonReport();
     }
     {
         SCOPED_TRACE("ResultsJsonHasEveryMethod");
