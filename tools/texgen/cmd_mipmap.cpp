@@ -185,7 +185,9 @@ int run_mipmap(const MipmapArgs& a) {
 
 std::function<int()> setup_mipmap(CLI::App& sub) {
     auto a = std::make_shared<MipmapArgs>();
-    sub.add_option("input", a->input, "Input image (any format OpenImageIO reads)")
+    sub.add_option("input", a->input,
+                   "Input image (PNG, JPEG, TIFF, OpenEXR, HDR, ...: the formats in "
+                   "docs/security.md)")
         ->required();
     sub.add_option("-o,--output", a->output,
                    "Output texture: .exr or .tif (tiled, mip-mapped); other formats need "

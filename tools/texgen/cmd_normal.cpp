@@ -141,7 +141,8 @@ std::function<int()> setup_normal(CLI::App& sub) {
     auto a = std::make_shared<NormalArgs>();
     sub.add_option(
            "input", a->input,
-           "Height map (any format OpenImageIO reads; values as stored, integer "
+           "Height map (an image in one of the formats in docs/security.md; values as "
+           "stored, integer "
            "files read as [0,1], no colour conversion), or a normal map with --from "
            "normal")
         ->required();

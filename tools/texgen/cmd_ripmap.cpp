@@ -94,7 +94,9 @@ int run_ripmap(const RipmapArgs& a) {
 
 std::function<int()> setup_ripmap(CLI::App& sub) {
     auto a = std::make_shared<RipmapArgs>();
-    sub.add_option("input", a->input, "Input image (any format OpenImageIO reads)")
+    sub.add_option("input", a->input,
+                   "Input image (PNG, JPEG, TIFF, OpenEXR, HDR, ...: the formats in "
+                   "docs/security.md)")
         ->required();
     sub.add_option("-o,--output", a->output,
                    "Output .exr: tiled OpenEXR with RIPMAP_LEVELS, linear, premultiplied")

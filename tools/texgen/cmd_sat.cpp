@@ -62,7 +62,9 @@ int run_sat(const SatArgs& a) {
 
 std::function<int()> setup_sat(CLI::App& sub) {
     auto a = std::make_shared<SatArgs>();
-    sub.add_option("input", a->input, "Input image (any format OpenImageIO reads)")
+    sub.add_option("input", a->input,
+                   "Input image (PNG, JPEG, TIFF, OpenEXR, HDR, ...: the formats in "
+                   "docs/security.md)")
         ->required();
     sub.add_option("-o,--output", a->output,
                    "Output .exr: 24-bit fixed-point block sums in UINT channels "
