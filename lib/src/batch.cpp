@@ -458,8 +458,11 @@ bool toml_manifests_supported() {
     return TEXKIT_HAVE_TOML != 0;
 }
 
-Result<BatchManifest> parse_manifest(std::string_view text, ManifestFormat format,
-                                     const std::string& base_dir, const std::string& name) {
+namespace {
+
+Result<BatchManifest> parse_manifest_checked(std::string_view text, ManifestFormat format,
+                                             const std::string& base_dir,
+                                             const std::string& name) {
     auto parsed = parse_text(text, format, name);
     if (!parsed) return parsed.error();
     const json& root = parsed.value();
@@ -602,6 +605,24 @@ Result<BatchManifest> parse_manifest(std::string_view text, ManifestFormat forma
                                              "manifests, one after the other)");
     }
     return m;
+}
+
+}  // namespace
+
+Result<BatchManifest> parse_manifest(std::string_view text, ManifestFormat format,
+                                     const std::string& base_dir, const std::string& name) {
+    try {
+        return parse_manifest_checked(text, format, base_dir, name);
+    } catch (const json::exception& e) {
+        // A value of the wrong type where the checks above read it with json::value()
+        // or get<>() (`command = { ... }`; found by fuzz_manifest): nlohmann throws
+        // type_error. One line, the manifest's name first; never an escaped exception.
+        std::string what = e.what();
+        const auto pos = what.find("] ");
+        return invalid(name, "a value has the wrong type (" +
+                                 (pos == std::string::npos ? what : what.substr(pos + 2)) +
+                                 ")");
+    }
 }
 
 Result<BatchManifest> read_manifest(const std::string& path) {

@@ -123,6 +123,15 @@ TEST(BatchManifest, Errors) {
               ErrorCode::InputUnreadable);
     EXPECT_NE(parse_error(R"({"version": 1e999})").message.find("number overflow"),
               std::string::npos);
+    // A wrong-typed value read through json::value() is nlohmann's type_error (it used
+    // to escape too: exit 70).
+    for (const char* m :
+         {R"({"jobs": [{"command": {"wrap": "repeat"}, "input": "a", "output": "b"}]})",
+          R"({"defaults": {"tool": 3}, "jobs": [{"input": "a", "output": "b"}]})"}) {
+        const auto e = parse_error(m);
+        EXPECT_EQ(e.code, ErrorCode::InvalidArgument) << m;
+        EXPECT_NE(e.message.find("wrong type"), std::string::npos) << e.message;
+    }
     EXPECT_NE(parse_error(R"({"jobs": [{"command": "mipmap", "ouptut": "x"}]})")
                   .message.find("unknown key 'ouptut'"),
               std::string::npos);
