@@ -2,7 +2,9 @@
 // directories, and running a tool with its exit code and output captured.
 #pragma once
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -75,6 +77,22 @@ public:
 private:
     std::filesystem::path m_path;
 };
+
+// Starts argv[0] (a path, no shell) with stdout and stderr on /dev/null; returns its
+// pid, or -1 if it could not be started. The caller waits for it.
+inline pid_t spawn_quiet(const std::vector<std::string>& args) {
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
+    pid_t pid = -1;
+    const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&fa);
+    return rc == 0 ? pid : -1;
+}
 
 struct RunResult {
     int exit_code = -1;

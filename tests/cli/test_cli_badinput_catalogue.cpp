@@ -29,8 +29,6 @@ namespace fs = std::filesystem;
 using namespace texkit_test;
 using namespace texkit_badinput;
 
-extern char** environ;
-
 namespace {
 
 const std::string kCatalogue =
@@ -170,16 +168,8 @@ TEST(CatalogueTable, CoversEveryKindTheIssueNamesAndEveryImageReadingTool) {
 
 // Runs argv, returns {exit status, peak RSS of that child in KiB}.
 std::pair<int, long> run_measured(const std::vector<std::string>& args) {
-    std::vector<char*> argv;
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
-    posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
-    pid_t pid = -1;
-    if (posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ) != 0) return {-1, 0};
-    posix_spawn_file_actions_destroy(&fa);
+    const pid_t pid = texkit_test::spawn_quiet(args);
+    if (pid < 0) return {-1, 0};
     int status = 0;
     struct rusage ru {};
     if (wait4(pid, &status, 0, &ru) != pid) return {-1, 0};

@@ -25,8 +25,6 @@ namespace fs = std::filesystem;
 using namespace texkit_test;
 namespace OIIO = OIIO_NAMESPACE;
 
-extern char** environ;
-
 namespace {
 
 std::string slurp(const std::string& p) {
@@ -39,20 +37,6 @@ size_t temp_files(const fs::path& dir) {
     for (auto& e : fs::directory_iterator(dir))
         n += e.path().filename().string().find(".texkit-tmp") != std::string::npos;
     return n;
-}
-
-pid_t spawn(const std::vector<std::string>& args) {
-    std::vector<char*> argv;
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
-    posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
-    pid_t pid = -1;
-    const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&fa);
-    return rc == 0 ? pid : -1;
 }
 
 // A float image large enough that building its mip chain takes a while (a second or
@@ -84,8 +68,9 @@ TEST_P(Interrupt, MidWriteSignalKeepsPreviousOutputAndRemovesTemporaries) {
     const std::string before = slurp(out);
     ASSERT_FALSE(before.empty());
 
-    const pid_t pid = spawn({TEXGEN_EXE, "mipmap", big, "-o", out, "--filter", "lanczos3",
-                             "--type", "float", "--threads", "1"});
+    const pid_t pid =
+        texkit_test::spawn_quiet({TEXGEN_EXE, "mipmap", big, "-o", out, "--filter",
+                                  "lanczos3", "--type", "float", "--threads", "1"});
     ASSERT_GT(pid, 0);
     // Wait until the temporary exists (the write has begun), then let it grow a little.
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
@@ -153,10 +138,10 @@ TEST(ConcurrentWriters, TwoProcessesOnOneOutputLeaveOneOfTheTwoResults) {
     ASSERT_NE(ea, eb);
     const std::string out = d.file("shared.exr");
     for (int round = 0; round < 4; ++round) {
-        const pid_t p1 =
-            spawn({TEXGEN_EXE, "mipmap", a, "-o", out, "-q", "--threads", "1"});
-        const pid_t p2 =
-            spawn({TEXGEN_EXE, "mipmap", b, "-o", out, "-q", "--threads", "1"});
+        const pid_t p1 = texkit_test::spawn_quiet(
+            {TEXGEN_EXE, "mipmap", a, "-o", out, "-q", "--threads", "1"});
+        const pid_t p2 = texkit_test::spawn_quiet(
+            {TEXGEN_EXE, "mipmap", b, "-o", out, "-q", "--threads", "1"});
         ASSERT_GT(p1, 0);
         ASSERT_GT(p2, 0);
         int s1 = 0, s2 = 0;
