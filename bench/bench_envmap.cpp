@@ -14,9 +14,9 @@
 #include <map>
 #include <memory>
 
-#include "texkit/envmap.h"
-#include "texkit/exec.h"
-#include "texkit/lookup.h"
+#include "texkit/envmap/envmap.h"
+#include "texkit/core/exec.h"
+#include "texkit/sample/lookup.h"
 
 using namespace texkit;
 

@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "texkit/mipmap.h"
+#include "texkit/mip/mipmap.h"
 
 namespace {
 

@@ -1,4 +1,4 @@
-// Perlin noise throughput (texkit/noise.h): 2D Perlin and 6-octave fBm on a 2048^2
+// Perlin noise throughput (texkit/noise/noise.h): 2D Perlin and 6-octave fBm on a 2048^2
 // grid, 3D on a 256^3 grid, 1 and 2 threads, the AVX2 and the baseline kernel, plus the
 // scalar per-point reference. Counter "samples/s" counts output texels (one fBm texel
 // is one sample whatever its octave count). Raw values into preallocated float slices,
@@ -8,8 +8,8 @@
 
 #include <vector>
 
-#include "noise_pvt.h"
-#include "texkit/noise.h"
+#include "noise/noise_pvt.h"
+#include "texkit/noise/noise.h"
 
 namespace {
 

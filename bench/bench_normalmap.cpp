@@ -16,8 +16,8 @@
 #include <cstring>
 #include <memory>
 
-#include "texkit/ambient_occlusion.h"
-#include "texkit/normalmap.h"
+#include "texkit/normal/ambient_occlusion.h"
+#include "texkit/normal/normalmap.h"
 
 namespace {
 

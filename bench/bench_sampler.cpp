@@ -14,10 +14,10 @@
 #include <memory>
 #include <random>
 
-#include "texkit/exec.h"
-#include "texkit/ripmap.h"
-#include "texkit/sampler.h"
-#include "texkit/sat.h"
+#include "texkit/core/exec.h"
+#include "texkit/mip/ripmap.h"
+#include "texkit/sample/sampler.h"
+#include "texkit/mip/sat.h"
 
 using namespace texkit;
 

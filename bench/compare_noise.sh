@@ -34,8 +34,8 @@ cat > "$WORK/compare.cpp" <<'EOF'
 #include <functional>
 #include <vector>
 
-#include "noise_pvt.h"
-#include "texkit/noise.h"
+#include "noise/noise_pvt.h"
+#include "texkit/noise/noise.h"
 
 using namespace texkit;
 

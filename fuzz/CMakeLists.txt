@@ -4,15 +4,14 @@
 # silent corruption. libtexkit and the CLI helpers get coverage instrumentation
 # (-fsanitize=fuzzer-no-link) so the fuzzer can steer through our parsing code;
 # OpenImageIO and the codec libraries come from Debian and are not instrumented.
-foreach(_t texkit texkit_cli texgen_commands)
+foreach(_t texkit texkit_cli texgen_commands texbench_engine)
   target_compile_options(${_t} PRIVATE -fsanitize=fuzzer-no-link)
 endforeach()
 
-file(GLOB _fuzz_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
 set(TEXKIT_FUZZ_TARGETS)
-foreach(src ${_fuzz_sources})
-  get_filename_component(_name ${src} NAME_WE)
-  add_executable(${_name} ${src})
+foreach(_name fuzz_cli_args fuzz_image_read fuzz_manifest fuzz_query_line fuzz_scene
+    fuzz_texture_files)
+  add_executable(${_name} ${_name}.cpp)
   target_compile_options(${_name} PRIVATE ${TEXKIT_WARNINGS} -fsanitize=fuzzer-no-link)
   target_link_options(${_name} PRIVATE -fsanitize=fuzzer)
   target_include_directories(${_name} PRIVATE ${PROJECT_SOURCE_DIR}/tools
@@ -21,6 +20,8 @@ foreach(src ${_fuzz_sources})
   if(_name STREQUAL "fuzz_cli_args")
     # The texgen subcommands (the same objects as texgen's, not its main).
     target_link_libraries(${_name} PRIVATE texgen_commands)
+  elseif(_name STREQUAL "fuzz_scene")
+    target_link_libraries(${_name} PRIVATE texbench_engine)
   endif()
   list(APPEND TEXKIT_FUZZ_TARGETS ${_name})
 endforeach()

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "fuzz_util.h"
-#include "texkit/io.h"
+#include "texkit/io/io.h"
 
 namespace {
 

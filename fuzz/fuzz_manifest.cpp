@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <string_view>
 
-#include "texkit/batch.h"
+#include "texkit/jobs/batch.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (size == 0) return 0;

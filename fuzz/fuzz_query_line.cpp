@@ -1,4 +1,4 @@
-// Fuzzes texsample's query lines (texkit/sample_query.h) and what they feed: every
+// Fuzzes texsample's query lines (tools/common/sample_query.h) and what they feed: every
 // line that parses is sampled with every method on a small 5x3 texture (odd sizes, all
 // structures prepared), so extreme, NaN and infinite positions and derivatives reach
 // the samplers. Invariant checked: a finite texture gives finite samples for any query
@@ -9,8 +9,8 @@
 #include <string_view>
 #include <vector>
 
-#include "texkit/sample_query.h"
-#include "texkit/sampler.h"
+#include "common/sample_query.h"
+#include "texkit/sample/sampler.h"
 
 namespace {
 

@@ -1,4 +1,4 @@
-// Fuzzes scene parsing (texkit::parse_scene, texkit/scene.h, docs/methods.md) and what a
+// Fuzzes scene parsing (texkit::parse_scene, tools/texbench/engine/scene.h, docs/methods.md) and what a
 // parsed scene drives in texbench: the exact ray differentials (trace_scene), rendering
 // with a pyramid method and EWA, and the analytic reference. A scene that parses is
 // shrunk to at most 8x8 output pixels and a 64-texel checkerboard so that each input
@@ -12,7 +12,7 @@
 #include <cstdint>
 #include <string_view>
 
-#include "texkit/scene.h"
+#include "engine/scene.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const std::string_view text(reinterpret_cast<const char*>(data), size);

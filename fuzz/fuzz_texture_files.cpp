@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "fuzz_util.h"
-#include "texkit/texture_files.h"
+#include "texkit/jobs/texture_files.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const std::string path = texkit_fuzz::write_scratch("in.exr", data, size);

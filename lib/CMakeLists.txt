@@ -1,26 +1,60 @@
-# libtexkit: all the maths and I/O. One .cpp per operation family in src/; only
-# src/io/ includes OpenImageIO / OpenEXR / OpenColorIO.
-file(GLOB TEXKIT_SOURCES CONFIGURE_DEPENDS src/*.cpp src/io/*.cpp)
-# cairo draws texbench's chart (src/bench_chart.cpp) as SVG and PNG.
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+# libtexkit: the maths, grouped by family (one folder each in src/ and include/texkit/),
+# and the file I/O at the edge. Only src/io/ includes OpenImageIO / OpenEXR /
+# OpenColorIO; src/jobs/ holds the file-to-file jobs (read, call a family, write).
+# The tools' own engines (texbench's charts, scenes and sweeps) live in tools/, not here.
+set(TEXKIT_SOURCES
+  src/core/color.cpp
+  src/core/exec.cpp
+  src/core/filter.cpp
+  src/core/image.cpp
+  src/core/result.cpp
+  src/core/version.cpp
+  src/core/wrap.cpp
+  src/mip/mip_stream.cpp
+  src/mip/mipmap.cpp
+  src/mip/ripmap.cpp
+  src/mip/sat.cpp
+  src/sample/lookup.cpp
+  src/sample/method_select.cpp
+  src/sample/sampler.cpp
+  src/envmap/envmap_layout.cpp
+  src/envmap/envmap_resample.cpp
+  src/normal/ambient_occlusion.cpp
+  src/normal/normalmap.cpp
+  src/noise/noise.cpp
+  src/noise/noise_grid.cpp
+  src/noise/noise_output.cpp
+  src/io/container_formats.cpp
+  src/io/dds_writer.cpp
+  src/io/envmap_io.cpp
+  src/io/exr_mip_writer.cpp
+  src/io/image_io.cpp
+  src/io/interrupt.cpp
+  src/io/ktx2_writer.cpp
+  src/io/ocio_color.cpp
+  src/io/texture_files.cpp
+  src/jobs/batch.cpp
+  src/jobs/container_texture.cpp
+  src/jobs/make_texture.cpp
+  src/jobs/normalmap_file.cpp)
 add_library(texkit SHARED ${TEXKIT_SOURCES})
 add_library(texkit::texkit ALIAS texkit)
 set_target_properties(texkit PROPERTIES
   VERSION ${PROJECT_VERSION}
   SOVERSION ${PROJECT_VERSION_MAJOR}
   CXX_VISIBILITY_PRESET default)
+configure_file(include/texkit/version.h.in
+  ${CMAKE_CURRENT_BINARY_DIR}/include/texkit/version.h @ONLY)
 target_include_directories(texkit
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+         $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${XXHASH_INCLUDE_DIR})
 target_compile_options(texkit PRIVATE ${TEXKIT_WARNINGS})
-target_compile_definitions(texkit PRIVATE TEXKIT_VERSION_STRING="${PROJECT_VERSION}")
 target_link_libraries(texkit
   PRIVATE OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util
           OpenEXR::OpenEXR Imath::Imath OpenColorIO::OpenColorIO
-          TBB::tbb glm::glm nlohmann_json::nlohmann_json ${XXHASH_LIBRARY}
-          PkgConfig::CAIRO)
+          TBB::tbb glm::glm nlohmann_json::nlohmann_json ${XXHASH_LIBRARY})
 # A sanitizer build of libtexkit needs the sanitizer runtime in every program that
 # links it: the exported target says so, so an installed instrumented texkit (the
 # CMake asset-step test in scripts/sanitize.sh) links in a consumer built with the same
@@ -34,7 +68,10 @@ install(TARGETS texkit EXPORT texkitTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY include/texkit DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/texkit DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+  FILES_MATCHING PATTERN "*.h")
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/texkit/version.h
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/texkit)
 install(EXPORT texkitTargets NAMESPACE texkit::
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/texkit)
 include(CMakePackageConfigHelpers)

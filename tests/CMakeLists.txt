@@ -41,18 +41,22 @@ target_precompile_headers(texkit_test_pch PRIVATE <gtest/gtest.h> <nlohmann/json
 # and 11 s under ASan, read by 12 tests). A failure still names the TEST in the output.
 set(TEXKIT_ONE_PROCESS_TESTS test_stability)
 
-function(texkit_add_test_dir dir label)
-  file(GLOB _sources CONFIGURE_DEPENDS ${dir}/test_*.cpp)
-  foreach(src ${_sources})
-    get_filename_component(_name ${src} NAME_WE)
+# Tests of texbench's engine (tools/texbench/engine) link it; no other test does.
+set(TEXKIT_ENGINE_TESTS test_image_metrics test_method_auto test_scene test_scene_plan test_stability test_cli_texbench_chart)
+
+function(texkit_add_tests dir label)
+  foreach(_name ${ARGN})
     set(_exe ${label}_${_name})
-    add_executable(${_exe} ${src})
+    add_executable(${_exe} ${dir}/${_name}.cpp)
     target_include_directories(${_exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
       ${PROJECT_SOURCE_DIR}/lib/src)
     target_compile_options(${_exe} PRIVATE ${TEXKIT_WARNINGS})
     target_compile_definitions(${_exe} PRIVATE ${_tool_defs})
     target_link_libraries(${_exe} PRIVATE texkit::texkit GTest::gtest GTest::gtest_main
       OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util nlohmann_json::nlohmann_json)
+    if(_name IN_LIST TEXKIT_ENGINE_TESTS)
+      target_link_libraries(${_exe} PRIVATE texbench_engine)
+    endif()
     target_precompile_headers(${_exe} REUSE_FROM texkit_test_pch)
     if(_tool_targets)
       add_dependencies(${_exe} ${_tool_targets})
@@ -67,5 +71,37 @@ function(texkit_add_test_dir dir label)
   endforeach()
 endfunction()
 
-texkit_add_test_dir(unit unit)
-texkit_add_test_dir(cli cli)
+texkit_add_tests(unit unit
+  test_ao
+  test_batch
+  test_color
+  test_containers
+  test_core
+  test_envmap
+  test_filter
+  test_image_metrics
+  test_io
+  test_method_auto
+  test_mipmap
+  test_noise
+  test_normalmap
+  test_ripmap
+  test_sampler
+  test_sat
+  test_scene
+  test_scene_plan
+  test_stability)
+texkit_add_tests(cli cli
+  test_cli_badinput_catalogue
+  test_cli_batch
+  test_cli_containers
+  test_cli_diskfull
+  test_cli_interrupt
+  test_cli_mipmap
+  test_cli_noise
+  test_cli_normal
+  test_cli_scripting
+  test_cli_texbench_chart
+  test_cli_texbench_stability
+  test_cli_texconv
+  test_cli_texsample)

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "texkit/image.h"
+#include "texkit/core/image.h"
 
 namespace texkit_test {
 

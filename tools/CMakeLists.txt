@@ -1,6 +1,6 @@
 # Thin CLIs over libtexkit. tools/common holds the shared flag, exit-code, JSON and
-# progress helpers. Each tool folder is built if it exists; every .cpp in it is part
-# of the tool (texgen subcommands register themselves, see texgen/subcommand.h).
+# progress helpers; texgen's subcommands register themselves (texgen/subcommand.h).
+# Source lists are explicit.
 #
 # Build time: CLI11 (header-only in Debian) and nlohmann/json cost 10-20 s per
 # translation unit, more than the code itself, so the targets with several sources
@@ -11,8 +11,13 @@
 set(TEXKIT_CLI_PCH_HEADERS <CLI/CLI.hpp> <nlohmann/json.hpp> <fmt/format.h> <filesystem>
   <string> <vector>)
 
-file(GLOB TEXKIT_CLI_SOURCES CONFIGURE_DEPENDS common/*.cpp)
-add_library(texkit_cli STATIC ${TEXKIT_CLI_SOURCES})
+add_library(texkit_cli STATIC
+  common/cli.cpp
+  common/height_scale.cpp
+  common/limits.cpp
+  common/sample_query.cpp
+  common/scripting.cpp
+  common/subcommand.cpp)
 target_include_directories(texkit_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(texkit_cli PRIVATE ${TEXKIT_WARNINGS})
 target_link_libraries(texkit_cli PUBLIC texkit::texkit CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
@@ -23,36 +28,53 @@ set_source_files_properties(common/cli.cpp PROPERTIES
   COMPILE_DEFINITIONS TEXKIT_CLI_VERSION="${PROJECT_VERSION}"
   SKIP_PRECOMPILE_HEADERS ON)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/texgen/main.cpp)
-  file(GLOB _cmds CONFIGURE_DEPENDS texgen/cmd_*.cpp)
-  add_library(texgen_commands OBJECT ${_cmds})
-  target_compile_options(texgen_commands PRIVATE ${TEXKIT_WARNINGS})
-  target_include_directories(texgen_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/texgen)
-  target_link_libraries(texgen_commands PUBLIC texkit_cli)
-  target_precompile_headers(texgen_commands PRIVATE ${TEXKIT_CLI_PCH_HEADERS})
-endif()
+# texbench's engine: scenes and ray differentials, the reference renderers, image
+# metrics, the stability sweep, scene planning and the cairo chart. Only texbench, its
+# tests and fuzz_scene link it; libtexkit itself never links cairo.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+add_library(texbench_engine STATIC
+  texbench/engine/bench_chart.cpp
+  texbench/engine/image_metrics.cpp
+  texbench/engine/scene.cpp
+  texbench/engine/scene_plan.cpp
+  texbench/engine/stability.cpp)
+target_include_directories(texbench_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/texbench)
+target_compile_options(texbench_engine PRIVATE ${TEXKIT_WARNINGS})
+target_link_libraries(texbench_engine PUBLIC texkit::texkit
+  PRIVATE nlohmann_json::nlohmann_json PkgConfig::CAIRO)
 
+add_library(texgen_commands OBJECT
+  texgen/cmd_ao.cpp
+  texgen/cmd_batch.cpp
+  texgen/cmd_mipmap.cpp
+  texgen/cmd_noise.cpp
+  texgen/cmd_normal.cpp
+  texgen/cmd_ripmap.cpp
+  texgen/cmd_sat.cpp)
+target_compile_options(texgen_commands PRIVATE ${TEXKIT_WARNINGS})
+target_include_directories(texgen_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/texgen)
+target_link_libraries(texgen_commands PUBLIC texkit_cli)
+target_precompile_headers(texgen_commands PRIVATE ${TEXKIT_CLI_PCH_HEADERS})
+
+set(TEXGEN_SOURCES texgen/main.cpp)
+set(TEXCONV_SOURCES texconv/main.cpp)
+set(TEXSAMPLE_SOURCES texsample/main.cpp)
+set(TEXBENCH_SOURCES texbench/main.cpp texbench/cmd_chart.cpp texbench/cmd_plan.cpp
+  texbench/cmd_stability.cpp)
 foreach(tool texgen texconv texsample texbench)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${tool})
-    file(GLOB _src CONFIGURE_DEPENDS ${tool}/*.cpp)
-    if(tool STREQUAL "texgen")
-      list(FILTER _src EXCLUDE REGEX "/cmd_[^/]*\\.cpp$")
-    endif()
-    if(NOT _src)
-      continue()
-    endif()
-    add_executable(${tool} ${_src})
-    target_compile_options(${tool} PRIVATE ${TEXKIT_WARNINGS})
-    target_link_libraries(${tool} PRIVATE texkit_cli)
-    if(tool STREQUAL "texgen")
-      target_link_libraries(${tool} PRIVATE texgen_commands)
-    endif()
-    list(LENGTH _src _n)
-    if(_n GREATER 2)
-      target_precompile_headers(${tool} PRIVATE ${TEXKIT_CLI_PCH_HEADERS})
-    endif()
-    set_target_properties(${tool} PROPERTIES
-      INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
-    install(TARGETS ${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  string(TOUPPER ${tool} _up)
+  set(_src ${${_up}_SOURCES})
+  add_executable(${tool} ${_src})
+  target_compile_options(${tool} PRIVATE ${TEXKIT_WARNINGS})
+  target_link_libraries(${tool} PRIVATE texkit_cli)
+  list(LENGTH _src _n)
+  if(_n GREATER 2)
+    target_precompile_headers(${tool} PRIVATE ${TEXKIT_CLI_PCH_HEADERS})
   endif()
+  set_target_properties(${tool} PROPERTIES
+    INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+  install(TARGETS ${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()
+target_link_libraries(texgen PRIVATE texgen_commands)
+target_link_libraries(texbench PRIVATE texbench_engine)

@@ -26,8 +26,8 @@
 #include <string>
 #include <vector>
 
-#include "texkit/image.h"
-#include "texkit/io.h"
+#include "texkit/core/image.h"
+#include "texkit/io/io.h"
 
 namespace texkit_badinput {
 

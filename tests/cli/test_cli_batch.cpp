@@ -13,8 +13,8 @@
 #include <set>
 
 #include "test_util.h"
-#include "texkit/image.h"
-#include "texkit/io.h"
+#include "texkit/core/image.h"
+#include "texkit/io/io.h"
 
 namespace {
 

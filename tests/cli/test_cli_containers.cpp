@@ -9,8 +9,8 @@
 #include <nlohmann/json.hpp>
 
 #include "test_util.h"
-#include "texkit/io.h"
-#include "texkit/mipmap.h"
+#include "texkit/io/io.h"
+#include "texkit/mip/mipmap.h"
 
 namespace {
 

@@ -17,7 +17,7 @@
 #include <fstream>
 
 #include "test_util.h"
-#include "texkit/io.h"
+#include "texkit/io/io.h"
 
 namespace fs = std::filesystem;
 using namespace texkit_test;

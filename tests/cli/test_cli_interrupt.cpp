@@ -1,4 +1,4 @@
-// Interrupted and concurrent runs (texkit/interrupt.h, docs/security.md):
+// Interrupted and concurrent runs (texkit/io/interrupt.h, docs/security.md):
 //  - SIGINT / SIGTERM / SIGHUP while a large job is writing leave the previous output
 //    byte-identical and no temporary file, and the tool dies of that signal;
 //  - two processes writing the same output at once leave a valid file equal to one of
@@ -18,8 +18,8 @@
 #include <thread>
 
 #include "test_util.h"
-#include "texkit/interrupt.h"
-#include "texkit/io.h"
+#include "texkit/io/interrupt.h"
+#include "texkit/io/io.h"
 
 namespace fs = std::filesystem;
 using namespace texkit_test;

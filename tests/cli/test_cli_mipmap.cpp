@@ -12,7 +12,7 @@
 #include <limits>
 
 #include "test_util.h"
-#include "texkit/io.h"
+#include "texkit/io/io.h"
 
 namespace fs = std::filesystem;
 using namespace texkit_test;

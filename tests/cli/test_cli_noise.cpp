@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "texkit/noise.h"
+#include "texkit/noise/noise.h"
 
 namespace fs = std::filesystem;
 using namespace texkit;

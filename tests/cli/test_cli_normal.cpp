@@ -13,8 +13,8 @@
 #include <sstream>
 #include <string>
 
-#include "texkit/io.h"
-#include "texkit/normalmap.h"
+#include "texkit/io/io.h"
+#include "texkit/normal/normalmap.h"
 
 namespace {
 

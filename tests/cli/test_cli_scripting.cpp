@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "test_util.h"
-#include "texkit/io.h"
+#include "texkit/io/io.h"
 
 namespace {
 

@@ -12,7 +12,7 @@
 #include <set>
 
 #include "test_util.h"
-#include "texkit/bench_chart.h"
+#include "engine/bench_chart.h"
 
 using texkit_test::quote;
 using texkit_test::run;

@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "texkit/envmap.h"
+#include "texkit/envmap/envmap.h"
 
 namespace fs = std::filesystem;
 using texkit::Dir3;

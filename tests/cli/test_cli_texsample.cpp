@@ -8,8 +8,8 @@
 #include <sstream>
 
 #include "test_util.h"
-#include "texkit/io.h"
-#include "texkit/texture_files.h"
+#include "texkit/io/io.h"
+#include "texkit/jobs/texture_files.h"
 
 using namespace texkit_test;
 

@@ -8,7 +8,7 @@
 #include <functional>
 #include <random>
 
-#include "texkit/ambient_occlusion.h"
+#include "texkit/normal/ambient_occlusion.h"
 
 namespace {
 

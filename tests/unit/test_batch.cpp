@@ -1,4 +1,4 @@
-// texkit/batch.h: manifest parsing, option rendering, sharding invariants, content-hash
+// texkit/jobs/batch.h: manifest parsing, option rendering, sharding invariants, content-hash
 // up-to-date checks and run_batch with an in-process fake runner.
 #include <atomic>
 #include <filesystem>
@@ -9,7 +9,7 @@
 #include <set>
 
 #include "test_util.h"
-#include "texkit/batch.h"
+#include "texkit/jobs/batch.h"
 
 namespace {
 

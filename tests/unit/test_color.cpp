@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 
-#include "texkit/color.h"
+#include "texkit/core/color.h"
 
 using namespace texkit;
 

@@ -1,4 +1,4 @@
-// KTX2 and DDS writers (texkit/containers.h) checked field by field against the
+// KTX2 and DDS writers (texkit/io/containers.h) checked field by field against the
 // specifications by an independent parser written here from the KTX 2.0 / Khronos Data
 // Format 1.3 and Microsoft DDS reference pages (not by reading back through the
 // writer), plus OIIO readback of the DDS forms OpenImageIO 2.4 can read.
@@ -11,8 +11,8 @@
 #include <numeric>
 
 #include "test_util.h"
-#include "texkit/containers.h"
-#include "texkit/mipmap.h"
+#include "texkit/io/containers.h"
+#include "texkit/mip/mipmap.h"
 
 namespace {
 

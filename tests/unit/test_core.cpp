@@ -4,9 +4,9 @@
 #include <numeric>
 
 #include "test_util.h"
-#include "texkit/exec.h"
-#include "texkit/image.h"
-#include "texkit/wrap.h"
+#include "texkit/core/exec.h"
+#include "texkit/core/image.h"
+#include "texkit/core/wrap.h"
 
 using namespace texkit;
 

@@ -6,7 +6,7 @@
 #include <functional>
 #include <random>
 
-#include "texkit/envmap.h"
+#include "texkit/envmap/envmap.h"
 
 using namespace texkit;
 

@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "test_util.h"
-#include "texkit/filter.h"
+#include "texkit/core/filter.h"
 
 using namespace texkit;
 

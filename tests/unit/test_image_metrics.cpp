@@ -6,7 +6,7 @@
 #include <random>
 
 #include "test_util.h"
-#include "texkit/image_metrics.h"
+#include "engine/image_metrics.h"
 
 using namespace texkit;
 using texkit_test::from_ascii;

@@ -6,7 +6,7 @@
 #include <fstream>
 
 #include "test_util.h"
-#include "texkit/io.h"
+#include "texkit/io/io.h"
 
 using namespace texkit;
 using texkit_test::TempDir;

@@ -1,4 +1,4 @@
-// SampleMethod::Auto and its measured error model (texkit/method_select.h): Auto picks
+// SampleMethod::Auto and its measured error model (texkit/sample/method_select.h): Auto picks
 // trilinear on isotropic footprints, bilinear/bicubic when magnifying, probes or EWA on
 // anisotropic ones; its error tracks the tolerance; the model's tables reproduce when
 // re-measured with another seed.
@@ -8,9 +8,9 @@
 #include <limits>
 
 #include "test_util.h"
-#include "texkit/method_select.h"
-#include "texkit/sampler.h"
-#include "texkit/stability.h"
+#include "texkit/sample/method_select.h"
+#include "texkit/sample/sampler.h"
+#include "engine/stability.h"
 
 using namespace texkit;
 

@@ -6,9 +6,9 @@
 #include <cmath>
 #include <limits>
 
-#include "mip_stream.h"
+#include "mip/mip_stream.h"
 #include "test_util.h"
-#include "texkit/mipmap.h"
+#include "texkit/mip/mipmap.h"
 
 using namespace texkit;
 using texkit_test::image_mean;

@@ -1,4 +1,4 @@
-// texkit/noise.h: reference values, analytic truths (lattice zeros, period 256, dyadic
+// texkit/noise/noise.h: reference values, analytic truths (lattice zeros, period 256, dyadic
 // points), tiling, the octave band limit, precision far from the origin, and the grid
 // kernel against the scalar reference.
 #include <gtest/gtest.h>
@@ -9,7 +9,7 @@
 #include <set>
 #include <vector>
 
-#include "texkit/noise.h"
+#include "texkit/noise/noise.h"
 
 using namespace texkit;
 

@@ -8,8 +8,8 @@
 #include <functional>
 #include <random>
 
-#include "texkit/mipmap.h"
-#include "texkit/normalmap.h"
+#include "texkit/mip/mipmap.h"
+#include "texkit/normal/normalmap.h"
 
 namespace {
 

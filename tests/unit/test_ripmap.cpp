@@ -8,11 +8,11 @@
 #include <fstream>
 
 #include "test_util.h"
-#include "texkit/io.h"
-#include "texkit/mipmap.h"
-#include "texkit/ripmap.h"
-#include "texkit/sat.h"
-#include "texkit/texture_files.h"
+#include "texkit/io/io.h"
+#include "texkit/mip/mipmap.h"
+#include "texkit/mip/ripmap.h"
+#include "texkit/mip/sat.h"
+#include "texkit/jobs/texture_files.h"
 
 using namespace texkit;
 using namespace texkit_test;

@@ -6,7 +6,7 @@
 #include <limits>
 
 #include "test_util.h"
-#include "texkit/sampler.h"
+#include "texkit/sample/sampler.h"
 
 using namespace texkit;
 using namespace texkit_test;

@@ -8,7 +8,7 @@
 #include <random>
 
 #include "test_util.h"
-#include "texkit/sat.h"
+#include "texkit/mip/sat.h"
 
 using namespace texkit;
 using namespace texkit_test;

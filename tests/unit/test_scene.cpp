@@ -9,9 +9,9 @@
 #include <random>
 
 #include "test_util.h"
-#include "texkit/envmap.h"
-#include "texkit/image_metrics.h"
-#include "texkit/scene.h"
+#include "texkit/envmap/envmap.h"
+#include "engine/image_metrics.h"
+#include "engine/scene.h"
 
 using namespace texkit;
 

@@ -1,4 +1,4 @@
-// texbench plan's library side (texkit/scene_plan.h): a far, fronto-parallel plane never
+// texbench plan's library side (tools/texbench/engine/scene_plan.h): a far, fronto-parallel plane never
 // reads level 0 (half size suffices, checked by rendering from the half-size texture),
 // reports anisotropy ~1; the grazing plane needs level 0 and high anisotropy; the
 // recommended method meets the tolerance when rendered independently.
@@ -7,8 +7,8 @@
 #include <cmath>
 
 #include "test_util.h"
-#include "texkit/scene.h"
-#include "texkit/scene_plan.h"
+#include "engine/scene.h"
+#include "engine/scene_plan.h"
 
 using namespace texkit;
 

@@ -1,4 +1,4 @@
-// texbench stability's sweeps (texkit/stability.h): the documented behaviour of every
+// texbench stability's sweeps (tools/texbench/engine/stability.h): the documented behaviour of every
 // regime (docs/stability.md), asserted on the --quick run, plus the broadband texture's
 // exact box averages.
 #include <gtest/gtest.h>
@@ -6,8 +6,8 @@
 #include <cmath>
 
 #include "test_util.h"
-#include "texkit/sampler.h"
-#include "texkit/stability.h"
+#include "texkit/sample/sampler.h"
+#include "engine/stability.h"
 
 using namespace texkit;
 

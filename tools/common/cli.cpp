@@ -11,7 +11,7 @@
 
 #include "common/limits.h"
 #include "common/scripting.h"
-#include "texkit/interrupt.h"
+#include "texkit/io/interrupt.h"
 
 namespace texkit_cli {
 namespace {
@@ -94,7 +94,7 @@ int handle_parse_error(CLI::App& app, const CLI::ParseError& e, const std::strin
 
 int run_guarded(const std::string& prog, const std::function<int()>& fn) {
     // SIGINT/SIGTERM/SIGHUP remove in-flight temporaries and end the process with the
-    // signal (texkit/interrupt.h); the data segment is capped at --max-memory.
+    // signal (texkit/io/interrupt.h); the data segment is capped at --max-memory.
     texkit::install_interrupt_cleanup();
     apply_memory_cap();
     try {

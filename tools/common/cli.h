@@ -16,11 +16,11 @@
 #include <functional>
 #include <string>
 
-#include "texkit/exec.h"
-#include "texkit/filter.h"
-#include "texkit/mipmap.h"
-#include "texkit/result.h"
-#include "texkit/wrap.h"
+#include "texkit/core/exec.h"
+#include "texkit/core/filter.h"
+#include "texkit/mip/mipmap.h"
+#include "texkit/core/result.h"
+#include "texkit/core/wrap.h"
 
 namespace texkit_cli {
 

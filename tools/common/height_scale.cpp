@@ -1,6 +1,6 @@
 #include "common/height_scale.h"
 
-#include "texkit/normalmap.h"
+#include "texkit/normal/normalmap.h"
 
 namespace texkit_cli {
 

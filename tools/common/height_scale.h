@@ -1,5 +1,5 @@
 // --height-scale / --height-range / --texel-size, the height unit of every tool that
-// reads a height map (texgen normal, texgen ao; texkit/normalmap.h for the maths).
+// reads a height map (texgen normal, texgen ao; texkit/normal/normalmap.h for the maths).
 //
 // A stored height value v (read as [0, 1]) stands for h = v * S texels:
 //   --height-scale S                     S directly (default 1)
@@ -9,7 +9,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "texkit/result.h"
+#include "texkit/core/result.h"
 
 namespace texkit_cli {
 

@@ -18,7 +18,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdint>
 
-#include "texkit/io.h"
+#include "texkit/io/io.h"
 
 namespace texkit_cli {
 

@@ -7,7 +7,7 @@
 
 #include "common/cli.h"
 #include "common/subcommand.h"
-#include "texkit/bench_chart.h"
+#include "engine/bench_chart.h"
 
 namespace {
 

@@ -7,8 +7,8 @@
 
 #include "common/cli.h"
 #include "common/subcommand.h"
-#include "texkit/scene.h"
-#include "texkit/scene_plan.h"
+#include "engine/scene.h"
+#include "engine/scene_plan.h"
 
 namespace {
 

@@ -1,7 +1,7 @@
 // texbench stability: sweeps every sampling method into the regimes where methods fail
 // (texkit::run_stability) and writes the table as Markdown and JSON. With
 // --error-model it instead prints the measured error tables of Auto's model as C++
-// (the initialisers lib/src/method_select.cpp holds).
+// (the initialisers lib/src/sample/method_select.cpp holds).
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -11,7 +11,7 @@
 
 #include "common/cli.h"
 #include "common/subcommand.h"
-#include "texkit/stability.h"
+#include "engine/stability.h"
 
 namespace {
 

@@ -8,10 +8,10 @@
 #include "common/cli.h"
 #include "common/limits.h"
 #include "common/scripting.h"
-#include "texkit/envmap.h"
-#include "texkit/envmap_io.h"
-#include "texkit/io.h"
-#include "texkit/mipmap.h"
+#include "texkit/envmap/envmap.h"
+#include "texkit/jobs/envmap_io.h"
+#include "texkit/io/io.h"
+#include "texkit/mip/mipmap.h"
 
 namespace {
 

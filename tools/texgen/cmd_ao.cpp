@@ -9,7 +9,7 @@
 #include "common/limits.h"
 #include "common/scripting.h"
 #include "subcommand.h"
-#include "texkit/ambient_occlusion.h"
+#include "texkit/normal/ambient_occlusion.h"
 
 namespace {
 

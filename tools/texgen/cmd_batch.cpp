@@ -1,6 +1,6 @@
 // texgen batch MANIFEST: runs a manifest's jobs (any texgen subcommand or texconv) as
 // child processes, skipping up-to-date ones, optionally one shard of N
-// (texkit/batch.h, docs/pipeline.md).
+// (texkit/jobs/batch.h, docs/pipeline.md).
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -11,8 +11,8 @@
 
 #include "common/cli.h"
 #include "subcommand.h"
-#include "texkit/batch.h"
-#include "texkit/io.h"
+#include "texkit/jobs/batch.h"
+#include "texkit/io/io.h"
 
 namespace {
 

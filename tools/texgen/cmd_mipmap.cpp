@@ -9,8 +9,8 @@
 #include "common/limits.h"
 #include "common/scripting.h"
 #include "subcommand.h"
-#include "texkit/containers.h"
-#include "texkit/texture.h"
+#include "texkit/io/containers.h"
+#include "texkit/jobs/texture.h"
 
 namespace {
 

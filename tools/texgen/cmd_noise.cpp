@@ -1,5 +1,5 @@
 // texgen noise -o OUT --size WxH[xD]: Perlin noise textures and volumes, or values at
-// points with --at (docs/noise.md). All the maths is texkit/noise.h.
+// points with --at (docs/noise.md). All the maths is texkit/noise/noise.h.
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -15,8 +15,8 @@
 #include "common/cli.h"
 #include "common/scripting.h"
 #include "subcommand.h"
-#include "texkit/io.h"
-#include "texkit/noise.h"
+#include "texkit/io/io.h"
+#include "texkit/noise/noise.h"
 
 namespace {
 

@@ -9,7 +9,7 @@
 #include "common/limits.h"
 #include "common/scripting.h"
 #include "subcommand.h"
-#include "texkit/normalmap.h"
+#include "texkit/normal/normalmap.h"
 
 namespace {
 

@@ -8,7 +8,7 @@
 #include "common/cli.h"
 #include "common/limits.h"
 #include "subcommand.h"
-#include "texkit/texture_files.h"
+#include "texkit/jobs/texture_files.h"
 
 namespace {
 

@@ -16,9 +16,9 @@
 #include "common/cli.h"
 #include "common/limits.h"
 #include "common/scripting.h"
-#include "texkit/sample_query.h"
-#include "texkit/sampler.h"
-#include "texkit/texture_files.h"
+#include "common/sample_query.h"
+#include "texkit/sample/sampler.h"
+#include "texkit/jobs/texture_files.h"
 
 namespace {
 
@@ -41,7 +41,7 @@ struct Args {
     texkit::ReadLimits limits;  // --max-pixels / --max-memory (common/limits.h)
 };
 
-// Parses exactly n numbers separated by commas or whitespace (texkit/sample_query.h).
+// Parses exactly n numbers separated by commas or whitespace (tools/common/sample_query.h).
 bool parse_numbers(const std::string& s, size_t n, std::vector<double>* out) {
     return texkit::parse_number_list(s, n, out);
 }

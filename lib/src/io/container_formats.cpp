@@ -1,5 +1,5 @@
 // The format table, texel packing and validation shared by the KTX2 and DDS writers
-// (texkit/containers.h), and write_container.
+// (texkit/io/containers.h), and write_container.
 #include <Imath/half.h>
 
 #include <algorithm>
@@ -7,9 +7,9 @@
 #include <cstring>
 #include <fstream>
 
-#include "texkit/containers.h"
-#include "texkit/mipmap.h"
-#include "util.h"
+#include "texkit/io/containers.h"
+#include "texkit/mip/mipmap.h"
+#include "core/util.h"
 
 namespace texkit {
 namespace {
@@ -147,7 +147,7 @@ Status pack_texels(ConstImageView image, ContainerFormat format,
         const float* r = image.row(y);
         for (int x = 0; x < image.width; ++x, dst += B) {
             const float* p = r + size_t(x) * size_t(C);
-            // Channel mapping (texkit/containers.h).
+            // Channel mapping (texkit/io/containers.h).
             if (C == N) {
                 std::copy(p, p + N, px);
             } else if (C == 3) {

@@ -12,7 +12,7 @@
 //        cube) miscFlags2 (alpha mode: 1 straight, 2 premultiplied, 0 no alpha)
 //   then for each face (+X, -X, +Y, -Y, +Z, -Z for a cube) its levels, largest first,
 //   rows tightly packed: the pitch of an uncompressed format is width * texel bytes.
-#include "texkit/containers.h"
+#include "texkit/io/containers.h"
 
 namespace texkit {
 namespace {

@@ -1,7 +1,7 @@
 // Environment maps on disk: layout detection, the six-file faces layout, multi-subimage
 // cube files, OpenEXR lat-long files with the `envmap` attribute, and the whole
-// conversion job behind texconv (texkit/envmap_io.h).
-#include "texkit/envmap_io.h"
+// conversion job behind texconv (texkit/jobs/envmap_io.h).
+#include "texkit/jobs/envmap_io.h"
 
 #include <Imath/half.h>
 #include <OpenEXR/ImfChannelList.h>
@@ -19,8 +19,8 @@
 #include <memory>
 
 #include "io/exr_util.h"
-#include "texkit/color.h"
-#include "util.h"
+#include "texkit/core/color.h"
+#include "core/util.h"
 
 namespace fs = std::filesystem;
 

@@ -16,8 +16,8 @@
 #include <vector>
 
 #include "io/exr_util.h"
-#include "texkit/io.h"
-#include "util.h"
+#include "texkit/io/io.h"
+#include "core/util.h"
 
 namespace texkit {
 namespace {

@@ -7,9 +7,9 @@
 #include <optional>
 #include <string>
 
-#include "texkit/io.h"
-#include "texkit/result.h"
-#include "util.h"
+#include "texkit/io/io.h"
+#include "texkit/core/result.h"
+#include "core/util.h"
 
 namespace texkit::detail {
 

@@ -18,10 +18,10 @@
 #include <vector>
 
 #include "io/exr_util.h"
-#include "texkit/color.h"
-#include "texkit/interrupt.h"
-#include "texkit/io.h"
-#include "util.h"
+#include "texkit/core/color.h"
+#include "texkit/io/interrupt.h"
+#include "texkit/io/io.h"
+#include "core/util.h"
 
 namespace OIIO = OIIO_NAMESPACE;
 namespace fs = std::filesystem;
@@ -561,7 +561,7 @@ Status check_output_path(const std::string& output, const std::string& input) {
         return output_error(output, "existing file is not writable");
     if (!input.empty() && fs::exists(out, ec) && fs::equivalent(out, fs::path(input), ec))
         return output_error(output, "output is the same file as the input");
-    // KTX2 and DDS are written by texkit itself (texkit/containers.h), not by OIIO.
+    // KTX2 and DDS are written by texkit itself (texkit/io/containers.h), not by OIIO.
     if (detail::ends_with_ci(output, ".ktx2") || detail::ends_with_ci(output, ".dds"))
         return {};
     auto probe = OIIO::ImageOutput::create(output);

@@ -1,4 +1,4 @@
-// The temporary-file registry and the signal-time cleanup of texkit/interrupt.h.
+// The temporary-file registry and the signal-time cleanup of texkit/io/interrupt.h.
 //
 // Slot states: 0 free, 1 being filled or emptied (owned by one thread), 2 published.
 // A thread claims a free slot with a compare-exchange 0 -> 1, copies the path, and
@@ -6,7 +6,7 @@
 // 2 (acquire), so it never sees a half-copied path. Unregistering is the reverse
 // (2 -> 1 -> 0). Once a signal has arrived no new slot is published, so the handler's
 // sweep cannot miss a file created while it runs.
-#include "texkit/interrupt.h"
+#include "texkit/io/interrupt.h"
 
 #include <signal.h>
 #include <unistd.h>

@@ -17,8 +17,9 @@
 #include <cstring>
 #include <numeric>
 
-#include "texkit/containers.h"
-#include "texkit/texture.h"
+#include "texkit/io/containers.h"
+#include "texkit/jobs/texture.h"
+#include "texkit/version.h"
 
 namespace texkit {
 namespace {

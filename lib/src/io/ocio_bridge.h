@@ -7,7 +7,7 @@
 #include <memory>
 #include <string>
 
-#include "texkit/result.h"
+#include "texkit/core/result.h"
 
 namespace texkit::detail {
 

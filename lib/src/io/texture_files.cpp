@@ -1,6 +1,6 @@
-// Rip-map and summed-area-table files through the OpenEXR API (texkit/texture_files.h,
+// Rip-map and summed-area-table files through the OpenEXR API (texkit/jobs/texture_files.h,
 // docs/sat-format.md, docs/sampling.md).
-#include "texkit/texture_files.h"
+#include "texkit/jobs/texture_files.h"
 
 #include <Imath/half.h>
 #include <OpenEXR/ImfChannelList.h>
@@ -24,8 +24,8 @@
 #include <sstream>
 
 #include "io/exr_util.h"
-#include "texkit/color.h"
-#include "util.h"
+#include "texkit/core/color.h"
+#include "core/util.h"
 
 namespace texkit {
 namespace {

@@ -1,0 +1,196 @@
+// texkit/jobs/batch.h: batch manifests, job planning, content-hash up-to-date checks and
+// sharding, the engine behind `texgen batch` (docs/pipeline.md).
+//
+// A manifest (JSON, or TOML when texkit was built with toml++) lists independent jobs,
+// each one run of a texkit tool: a texgen subcommand (mipmap, normal, ao, ripmap, sat,
+// noise, ...) or texconv, with its inputs, its output and its options, plus defaults
+// shared by all jobs. Relative paths are relative to the manifest's folder, so the same
+// manifest gives the same jobs from any working directory or machine.
+//
+// A job is a pure step: its output depends only on the bytes of its inputs, its options
+// and the texkit version. job_hash() is the XXH3-64 of exactly these (paths as written
+// in the manifest, not absolute paths, so the hash is the same on every machine). After
+// a job succeeds a stamp file beside its output records that hash and the hash of every
+// output file; the job is up to date while the stamp's job hash matches and every output
+// still has the recorded content (docs/pipeline.md, "Up-to-date checks").
+//
+// Sharding: shard I of N (0 <= I < N) holds the jobs with shard_of(job) == I. By
+// default shard_of is XXH3-64(job id) mod N: stable when jobs are added, removed or
+// reordered (a job never moves between shards while N is unchanged). ShardMode::Index
+// uses the job's position in the manifest mod N instead: balanced to within one job,
+// but it reshuffles on edits. Either way the N shards are disjoint and together hold
+// every job exactly once.
+//
+// Concurrency: jobs are child processes, so run_batch uses no threads: one loop starts up
+// to `jobs` children and waits for whichever ends first (JobLauncher). Parsing, planning
+// and hashing are pure functions, safe to call from any thread.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "texkit/core/result.h"
+
+namespace texkit {
+
+enum class BatchTool { Texgen, Texconv };
+std::string_view to_string(BatchTool tool);  // "texgen", "texconv"
+std::optional<BatchTool> parse_batch_tool(std::string_view name);
+
+struct BatchJob {
+    std::string id;  // unique in the manifest; default: the output as written
+    BatchTool tool = BatchTool::Texgen;
+    std::string command;               // texgen subcommand ("mipmap"); empty for texconv
+    std::vector<std::string> inputs;   // passed positionally before -o, hashed
+    std::vector<std::string> depends;  // hashed but not passed (LUTs, OCIO configs, ...)
+    std::string output;                // passed as -o OUTPUT
+    std::vector<std::string> outputs;  // every file the job writes (default: {output})
+    std::vector<std::string> args;     // option arguments after -o, from options and args
+    // Canonical text of tool, command, paths as written and output-changing options:
+    // the part of job_hash() that is not file content.
+    std::string key;
+};
+
+struct BatchManifest {
+    std::string path;      // the manifest file ("" when parsed from text)
+    std::string base_dir;  // relative paths in the manifest are resolved against it
+    std::vector<BatchJob> jobs;
+};
+
+enum class ManifestFormat { Json, Toml };
+
+// Whether this build of texkit reads TOML manifests (built with toml++).
+bool toml_manifests_supported();
+
+// Reads a manifest; the format follows the extension (.toml is TOML, anything else
+// JSON). Errors: InputNotFound, InputUnreadable (syntax error: the message has the line),
+// InvalidArgument (unknown keys or tools, missing output, duplicate ids or outputs, a job
+// whose input is another job's output: jobs must be independent to be sharded),
+// UnsupportedInput (TOML without toml++).
+Result<BatchManifest> read_manifest(const std::string& path);
+// The same from text; `name` is used in error messages, relative paths resolve against
+// base_dir ("" = the current directory).
+Result<BatchManifest> parse_manifest(std::string_view text, ManifestFormat format,
+                                     const std::string& base_dir,
+                                     const std::string& name = "manifest");
+
+// The job's argument list after the program name: [command] inputs... -o output args...
+std::vector<std::string> job_arguments(const BatchJob& job);
+
+struct Shard {
+    int index = 0;
+    int count = 1;
+};
+enum class ShardMode { Hash, Index };
+std::string_view to_string(ShardMode mode);  // "hash", "index"
+std::optional<ShardMode> parse_shard_mode(std::string_view name);
+
+// Parses "I/N" with 0 <= I < N (0-based like Slurm array and Kubernetes completion
+// indices). InvalidArgument otherwise.
+Result<Shard> parse_shard(std::string_view text);
+// The shard (0..count-1) of the job at `position` in the manifest.
+int shard_of(const BatchJob& job, size_t position, int count, ShardMode mode);
+// Indices of the manifest's jobs in `shard`, in manifest order.
+std::vector<size_t> jobs_in_shard(const BatchManifest& manifest, Shard shard,
+                                  ShardMode mode = ShardMode::Hash);
+
+// Hex XXH3-64 of the texkit version, job.key and the bytes of every input and depends
+// file. Errors: InputNotFound / InputUnreadable naming the file. Cost: reads the inputs.
+Result<std::string> job_hash(const BatchJob& job);
+// The stamp file of a job: DIR/.NAME.texkit-batch beside its output DIR/NAME.
+std::string stamp_path(const BatchJob& job);
+// True when the stamp records `hash` and every output exists with the recorded content.
+bool job_up_to_date(const BatchJob& job, const std::string& hash);
+// Records `hash` and the content hash of every output (atomically). OutputError if an
+// output is missing (the tool did not write what the job says it writes).
+Status write_stamp(const BatchJob& job, const std::string& hash);
+
+// What running one job produced. exit_code is the tool's exit status (128 + signal when
+// killed, -1 when it could not be started).
+struct JobOutcome {
+    int exit_code = -1;
+    std::string error;  // the tool's last line on stderr, or why it could not start
+};
+// Runs one job to completion in the calling process (tests, embedding).
+using JobRunner = std::function<JobOutcome(const BatchJob& job)>;
+
+// Starts jobs and reports them as they end. run_batch calls start() and wait_any() from
+// one thread, with at most BatchOptions::jobs jobs started and not yet reported.
+class JobLauncher {
+public:
+    virtual ~JobLauncher() = default;
+    // Starts `job` under the caller's `slot` number. Returns false, with *failed filled
+    // in, when the job could not be started (it is then not reported by wait_any).
+    virtual bool start(size_t slot, const BatchJob& job, JobOutcome* failed) = 0;
+    // Blocks until a started job ends; returns its slot and outcome.
+    virtual std::pair<size_t, JobOutcome> wait_any() = 0;
+};
+
+// Runs each job as a child process: texgen_exe for texgen jobs, texconv_exe for texconv
+// jobs, with job_arguments() plus "-q" and, unless the job sets --threads itself,
+// "--threads threads_per_job" (0 leaves the tool's default). stdin and stdout are
+// /dev/null; stderr is captured (the last line becomes the error).
+std::unique_ptr<JobLauncher> process_launcher(std::string texgen_exe,
+                                              std::string texconv_exe, int threads_per_job);
+// Runs each job with `runner` inside start(): one at a time.
+std::unique_ptr<JobLauncher> inline_launcher(JobRunner runner);
+
+enum class JobStatus {
+    Ok,        // ran and succeeded, stamp written
+    UpToDate,  // stamp matched: not run
+    Failed,    // the tool failed, or its inputs could not be hashed
+    NotRun,    // not started because an earlier job failed (no keep_going)
+    Planned,   // dry run: would run
+};
+std::string_view to_string(JobStatus status);  // "ok", "up-to-date", "failed", ...
+
+struct BatchOptions {
+    Shard shard;
+    ShardMode shard_mode = ShardMode::Hash;
+    int jobs = 1;             // jobs running at once (<= 0: one per core)
+    bool keep_going = false;  // run the remaining jobs after a failure
+    bool force = false;       // ignore stamps, run every job of the shard
+    bool dry_run = false;     // hash and check only; report Planned / UpToDate
+};
+
+struct JobResult {
+    std::string id;
+    JobStatus status = JobStatus::NotRun;
+    std::vector<std::string> outputs;
+    std::string hash;
+    int exit_code = 0;
+    std::string error;
+    double seconds = 0;
+};
+
+struct BatchReport {
+    Shard shard;
+    ShardMode shard_mode = ShardMode::Hash;
+    size_t manifest_jobs = 0;     // jobs in the whole manifest
+    std::vector<JobResult> jobs;  // the shard's jobs, in manifest order
+    size_t ran = 0, up_to_date = 0, failed = 0, not_run = 0;
+    double seconds = 0;
+    bool ok() const { return failed == 0; }
+};
+
+// Runs the shard's jobs: hash, skip up-to-date ones, run the rest with `runner`
+// (options.jobs at a time, started in manifest order), write stamps for the ones that
+// succeed. A job's failure is recorded in its JobResult, never returned as an error;
+// without keep_going the jobs not yet started when a job fails are NotRun. Creates the
+// outputs' folders. Errors: InvalidArgument (bad shard).
+Result<BatchReport> run_batch(const BatchManifest& manifest, const BatchOptions& options,
+                              JobLauncher& launcher);
+// The same with inline_launcher(runner).
+Result<BatchReport> run_batch(const BatchManifest& manifest, const BatchOptions& options,
+                              const JobRunner& runner);
+
+// The report as a JSON object (docs/pipeline.md, "Summary").
+std::string batch_report_json(const BatchReport& report, int indent = 2);
+
+}  // namespace texkit

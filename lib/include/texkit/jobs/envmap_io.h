@@ -1,0 +1,95 @@
+// texkit/jobs/envmap_io.h: reading and writing environment maps in every layout, and the
+// whole file-to-file conversion behind `texconv` (docs/envmap.md).
+//
+// File naming for the `faces` layout: a path containing "{face}" is a pattern
+// ("sky_{face}.exr" -> sky_px.exr ... sky_nz.exr); any other path "DIR/NAME.EXT" means
+// DIR/NAME_px.EXT ... DIR/NAME_nz.EXT. On input, naming one face file (sky_px.exr)
+// also selects its five siblings.
+//
+// Metadata written: every output carries "texkit:envlayout" (the layout name) and
+// "oiio:updirection" = "y" where the format keeps string attributes; OpenEXR lat-long
+// outputs also carry OpenEXR's `envmap` attribute (ENVMAP_LATLONG), which OIIO reads as
+// textureformat "LatLong Environment". Cube outputs do not get envmap = ENVMAP_CUBE:
+// OpenEXR's cube convention (a vertical strip with its own face rotations) is not the
+// OpenGL/D3D face orientation texkit writes.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "texkit/io/containers.h"
+#include "texkit/envmap/envmap.h"
+#include "texkit/core/exec.h"
+#include "texkit/io/io.h"
+#include "texkit/mip/mipmap.h"
+#include "texkit/core/result.h"
+
+namespace texkit {
+
+// The file of one face for the `faces` layout (see above).
+std::string face_file_path(const std::string& path, int face);
+
+struct EnvFileInfo {
+    EnvLayout layout = EnvLayout::LatLong;
+    ImageInfo info;                  // of the (first) file read
+    std::vector<std::string> paths;  // the files read (six for faces)
+};
+
+// Reads an environment map. The layout is `layout` if given (--from-layout), else
+// detected: six equal square subimages -> subimages; a face-file name or pattern ->
+// faces; a single image by its shape (2:1 latlong, 6:1, 1:6, 4:3, 3:4). Square and
+// other shapes need an explicit layout.
+// Errors: InputNotFound (a missing file or face file, named), InputUnreadable,
+// UnsupportedInput (shape does not fit the layout, faces differ in size or channels,
+// undetectable layout), ResourceLimit.
+Result<EnvImage> read_env(const std::string& path, std::optional<EnvLayout> layout,
+                          EnvFileInfo* info = nullptr, const ReadLimits& limits = {});
+
+struct EnvWriteOptions {
+    EnvLayout layout = EnvLayout::Faces;  // must fit the image's projection
+    WriteOptions write;                   // type, compression, channel names, alpha
+    // Cube maps, faces layout only: each face file is a tiled mip-mapped texture whose
+    // levels come from build_cube_mip_chain (seam-aware).
+    bool mipmap = false;
+};
+
+// Writes `env` in options.layout. Several files (faces) are all written to temporaries
+// first and renamed into place only when all six succeeded. Returns the paths written.
+// Errors: InvalidArgument (layout does not fit), OutputError.
+Result<std::vector<std::string>> write_env(const std::string& path, const EnvImage& env,
+                                           const EnvWriteOptions& options,
+                                           const Executor& exec);
+
+// The whole conversion: read, decode to linear light (and premultiply straight alpha),
+// NaN policy, resample, re-encode to the input's colour space, write.
+struct EnvConvertJob {
+    std::string input, output;
+    std::optional<EnvLayout> from_layout;
+    EnvProjection to = EnvProjection::Cube;
+    std::optional<EnvLayout> layout;  // default: faces for cube, else the projection
+    int size = 0;                     // 0: auto_env_size (cube: face size, latlong: width)
+    EnvConvertOptions convert;
+    std::string colorspace;  // of the input; "" = the file's (default_colorspace)
+    NanPolicy nan = NanPolicy::Refuse;
+    PixelType type = PixelType::Auto;
+    std::string compression;
+    bool mipmap = false;
+    // A .ktx2/.dds output holds the cube itself (layout ignored; --to cube only):
+    // format and DDS header style (texkit/io/containers.h, write_cube_container).
+    ContainerTextureOptions container;
+    bool dry_run = false;  // read and report only, write nothing
+    bool report = false;   // fill EnvJobResult::report (one extra pass over the output)
+    ReadLimits limits;     // checked from the input's header (--max-pixels/--max-memory)
+};
+struct EnvJobResult {
+    EnvFileInfo input;
+    EnvLayout layout = EnvLayout::Faces;
+    int size = 0;
+    EnvConversionReport report;
+    std::vector<std::string> outputs;
+    size_t nonfinite_repaired = 0;
+};
+Result<EnvJobResult> run_env_conversion(const EnvConvertJob& job, const Executor& exec);
+
+}  // namespace texkit

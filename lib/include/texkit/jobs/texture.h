@@ -1,0 +1,74 @@
+// texkit/jobs/texture.h: file to mip-mapped texture file, the engine behind `texgen mipmap`
+// (texkit's counterpart of OIIO's make_texture / maketx).
+//
+// Pipeline: level 0 is streamed from the input in strips of one tile row: each strip
+// is linearised (texkit/core/color.h), premultiplied when alpha is straight, checked for
+// NaN/Inf, written to the output as level 0 (unchanged values when nothing needs
+// changing, so 8-bit in -> 8-bit out is bit-exact at level 0), and filtered into
+// level 1 as it passes. Only level 1 and coarser (a third of level 0's texels) are
+// ever held in memory, as float. Levels 1.. are then built in memory (texkit/mip/mipmap.h),
+// converted back to the output colour space and appended. The output is written to a
+// temporary file and renamed into place only on success.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "texkit/core/exec.h"
+#include "texkit/io/io.h"
+#include "texkit/mip/mipmap.h"
+#include "texkit/core/result.h"
+
+namespace texkit {
+
+// Return false to cancel (the job then fails with ErrorCode::Cancelled).
+using ProgressCallback = std::function<bool(float fraction)>;
+
+struct MakeTextureOptions {
+    MipmapOptions mip;  // filter, wrap, coverage, normal_map, max_levels
+    NanPolicy nan = NanPolicy::Refuse;
+    std::string colorspace;         // input space; "" = from the file (default_colorspace)
+    std::string output_colorspace;  // "" = the input's; linear for OpenEXR outputs
+    PixelType type = PixelType::Auto;  // Auto: the input's type (8/16-bit -> half in EXR)
+    std::string compression = "zip";
+    int tile_width = 64, tile_height = 64;
+    bool levels_as_files = false;  // one file per level: NAME.mipN.EXT
+    bool update = false;           // skip when OUT carries the same texkit:hash
+    int alpha_channel = -2;        // -2: from the file, -1: no alpha, else the index
+    ReadLimits limits;
+};
+
+struct MakeTextureReport {
+    std::vector<LevelSize> levels;
+    std::vector<std::string> outputs;  // files written (one, or one per level)
+    bool skipped = false;              // --update found the output up to date
+    std::string hash;                  // hex XXH3-64 of input bytes + options + version
+    std::string input_colorspace, output_colorspace;
+    PixelType type = PixelType::Auto;  // the output's pixel type
+    std::string container_format;      // KTX2/DDS (texkit/io/containers.h): "rgba8"...
+    int alpha_channel = -1;
+    bool output_premultiplied = false;
+    size_t nonfinite_repaired = 0;
+    double seconds = 0;
+    std::vector<std::string> warnings;
+};
+
+// Errors: those of ImageReader::open and the writers, NonFiniteData (NaN/Inf found
+// with NanPolicy::Refuse: the message gives the count and the first position),
+// InvalidArgument (bad options), Cancelled.
+Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
+                                              const std::string& output,
+                                              const MakeTextureOptions& options,
+                                              const Executor& exec,
+                                              const ProgressCallback& progress = {});
+
+// The texkit:hash make_mipmap_texture would record for this input, output name and
+// options, without doing the work.
+Result<std::string> texture_hash(const std::string& input, const std::string& output,
+                                 const MakeTextureOptions& options);
+
+// The file name of level `level` under --levels-as-files ("a/b.png" -> "a/b.mip2.png").
+std::string level_file_name(const std::string& output, int level);
+
+}  // namespace texkit

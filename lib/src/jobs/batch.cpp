@@ -1,0 +1,1047 @@
+// Batch manifests, planning, up-to-date stamps, sharding and the child-process runner
+// described in texkit/jobs/batch.h.
+#include "texkit/jobs/batch.h"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <xxhash.h>
+
+#include <atomic>
+#include <cctype>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "texkit/io/io.h"
+#include "texkit/jobs/texture.h"
+#include "texkit/version.h"
+
+#if __has_include(<toml++/toml.h>)
+// Header-only use of toml++ (Debian's libtomlplusplus-dev): nothing to link.
+// toml++ 3.3 asserts some grammar facts it has not checked (a table header starts
+// with a key character, an array element is not '}'), and with NDEBUG it tells the
+// optimiser to assume them (__builtin_assume under clang): undefined behaviour on a
+// malformed manifest (found by fuzz_manifest). Its asserts are made no-ops and NDEBUG
+// is hidden while it is included, so no build assumes them; the parser then reports
+// those inputs as errors, which fuzz_manifest checks under ASan and UBSan.
+#define TOML_HEADER_ONLY 1
+#define TOML_ASSERT(expr) static_cast<void>(0)
+#pragma push_macro("NDEBUG")
+#undef NDEBUG
+#include <toml++/toml.h>
+#pragma pop_macro("NDEBUG")
+#define TEXKIT_HAVE_TOML 1
+#else
+#define TEXKIT_HAVE_TOML 0
+#endif
+
+extern char** environ;
+
+namespace texkit {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string hex64(uint64_t v) {
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", (unsigned long long)v);
+    return buf;
+}
+
+Error invalid(const std::string& where, const std::string& what) {
+    return Error{ErrorCode::InvalidArgument, where + ": " + what};
+}
+
+// Option keys that never change a tool's output bytes: left out of the job key.
+bool output_neutral_option(const std::string& key) {
+    return key == "threads" || key == "quiet" || key == "q" || key == "json" ||
+           key == "verbose" || key == "update";
+}
+
+std::string option_flag(const std::string& key) {
+    if (!key.empty() && key[0] == '-') return key;
+    return (key.size() == 1 ? "-" : "--") + key;
+}
+
+std::string scalar_text(const json& v) {
+    if (v.is_string()) return v.get<std::string>();
+    return v.dump();  // numbers: shortest round-trip text ("0.5", "3")
+}
+
+// Renders {"filter": "kaiser", "normal-map": true, "size": [256, 128]} as arguments
+// (keys in sorted order: nlohmann::json objects are ordered maps). true -> the bare
+// flag, false and null -> nothing, arrays -> the flag then each element.
+Status render_options(const json& options, const std::string& where,
+                      std::vector<std::string>* args, std::vector<std::string>* keyed) {
+    for (const auto& [key, v] : options.items()) {
+        if (key == "o" || key == "output" || key == "-o" || key == "--output")
+            return invalid(where, "the output is the job's \"output\", not an option");
+        const std::string flag = option_flag(key);
+        std::vector<std::string> a;
+        if (v.is_null() || (v.is_boolean() && !v.get<bool>())) continue;
+        if (v.is_boolean()) {
+            a.push_back(flag);
+        } else if (v.is_array()) {
+            a.push_back(flag);
+            for (const auto& e : v) {
+                if (e.is_object() || e.is_array() || e.is_null())
+                    return invalid(where, "option '" + key + "' must hold scalars");
+                a.push_back(scalar_text(e));
+            }
+        } else if (v.is_object()) {
+            return invalid(where, "option '" + key + "' is an object");
+        } else {
+            a.push_back(flag);
+            a.push_back(scalar_text(v));
+        }
+        args->insert(args->end(), a.begin(), a.end());
+        std::string k = key;
+        while (!k.empty() && k[0] == '-') k.erase(0, 1);
+        if (!output_neutral_option(k)) keyed->insert(keyed->end(), a.begin(), a.end());
+    }
+    return {};
+}
+
+Result<std::vector<std::string>> string_list(const json& j, const std::string& where,
+                                             const std::string& key) {
+    std::vector<std::string> out;
+    if (j.is_string()) {
+        out.push_back(j.get<std::string>());
+        return out;
+    }
+    if (!j.is_array()) return invalid(where, "'" + key + "' must be a string or a list");
+    for (const auto& e : j) {
+        if (!e.is_string()) return invalid(where, "'" + key + "' must list strings");
+        out.push_back(e.get<std::string>());
+    }
+    return out;
+}
+
+std::string resolve(const std::string& base, const std::string& p) {
+    fs::path path(p);
+    if (path.is_relative() && !base.empty()) path = fs::path(base) / path;
+    return path.lexically_normal().string();
+}
+
+Status check_keys(const json& obj, const std::string& where,
+                  std::initializer_list<const char*> allowed) {
+    for (const auto& [key, v] : obj.items()) {
+        bool ok = false;
+        for (const char* a : allowed) ok = ok || key == a;
+        if (!ok) return invalid(where, "unknown key '" + key + "'");
+    }
+    return {};
+}
+
+#if TEXKIT_HAVE_TOML
+json toml_to_json(const toml::node& n) {
+    if (auto* t = n.as_table()) {
+        json o = json::object();
+        for (const auto& [k, v] : *t) o[std::string(k.str())] = toml_to_json(v);
+        return o;
+    }
+    if (auto* a = n.as_array()) {
+        json arr = json::array();
+        for (const auto& v : *a) arr.push_back(toml_to_json(v));
+        return arr;
+    }
+    if (auto* s = n.as_string()) return s->get();
+    if (auto* i = n.as_integer()) return i->get();
+    if (auto* f = n.as_floating_point()) return f->get();
+    if (auto* b = n.as_boolean()) return b->get();
+    std::ostringstream os;  // dates and times: their TOML text
+    n.visit([&](const auto& v) { os << v; });
+    return os.str();
+}
+#endif
+
+#if TEXKIT_HAVE_TOML
+// What texkit does to a TOML manifest before toml++ 3.3 (Debian 12) sees it, because
+// toml++ mis-handles some input:
+// - it reaches __builtin_unreachable (undefined behaviour in every build) when it asks
+//   whether a non-ASCII character in U+00A1..U+0499 or U+FB66..U+FEFE is whitespace,
+//   which its look-ahead does for such a character anywhere after a bare value on a
+//   malformed line (found by fuzz_manifest: `1="*""[\xcb\x9a`). So toml++ is only ever
+//   given ASCII: non-ASCII characters in basic strings become \uXXXX / \UXXXXXXXX
+//   escapes (toml++ decodes them back to the same UTF-8), literal strings ('...',
+//   '''...''') become the equivalent basic strings, non-ASCII bytes in comments become
+//   '?', and outside strings and comments they are an error (TOML allows none there);
+// - it asserts, rather than checks, that a table header starts with a key character
+//   ('[' then a newline, '#', '=' ...): that is an error here, with a clear message.
+// Control bytes other than tab, CR and LF outside strings and comments are errors too.
+// Strings and comments are found the way the TOML grammar defines them; a '[' that
+// starts a line while no array or inline-table value is open begins a header. Line
+// numbers in toml++'s messages stay right; columns count the rewritten line. Cost: one
+// pass. Returns the error in toml++'s "line L, column C" form, else fills *ascii.
+std::optional<std::string> toml_to_ascii(std::string_view t, std::string* ascii) {
+    std::string& out = *ascii;
+    out.clear();
+    out.reserve(t.size() + t.size() / 8);
+    size_t line = 1, line_start = 0;
+    int depth = 0;  // open '[' / '{' of values (not of headers)
+    bool at_line_start = true, in_header = false;
+    auto bare = [](unsigned char c) {
+        return std::isalnum(c) || c == '_' || c == '-' || c == '"' || c == '\'';
+    };
+    auto error_at = [&](size_t at, const std::string& what) {
+        const unsigned char b = at < t.size() ? static_cast<unsigned char>(t[at]) : 0;
+        char shown[16];
+        if (at >= t.size())
+            std::snprintf(shown, sizeof shown, "the end");
+        else if (b >= 0x20 && b < 0x7f)
+            std::snprintf(shown, sizeof shown, "'%c'", b);
+        else
+            std::snprintf(shown, sizeof shown, "byte 0x%02x", b);
+        return "parse error at line " + std::to_string(line) + ", column " +
+               std::to_string(at - line_start + 1) + ": " + what + ", saw " + shown;
+    };
+    // Decodes the UTF-8 sequence at t[i] (a byte >= 0x80) into out as an escape;
+    // returns its length, 0 if it is not valid UTF-8 (overlong, surrogate, > U+10FFFF).
+    auto escape_utf8 = [&](size_t i) -> size_t {
+        const unsigned char b0 = static_cast<unsigned char>(t[i]);
+        const size_t len = b0 >= 0xf0 ? 4 : b0 >= 0xe0 ? 3 : b0 >= 0xc0 ? 2 : 0;
+        if (len == 0 || b0 > 0xf4 || i + len > t.size()) return 0;
+        uint32_t cp = b0 & (0x7f >> len);
+        for (size_t k = 1; k < len; ++k) {
+            const unsigned char b = static_cast<unsigned char>(t[i + k]);
+            if ((b & 0xc0) != 0x80) return 0;
+            cp = cp << 6 | (b & 0x3f);
+        }
+        static constexpr uint32_t kMin[] = {0, 0, 0x80, 0x800, 0x10000};
+        if (cp < kMin[len] || cp > 0x10ffff || (cp >= 0xd800 && cp <= 0xdfff)) return 0;
+        char e[12];
+        if (cp <= 0xffff)
+            std::snprintf(e, sizeof e, "\\u%04X", unsigned(cp));
+        else
+            std::snprintf(e, sizeof e, "\\U%08X", unsigned(cp));
+        out += e;
+        return len;
+    };
+    for (size_t i = 0; i < t.size(); ++i) {
+        const char c = t[i];
+        if (c == '\n') {
+            ++line;
+            line_start = i + 1;
+            at_line_start = depth == 0 && !in_header;
+            out += c;
+            continue;
+        }
+        if (c == ' ' || c == '\t' || c == '\r') {
+            out += c;
+            continue;
+        }
+        if (c == '#') {  // comment: to the end of the line
+            for (; i < t.size() && t[i] != '\n'; ++i)
+                out += static_cast<unsigned char>(t[i]) >= 0x80 ? '?' : t[i];
+            --i;
+            continue;
+        }
+        if (c == '"' || c == '\'') {  // strings, with """ / ''' multi-line forms
+            const bool literal = c == '\'';
+            const bool triple = t.substr(i, 3) == std::string(3, c);
+            const size_t open = i;
+            const std::string quote(triple ? 3 : 1, '"');
+            out += quote;
+            size_t j = i + quote.size();
+            bool closed = false;
+            for (; j < t.size(); ++j) {
+                const unsigned char b = static_cast<unsigned char>(t[j]);
+                if (t[j] == c && (!triple || t.substr(j, 3) == std::string(3, c))) {
+                    // A multi-line string may end with one or two more quotes (content).
+                    size_t extra = 0;
+                    while (triple && extra < 2 && j + 3 < t.size() && t[j + 3] == c) {
+                        out += c;
+                        ++j, ++extra;
+                    }
+                    j += quote.size() - 1;
+                    closed = true;
+                    break;
+                }
+                if (t[j] == '\n') {
+                    if (!triple) break;
+                    ++line;
+                    line_start = j + 1;
+                }
+                if (b >= 0x80) {
+                    const size_t n = escape_utf8(j);
+                    if (n == 0) return error_at(j, "invalid UTF-8 in a string");
+                    j += n - 1;
+                } else if (literal && (t[j] == '\\' || t[j] == '"')) {
+                    out += '\\';  // literal -> basic: escape what basic strings interpret
+                    out += t[j];
+                } else if (!literal && t[j] == '\\' && j + 1 < t.size()) {
+                    if (static_cast<unsigned char>(t[j + 1]) >= 0x80)
+                        return error_at(j + 1, "invalid escape sequence in a string");
+                    out += t[j];
+                    out += t[++j];
+                    if (t[j] == '\n') {  // line-ending backslash in a multi-line string
+                        ++line;
+                        line_start = j + 1;
+                    }
+                } else {
+                    out += t[j];
+                }
+            }
+            if (!closed) {
+                i = open;
+                return error_at(open, "unterminated string");
+            }
+            out += quote;
+            i = j;
+            at_line_start = false;
+            continue;
+        }
+        if (c == '[' && at_line_start && depth == 0) {
+            size_t j = i + 1;
+            if (j < t.size() && t[j] == '[') ++j;
+            while (j < t.size() && (t[j] == ' ' || t[j] == '\t')) ++j;
+            if (j < t.size() && !bare(static_cast<unsigned char>(t[j])) && t[j] != ']')
+                return error_at(j,
+                                "expected a bare key or a quoted key in the table header");
+            out.append(t.substr(i, j - i));
+            in_header = true;
+            at_line_start = false;
+            i = j - 1;
+            continue;
+        }
+        const unsigned char b = static_cast<unsigned char>(c);
+        if (b >= 0x80 || b < 0x20 || b == 0x7f)
+            return error_at(i, "only ASCII is allowed outside strings and comments");
+        out += c;
+        at_line_start = false;
+        if (in_header) {
+            if (c == ']') in_header = false;
+            continue;
+        }
+        if (c == '[' || c == '{') ++depth;
+        if ((c == ']' || c == '}') && depth > 0) --depth;
+    }
+    return std::nullopt;
+}
+#endif
+
+Result<json> parse_text(std::string_view text, ManifestFormat format,
+                        const std::string& name) {
+    if (format == ManifestFormat::Json) {
+        try {
+            return json::parse(text.begin(), text.end());
+        } catch (const json::parse_error& e) {
+            std::string what = e.what();
+            const auto pos = what.find("parse error");
+            return Error{
+                ErrorCode::InputUnreadable,
+                name + ": " + (pos == std::string::npos ? what : what.substr(pos))};
+        } catch (const json::exception& e) {
+            // out_of_range 406: a number too large for a double ("1e999"; found by
+            // fuzz_manifest), which nlohmann reports apart from syntax errors.
+            std::string what = e.what();
+            const auto pos = what.find("] ");
+            return Error{
+                ErrorCode::InputUnreadable,
+                name + ": " + (pos == std::string::npos ? what : what.substr(pos + 2))};
+        }
+    }
+#if TEXKIT_HAVE_TOML
+    std::string ascii;
+    if (auto problem = toml_to_ascii(text, &ascii))
+        return Error{ErrorCode::InputUnreadable, name + ": " + *problem};
+    try {
+        toml::table t = toml::parse(ascii, name);
+        return toml_to_json(t);
+    } catch (const toml::parse_error& e) {
+        const auto& b = e.source().begin;
+        return Error{ErrorCode::InputUnreadable, name + ": parse error at line " +
+                                                     std::to_string(b.line) + ", column " +
+                                                     std::to_string(b.column) + ": " +
+                                                     std::string(e.description())};
+    }
+#else
+    return Error{ErrorCode::UnsupportedInput,
+                 name +
+                     ": this texkit was built without TOML support (toml++, Debian "
+                     "package libtomlplusplus-dev); use a JSON manifest"};
+#endif
+}
+
+// Merges option objects: later keys win; a null value removes the key (kept as null so
+// that render_options drops it).
+void merge_into(json* dst, const json& src) {
+    for (const auto& [k, v] : src.items()) (*dst)[k] = v;
+}
+
+uint64_t xxh3(std::string_view s) {
+    return XXH3_64bits(s.data(), s.size());
+}
+
+Status hash_file(XXH3_state_t* st, const std::string& path) {
+    std::error_code ec;
+    if (!fs::exists(path, ec) || fs::is_directory(path, ec))
+        return {ErrorCode::InputNotFound, path + ": no such file"};
+    std::ifstream f(path, std::ios::binary);
+    if (!f) return {ErrorCode::InputUnreadable, path + ": cannot open"};
+    std::vector<char> buf(1 << 20);
+    uint64_t total = 0;
+    while (f) {
+        f.read(buf.data(), std::streamsize(buf.size()));
+        const auto got = f.gcount();
+        if (got > 0) XXH3_64bits_update(st, buf.data(), size_t(got));
+        total += uint64_t(got);
+    }
+    if (f.bad()) return {ErrorCode::InputUnreadable, path + ": read error"};
+    // The length ends the file's bytes, so no two file lists hash alike by shifting bytes.
+    XXH3_64bits_update(st, &total, sizeof total);
+    return {};
+}
+
+Result<std::string> file_hash(const std::string& path) {
+    XXH3_state_t* st = XXH3_createState();
+    XXH3_64bits_reset(st);
+    Status s = hash_file(st, path);
+    const uint64_t h = XXH3_64bits_digest(st);
+    XXH3_freeState(st);
+    if (!s) return s;
+    return hex64(h);
+}
+
+std::string last_line(const std::string& text) {
+    size_t end = text.size();
+    while (end > 0 && (text[end - 1] == '\n' || text[end - 1] == '\r')) --end;
+    const size_t begin = text.rfind('\n', end == 0 ? 0 : end - 1);
+    return text.substr(begin == std::string::npos ? 0 : begin + 1,
+                       end - (begin == std::string::npos ? 0 : begin + 1));
+}
+
+}  // namespace
+
+std::string_view to_string(BatchTool tool) {
+    return tool == BatchTool::Texconv ? "texconv" : "texgen";
+}
+std::optional<BatchTool> parse_batch_tool(std::string_view name) {
+    if (name == "texgen") return BatchTool::Texgen;
+    if (name == "texconv") return BatchTool::Texconv;
+    return std::nullopt;
+}
+
+std::string_view to_string(ShardMode mode) {
+    return mode == ShardMode::Index ? "index" : "hash";
+}
+std::optional<ShardMode> parse_shard_mode(std::string_view name) {
+    if (name == "hash") return ShardMode::Hash;
+    if (name == "index") return ShardMode::Index;
+    return std::nullopt;
+}
+
+std::string_view to_string(JobStatus status) {
+    switch (status) {
+    case JobStatus::Ok: return "ok";
+    case JobStatus::UpToDate: return "up-to-date";
+    case JobStatus::Failed: return "failed";
+    case JobStatus::NotRun: return "not-run";
+    case JobStatus::Planned: return "planned";
+    }
+    return "failed";
+}
+
+bool toml_manifests_supported() {
+    return TEXKIT_HAVE_TOML != 0;
+}
+
+namespace {
+
+Result<BatchManifest> parse_manifest_checked(std::string_view text, ManifestFormat format,
+                                             const std::string& base_dir,
+                                             const std::string& name) {
+    auto parsed = parse_text(text, format, name);
+    if (!parsed) return parsed.error();
+    const json& root = parsed.value();
+    if (!root.is_object()) return invalid(name, "a manifest is an object with \"jobs\"");
+    if (auto s = check_keys(root, name, {"version", "defaults", "jobs"}); !s) return s;
+    if (root.contains("version") && root["version"] != 1)
+        return invalid(name, "unsupported manifest version " + root["version"].dump() +
+                                 " (this texkit reads version 1)");
+
+    json defaults = root.value("defaults", json::object());
+    if (!defaults.is_object()) return invalid(name, "\"defaults\" must be an object");
+    if (auto s = check_keys(defaults, name + ": defaults",
+                            {"tool", "command", "options", "args", "commands"});
+        !s)
+        return s;
+    const json commands = defaults.value("commands", json::object());
+    if (!commands.is_object())
+        return invalid(name, "defaults.commands maps a command to its default options");
+
+    if (!root.contains("jobs") || !root["jobs"].is_array())
+        return invalid(name, "\"jobs\" must be a list of jobs");
+
+    BatchManifest m;
+    m.base_dir = base_dir;
+    std::set<std::string> ids;
+    std::map<std::string, std::string> output_owner;  // resolved output -> job id
+    size_t position = 0;
+    for (const json& j : root["jobs"]) {
+        const std::string where = name + ": job " + std::to_string(position);
+        ++position;
+        if (!j.is_object()) return invalid(where, "a job is an object");
+        if (auto s = check_keys(j, where,
+                                {"id", "tool", "command", "input", "inputs", "depends",
+                                 "output", "outputs", "options", "args"});
+            !s)
+            return s;
+        BatchJob job;
+        const std::string tool =
+            j.value("tool", defaults.value("tool", std::string("texgen")));
+        auto t = parse_batch_tool(tool);
+        if (!t) return invalid(where, "unknown tool '" + tool + "' (texgen|texconv)");
+        job.tool = *t;
+        if (job.tool == BatchTool::Texgen) {
+            job.command = j.value("command", defaults.value("command", std::string()));
+            if (job.command.empty())
+                return invalid(where,
+                               "no \"command\" (a texgen subcommand such as mipmap)");
+            if (job.command.find_first_of(" /\\") != std::string::npos ||
+                job.command[0] == '-')
+                return invalid(where, "bad command '" + job.command + "'");
+            if (job.command == "batch")
+                return invalid(where, "a batch job cannot run batch");
+        } else if (j.contains("command")) {
+            return invalid(where, "texconv has no subcommands; drop \"command\"");
+        }
+
+        if (!j.contains("output") || !j["output"].is_string() ||
+            j["output"].get<std::string>().empty())
+            return invalid(where, "no \"output\"");
+        const std::string out_written = j["output"].get<std::string>();
+        job.id = j.value("id", out_written);
+        if (job.id.empty()) return invalid(where, "empty \"id\"");
+        if (!ids.insert(job.id).second)
+            return invalid(where, "duplicate id '" + job.id + "'");
+
+        std::vector<std::string> inputs_w, depends_w, outputs_w;
+        if (j.contains("input") && j.contains("inputs"))
+            return invalid(where, "give \"input\" or \"inputs\", not both");
+        for (const char* key : {"input", "inputs"})
+            if (j.contains(key)) {
+                auto l = string_list(j[key], where, key);
+                if (!l) return l.error();
+                inputs_w = l.value();
+            }
+        if (j.contains("depends")) {
+            auto l = string_list(j["depends"], where, "depends");
+            if (!l) return l.error();
+            depends_w = l.value();
+        }
+        outputs_w.push_back(out_written);
+        if (j.contains("outputs")) {
+            auto l = string_list(j["outputs"], where, "outputs");
+            if (!l) return l.error();
+            outputs_w = l.value();
+            if (outputs_w.empty()) return invalid(where, "\"outputs\" is empty");
+        }
+
+        json options = defaults.value("options", json::object());
+        if (!options.is_object())
+            return invalid(name, "defaults.options must be an object");
+        if (commands.contains(job.command)) merge_into(&options, commands[job.command]);
+        if (job.tool == BatchTool::Texconv && commands.contains("texconv"))
+            merge_into(&options, commands["texconv"]);
+        if (j.contains("options")) {
+            if (!j["options"].is_object())
+                return invalid(where, "\"options\" must be an object");
+            merge_into(&options, j["options"]);
+        }
+        std::vector<std::string> keyed;
+        if (auto s = render_options(options, where, &job.args, &keyed); !s) return s;
+        for (const json* extra : std::initializer_list<const json*>{&defaults, &j}) {
+            if (!extra->contains("args")) continue;
+            auto l = string_list((*extra)["args"], where, "args");
+            if (!l) return l.error();
+            job.args.insert(job.args.end(), l.value().begin(), l.value().end());
+            keyed.insert(keyed.end(), l.value().begin(), l.value().end());
+        }
+
+        for (const auto& p : inputs_w) job.inputs.push_back(resolve(base_dir, p));
+        for (const auto& p : depends_w) job.depends.push_back(resolve(base_dir, p));
+        job.output = resolve(base_dir, out_written);
+        for (const auto& p : outputs_w) {
+            job.outputs.push_back(resolve(base_dir, p));
+            auto [it, fresh] = output_owner.emplace(job.outputs.back(), job.id);
+            if (!fresh)
+                return invalid(where, "output '" + p + "' is also written by job '" +
+                                          it->second + "'");
+        }
+
+        // The key: everything but file content, with paths as written (one field a line).
+        std::string k =
+            "tool=" + std::string(to_string(job.tool)) + "\ncommand=" + job.command + "\n";
+        for (const auto& p : inputs_w) k += "input=" + p + "\n";
+        for (const auto& p : depends_w) k += "depends=" + p + "\n";
+        k += "output=" + out_written + "\n";
+        for (const auto& p : outputs_w) k += "outputs=" + p + "\n";
+        for (const auto& a : keyed) k += "arg=" + a + "\n";
+        job.key = std::move(k);
+        m.jobs.push_back(std::move(job));
+    }
+    // Jobs are independent: none reads what another writes (shards run them anywhere,
+    // in any order).
+    for (const auto& job : m.jobs) {
+        for (const auto* list : {&job.inputs, &job.depends})
+            for (const auto& p : *list)
+                if (auto it = output_owner.find(p); it != output_owner.end())
+                    return invalid(name, "job '" + job.id + "' reads '" + p +
+                                             "', the output of job '" + it->second +
+                                             "'; jobs must be independent (use two "
+                                             "manifests, one after the other)");
+    }
+    return m;
+}
+
+}  // namespace
+
+Result<BatchManifest> parse_manifest(std::string_view text, ManifestFormat format,
+                                     const std::string& base_dir, const std::string& name) {
+    try {
+        return parse_manifest_checked(text, format, base_dir, name);
+    } catch (const json::exception& e) {
+        // A value of the wrong type where the checks above read it with json::value()
+        // or get<>() (`command = { ... }`; found by fuzz_manifest): nlohmann throws
+        // type_error. One line, the manifest's name first; never an escaped exception.
+        std::string what = e.what();
+        const auto pos = what.find("] ");
+        return invalid(name, "a value has the wrong type (" +
+                                 (pos == std::string::npos ? what : what.substr(pos + 2)) +
+                                 ")");
+    }
+}
+
+Result<BatchManifest> read_manifest(const std::string& path) {
+    std::error_code ec;
+    if (!fs::exists(path, ec) || fs::is_directory(path, ec))
+        return Error{ErrorCode::InputNotFound, path + ": no such manifest"};
+    std::ifstream f(path, std::ios::binary);
+    if (!f) return Error{ErrorCode::InputUnreadable, path + ": cannot open"};
+    const std::string text((std::istreambuf_iterator<char>(f)), {});
+    const std::string ext = fs::path(path).extension().string();
+    const ManifestFormat fmt = ext == ".toml" ? ManifestFormat::Toml : ManifestFormat::Json;
+    std::string base = fs::path(path).parent_path().string();
+    auto m = parse_manifest(text, fmt, base, path);
+    if (m) m->path = path;
+    return m;
+}
+
+std::vector<std::string> job_arguments(const BatchJob& job) {
+    std::vector<std::string> a;
+    if (!job.command.empty()) a.push_back(job.command);
+    a.insert(a.end(), job.inputs.begin(), job.inputs.end());
+    a.push_back("-o");
+    a.push_back(job.output);
+    a.insert(a.end(), job.args.begin(), job.args.end());
+    return a;
+}
+
+Result<Shard> parse_shard(std::string_view text) {
+    const std::string s(text);
+    int i = -1, n = -1;
+    char slash = 0, extra = 0;
+    if (std::sscanf(s.c_str(), "%d%c%d%c", &i, &slash, &n, &extra) != 3 || slash != '/')
+        return Error{ErrorCode::InvalidArgument, "bad shard '" + s + "' (I/N, e.g. 0/4)"};
+    if (n < 1 || i < 0 || i >= n)
+        return Error{ErrorCode::InvalidArgument,
+                     "bad shard '" + s + "': need N >= 1 and 0 <= I < N (0-based)"};
+    return Shard{i, n};
+}
+
+int shard_of(const BatchJob& job, size_t position, int count, ShardMode mode) {
+    if (count <= 1) return 0;
+    if (mode == ShardMode::Index) return int(position % size_t(count));
+    return int(xxh3(job.id) % uint64_t(count));
+}
+
+std::vector<size_t> jobs_in_shard(const BatchManifest& manifest, Shard shard,
+                                  ShardMode mode) {
+    std::vector<size_t> idx;
+    for (size_t i = 0; i < manifest.jobs.size(); ++i)
+        if (shard_of(manifest.jobs[i], i, shard.count, mode) == shard.index)
+            idx.push_back(i);
+    return idx;
+}
+
+Result<std::string> job_hash(const BatchJob& job) {
+    XXH3_state_t* st = XXH3_createState();
+    XXH3_64bits_reset(st);
+    const std::string head = std::string("texkit=") + version() + "\n" + job.key;
+    XXH3_64bits_update(st, head.data(), head.size());
+    Status s;
+    for (const auto* list : {&job.inputs, &job.depends})
+        for (const auto& p : *list)
+            if (s.ok()) s = hash_file(st, p);
+    const uint64_t h = XXH3_64bits_digest(st);
+    XXH3_freeState(st);
+    if (!s) return s;
+    return hex64(h);
+}
+
+std::string stamp_path(const BatchJob& job) {
+    const fs::path p(job.output);
+    // Built with += (GCC 12 warns falsely, -Wrestrict, on "." + std::string).
+    std::string name = ".";
+    name += p.filename().string();
+    name += ".texkit-batch";
+    return (p.parent_path() / name).string();
+}
+
+bool job_up_to_date(const BatchJob& job, const std::string& hash) {
+    std::ifstream f(stamp_path(job));
+    if (!f) return false;
+    json st;
+    try {
+        st = json::parse(f);
+    } catch (const json::exception&) {
+        return false;
+    }
+    if (!st.is_object() || st.value("hash", std::string()) != hash) return false;
+    const json outs = st.value("outputs", json::array());
+    if (!outs.is_array() || outs.size() != job.outputs.size()) return false;
+    for (size_t i = 0; i < job.outputs.size(); ++i) {
+        auto h = file_hash(job.outputs[i]);
+        if (!h || !outs[i].is_object() || outs[i].value("xxh3", std::string()) != h.value())
+            return false;
+    }
+    return true;
+}
+
+Status write_stamp(const BatchJob& job, const std::string& hash) {
+    json outs = json::array();
+    for (const auto& o : job.outputs) {
+        auto h = file_hash(o);
+        if (!h)
+            return {ErrorCode::OutputError,
+                    o + ": the job succeeded but did not write this output (list every "
+                        "file it writes in \"outputs\")"};
+        outs.push_back({{"file", fs::path(o).filename().string()}, {"xxh3", h.value()}});
+    }
+    const json st = {{"texkit-batch-stamp", 1},
+                     {"job", job.id},
+                     {"hash", hash},
+                     {"texkit", version()},
+                     {"outputs", outs}};
+    AtomicFile file(stamp_path(job));
+    {
+        std::ofstream f(file.temp_path(), std::ios::binary | std::ios::trunc);
+        f << st.dump(1) << "\n";
+        if (!f.flush())
+            return {ErrorCode::OutputError, file.path() + ": cannot write the stamp"};
+    }
+    return file.commit();
+}
+
+namespace {
+
+class ProcessLauncher final : public JobLauncher {
+public:
+    ProcessLauncher(std::string texgen, std::string texconv, int threads)
+        : m_texgen(std::move(texgen)), m_texconv(std::move(texconv)), m_threads(threads) {}
+    ~ProcessLauncher() override {
+        // Not normally reached with children running (run_batch waits for all); if it
+        // is, do not leave zombies or open pipes behind.
+        for (auto& c : m_children) {
+            ::close(c.fd);
+            int st = 0;
+            ::waitpid(c.pid, &st, 0);
+        }
+    }
+
+    bool start(size_t slot, const BatchJob& job, JobOutcome* failed) override {
+        const std::string& exe = job.tool == BatchTool::Texconv ? m_texconv : m_texgen;
+        std::error_code ec;
+        if (exe.empty() || !fs::exists(exe, ec)) {
+            failed->error = "cannot run " + std::string(to_string(job.tool)) + ": '" + exe +
+                            "' not found";
+            return false;
+        }
+        std::vector<std::string> args{exe};
+        for (auto& a : job_arguments(job)) args.push_back(std::move(a));
+        args.push_back("-q");
+        bool has_threads = false;
+        for (const auto& a : job.args) has_threads = has_threads || a == "--threads";
+        if (m_threads > 0 && !has_threads) {
+            args.push_back("--threads");
+            args.push_back(std::to_string(m_threads));
+        }
+        std::vector<char*> argv;
+        for (auto& a : args) argv.push_back(a.data());
+        argv.push_back(nullptr);
+
+        // O_CLOEXEC: later children must not inherit this pipe, or its end-of-file
+        // would wait for them too. dup2 onto fd 2 clears the flag in the child.
+        int fds[2];
+        if (::pipe2(fds, O_CLOEXEC) != 0) {
+            failed->error = std::string("cannot create a pipe: ") + std::strerror(errno);
+            return false;
+        }
+        posix_spawn_file_actions_t fa;
+        posix_spawn_file_actions_init(&fa);
+        posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+        posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+        posix_spawn_file_actions_adddup2(&fa, fds[1], 2);
+        pid_t pid = -1;
+        const int rc = ::posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
+        posix_spawn_file_actions_destroy(&fa);
+        ::close(fds[1]);
+        if (rc != 0) {
+            ::close(fds[0]);
+            failed->error = "cannot start " + exe + ": " + std::strerror(rc);
+            return false;
+        }
+        m_children.push_back({slot, pid, fds[0], {}, exe});
+        return true;
+    }
+
+    std::pair<size_t, JobOutcome> wait_any() override {
+        // Read every child's stderr until one reaches end-of-file (it has exited or
+        // closed stderr), then reap that child.
+        for (;;) {
+            std::vector<pollfd> pfd;
+            for (const auto& c : m_children) pfd.push_back({c.fd, POLLIN, 0});
+            if (pfd.empty()) return {0, JobOutcome{-1, "internal: no job running"}};
+            if (::poll(pfd.data(), pfd.size(), -1) < 0) {
+                if (errno == EINTR) continue;
+                return finish(0, std::string("poll failed: ") + std::strerror(errno));
+            }
+            for (size_t i = 0; i < pfd.size(); ++i) {
+                if (!(pfd[i].revents & (POLLIN | POLLHUP | POLLERR))) continue;
+                char buf[4096];
+                const ssize_t n = ::read(m_children[i].fd, buf, sizeof buf);
+                if (n > 0) {
+                    if (m_children[i].err.size() < (1u << 16))
+                        m_children[i].err.append(buf, size_t(n));
+                    continue;
+                }
+                if (n < 0 && errno == EINTR) continue;
+                return finish(i, {});
+            }
+        }
+    }
+
+private:
+    struct Child {
+        size_t slot;
+        pid_t pid;
+        int fd;
+        std::string err;
+        std::string exe;
+    };
+
+    std::pair<size_t, JobOutcome> finish(size_t i, const std::string& why) {
+        Child c = std::move(m_children[i]);
+        m_children.erase(m_children.begin() + std::ptrdiff_t(i));
+        ::close(c.fd);
+        int status = 0;
+        while (::waitpid(c.pid, &status, 0) < 0 && errno == EINTR) {
+        }
+        JobOutcome out;
+        out.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+        if (out.exit_code != 0) {
+            out.error = !why.empty() ? why : last_line(c.err);
+            if (out.error.empty())
+                out.error = c.exe + " exited with status " + std::to_string(out.exit_code);
+        }
+        return {c.slot, out};
+    }
+
+    std::string m_texgen, m_texconv;
+    int m_threads;
+    std::vector<Child> m_children;
+};
+
+class InlineLauncher final : public JobLauncher {
+public:
+    explicit InlineLauncher(JobRunner runner) : m_runner(std::move(runner)) {}
+    bool start(size_t slot, const BatchJob& job, JobOutcome*) override {
+        m_done.emplace_back(slot, m_runner(job));
+        return true;
+    }
+    std::pair<size_t, JobOutcome> wait_any() override {
+        if (m_done.empty()) return {0, JobOutcome{-1, "internal: no job running"}};
+        auto r = std::move(m_done.front());
+        m_done.erase(m_done.begin());
+        return r;
+    }
+
+private:
+    JobRunner m_runner;
+    std::vector<std::pair<size_t, JobOutcome>> m_done;
+};
+
+}  // namespace
+
+std::unique_ptr<JobLauncher> process_launcher(std::string texgen_exe,
+                                              std::string texconv_exe,
+                                              int threads_per_job) {
+    return std::make_unique<ProcessLauncher>(std::move(texgen_exe), std::move(texconv_exe),
+                                             threads_per_job);
+}
+
+std::unique_ptr<JobLauncher> inline_launcher(JobRunner runner) {
+    return std::make_unique<InlineLauncher>(std::move(runner));
+}
+
+Result<BatchReport> run_batch(const BatchManifest& manifest, const BatchOptions& options,
+                              JobLauncher& launcher) {
+    if (options.shard.count < 1 || options.shard.index < 0 ||
+        options.shard.index >= options.shard.count)
+        return Error{ErrorCode::InvalidArgument, "bad shard: need 0 <= I < N"};
+    using clock = std::chrono::steady_clock;
+    const auto t0 = clock::now();
+    BatchReport report;
+    report.shard = options.shard;
+    report.shard_mode = options.shard_mode;
+    report.manifest_jobs = manifest.jobs.size();
+    const std::vector<size_t> idx =
+        jobs_in_shard(manifest, options.shard, options.shard_mode);
+    report.jobs.resize(idx.size());
+    std::vector<clock::time_point> started(idx.size());
+    const size_t max_running =
+        size_t(options.jobs > 0 ? options.jobs
+                                : std::max(1u, std::thread::hardware_concurrency()));
+    bool failed = false;
+
+    auto finish = [&](size_t k, JobStatus s) {
+        JobResult& r = report.jobs[k];
+        r.status = s;
+        r.seconds = std::chrono::duration<double>(clock::now() - started[k]).count();
+        if (s == JobStatus::Failed) failed = true;
+    };
+    auto ended = [&](size_t k, const JobOutcome& out) {
+        JobResult& r = report.jobs[k];
+        r.exit_code = out.exit_code;
+        if (out.exit_code != 0) {
+            r.error = out.error;
+            return finish(k, JobStatus::Failed);
+        }
+        if (auto s = write_stamp(manifest.jobs[idx[k]], r.hash); !s) {
+            r.error = s.message();
+            r.exit_code = 5;  // the tools' exit code for output errors
+            return finish(k, JobStatus::Failed);
+        }
+        finish(k, JobStatus::Ok);
+    };
+
+    size_t running = 0;
+    for (size_t k = 0; k < idx.size(); ++k) {
+        const BatchJob& job = manifest.jobs[idx[k]];
+        JobResult& r = report.jobs[k];
+        r.id = job.id;
+        r.outputs = job.outputs;
+        started[k] = clock::now();
+        if (failed && !options.keep_going) {
+            finish(k, JobStatus::NotRun);
+            continue;
+        }
+        auto h = job_hash(job);
+        if (!h) {
+            r.error = h.error().message;
+            r.exit_code = 3;  // what the tool itself returns for a missing input
+            finish(k, JobStatus::Failed);
+            continue;
+        }
+        r.hash = h.value();
+        if (!options.force && job_up_to_date(job, r.hash)) {
+            finish(k, JobStatus::UpToDate);
+            continue;
+        }
+        if (options.dry_run) {
+            finish(k, JobStatus::Planned);
+            continue;
+        }
+        for (const auto& o : job.outputs) {
+            std::error_code ec;
+            const fs::path dir = fs::path(o).parent_path();
+            if (!dir.empty()) fs::create_directories(dir, ec);
+        }
+        // Keep at most max_running jobs going; handle those that end meanwhile.
+        while (running >= max_running) {
+            auto [slot, out] = launcher.wait_any();
+            --running;
+            ended(slot, out);
+        }
+        if (failed && !options.keep_going) {
+            finish(k, JobStatus::NotRun);
+            continue;
+        }
+        started[k] = clock::now();
+        JobOutcome not_started;
+        if (!launcher.start(k, job, &not_started)) {
+            r.exit_code = not_started.exit_code;
+            r.error = not_started.error;
+            finish(k, JobStatus::Failed);
+            continue;
+        }
+        ++running;
+    }
+    while (running > 0) {
+        auto [slot, out] = launcher.wait_any();
+        --running;
+        ended(slot, out);
+    }
+
+    for (const auto& r : report.jobs) {
+        report.ran += r.status == JobStatus::Ok;
+        report.up_to_date += r.status == JobStatus::UpToDate;
+        report.failed += r.status == JobStatus::Failed;
+        report.not_run += r.status == JobStatus::NotRun;
+    }
+    report.seconds = std::chrono::duration<double>(clock::now() - t0).count();
+    return report;
+}
+
+Result<BatchReport> run_batch(const BatchManifest& manifest, const BatchOptions& options,
+                              const JobRunner& runner) {
+    auto launcher = inline_launcher(runner);
+    return run_batch(manifest, options, *launcher);
+}
+
+std::string batch_report_json(const BatchReport& report, int indent) {
+    json jobs = json::array();
+    for (const auto& r : report.jobs) {
+        json j = {{"id", r.id},
+                  {"status", std::string(to_string(r.status))},
+                  {"output", r.outputs.empty() ? std::string() : r.outputs[0]},
+                  {"outputs", r.outputs},
+                  {"hash", r.hash},
+                  {"seconds", r.seconds}};
+        if (r.status == JobStatus::Failed) {
+            j["exit_code"] = r.exit_code;
+            j["error"] = r.error;
+        }
+        jobs.push_back(std::move(j));
+    }
+    const json j = {{"status", report.ok() ? "ok" : "error"},
+                    {"shard", std::to_string(report.shard.index) + "/" +
+                                  std::to_string(report.shard.count)},
+                    {"shard_mode", std::string(to_string(report.shard_mode))},
+                    {"manifest_jobs", report.manifest_jobs},
+                    {"shard_jobs", report.jobs.size()},
+                    {"ran", report.ran},
+                    {"up_to_date", report.up_to_date},
+                    {"failed", report.failed},
+                    {"not_run", report.not_run},
+                    {"seconds", report.seconds},
+                    {"texkit", version()},
+                    {"jobs", jobs}};
+    return j.dump(indent);
+}
+
+}  // namespace texkit

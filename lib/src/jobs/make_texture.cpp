@@ -1,0 +1,546 @@
+// make_mipmap_texture: the streaming file pipeline described in texkit/jobs/texture.h.
+#include <xxhash.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <future>
+
+#include "mip/mip_stream.h"
+#include "texkit/core/color.h"
+#include "texkit/jobs/texture.h"
+#include "core/util.h"
+#include "texkit/version.h"
+
+namespace texkit {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string hex64(uint64_t v) {
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", (unsigned long long)v);
+    return buf;
+}
+
+bool is_exr_path(const std::string& p) {
+    return detail::ends_with_ci(p, ".exr");
+}
+
+// OIIO's names for the spaces texkit writes into oiio:ColorSpace.
+std::string oiio_colorspace_name(const std::string& cs) {
+    if (cs == "srgb") return "sRGB";
+    if (cs == "linear") return "Linear";
+    if (cs == "data") return "Raw";
+    if (cs.rfind("gamma", 0) == 0) return "Gamma" + cs.substr(5);
+    return cs;
+}
+
+// The canonical text of every option that changes the output bytes.
+std::string options_key(const MakeTextureOptions& o, const std::string& in_cs,
+                        const std::string& out_cs, PixelType type, int alpha) {
+    std::string k;
+    k += "texkit=" TEXKIT_VERSION_STRING;
+    k += ";filter=" + std::string(to_string(o.mip.filter));
+    k += ";wrap=" + std::string(to_string(o.mip.wrap_s)) + "," +
+         std::string(to_string(o.mip.wrap_t));
+    k += ";cs=" + in_cs + ">" + out_cs;
+    k += ";type=" + std::string(to_string(type));
+    k += ";compression=" + o.compression;
+    k += ";tile=" + std::to_string(o.tile_width) + "x" + std::to_string(o.tile_height);
+    k += ";alpha=" + std::to_string(alpha) + (o.mip.premultiply ? "p" : "s");
+    k += ";coverage=" + std::to_string(o.mip.alpha_coverage_cutoff);
+    k += ";normal=" + std::to_string(int(o.mip.normal_map));
+    k += ";nan=" + std::string(to_string(o.nan));
+    k += ";levels=" + std::to_string(o.mip.max_levels);
+    k += ";files=" + std::to_string(int(o.levels_as_files));
+    return k;
+}
+
+Result<std::string> hash_file_and_key(const std::string& path, const std::string& key) {
+    std::ifstream f(path, std::ios::binary);
+    if (!f) return Error{ErrorCode::InputUnreadable, path + ": cannot open for hashing"};
+    XXH3_state_t* st = XXH3_createState();
+    XXH3_64bits_reset(st);
+    std::vector<char> buf(1 << 20);
+    while (f) {
+        f.read(buf.data(), std::streamsize(buf.size()));
+        const auto got = f.gcount();
+        if (got > 0) XXH3_64bits_update(st, buf.data(), size_t(got));
+    }
+    XXH3_64bits_update(st, key.data(), key.size());
+    const uint64_t h = XXH3_64bits_digest(st);
+    XXH3_freeState(st);
+    return hex64(h);
+}
+
+// Everything decided from the input's header and the options.
+struct Plan {
+    ImageInfo info;
+    std::string in_cs, out_cs;
+    int alpha = -1;
+    bool in_premult = false, out_premult = false;
+    PixelType type = PixelType::Half;
+    bool mipfile = true;
+    int levels = 1;
+    std::string key;
+};
+
+Result<Plan> make_plan(const ImageInfo& info, const std::string& output,
+                       const MakeTextureOptions& o) {
+    Plan p;
+    p.info = info;
+    if (o.alpha_channel >= info.channels)
+        return Error{ErrorCode::InvalidArgument,
+                     "alpha channel " + std::to_string(o.alpha_channel) + " but " +
+                         info.path + " has " + std::to_string(info.channels) + " channels"};
+    p.alpha = o.alpha_channel == -2 ? info.alpha_channel : o.alpha_channel;
+    p.in_premult = p.alpha >= 0 && info.alpha_premultiplied;
+    if (o.mip.normal_map) {
+        if (info.channels < 3)
+            return Error{ErrorCode::UnsupportedInput,
+                         info.path +
+                             ": --normal-map needs 3 or more channels, the file has " +
+                             std::to_string(info.channels)};
+        p.in_cs = p.out_cs = "data";
+    } else {
+        p.in_cs = o.colorspace.empty() ? default_colorspace(info)
+                                       : canonical_colorspace(o.colorspace);
+        // OpenEXR holds linear light by convention (OIIO tags every EXR it reads as
+        // linear), so EXR output defaults to linear; other formats keep the input's space.
+        const std::string natural = is_exr_path(output) ? "linear" : p.in_cs;
+        p.out_cs = o.output_colorspace.empty() ? natural
+                                               : canonical_colorspace(o.output_colorspace);
+    }
+    p.type = o.type == PixelType::Auto ? info.type : o.type;
+    if (is_exr_path(output) && (p.type == PixelType::UInt8 || p.type == PixelType::UInt16))
+        p.type = o.type == PixelType::Auto ? PixelType::Half : p.type;
+    if (is_exr_path(output) && (p.type == PixelType::UInt8 || p.type == PixelType::UInt16))
+        return Error{ErrorCode::InvalidArgument,
+                     output + ": OpenEXR stores half, float or uint32, not " +
+                         std::string(to_string(p.type))};
+    // OpenEXR colour is premultiplied by definition; other formats keep the input's form.
+    p.out_premult = p.alpha >= 0 && (is_exr_path(output) || p.in_premult);
+    p.mipfile = !o.levels_as_files;
+    if (p.mipfile && !format_supports_mipmaps(output))
+        return Error{ErrorCode::InvalidArgument,
+                     output +
+                         ": this format cannot hold a mip chain; use .exr or .tif, or "
+                         "--levels-as-files for one file per level"};
+    p.levels = mip_level_count(info.width, info.height);
+    if (o.mip.max_levels > 0) p.levels = std::min(p.levels, o.mip.max_levels);
+    if (o.tile_width < 1 || o.tile_height < 1 || o.tile_width > 8192 ||
+        o.tile_height > 8192)
+        return Error{ErrorCode::InvalidArgument, "tile size must be 1..8192"};
+    p.key = options_key(o, p.in_cs, p.out_cs, p.type, p.alpha);
+    return p;
+}
+
+// Linear-light decode of a strip in place: table lookup for 8/16-bit data when the
+// conversion is per channel, the converter otherwise.
+class Decoder {
+public:
+    Decoder(const ColorConverter& cc, const ImageInfo& info, bool normal_map, int alpha)
+        : m_cc(cc),
+          m_normal(normal_map),
+          m_color(color_channel_count(info.channels, alpha)) {
+        if (!cc.is_identity() && !info.is_float &&
+            (info.bits_per_sample == 8 || info.bits_per_sample == 16)) {
+            m_levels = info.bits_per_sample == 8 ? 256 : 65536;
+            m_table = cc.table(m_levels);
+        }
+    }
+    void apply(ImageView rows, const Executor& exec) const {
+        const int C = rows.channels;
+        exec.parallel_for(0, size_t(rows.height), Executor::row_grain(size_t(rows.width)),
+                          [&](size_t y0, size_t y1) {
+                              for (size_t y = y0; y < y1; ++y)
+                                  apply_row(rows.row(int(y)), rows.width, C);
+                          });
+    }
+
+private:
+    void apply_row(float* r, int width, int C) const {
+        if (m_normal) {
+            for (int x = 0; x < width; ++x)
+                for (int c = 0; c < 3; ++c)
+                    r[size_t(x) * C + c] = 2.f * r[size_t(x) * C + c] - 1.f;
+        } else if (!m_table.empty()) {
+            const float scale = float(m_levels - 1);
+            for (int x = 0; x < width; ++x)
+                for (int c = 0; c < m_color; ++c) {
+                    float& v = r[size_t(x) * C + c];
+                    const int i = std::clamp(int(std::lrint(v * scale)), 0, m_levels - 1);
+                    v = m_table[size_t(i)];
+                }
+        } else {
+            m_cc.apply(r, size_t(width), C, m_color);
+        }
+    }
+    const ColorConverter& m_cc;
+    bool m_normal;
+    int m_color;  // channels before alpha: the ones decoded
+    int m_levels = 0;
+    std::vector<float> m_table;
+};
+
+void premultiply_rows(ImageView rows, int alpha, int color) {
+    for (int y = 0; y < rows.height; ++y) {
+        float* r = rows.row(y);
+        for (int x = 0; x < rows.width; ++x) {
+            float* p = r + size_t(x) * rows.channels;
+            for (int c = 0; c < color; ++c) p[c] *= p[alpha];
+        }
+    }
+}
+
+// Storage form -> output encoding, in place: linear -> output space, normals -> 0.5n+0.5.
+void encode_level(ImageView img, const ColorConverter& to_out, bool normal_map, int alpha,
+                  const Executor& exec) {
+    if (normal_map) {
+        for (int y = 0; y < img.height; ++y) {
+            float* r = img.row(y);
+            for (int x = 0; x < img.width; ++x)
+                for (int c = 0; c < 3; ++c) {
+                    float& v = r[size_t(x) * img.channels + c];
+                    v = 0.5f * v + 0.5f;
+                }
+        }
+        return;
+    }
+    to_out.apply(img, color_channel_count(img.channels, alpha), exec);
+}
+
+}  // namespace
+
+std::string level_file_name(const std::string& output, int level) {
+    const fs::path p(output);
+    const std::string name =
+        p.stem().string() + ".mip" + std::to_string(level) + p.extension().string();
+    return (p.parent_path() / name).string();
+}
+
+Result<std::string> texture_hash(const std::string& input, const std::string& output,
+                                 const MakeTextureOptions& o) {
+    auto reader = ImageReader::open(input, o.limits);
+    if (!reader) return reader.error();
+    auto plan = make_plan(reader.value()->info(), output, o);
+    if (!plan) return plan.error();
+    return hash_file_and_key(input, plan->key);
+}
+
+Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
+                                              const std::string& output,
+                                              const MakeTextureOptions& o,
+                                              const Executor& exec,
+                                              const ProgressCallback& progress) {
+    const auto t_start = std::chrono::steady_clock::now();
+    if (Status s = check_output_path(
+            o.levels_as_files ? level_file_name(output, 0) : output, input);
+        !s)
+        return s;
+    auto opened = ImageReader::open(input, o.limits);
+    if (!opened) return opened.error();
+    ImageReader& reader = *opened.value();
+    auto planned = make_plan(reader.info(), output, o);
+    if (!planned) return planned.error();
+    const Plan& p = planned.value();
+    const ImageInfo& info = p.info;
+    const int W = info.width, H = info.height, C = info.channels;
+
+    MakeTextureReport report;
+    report.input_colorspace = p.in_cs;
+    report.output_colorspace = p.out_cs;
+    report.type = p.type;
+    report.alpha_channel = p.alpha;
+    report.output_premultiplied = p.out_premult;
+    for (int l = 0; l < p.levels; ++l) report.levels.push_back(mip_level_size(W, H, l));
+    if (info.subimages > 1)
+        report.warnings.push_back(input + " has " + std::to_string(info.subimages) +
+                                  " subimages; only the first is used");
+
+    auto hash = hash_file_and_key(input, p.key);
+    if (!hash) return hash.error();
+    report.hash = hash.value();
+
+    const std::string first_out = p.mipfile ? output : level_file_name(output, 0);
+    if (o.update && fs::exists(first_out)) {
+        auto existing = ImageReader::open(first_out);
+        if (existing && existing.value()->info().attribute("texkit:hash") == report.hash) {
+            report.skipped = true;
+            report.outputs.push_back(first_out);
+            report.seconds =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start)
+                    .count();
+            return report;
+        }
+    }
+
+    auto to_linear = ColorConverter::create(p.in_cs, "linear");
+    if (!to_linear) return to_linear.error();
+    auto from_linear = ColorConverter::create("linear", p.out_cs);
+    if (!from_linear) return from_linear.error();
+    const Decoder decoder(to_linear.value(), info, o.mip.normal_map, p.alpha);
+    const int color = color_channel_count(C, p.alpha);
+    const bool premultiply_in = p.alpha >= 0 && !p.in_premult;
+
+    // Level 0 goes out unchanged unless its encoding or alpha form must change.
+    const bool level0_passthrough =
+        (p.in_cs == p.out_cs || o.mip.normal_map) && (p.in_premult == p.out_premult);
+
+    // Metadata every output file carries.
+    std::vector<std::pair<std::string, std::string>> attrs = {
+        {"wrapmodes", std::string(to_oiio_name(o.mip.wrap_s)) + "," +
+                          std::string(to_oiio_name(o.mip.wrap_t))},
+        {"oiio:ColorSpace", oiio_colorspace_name(p.out_cs)},
+        {"Software", std::string("texkit ") + TEXKIT_VERSION_STRING},
+        {"texkit:filter", std::string(to_string(o.mip.filter))},
+        {"texkit:hash", report.hash},
+        {"texkit:colorspace", p.out_cs},
+    };
+    if (o.mip.normal_map) attrs.emplace_back("texkit:normalmap", "1");
+
+    const bool coverage_on = o.mip.alpha_coverage_cutoff > 0.f && p.alpha >= 0;
+    size_t coverage_above = 0;
+    // Every level streamed when the output takes tiles of any level in any order
+    // (OpenEXR) and no level needs a whole-level pass (coverage scaling does).
+    const bool stream_all = p.mipfile && supports_streaming_mips(output) && !coverage_on;
+
+    MipmapOptions fin = o.mip;  // storage form of levels 1..
+    fin.alpha_channel = p.alpha;
+    fin.premultiply = !p.out_premult;  // un-premultiply for straight-alpha outputs
+
+    std::unique_ptr<TiledTextureWriter> writer;
+    std::unique_ptr<StreamingMipWriter> stream_writer;
+    Image level0_copy;  // only with --levels-as-files (no streaming writer for those)
+    if (p.mipfile) {
+        TextureWriteOptions wo;
+        wo.type = p.type;
+        wo.compression = o.compression;
+        wo.tile_width = o.tile_width;
+        wo.tile_height = o.tile_height;
+        wo.mipmapped = true;
+        wo.channel_names = info.channel_names;
+        wo.alpha_channel = p.alpha;
+        wo.alpha_premultiplied = p.out_premult;
+        wo.attributes = attrs;
+        if (stream_all) {
+            auto w = StreamingMipWriter::create(output, W, H, C, wo);
+            if (!w) return w.error();
+            stream_writer = std::move(w.value());
+        } else {
+            auto w = TiledTextureWriter::create(output, W, H, C, wo);
+            if (!w) return w.error();
+            writer = std::move(w.value());
+        }
+    } else {
+        auto img = Image::create(W, H, C);
+        if (!img) return img.error();
+        level0_copy = std::move(img.value());
+    }
+
+    // downs[l] builds level l from level l-1. Without stream_all only level 1 exists
+    // (kept whole); with it, every level's finished rows feed the next level and are
+    // written a tile row at a time, so no level is ever held whole.
+    std::vector<std::unique_ptr<detail::StreamingDownsampler>> downs(size_t(p.levels));
+    struct TileRows {
+        std::vector<std::unique_ptr<Image>> buf;  // per tile row of the level
+        std::vector<int> filled;
+    };
+    std::vector<TileRows> tiles(size_t(p.levels));
+    Status stream_status;
+    std::function<void(int, int, const float*)> on_row = [&](int l, int k,
+                                                             const float* row) {
+        if (!stream_status.ok()) return;
+        const LevelSize sz = mip_level_size(W, H, l);
+        if (l + 1 < p.levels) downs[size_t(l + 1)]->push_row(k, row);
+        const int th = o.tile_height, t = k / th;
+        TileRows& tr = tiles[size_t(l)];
+        const int rows_here = std::min(th, sz.height - t * th);
+        if (!tr.buf[size_t(t)])
+            tr.buf[size_t(t)] = std::make_unique<Image>(sz.width, rows_here, C);
+        Image& b = *tr.buf[size_t(t)];
+        std::copy(row, row + size_t(sz.width) * C, b.view().row(k - t * th));
+        if (++tr.filled[size_t(t)] < rows_here) return;
+        finish_level(b.cview(), b.view(), fin, -1.0, exec);
+        encode_level(b.view(), from_linear.value(), o.mip.normal_map, p.alpha, exec);
+        stream_status = stream_writer->write_rows(l, t * th, b.cview());
+        tr.buf[size_t(t)].reset();
+    };
+    for (int l = 1; l < p.levels && (l == 1 || stream_all); ++l) {
+        const LevelSize prev = mip_level_size(W, H, l - 1), sz = mip_level_size(W, H, l);
+        detail::StreamingDownsampler::RowSink sink;
+        if (stream_all) {
+            sink = [&on_row, l](int k, const float* row) { on_row(l, k, row); };
+            const int ntiles = (sz.height + o.tile_height - 1) / o.tile_height;
+            tiles[size_t(l)].buf.resize(size_t(ntiles));
+            tiles[size_t(l)].filled.assign(size_t(ntiles), 0);
+        }
+        downs[size_t(l)] = std::make_unique<detail::StreamingDownsampler>(
+            prev.width, prev.height, C, sz.width, sz.height, o.mip.filter, o.mip.wrap_s,
+            o.mip.wrap_t, sink);
+    }
+    detail::StreamingDownsampler* down = p.levels > 1 ? downs[1].get() : nullptr;
+
+    // Level 0, one strip (tile row) at a time.
+    const int strip = o.tile_height;
+    // Two raw strip buffers: while one strip is processed, the next is decoded on a
+    // second thread (decoding is serial inside OIIO and dominates for PNG/EXR input;
+    // overlapping it with filtering and encoding is pure I/O pipelining and does not
+    // change any value).
+    Image raw[2];
+    for (auto& r : raw) {
+        auto alloc = Image::create(W, std::min(strip, H), C);
+        if (!alloc) return alloc.error();
+        r = std::move(alloc.value());
+    }
+    auto read_strip = [&](int y0, int slot) {
+        const int y1 = std::min(H, y0 + strip);
+        return std::async(std::launch::async, [&reader, &raw, y0, y1, slot] {
+            return reader.read_rows(y0, y1, raw[slot].view().rows(0, y1 - y0));
+        });
+    };
+    Image lin(W, std::min(strip, H), C);
+    NonFiniteStats nonfinite;
+    std::future<Status> pending = read_strip(0, 0);
+    for (int y0 = 0, slot = 0; y0 < H; y0 += strip, slot ^= 1) {
+        const int y1 = std::min(H, y0 + strip);
+        ImageView rv = raw[slot].view().rows(0, y1 - y0);
+        if (Status s = pending.get(); !s) return s;
+        if (y1 < H) pending = read_strip(y1, slot ^ 1);
+        if (info.is_float) {
+            NonFiniteStats s = find_nonfinite(rv, exec);
+            if (s.count) {
+                if (nonfinite.count == 0) {
+                    nonfinite = s;
+                    nonfinite.first_y += y0;
+                } else {
+                    nonfinite.count += s.count;
+                }
+                if (o.nan != NanPolicy::Refuse) repair_nonfinite(rv, o.nan, exec);
+            }
+        }
+        if (nonfinite.count && o.nan == NanPolicy::Refuse) continue;  // count them all
+        if (coverage_on)
+            for (int y = 0; y < rv.height; ++y)
+                for (int x = 0; x < W; ++x)
+                    if (rv.at(x, y, p.alpha) > o.mip.alpha_coverage_cutoff)
+                        ++coverage_above;
+        // Linear, premultiplied working copy.
+        ImageView lv = lin.view().rows(0, y1 - y0);
+        std::copy(rv.data, rv.data + size_t(rv.height) * rv.row_stride, lv.data);
+        decoder.apply(lv, exec);
+        if (premultiply_in) premultiply_rows(lv, p.alpha, color);
+        if (down) down->push(lv, exec);
+        // Level 0 as stored.
+        ConstImageView out0 = rv;
+        Image enc;
+        if (!level0_passthrough) {
+            enc = Image::copy_of(lv);
+            MipmapOptions fin = o.mip;
+            fin.alpha_channel = p.alpha;
+            fin.premultiply = !p.out_premult;
+            fin.alpha_coverage_cutoff = 0.f;
+            fin.normal_map = false;  // level 0 keeps the input's vectors
+            finish_level(enc.cview(), enc.view(), fin, -1.0, exec);
+            encode_level(enc.view(), from_linear.value(), o.mip.normal_map, p.alpha, exec);
+            out0 = enc.cview();
+        }
+        if (stream_writer) {
+            if (Status s = stream_writer->write_rows(0, y0, out0); !s) return s;
+            if (!stream_status.ok()) return stream_status;
+        } else if (writer) {
+            if (Status s = writer->write_level0_rows(y0, out0); !s) return s;
+        } else {
+            for (int y = 0; y < out0.height; ++y)
+                std::copy(out0.row(y), out0.row(y) + size_t(W) * C,
+                          level0_copy.view().row(y0 + y));
+        }
+        if (progress && !progress(0.7f * float(y1) / float(H)))
+            return Error{ErrorCode::Cancelled, "cancelled"};
+    }
+    if (nonfinite.count && o.nan == NanPolicy::Refuse)
+        return Error{ErrorCode::NonFiniteData,
+                     input + ": " + std::to_string(nonfinite.count) +
+                         " non-finite values (NaN/Inf), the first at x=" +
+                         std::to_string(nonfinite.first_x) +
+                         " y=" + std::to_string(nonfinite.first_y) + " channel " +
+                         std::to_string(nonfinite.first_channel) +
+                         "; use --nan black or --nan neighbors to repair them"};
+    report.nonfinite_repaired = nonfinite.count;
+    if (nonfinite.count)
+        report.warnings.push_back("repaired " + std::to_string(nonfinite.count) +
+                                  " non-finite values (" + std::string(to_string(o.nan)) +
+                                  ")");
+
+    if (!p.mipfile) {
+        WriteOptions wo;
+        wo.type = p.type;
+        wo.compression = o.compression == "zip" ? "" : o.compression;
+        wo.channel_names = info.channel_names;
+        wo.alpha_channel = p.alpha;
+        wo.alpha_premultiplied = p.out_premult;
+        wo.attributes = attrs;
+        if (Status s = write_image(first_out, level0_copy.cview(), wo); !s) return s;
+        report.outputs.push_back(first_out);
+        level0_copy = Image();
+    }
+
+    // Levels 1..: filtered (premultiplied, linear) chain in memory.
+    const double coverage_target =
+        coverage_on ? double(coverage_above) / double(size_t(W) * size_t(H)) : -1.0;
+    Image filtered;
+    for (int l = 1; l < p.levels && !stream_all; ++l) {
+        const LevelSize sz = mip_level_size(W, H, l);
+        if (l == 1) {
+            filtered = down->take();
+        } else {
+            Image next(sz.width, sz.height, C);
+            resample(filtered.cview(), next.view(), o.mip.filter, o.mip.wrap_s,
+                     o.mip.wrap_t, exec);
+            filtered = std::move(next);
+        }
+        Image stored(sz.width, sz.height, C);
+        finish_level(filtered.cview(), stored.view(), fin, coverage_target, exec);
+        encode_level(stored.view(), from_linear.value(), o.mip.normal_map, p.alpha, exec);
+        if (writer) {
+            if (Status s = writer->append_level(stored.cview()); !s) return s;
+        } else {
+            WriteOptions wo;
+            wo.type = p.type;
+            wo.compression = o.compression == "zip" ? "" : o.compression;
+            wo.channel_names = info.channel_names;
+            wo.alpha_channel = p.alpha;
+            wo.alpha_premultiplied = p.out_premult;
+            wo.attributes = attrs;
+            const std::string name = level_file_name(output, l);
+            if (Status s = write_image(name, stored.cview(), wo); !s) return s;
+            report.outputs.push_back(name);
+        }
+        if (progress && !progress(0.7f + 0.3f * float(l) / float(p.levels)))
+            return Error{ErrorCode::Cancelled, "cancelled"};
+    }
+    if (stream_writer) {
+        if (!stream_status.ok()) return stream_status;
+        for (int l = 1; l < p.levels; ++l)
+            if (!downs[size_t(l)]->done())
+                return Error{ErrorCode::Internal,
+                             "level " + std::to_string(l) + " incomplete"};
+        if (Status s = stream_writer->commit(); !s) return s;
+        report.outputs.push_back(output);
+    }
+    if (writer) {
+        if (Status s = writer->commit(); !s) return s;
+        report.outputs.push_back(output);
+    }
+    if (progress) progress(1.f);
+    report.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    return report;
+}
+
+}  // namespace texkit

@@ -1,0 +1,656 @@
+// texbench chart: render a scene with every sampling configuration, measure error and
+// cost, and write images, tables, the chart (cairo) and an HTML page
+// (tools/texbench/engine/bench_chart.h).
+#include "engine/bench_chart.h"
+
+#include <cairo-svg.h>
+#include <cairo.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "texkit/core/color.h"
+#include "texkit/io/io.h"
+#include "engine/scene.h"
+
+namespace texkit {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr double kPi = 3.14159265358979323846;
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::string file_label(const std::string& label) {
+    std::string s = label;
+    for (char& c : s)
+        if (c == ':') c = '_';
+    return s;
+}
+
+// A 3-channel display copy: linear -> sRGB-encoded, clamped to [0, 1]; grey images
+// replicate their first channel.
+Image display_copy(ConstImageView v) {
+    Image out(v.width, v.height, 3);
+    for (int y = 0; y < v.height; ++y)
+        for (int x = 0; x < v.width; ++x) {
+            const float* p = v.pixel(x, y);
+            for (int c = 0; c < 3; ++c) {
+                double val = p[v.channels >= 3 ? c : 0];
+                if (!std::isfinite(val)) val = c == 1 ? 1 : 0;  // NaN shows green
+                out.at(x, y, c) = float(linear_to_srgb(std::clamp(val, 0.0, 1.0)));
+            }
+        }
+    return out;
+}
+
+Status write_png(const std::string& path, ConstImageView v) {
+    WriteOptions wo;
+    wo.type = PixelType::UInt8;
+    return write_image(path, v, wo);
+}
+
+// Writes a colour image as EXR (linear, half) and an sRGB PNG preview.
+Status write_pair(const fs::path& dir, const std::string& stem, ConstImageView v) {
+    if (Status s = write_image((dir / (stem + ".exr")).string(), v); !s) return s;
+    Image d = display_copy(v);
+    return write_png((dir / (stem + ".png")).string(), d.cview());
+}
+
+// Williams' D per pixel as a false-coloured image over [0, levels - 1].
+Image mip_level_image(const Scene& scene, const std::vector<ScenePixel>& px, int tw, int th,
+                      int levels, bool rounded) {
+    Image img(scene.width, scene.height, 3);
+    const double top = std::max(1, levels - 1);
+    for (int y = 0; y < scene.height; ++y)
+        for (int x = 0; x < scene.width; ++x) {
+            const ScenePixel& p = px[size_t(y) * size_t(scene.width) + size_t(x)];
+            float* o = img.view().pixel(x, y);
+            if (!p.hit) {
+                o[0] = o[1] = o[2] = 0.5f;
+                continue;
+            }
+            const double ax = p.fp.dudx * tw, ay = p.fp.dvdx * th;
+            const double bx = p.fp.dudy * tw, by = p.fp.dvdy * th;
+            const double L = std::max(std::hypot(ax, ay), std::hypot(bx, by));
+            double d = std::isfinite(L) ? (L > 0 ? std::log2(L) : -1e9) : 1e9;
+            if (std::isnan(L)) d = 0;
+            d = std::clamp(d, 0.0, top);
+            if (rounded) d = std::round(d);
+            false_colour(d / top, o);
+        }
+    return img;
+}
+
+// ---- The chart ----------------------------------------------------------------------
+
+constexpr double kChartW = 900, kChartH = 600;
+constexpr double kLeft = 80, kRight = 30, kTop = 50, kBottom = 60;
+// Point colours (also what the page test looks for): Pareto-front red, others blue.
+constexpr double kFront[3] = {214 / 255.0, 39 / 255.0, 40 / 255.0};
+constexpr double kOther[3] = {31 / 255.0, 119 / 255.0, 180 / 255.0};
+
+struct LogAxis {
+    double lo = 0, hi = 1;  // decades (log10)
+    void fit(double vmin, double vmax) {
+        lo = std::floor(std::log10(vmin));
+        hi = std::ceil(std::log10(vmax));
+        if (hi <= lo) hi = lo + 1;
+    }
+    double frac(double v) const { return (std::log10(v) - lo) / (hi - lo); }
+};
+
+double plotted_rmse(double r) {
+    if (!std::isfinite(r)) return 1e3;
+    return std::max(r, 1e-7);
+}
+
+void draw_chart(cairo_t* cr, const ChartReport& rep) {
+    const double pw = kChartW - kLeft - kRight, ph = kChartH - kTop - kBottom;
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_rectangle(cr, 0, 0, kChartW, kChartH);
+    cairo_fill(cr);
+
+    double xmin = 1e300, xmax = 0, ymin = 1e300, ymax = 0;
+    for (const auto& e : rep.entries) {
+        const double x = std::max(e.ns_per_pixel_single, 1e-3);
+        const double y = plotted_rmse(e.metrics.rmse);
+        xmin = std::min(xmin, x);
+        xmax = std::max(xmax, x);
+        ymin = std::min(ymin, y);
+        ymax = std::max(ymax, y);
+    }
+    LogAxis ax, ay;
+    ax.fit(xmin, xmax);
+    ay.fit(ymin, ymax);
+    auto X = [&](double v) { return kLeft + ax.frac(std::max(v, 1e-3)) * pw; };
+    auto Y = [&](double v) { return kTop + (1 - ay.frac(plotted_rmse(v))) * ph; };
+
+    cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL,
+                           CAIRO_FONT_WEIGHT_NORMAL);
+    // Decade grid lines and tick labels.
+    cairo_set_line_width(cr, 1);
+    cairo_set_font_size(cr, 11);
+    for (double d = ax.lo; d <= ax.hi + 1e-9; d += 1) {
+        const double x = kLeft + (d - ax.lo) / (ax.hi - ax.lo) * pw;
+        cairo_set_source_rgb(cr, 0.88, 0.88, 0.88);
+        cairo_move_to(cr, x, kTop);
+        cairo_line_to(cr, x, kTop + ph);
+        cairo_stroke(cr);
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "1e%d", int(d));
+        cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
+        cairo_move_to(cr, x - 10, kTop + ph + 16);
+        cairo_show_text(cr, buf);
+    }
+    for (double d = ay.lo; d <= ay.hi + 1e-9; d += 1) {
+        const double y = kTop + (1 - (d - ay.lo) / (ay.hi - ay.lo)) * ph;
+        cairo_set_source_rgb(cr, 0.88, 0.88, 0.88);
+        cairo_move_to(cr, kLeft, y);
+        cairo_line_to(cr, kLeft + pw, y);
+        cairo_stroke(cr);
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "1e%d", int(d));
+        cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
+        cairo_move_to(cr, kLeft - 40, y + 4);
+        cairo_show_text(cr, buf);
+    }
+    cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
+    cairo_rectangle(cr, kLeft, kTop, pw, ph);
+    cairo_stroke(cr);
+    cairo_set_font_size(cr, 13);
+    cairo_move_to(cr, kLeft + pw / 2 - 150, kChartH - 18);
+    cairo_show_text(cr, "time per pixel, ns (median, 1 thread, log scale)");
+    cairo_save(cr);
+    cairo_move_to(cr, 22, kTop + ph / 2 + 110);
+    cairo_rotate(cr, -kPi / 2);
+    cairo_show_text(cr, "RMSE vs reference (log scale)");
+    cairo_restore(cr);
+    cairo_set_font_size(cr, 15);
+    cairo_move_to(cr, kLeft, 30);
+    const std::string title = "texbench chart: " + rep.scene_name + " (" +
+                              std::to_string(rep.width) + "x" + std::to_string(rep.height) +
+                              ", reference: " + rep.reference + ")";
+    cairo_show_text(cr, title.c_str());
+
+    // The Pareto front, joined in order of time.
+    std::vector<const ChartEntry*> front;
+    for (const auto& e : rep.entries)
+        if (e.pareto) front.push_back(&e);
+    std::sort(front.begin(), front.end(), [](const ChartEntry* a, const ChartEntry* b) {
+        return a->ns_per_pixel_single < b->ns_per_pixel_single;
+    });
+    cairo_set_source_rgb(cr, kFront[0], kFront[1], kFront[2]);
+    cairo_set_line_width(cr, 2);
+    for (size_t i = 0; i < front.size(); ++i) {
+        const double x = X(front[i]->ns_per_pixel_single), y = Y(front[i]->metrics.rmse);
+        if (i == 0)
+            cairo_move_to(cr, x, y);
+        else
+            cairo_line_to(cr, x, y);
+    }
+    if (front.size() > 1) cairo_stroke(cr);
+    cairo_new_path(cr);
+
+    // Points (one filled circle each) and labels.
+    cairo_set_font_size(cr, 10);
+    for (const auto& e : rep.entries) {
+        const double x = X(e.ns_per_pixel_single), y = Y(e.metrics.rmse);
+        const double* col = e.pareto ? kFront : kOther;
+        cairo_set_source_rgb(cr, col[0], col[1], col[2]);
+        cairo_new_path(cr);
+        cairo_arc(cr, x, y, e.pareto ? 5.5 : 4.5, 0, 2 * kPi);
+        cairo_fill(cr);
+        cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+        cairo_move_to(cr, x + 7, y - 5);
+        cairo_show_text(cr, e.config.label.c_str());
+    }
+}
+
+Status write_chart_files(const fs::path& dir, const ChartReport& rep) {
+    {
+        AtomicFile f((dir / "chart.svg").string());
+        cairo_surface_t* s =
+            cairo_svg_surface_create(f.temp_path().c_str(), kChartW, kChartH);
+        cairo_t* cr = cairo_create(s);
+        draw_chart(cr, rep);
+        const cairo_status_t st = cairo_status(cr);
+        cairo_destroy(cr);
+        cairo_surface_finish(s);
+        const cairo_status_t st2 = cairo_surface_status(s);
+        cairo_surface_destroy(s);
+        if (st != CAIRO_STATUS_SUCCESS || st2 != CAIRO_STATUS_SUCCESS)
+            return {ErrorCode::OutputError, f.path() + ": cannot write the chart (cairo: " +
+                                                cairo_status_to_string(st ? st : st2) +
+                                                ")"};
+        if (Status c = f.commit(); !c) return c;
+    }
+    AtomicFile f((dir / "chart.png").string());
+    cairo_surface_t* s =
+        cairo_image_surface_create(CAIRO_FORMAT_ARGB32, int(kChartW), int(kChartH));
+    cairo_t* cr = cairo_create(s);
+    draw_chart(cr, rep);
+    cairo_destroy(cr);
+    const cairo_status_t st = cairo_surface_write_to_png(s, f.temp_path().c_str());
+    cairo_surface_destroy(s);
+    if (st != CAIRO_STATUS_SUCCESS)
+        return {ErrorCode::OutputError, f.path() + ": cannot write the chart (cairo: " +
+                                            cairo_status_to_string(st) + ")"};
+    return f.commit();
+}
+
+// ---- Tables and page ----------------------------------------------------------------
+
+nlohmann::json num(double v) {
+    return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
+Status write_text(const fs::path& path, const std::string& text) {
+    AtomicFile f(path.string());
+    {
+        std::ofstream o(f.temp_path(), std::ios::binary);
+        o << text;
+        o.flush();
+        if (!o) return {ErrorCode::OutputError, path.string() + ": cannot write"};
+    }
+    return f.commit();
+}
+
+std::string fmt_g(double v, int prec = 4) {
+    if (!std::isfinite(v)) return std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf");
+    std::ostringstream os;
+    os.precision(prec);
+    os << v;
+    return os.str();
+}
+
+std::string csv_text(const ChartReport& rep) {
+    std::ostringstream os;
+    os << "label,method,max_aniso,cubic,supersample,rmse,psnr_db,max_abs,ssim,"
+          "ns_per_pixel_1thread,ns_per_pixel_mt,texels_per_pixel,pareto\n";
+    for (const auto& e : rep.entries) {
+        const auto& o = e.config.options;
+        os << e.config.label << ',' << to_string(o.method) << ',' << o.max_aniso << ','
+           << to_string(o.cubic) << ',' << o.supersample << ',' << fmt_g(e.metrics.rmse, 8)
+           << ',' << fmt_g(e.metrics.psnr, 8) << ',' << fmt_g(e.metrics.max_abs, 8) << ','
+           << fmt_g(e.metrics.ssim, 8) << ',' << fmt_g(e.ns_per_pixel_single, 8) << ','
+           << fmt_g(e.ns_per_pixel_multi, 8) << ',' << fmt_g(e.texels_per_pixel, 8) << ','
+           << (e.pareto ? 1 : 0) << '\n';
+    }
+    return os.str();
+}
+
+std::string html_escape(const std::string& s) {
+    std::string r;
+    for (char c : s) {
+        if (c == '<')
+            r += "&lt;";
+        else if (c == '>')
+            r += "&gt;";
+        else if (c == '&')
+            r += "&amp;";
+        else if (c == '"')
+            r += "&quot;";
+        else
+            r += c;
+    }
+    return r;
+}
+
+// Fixed positions (the browser test looks there): the chart at (10, 60) 900 x 600 CSS
+// px, the reference image at (920, 60) 256 x 256, the two D images below it.
+std::string html_text(const ChartReport& rep) {
+    std::ostringstream h;
+    const double aspect = double(rep.height) / double(rep.width);
+    const int tw = 240, th = std::max(1, int(std::lround(240 * aspect)));
+    h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n"
+      << "<title>texbench chart: " << html_escape(rep.scene_name) << "</title>\n"
+      << "<style>\n"
+         "body{margin:0;font-family:'DejaVu Sans',sans-serif;font-size:13px;"
+         "background:#fff;color:#222}\n"
+         "h1{position:absolute;left:10px;top:0;margin:0;height:50px;line-height:50px;"
+         "font-size:20px;white-space:nowrap;overflow:hidden}\n"
+         "#chart{position:absolute;left:10px;top:60px;width:900px;height:600px;"
+         "border:0}\n"
+         "#reference{position:absolute;left:920px;top:60px;width:256px;height:256px;"
+         "object-fit:contain;border:0}\n"
+         "#dcont{position:absolute;left:920px;top:340px;width:124px;height:124px;"
+         "object-fit:contain}\n"
+         "#dround{position:absolute;left:1052px;top:340px;width:124px;height:124px;"
+         "object-fit:contain}\n"
+         "#side{position:absolute;left:920px;top:470px;width:256px}\n"
+         "#main{position:absolute;left:10px;top:680px;right:10px}\n"
+         "table{border-collapse:collapse;margin-bottom:20px}\n"
+         "td,th{border:1px solid #bbb;padding:2px 6px;text-align:right}\n"
+         "td:first-child{text-align:left}\n"
+         "tr.front td{background:#fde2e2}\n"
+         ".grid{display:flex;flex-wrap:wrap;gap:10px}\n"
+         "figure{margin:0;width:"
+      << (2 * tw + 6) << "px}\nfigure img{width:" << tw << "px;height:" << th
+      << "px;image-rendering:pixelated}\nfigcaption{font-size:12px}\n</style></head>\n"
+      << "<body>\n<h1>texbench chart: " << html_escape(rep.scene_name) << " (" << rep.width
+      << "x" << rep.height << ")</h1>\n"
+      << "<img id=\"chart\" src=\"chart.svg\" alt=\"chart\" width=\"900\" height=\"600\">\n"
+      << "<img id=\"reference\" src=\"reference.png\" alt=\"reference\">\n"
+      << "<img id=\"dcont\" src=\"mip_level_continuous.png\" alt=\"D continuous\">\n"
+      << "<img id=\"dround\" src=\"mip_level_rounded.png\" alt=\"D rounded\">\n"
+      << "<div id=\"side\"><p>Top: the reference (" << html_escape(rep.reference);
+    if (rep.reference_spp > 0) h << ", " << rep.reference_spp << " samples per pixel";
+    h << "). Below: Williams' D per pixel, continuous and rounded (black = level 0, "
+         "yellow = level "
+      << std::max(1, rep.texture_levels - 1) << ").</p>\n";
+    if (!rep.convergence.empty()) {
+        h << "<p>Supersampled reference against the analytic one:</p><table><tr><th>spp"
+             "</th><th>RMSE</th></tr>\n";
+        for (const auto& [spp, e] : rep.convergence)
+            h << "<tr><td>" << spp << "</td><td>" << fmt_g(e) << "</td></tr>\n";
+        h << "</table>\n";
+    }
+    h << "</div>\n<div id=\"main\">\n<p>Scene <b>" << html_escape(rep.scene_path)
+      << "</b> (" << rep.scene_kind << "), " << rep.hit_pixels << " hit pixels, texture "
+      << rep.texture_width << "x" << rep.texture_height << " (" << rep.texture_levels
+      << " levels). Times are medians of " << rep.repeats
+      << " runs, per hit pixel, on 1 and on " << rep.threads
+      << " threads; wall-clock, so they depend on the machine's load. Red rows: the "
+         "Pareto front (no configuration is both faster and more accurate).</p>\n"
+      << "<table><tr><th>configuration</th><th>RMSE</th><th>PSNR dB</th><th>max err</th>"
+         "<th>SSIM</th><th>ns/px 1T</th><th>ns/px "
+      << rep.threads << "T</th><th>texels/px</th></tr>\n";
+    for (const auto& e : rep.entries)
+        h << "<tr" << (e.pareto ? " class=\"front\"" : "") << "><td>"
+          << html_escape(e.config.label) << "</td><td>" << fmt_g(e.metrics.rmse)
+          << "</td><td>" << fmt_g(e.metrics.psnr) << "</td><td>" << fmt_g(e.metrics.max_abs)
+          << "</td><td>" << fmt_g(e.metrics.ssim) << "</td><td>"
+          << fmt_g(e.ns_per_pixel_single) << "</td><td>" << fmt_g(e.ns_per_pixel_multi)
+          << "</td><td>" << fmt_g(e.texels_per_pixel) << "</td></tr>\n";
+    h << "</table>\n<p>Each image beside its error heat map (max abs error per pixel, "
+         "black = 0, yellow-white = "
+      << fmt_g(rep.heatmap_scale) << " or more; grey = not counted).</p>\n"
+      << "<div class=\"grid\">\n";
+    for (const auto& e : rep.entries)
+        h << "<figure><img src=\"" << e.image_png << "\" alt=\""
+          << html_escape(e.config.label) << "\"> <img src=\"" << e.heatmap_png
+          << "\" alt=\"error " << html_escape(e.config.label) << "\"><figcaption>"
+          << html_escape(e.config.label) << ": RMSE " << fmt_g(e.metrics.rmse) << ", "
+          << fmt_g(e.ns_per_pixel_single) << " ns/px</figcaption></figure>\n";
+    h << "</div>\n</div>\n</body></html>\n";
+    return h.str();
+}
+
+}  // namespace
+
+std::vector<ChartConfig> chart_configurations(WrapMode wrap_s, WrapMode wrap_t) {
+    std::vector<ChartConfig> out;
+    for (SampleMethod m : all_sample_methods()) {
+        SampleOptions o;
+        o.method = m;
+        o.wrap_s = wrap_s;
+        o.wrap_t = wrap_t;
+        const std::string name(to_string(m));
+        if (m == SampleMethod::Aniso || m == SampleMethod::Ewa) {
+            for (int a : {2, 4, 8, 16}) {
+                o.max_aniso = float(a);
+                out.push_back({name + ":" + std::to_string(a), o});
+            }
+        } else if (m == SampleMethod::Bicubic) {
+            for (CubicKernel k : all_cubic_kernels()) {
+                o.cubic = k;
+                out.push_back({name + ":" + std::string(to_string(k)), o});
+            }
+        } else if (m == SampleMethod::Supersample) {
+            for (int n : {2, 4, 8, 16}) {
+                o.supersample = n;
+                out.push_back({name + ":" + std::to_string(n), o});
+            }
+        } else {
+            out.push_back({name, o});
+        }
+    }
+    return out;
+}
+
+void mark_pareto_front(std::vector<ChartEntry>& entries) {
+    auto rmse = [](const ChartEntry& e) {
+        return std::isfinite(e.metrics.rmse) ? e.metrics.rmse
+                                             : std::numeric_limits<double>::max();
+    };
+    for (auto& e : entries) {
+        e.pareto = true;
+        for (const auto& o : entries) {
+            if (&o == &e) continue;
+            const bool dominates =
+                (o.ns_per_pixel_single <= e.ns_per_pixel_single && rmse(o) < rmse(e)) ||
+                (o.ns_per_pixel_single < e.ns_per_pixel_single && rmse(o) <= rmse(e));
+            if (dominates) {
+                e.pareto = false;
+                break;
+            }
+        }
+    }
+}
+
+std::string chart_report_json(const ChartReport& rep) {
+    using nlohmann::json;
+    json j;
+    j["scene"] = {{"path", rep.scene_path}, {"name", rep.scene_name},
+                  {"kind", rep.scene_kind}, {"width", rep.width},
+                  {"height", rep.height},   {"hit_pixels", rep.hit_pixels}};
+    j["texture"] = {{"width", rep.texture_width},
+                    {"height", rep.texture_height},
+                    {"levels", rep.texture_levels}};
+    j["reference"] = {{"kind", rep.reference},
+                      {"samples_per_pixel", rep.reference_spp},
+                      {"seconds", num(rep.reference_seconds)}};
+    json conv = json::array();
+    for (const auto& [spp, e] : rep.convergence)
+        conv.push_back({{"samples_per_pixel", spp}, {"rmse_vs_analytic", num(e)}});
+    j["reference"]["convergence"] = conv;
+    j["threads"] = rep.threads;
+    j["repeats"] = rep.repeats;
+    j["heatmap_scale"] = num(rep.heatmap_scale);
+    j["total_seconds"] = num(rep.total_seconds);
+    json methods = json::array();
+    for (const auto& e : rep.entries) {
+        const auto& o = e.config.options;
+        methods.push_back({{"label", e.config.label},
+                           {"method", std::string(to_string(o.method))},
+                           {"max_aniso", o.max_aniso},
+                           {"cubic", std::string(to_string(o.cubic))},
+                           {"supersample", o.supersample},
+                           {"tolerance", o.tolerance},
+                           {"rmse", num(e.metrics.rmse)},
+                           {"psnr_db", num(e.metrics.psnr)},
+                           {"max_abs", num(e.metrics.max_abs)},
+                           {"ssim", num(e.metrics.ssim)},
+                           {"ns_per_pixel_1thread", num(e.ns_per_pixel_single)},
+                           {"ns_per_pixel_mt", num(e.ns_per_pixel_multi)},
+                           {"texels_per_pixel", num(e.texels_per_pixel)},
+                           {"pareto", e.pareto},
+                           {"image_png", e.image_png},
+                           {"image_exr", e.image_exr},
+                           {"heatmap_png", e.heatmap_png}});
+    }
+    j["methods"] = methods;
+    return j.dump(2);
+}
+
+Result<ChartReport> run_chart(const std::string& scene_path, const std::string& out_dir,
+                              const ChartOptions& opt) {
+    const auto t_start = std::chrono::steady_clock::now();
+    if (opt.repeats < 1 || opt.repeats > 1000)
+        return Error{ErrorCode::InvalidArgument, "repeats must be in [1, 1000]"};
+    if ((opt.width > 0) != (opt.height > 0) || opt.width < 0 || opt.height < 0 ||
+        opt.width > 16384 || opt.height > 16384)
+        return Error{ErrorCode::InvalidArgument, "size must be WxH, each in [1, 16384]"};
+    if (opt.reference_spp < (opt.allow_low_spp ? 1 : 512) || opt.reference_spp > 65536)
+        return Error{ErrorCode::InvalidArgument,
+                     "reference samples per pixel must be in [512, 65536]"};
+    auto scene_r = load_scene(scene_path);
+    if (!scene_r) return scene_r.status();
+    Scene scene = std::move(scene_r.value());
+    if (opt.width > 0) {
+        scene.width = opt.width;
+        scene.height = opt.height;
+    }
+    const fs::path dir(out_dir);
+    {
+        std::error_code ec;
+        fs::create_directories(dir, ec);
+        if (ec || !fs::is_directory(dir))
+            return Error{ErrorCode::OutputError,
+                         out_dir + ": cannot create the output directory"};
+        if (Status s = check_output_path((dir / "index.png").string()); !s) return s;
+    }
+    auto progress = [&](float f) { return !opt.progress || opt.progress(f); };
+
+    Executor mt(opt.threads), st(1);
+    auto tex_img = load_scene_texture(scene);
+    if (!tex_img) return tex_img.status();
+    SamplerTexture tex = SamplerTexture::from_image(std::move(tex_img.value()));
+    MipmapOptions mo;
+    mo.wrap_s = scene.texture.wrap_s;
+    mo.wrap_t = scene.texture.wrap_t;
+    for (SampleMethod m :
+         {SampleMethod::Trilinear, SampleMethod::Ripmap, SampleMethod::Sat})
+        if (Status s = tex.prepare(m, mo, mt); !s) return s;
+
+    auto px_r = trace_scene(scene, mt);
+    if (!px_r) return px_r.status();
+    const std::vector<ScenePixel>& pixels = px_r.value();
+    std::vector<uint8_t> mask(pixels.size());
+    ChartReport rep;
+    for (size_t k = 0; k < pixels.size(); ++k) {
+        mask[k] = pixels[k].hit ? 1 : 0;
+        rep.hit_pixels += mask[k];
+    }
+    if (rep.hit_pixels == 0)
+        return Error{ErrorCode::InvalidArgument,
+                     scene_path + ": no pixel of the scene hits the object"};
+    rep.scene_path = scene_path;
+    rep.scene_name = scene.name;
+    rep.scene_kind = std::string(to_string(scene.kind));
+    rep.width = scene.width;
+    rep.height = scene.height;
+    rep.texture_width = tex.width();
+    rep.texture_height = tex.height();
+    rep.texture_levels = tex.mip_levels();
+    rep.threads = mt.threads();
+    rep.repeats = opt.repeats;
+
+    // The reference (and, where the analytic one exists, the supersampled one's
+    // convergence towards it).
+    const auto configs = chart_configurations(scene.texture.wrap_s, scene.texture.wrap_t);
+    const double total_steps = double(configs.size()) + 2;
+    if (!progress(0)) return Error{ErrorCode::Cancelled, "cancelled"};
+    Image reference;
+    {
+        const auto t0 = std::chrono::steady_clock::now();
+        if (has_analytic_reference(scene)) {
+            auto r = analytic_reference(scene, pixels, mt);
+            if (!r) return r.status();
+            reference = std::move(r.value());
+            rep.reference = "analytic";
+        } else {
+            auto r = supersampled_reference(scene, &tex, opt.reference_spp, mt);
+            if (!r) return r.status();
+            reference = std::move(r.value());
+            rep.reference = "supersampled";
+            const int n = int(std::ceil(std::sqrt(double(opt.reference_spp)) - 1e-9));
+            rep.reference_spp = n * n;
+        }
+        rep.reference_seconds = seconds_since(t0);
+        if (rep.reference == "analytic")
+            for (int spp : opt.convergence_spp) {
+                auto ss = supersampled_reference(scene, nullptr, spp, mt);
+                if (!ss) return ss.status();
+                auto m = compare_images(ss->cview(), reference.cview(), mask);
+                if (!m) return m.status();
+                const int n = int(std::ceil(std::sqrt(double(spp)) - 1e-9));
+                rep.convergence.push_back({n * n, m->rmse});
+            }
+        if (Status s = write_pair(dir, "reference", reference.cview()); !s) return s;
+    }
+    if (!progress(float(1 / total_steps))) return Error{ErrorCode::Cancelled, "cancelled"};
+
+    std::vector<Image> images;
+    const double hits = double(rep.hit_pixels);
+    for (size_t ci = 0; ci < configs.size(); ++ci) {
+        ChartEntry e;
+        e.config = configs[ci];
+        Image img;
+        std::vector<double> t1, tn;
+        RenderStats stats;
+        for (int r = 0; r < opt.repeats; ++r) {
+            auto out = render_scene(scene, pixels, tex, e.config.options, st, &stats);
+            if (!out) return out.status();
+            t1.push_back(stats.seconds);
+            if (r == 0) img = std::move(out.value());
+        }
+        e.texels_per_pixel = double(stats.texels_read) / hits;
+        for (int r = 0; r < opt.repeats; ++r) {
+            auto out = render_scene(scene, pixels, tex, e.config.options, mt, &stats);
+            if (!out) return out.status();
+            tn.push_back(stats.seconds);
+        }
+        e.ns_per_pixel_single = median(t1) * 1e9 / hits;
+        e.ns_per_pixel_multi = median(tn) * 1e9 / hits;
+        auto m = compare_images(img.cview(), reference.cview(), mask);
+        if (!m) return m.status();
+        e.metrics = m.value();
+        const std::string stem = "img_" + file_label(e.config.label);
+        e.image_exr = stem + ".exr";
+        e.image_png = stem + ".png";
+        e.heatmap_png = "err_" + file_label(e.config.label) + ".png";
+        if (Status s = write_pair(dir, stem, img.cview()); !s) return s;
+        rep.entries.push_back(std::move(e));
+        images.push_back(std::move(img));
+        if (!progress(float((ci + 2) / total_steps)))
+            return Error{ErrorCode::Cancelled, "cancelled"};
+    }
+
+    // Heat maps on one common scale.
+    rep.heatmap_scale = 1.0 / 255;
+    for (const auto& e : rep.entries)
+        if (std::isfinite(e.metrics.max_abs))
+            rep.heatmap_scale = std::max(rep.heatmap_scale, e.metrics.max_abs);
+    for (size_t i = 0; i < rep.entries.size(); ++i) {
+        auto hm =
+            error_heatmap(images[i].cview(), reference.cview(), mask, rep.heatmap_scale);
+        if (!hm) return hm.status();
+        if (Status s = write_png((dir / rep.entries[i].heatmap_png).string(), hm->cview());
+            !s)
+            return s;
+    }
+    for (bool rounded : {false, true}) {
+        Image d = mip_level_image(scene, pixels, tex.width(), tex.height(),
+                                  tex.mip_levels(), rounded);
+        const char* name = rounded ? "mip_level_rounded.png" : "mip_level_continuous.png";
+        if (Status s = write_png((dir / name).string(), d.cview()); !s) return s;
+    }
+
+    mark_pareto_front(rep.entries);
+    rep.total_seconds = seconds_since(t_start);
+    if (Status s = write_chart_files(dir, rep); !s) return s;
+    if (Status s = write_text(dir / "results.csv", csv_text(rep)); !s) return s;
+    if (Status s = write_text(dir / "results.json", chart_report_json(rep)); !s) return s;
+    if (Status s = write_text(dir / "index.html", html_text(rep)); !s) return s;
+    progress(1);
+    return rep;
+}
+
+}  // namespace texkit

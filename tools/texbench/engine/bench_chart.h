@@ -1,0 +1,103 @@
+// tools/texbench/engine/bench_chart.h: `texbench chart`: every sampling method rendered on one scene,
+// its error against the scene's reference set against its cost, written out as images,
+// tables, a chart and an HTML page (docs/methods.md).
+//
+// What is measured, per configuration (chart_configurations):
+// - error against the reference over the hit pixels (image_metrics.h): RMSE, PSNR, max
+//   abs error, SSIM. The reference is the analytic one where the scene has it
+//   (scene.h analytic_reference), else supersampled_reference with
+//   ChartOptions::reference_spp (>= 512) sub-rays per pixel; the report says which.
+// - time per pixel: the median over `repeats` runs of render_scene's sampling loop
+//   divided by the number of hit pixels, in ns; once on one thread and once on
+//   `threads` (0: all cores). Wall-clock times: they depend on the machine's load.
+// - texels read per hit pixel (the sampler's own count).
+// The Pareto front (minimise both single-threaded ns/pixel and RMSE): a configuration
+// is on it when no other is at most as slow and strictly more accurate, or strictly
+// faster and at most as inaccurate.
+//
+// Files written into the output directory (created if missing; existing files of
+// the same names are replaced atomically):
+//   reference.exr / reference.png, img_LABEL.exr / .png and err_LABEL.png per
+//   configuration (LABEL with ':' as '_'), mip_level_continuous.png and
+//   mip_level_rounded.png (Williams' D at each pixel, false-coloured over [0, levels-1]),
+//   results.csv, results.json, chart.svg, chart.png (RMSE against ns/pixel, both log
+//   scales, drawn with cairo) and index.html (self-contained: relative links, inline
+//   CSS, no script). PNG previews of colour images are sRGB-encoded from linear values
+//   clamped to [0, 1]; heat maps use a common scale (the largest max error, at least
+//   1/255) so that they compare across methods.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "engine/image_metrics.h"
+#include "texkit/core/result.h"
+#include "texkit/sample/sampler.h"
+
+namespace texkit {
+
+struct ChartConfig {
+    std::string label;  // "trilinear", "aniso:8", "bicubic:mitchell", "supersample:4"
+    SampleOptions options;
+};
+
+// Every method of all_sample_methods() in order with its default options, expanded
+// by its main setting: max_aniso 2/4/8/16 for aniso and ewa, the three cubic kernels
+// for bicubic, N = 2/4/8/16 for supersample. wrap_s / wrap_t are set on each.
+std::vector<ChartConfig> chart_configurations(WrapMode wrap_s, WrapMode wrap_t);
+
+struct ChartOptions {
+    int repeats = 3;  // timing runs per configuration and thread count (>= 1)
+    int width = 0;    // > 0 with height: override the scene's output size
+    int height = 0;
+    int threads = 0;             // the multi-threaded timing (0: all cores)
+    int reference_spp = 512;     // supersampled reference (>= 512 unless allow_low_spp)
+    bool allow_low_spp = false;  // tests only: permit reference_spp < 512
+    // Supersampled references' RMSE against the analytic one at these counts (only
+    // for scenes with an analytic reference; empty: skip).
+    std::vector<int> convergence_spp{4, 16, 64, 256};
+    std::function<bool(float)> progress;  // fraction done; returning false cancels
+};
+
+struct ChartEntry {
+    ChartConfig config;
+    ImageMetrics metrics;
+    double ns_per_pixel_single = 0;  // median, one thread
+    double ns_per_pixel_multi = 0;   // median, ChartReport::threads threads
+    double texels_per_pixel = 0;
+    bool pareto = false;
+    std::string image_png, image_exr, heatmap_png;  // file names inside the directory
+};
+
+struct ChartReport {
+    std::string scene_path, scene_name, scene_kind;
+    int width = 0, height = 0;
+    uint64_t hit_pixels = 0;
+    int texture_width = 0, texture_height = 0, texture_levels = 0;
+    std::string reference;  // "analytic" or "supersampled"
+    int reference_spp = 0;  // sub-rays per pixel actually used (0 for analytic)
+    double reference_seconds = 0;
+    std::vector<std::pair<int, double>> convergence;  // (spp, RMSE vs analytic)
+    int threads = 1;
+    int repeats = 1;
+    double heatmap_scale = 0;
+    double total_seconds = 0;
+    std::vector<ChartEntry> entries;
+};
+
+// Runs the whole chart. Errors: the scene's (load_scene: InputNotFound / InputUnreadable
+// / InvalidArgument naming the key), the texture's, InvalidArgument for options out of
+// range, OutputError for the directory or any file, Cancelled.
+Result<ChartReport> run_chart(const std::string& scene_path, const std::string& out_dir,
+                              const ChartOptions& options);
+
+// Marks ChartEntry::pareto (the header's rule) on `entries`.
+void mark_pareto_front(std::vector<ChartEntry>& entries);
+
+// The JSON summary (every figure; what results.json holds). Non-finite numbers are
+// written as null.
+std::string chart_report_json(const ChartReport& report);
+
+}  // namespace texkit
