@@ -16,8 +16,9 @@
 
 #include "texkit/core/exec.h"
 #include "texkit/mip/ripmap.h"
-#include "texkit/sample/sampler.h"
 #include "texkit/mip/sat.h"
+#include "texkit/sample/method_select.h"
+#include "texkit/sample/sampler.h"
 
 using namespace texkit;
 
@@ -143,6 +144,36 @@ void register_samplers() {
         b->Arg(1)->Arg(2)->ArgName("threads")->UseRealTime()->Unit(benchmark::kMillisecond);
         if (m == SampleMethod::Supersample) b->Iterations(1);
     }
+}
+
+// Auto's selection cost alone: MethodSelector::choose (the table lookup) or ::search
+// (the model's rules evaluated per call, what the table replaces) over the grazing
+// plane's footprints as (major, minor) in level-0 texels of the 2048^2 texture, one
+// thread. This is what Auto adds on top of the method it picks (the sampler computes
+// the two axis lengths for trilinear anyway). Reported as ns_per_lookup.
+void BM_AutoSelect(benchmark::State& state, bool table) {
+    Scene& sc = scene();
+    std::vector<std::pair<double, double>> axes;
+    for (const Query& q : sc.queries) {
+        const double W = 2048;
+        double la = std::hypot(q.fp.dudx * W, q.fp.dvdx * W);
+        double lb = std::hypot(q.fp.dudy * W, q.fp.dvdy * W);
+        if (la < lb) std::swap(la, lb);
+        axes.push_back({la, lb});
+    }
+    const MethodSelector sel(float(state.range(0)) / 1000.f, 16);
+    for (auto _ : state) {
+        int acc = 0;
+        for (const auto& [major, minor] : axes) {
+            const MethodChoice c =
+                table ? sel.choose(major, minor) : sel.search(major, minor);
+            acc += c.probes + int(c.method);
+        }
+        benchmark::DoNotOptimize(acc);
+    }
+    state.counters["ns_per_lookup"] =
+        benchmark::Counter(double(axes.size()) * 1e-9 * double(state.iterations()),
+                           benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 // SAT generation and a plain copy of the same bytes (RGBA float, n x n).
@@ -287,6 +318,14 @@ int main(int argc, char** argv) {
                 ->UseRealTime()
                 ->Unit(benchmark::kMillisecond);
         }
+    for (bool table : {true, false})
+        benchmark::RegisterBenchmark(table ? "BM_AutoSelect/table" : "BM_AutoSelect/search",
+                                     BM_AutoSelect, table)
+            ->Arg(5)
+            ->Arg(10)
+            ->Arg(20)
+            ->ArgName("tolerance_x1000")
+            ->Unit(benchmark::kMillisecond);
     for (int t : {1, 2}) {
         benchmark::RegisterBenchmark("BM_MipChainBuild", BM_MipChainBuild)
             ->Args({2048, t})

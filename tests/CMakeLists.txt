@@ -38,11 +38,12 @@ target_precompile_headers(texkit_test_pch PRIVATE <gtest/gtest.h> <nlohmann/json
 # ctest runs each TEST in its own process. Test files whose tests all read one
 # expensive fixture computed once per process run as a single ctest test instead, so
 # the fixture is computed once: test_stability (the --quick sweep, about 2 s in Release
-# and 11 s under ASan, read by 12 tests). A failure still names the TEST in the output.
-set(TEXKIT_ONE_PROCESS_TESTS test_stability)
+# and 11 s under ASan, read by 12 tests) and test_scene_auto (five reduced charts, about
+# 10 s in Release, read by 15 tests). A failure still names the TEST in the output.
+set(TEXKIT_ONE_PROCESS_TESTS test_stability test_scene_auto)
 
 # Tests of texbench's engine (tools/texbench/engine) link it; no other test does.
-set(TEXKIT_ENGINE_TESTS test_image_metrics test_method_auto test_scene test_scene_plan test_stability test_cli_texbench_chart)
+set(TEXKIT_ENGINE_TESTS test_image_metrics test_method_auto test_scene test_scene_auto test_scene_plan test_stability test_cli_texbench_chart test_cli_texbench_plan)
 
 function(texkit_add_tests dir label)
   foreach(_name ${ARGN})
@@ -89,6 +90,7 @@ texkit_add_tests(unit unit
   test_sampler
   test_sat
   test_scene
+  test_scene_auto
   test_scene_plan
   test_stability)
 texkit_add_tests(cli cli
@@ -102,6 +104,7 @@ texkit_add_tests(cli cli
   test_cli_normal
   test_cli_scripting
   test_cli_texbench_chart
+  test_cli_texbench_plan
   test_cli_texbench_stability
   test_cli_texconv
   test_cli_texsample)

@@ -1,14 +1,14 @@
-// texbench plan's library side (tools/texbench/engine/scene_plan.h): a far, fronto-parallel plane never
-// reads level 0 (half size suffices, checked by rendering from the half-size texture),
-// reports anisotropy ~1; the grazing plane needs level 0 and high anisotropy; the
+// texbench plan's library side (tools/texbench/engine/scene_plan.h): a far, fronto-parallel
+// plane never reads level 0 (half size suffices, checked by rendering from the half-size
+// texture), reports anisotropy ~1; the grazing plane needs level 0 and high anisotropy; the
 // recommended method meets the tolerance when rendered independently.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "test_util.h"
 #include "engine/scene.h"
 #include "engine/scene_plan.h"
+#include "test_util.h"
 
 using namespace texkit;
 
@@ -106,7 +106,16 @@ TEST(ScenePlan, GrazingPlaneReadsLevelZeroAndMeetsHighAnisotropy) {
     EXPECT_EQ(p->trilinear_finest_level, 0);
     EXPECT_LT(p->min_D, 1);
     EXPECT_GT(p->level_histogram[0], 0u);
-    EXPECT_EQ(p->recommended_width, 512);  // level 0 is read: no smaller texture
+    // Level 0 is read: no smaller texture; magnified near the camera, no method meets
+    // 0.01 at 512^2, so the plan names the larger size that does (verified below).
+    if (p->upsized) {
+        EXPECT_GT(p->recommended_width, 512);
+        ASSERT_FALSE(p->size_trials.empty());
+        EXPECT_TRUE(p->size_trials.back().meets_tolerance);
+    } else {
+        EXPECT_EQ(p->recommended_width, 512);
+    }
+    EXPECT_FALSE(p->verdict.empty());
     EXPECT_GT(p->aniso_p90, 4);
     EXPECT_GT(p->aniso_p99, p->aniso_p50);
     EXPECT_GE(p->recommended_max_aniso, p->aniso_p99);
@@ -127,7 +136,9 @@ TEST(ScenePlan, GrazingPlaneReadsLevelZeroAndMeetsHighAnisotropy) {
     ASSERT_TRUE(px.ok());
     auto ref = analytic_reference(s.value(), px.value(), Executor(1));
     ASSERT_TRUE(ref.ok());
-    auto img = load_scene_texture(s.value());
+    Scene shipped = s.value();  // the checkerboard rasterised at the recommended size
+    shipped.texture.resolution = p->recommended_width;
+    auto img = load_scene_texture(shipped);
     ASSERT_TRUE(img.ok());
     SamplerTexture tex = SamplerTexture::from_image(std::move(img.value()));
     MipmapOptions mo;

@@ -14,7 +14,9 @@ namespace {
 struct ChartArgs {
     std::string scene, output, size;
     int repeats = 3;
+    int warmup = 1;
     int reference_spp = 512;
+    std::string pixel_filter = "box";
     int threads = 0;
     bool json = false, quiet = false;
 };
@@ -23,6 +25,13 @@ int run_chart_cmd(const ChartArgs& a) {
     const std::string prog = "texbench chart";
     texkit::ChartOptions opt;
     opt.repeats = a.repeats;
+    opt.warmup = a.warmup;
+    auto pf = texkit::parse_pixel_filter(a.pixel_filter);
+    if (!pf)
+        return texkit_cli::report_error(
+            prog, {texkit::ErrorCode::InvalidArgument,
+                   "--pixel-filter '" + a.pixel_filter + "' is not box or gaussian"});
+    opt.pixel_filter = *pf;
     opt.threads = a.threads;
     opt.reference_spp = a.reference_spp;
     if (!a.size.empty()) {
@@ -67,6 +76,12 @@ std::function<int()> setup_chart(CLI::App& sub) {
     sub.add_option("--repeats", a->repeats,
                    "Timing runs per method and thread count (median)")
         ->check(CLI::Range(1, 1000));
+    sub.add_option("--warmup", a->warmup,
+                   "Untimed runs per method and thread count before the timed ones")
+        ->check(CLI::Range(0, 1000));
+    sub.add_option("--pixel-filter", a->pixel_filter,
+                   "The reference's pixel filter: box (the pixel square) or gaussian "
+                   "(sigma 0.5 px; always supersampled)");
     sub.add_option("--size", a->size, "Output size WxH, overriding the scene's");
     sub.add_option("--reference-spp", a->reference_spp,
                    "Sub-rays per pixel of the supersampled reference (>= 512)")

@@ -90,7 +90,20 @@ int run_plan(const PlanArgs& a) {
             {"tolerance_met", p.tolerance_met},
             {"recommended_method", std::string(texkit::to_string(p.recommended_method))},
             {"recommended_size", {p.recommended_width, p.recommended_height}},
+            {"upsized", p.upsized},
+            {"floor_rms_error", p.floor_rms_error},
+            {"magnified_error_share", p.magnified_error_share},
+            {"verdict", p.verdict},
             {"methods", ms}};
+        nlohmann::json trials = nlohmann::json::array();
+        for (const auto& t : p.size_trials)
+            trials.push_back(
+                {{"size", {t.width, t.height}},
+                 {"best_method", std::string(texkit::to_string(t.best.method))},
+                 {"rms_error", t.best.rms_error},
+                 {"texels_per_pixel", t.best.texels_per_pixel},
+                 {"meets_tolerance", t.meets_tolerance}});
+        j["size_trials"] = trials;
         std::cout << j.dump(2) << "\n";
         return texkit_cli::kExitOk;
     }
@@ -122,13 +135,13 @@ int run_plan(const PlanArgs& a) {
                     m.max_error, model, m.texels_per_pixel, m.ns_per_pixel, m.finest_level,
                     m.meets_tolerance ? "yes" : "no");
     }
-    std::printf("%s %s (rms %s tolerance %g); ship the texture at %dx%d\n",
-                p.tolerance_met ? "recommended method:"
-                                : "no method meets the tolerance; most "
-                                  "accurate:",
-                std::string(texkit::to_string(p.recommended_method)).c_str(),
-                p.tolerance_met ? "<=" : ">", double(a.tolerance), p.recommended_width,
-                p.recommended_height);
+    for (const auto& t : p.size_trials)
+        std::printf("texture %dx%d: best %s, rms %.4g, %.1f texels/px%s\n", t.width,
+                    t.height, std::string(texkit::to_string(t.best.method)).c_str(),
+                    t.best.rms_error, t.best.texels_per_pixel,
+                    t.meets_tolerance ? " (meets the tolerance)" : "");
+    std::printf("%s: %s\n", p.tolerance_met ? "answer" : "no answer meets the tolerance",
+                p.verdict.c_str());
     return texkit_cli::kExitOk;
 }
 

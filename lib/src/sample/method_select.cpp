@@ -2,11 +2,11 @@
 // (texkit/sample/method_select.h).
 //
 // How the tables were measured: `texbench stability --error-model` runs
-// texkit::measure_error_model (tools/texbench/engine/stability.cpp) and prints these initialisers.
-// For every cell it samples 2000 footprints at random positions and orientations on a
-// 256^2 BroadbandTexture (repeat wrap, seed 7; a sum of 160 sinusoids, equal energy per
-// octave from 2.5 texels to 256, standard deviation 0.15) and takes the RMS difference
-// between each method's output and the exact box average over the footprint
+// texkit::measure_error_model (tools/texbench/engine/stability.cpp) and prints these
+// initialisers. For every cell it samples 2000 footprints at random positions and
+// orientations on a 256^2 BroadbandTexture (repeat wrap, seed 7; a sum of 160 sinusoids,
+// equal energy per octave from 2.5 texels to 256, standard deviation 0.15) and takes the
+// RMS difference between each method's output and the exact box average over the footprint
 // parallelogram (closed form per sinusoid), and the mean texels read. The footprint
 // has perpendicular axes: minor 2^(i-2) texels (rows, i = 0..7), major = minor * 2^j
 // (columns, j = 0..7). kAniso's third index e is the excess blur: P = 2^(j-e) probes
@@ -18,6 +18,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <limits>
+#include <memory>
 
 #include "texkit/sample/sampler.h"
 
@@ -221,88 +224,112 @@ inline int full_probes(const Pos& p, int max_probes) {
     return int(std::clamp(std::ceil(std::min(p.ratio, 1e9)), 1.0, double(max_probes)));
 }
 
+// Auto's price of one texel read in squared error, per squared tolerance (search()):
+// chosen so that the charted scenes' RMS error under auto lands at or under the
+// tolerance (tests/unit/test_scene_auto.cpp).
+constexpr double kLambdaPerTol2 = 0.05;
+constexpr double kTolScale = 1.0;
+constexpr bool kMeetsRule = false;
+
+// The choice table's cells: quarter-octave steps of a piecewise-linear log2 read
+// straight from a float's bits (exponent and the top two mantissa bits), so a lookup
+// is two float conversions, one division, two shifts and a load. Cell q (absolute,
+// q = 4 e + j) holds the values 2^e (1 + j/4) <= x < 2^e (1 + (j+1)/4); the table
+// stores search()'s choice at the cell's midpoint 2^e (1 + (j + 1/2)/4).
+inline int quarter_log2(float x) {
+    uint32_t b;
+    std::memcpy(&b, &x, sizeof b);
+    return int(b >> 21) - (127 << 2);  // x > 0 finite or +inf (huge)
+}
+
+inline double cell_mid(int q) {
+    const int e = q >= 0 ? q / 4 : -((-q + 3) / 4);  // floor(q / 4)
+    return std::ldexp(1 + ((q - 4 * e) + 0.5) / 4, e);
+}
+
+inline int cell_index(float x, int q_lo, int n) {
+    if (!(x > 0)) return 0;
+    return std::clamp(quarter_log2(x) - q_lo, 0, n - 1);
+}
+
 }  // namespace
+
+// Rows: minor axis 2^-2 .. 2^5 texels (the error tables' range), columns: ratio 1 ..
+// 2^8 (beyond the probe limit the choice no longer changes), magnification: major
+// 2^-4 .. 1; outside, the nearest cell.
+struct MethodSelector::Table {
+    static constexpr int kRowLo = 4 * -2, kRows = 4 * 7 + 1;
+    static constexpr int kColLo = 0, kCols = 4 * 8 + 1;
+    static constexpr int kMagLo = 4 * -4, kMags = 4 * 4;
+    MethodChoice minify[kRows][kCols];
+    MethodChoice magnify[kMags];
+};
 
 MethodSelector::MethodSelector(float tolerance, float max_aniso)
     : m_tol(std::isfinite(tolerance) && tolerance >= 0 ? tolerance : 0),
       m_max_aniso(std::isfinite(max_aniso) && max_aniso >= 1 ? max_aniso : 1),
-      m_max_probes(std::max(1, int(m_max_aniso))) {}
+      m_max_probes(std::max(1, int(m_max_aniso))) {
+    auto t = std::make_shared<Table>();
+    for (int i = 0; i < Table::kRows; ++i)
+        for (int j = 0; j < Table::kCols; ++j) {
+            const double minor = cell_mid(Table::kRowLo + i);
+            const double ratio = j == 0 ? 1.0 : cell_mid(Table::kColLo + j);
+            // A ratio cell straddling 1 holds 1 <= R < 1.25: take R = 1 exactly for
+            // j = 0 (isotropic footprints are the common case).
+            t->minify[i][j] = search(std::max(1.0 + 1e-9, minor * ratio), minor);
+        }
+    for (int k = 0; k < Table::kMags; ++k) {
+        const double major = std::min(1.0, cell_mid(Table::kMagLo + k));
+        t->magnify[k] = search(major, major);
+    }
+    m_table = std::move(t);
+}
 
 MethodChoice MethodSelector::choose(double major, double minor) const {
+    major = clean(major);
+    minor = std::min(clean(minor), major);
+    if (!(major > 1))
+        return m_table->magnify[cell_index(float(major), Table::kMagLo, Table::kMags)];
+    const int i = cell_index(float(minor), Table::kRowLo, Table::kRows);
+    const int j =
+        cell_index(float(major / std::max(minor, 1e-30)), Table::kColLo, Table::kCols);
+    return m_table->minify[i][j];
+}
+
+MethodChoice MethodSelector::search(double major, double minor) const {
     const Pos p = position(major, minor);
+    // The rule: the candidate minimising e^2 + lambda * texels with
+    // lambda = kLambdaPerTol2 * tolerance^2 (a Lagrangian choice: spend texels where they
+    // buy the most squared error, so that the scene's RMS error, the root of the mean of
+    // e^2, lands near the tolerance at the least total cost; a pixel whose error no
+    // candidate can bring under the tolerance does not take the most expensive one).
+    // Ties go to the cheaper candidate. tolerance 0: the most accurate.
+    const double tol = kTolScale * double(m_tol);
+    const double lambda = kLambdaPerTol2 * tol * tol;
+    MethodChoice best{SampleMethod::Trilinear, 1, 0, 0};
+    double best_j = std::numeric_limits<double>::infinity();
+    MethodChoice meets{SampleMethod::Trilinear, 0, 0, 0};  // probes 0: none yet
+    auto consider = [&](SampleMethod m, int probes, double e, double c) {
+        const double j = e * e + lambda * c;
+        if (j < best_j || (j == best_j && c < best.texels)) {
+            best_j = j;
+            best = {m, probes, float(e), float(c)};
+        }
+        if (e <= tol && (meets.probes == 0 || c < meets.texels))
+            meets = {m, probes, float(e), float(c)};
+    };
+    auto result = [&] { return kMeetsRule && meets.probes ? meets : best; };
     if (p.magnify) {
         const double pos = table_pos(p.log2_major, kMagLog2Lo, kMag);
-        const double eb = lerp1(kBilinearMag, kMag, pos),
-                     ec = lerp1(kBicubicMag, kMag, pos);
-        if (eb <= m_tol || eb <= ec) return {SampleMethod::Bilinear, 1, float(eb), 4};
-        return {SampleMethod::Bicubic, 1, float(ec), 16};
+        consider(SampleMethod::Bilinear, 1, lerp1(kBilinearMag, kMag, pos), 4);
+        consider(SampleMethod::Bicubic, 1, lerp1(kBicubicMag, kMag, pos), 16);
+        return result();
     }
-    const double et = lerp2(kTrilinear, p.pm, p.pr);
-    if (et <= m_tol) return {SampleMethod::Trilinear, 1, float(et), 8};
-
-    // The aniso table interpolated once at this (row, column): error against log2
-    // excess e = log2(R / P), piecewise linear in e between integer knots.
-    double row[kRatio];
-    {
-        const int i = std::min(int(p.pm), kMinor - 2), j = std::min(int(p.pr), kRatio - 2);
-        const double fi = p.pm - i, fj = p.pr - j;
-        const double w00 = (1 - fi) * (1 - fj), w01 = (1 - fi) * fj, w10 = fi * (1 - fj),
-                     w11 = fi * fj;
-        for (int e = 0; e < kRatio; ++e)
-            row[e] = w00 * kAniso[i][j][e] + w01 * kAniso[i][j + 1][e] +
-                     w10 * kAniso[i + 1][j][e] + w11 * kAniso[i + 1][j + 1][e];
-    }
-    auto err_at = [&](double pe) {
-        const int k = std::min(int(pe), kRatio - 2);
-        const double f = pe - k;
-        return row[k] * (1 - f) + row[k + 1] * f;
-    };
-    auto err_probes = [&](int probes) { return err_at(excess_pos(p, probes)); };
-
+    consider(SampleMethod::Trilinear, 1, lerp2(kTrilinear, p.pm, p.pr), 8);
     const int pfull = full_probes(p, m_max_probes);
-    const double ea_full = err_probes(pfull);
-    double ee = lerp2(kEwa, p.pm, p.pr);  // EWA, eccentricity bound as in ewa_error()
-    if (p.ratio > m_max_aniso) ee = std::max(ee, err_probes(m_max_probes));
-    if (ea_full <= m_tol) {
-        // The error grows with e: scan the knots upwards to the first one that misses
-        // the tolerance, solve on that linear piece for the largest e meeting it, then
-        // P = ceil(R / 2^e).
-        const double pe_max = excess_pos(p, 1);
-        double e_star = pe_max;
-        double prev = err_at(0);
-        if (prev > m_tol) {
-            e_star = 0;
-        } else {
-            for (int k = 1; k <= int(std::ceil(pe_max)); ++k) {
-                const double ek = std::min(double(k), pe_max);
-                const double err = err_at(ek);
-                if (err > m_tol) {
-                    const double e0 = k - 1;
-                    e_star = e0 + (ek - e0) * (m_tol - prev) / (err - prev);
-                    break;
-                }
-                prev = err;
-            }
-        }
-        int probes = int(std::clamp(
-            std::ceil(std::exp2(std::min(p.pr, double(kRatio - 1)) - e_star) - 1e-9), 1.0,
-            double(pfull)));
-        while (probes < pfull && err_probes(probes) > m_tol) ++probes;
-        if (probes == 1) return {SampleMethod::Trilinear, 1, float(et), 8};
-        const double ca = 8.0 * probes;
-        if (ee <= m_tol) {
-            const double ce = ewa_texels(p, m_max_aniso);
-            if (ce < ca) return {SampleMethod::Ewa, 1, float(ee), float(ce)};
-        }
-        return {SampleMethod::Aniso, probes, float(err_probes(probes)), float(ca)};
-    }
-    const double ce = ewa_texels(p, m_max_aniso);
-    if (ee <= m_tol) return {SampleMethod::Ewa, 1, float(ee), float(ce)};
-    // Nothing meets the tolerance: the most accurate candidate.
-    if (ee < ea_full || (ee == ea_full && ce < 8.0 * pfull))
-        return {SampleMethod::Ewa, 1, float(ee), float(ce)};
-    if (et <= ea_full || pfull == 1) return {SampleMethod::Trilinear, 1, float(et), 8};
-    return {SampleMethod::Aniso, pfull, float(ea_full), float(8 * pfull)};
+    for (int probes = 2; probes <= pfull; ++probes)
+        consider(SampleMethod::Aniso, probes, aniso_error(p, probes), 8.0 * probes);
+    return result();
 }
 
 double model_error(SampleMethod method, double major, double minor, int probes,

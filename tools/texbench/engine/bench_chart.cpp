@@ -15,9 +15,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "engine/scene.h"
 #include "texkit/core/color.h"
 #include "texkit/io/io.h"
-#include "engine/scene.h"
 
 namespace texkit {
 namespace {
@@ -120,6 +120,83 @@ double plotted_rmse(double r) {
     return std::max(r, 1e-7);
 }
 
+struct Box {
+    double x0, y0, x1, y1;
+    bool overlaps(const Box& o) const {
+        return x0 < o.x1 && o.x0 < x1 && y0 < o.y1 && o.y0 < y1;
+    }
+};
+
+// Where a label goes: its text origin (tx, ty), and whether a leader line joins it to
+// its point at (ax, ay) (the label's nearest corner).
+struct LabelSpot {
+    double tx = 0, ty = 0;
+    bool leader = false;
+    double ax = 0, ay = 0;
+};
+
+constexpr double kLabelFont = 10;
+
+// Greedy label placement: labels in order of the points' x, each at the first of a
+// ring of candidate offsets (nearest first, then 2x, 3x ... farther with a leader line)
+// whose box stays inside the plot and overlaps no point and no label placed before it.
+// The last resort (nothing free within 8 rings) is the nearest spot, overlapping.
+// Cost: O(n^2 * candidates) box tests, n the configurations (~30).
+std::vector<LabelSpot> place_labels(cairo_t* cr, const ChartReport& rep,
+                                    const std::vector<Box>& points, double pw, double ph) {
+    cairo_set_font_size(cr, kLabelFont);
+    const size_t n = rep.entries.size();
+    std::vector<size_t> order(n);
+    for (size_t i = 0; i < n; ++i) order[i] = i;
+    std::sort(order.begin(), order.end(),
+              [&](size_t a, size_t b) { return points[a].x0 < points[b].x0; });
+    const Box plot{kLeft, kTop, kLeft + pw, kTop + ph};
+    std::vector<Box> taken = points;
+    std::vector<LabelSpot> out(n);
+    // Directions (unit offsets of the label's anchor corner from the point centre).
+    const double dirs[8][2] = {{1, -1}, {1, 1},  {-1, -1}, {-1, 1},
+                               {1, 0},  {-1, 0}, {0, -1},  {0, 1}};
+    for (size_t i : order) {
+        cairo_text_extents_t te;
+        cairo_text_extents(cr, rep.entries[i].config.label.c_str(), &te);
+        const double w = te.x_advance + 2, h = kLabelFont + 2;
+        const double cx = 0.5 * (points[i].x0 + points[i].x1),
+                     cy = 0.5 * (points[i].y0 + points[i].y1);
+        bool placed = false;
+        Box first{};
+        LabelSpot first_spot;
+        for (int ring = 1; ring <= 8 && !placed; ++ring)
+            for (const auto& d : dirs) {
+                const double r = 7.0 * ring;
+                const double ax = cx + d[0] * r, ay = cy + d[1] * r;
+                // The box hangs off the anchor away from the point.
+                const double bx0 = d[0] > 0 ? ax : (d[0] < 0 ? ax - w : ax - w / 2);
+                const double by0 = d[1] > 0 ? ay : (d[1] < 0 ? ay - h : ay - h / 2);
+                const Box b{bx0, by0, bx0 + w, by0 + h};
+                LabelSpot sp{bx0 + 1, by0 + h - 3, ring > 1, ax, ay};
+                if (ring == 1 && &d == &dirs[0]) first = b, first_spot = sp;
+                if (b.x0 < plot.x0 || b.x1 > plot.x1 || b.y0 < plot.y0 || b.y1 > plot.y1)
+                    continue;
+                bool free = true;
+                for (const Box& t : taken)
+                    if (b.overlaps(t)) {
+                        free = false;
+                        break;
+                    }
+                if (!free) continue;
+                taken.push_back(b);
+                out[i] = sp;
+                placed = true;
+                break;
+            }
+        if (!placed) {
+            taken.push_back(first);
+            out[i] = first_spot;
+        }
+    }
+    return out;
+}
+
 void draw_chart(cairo_t* cr, const ChartReport& rep) {
     const double pw = kChartW - kLeft - kRight, ph = kChartH - kTop - kBottom;
     cairo_set_source_rgb(cr, 1, 1, 1);
@@ -128,7 +205,7 @@ void draw_chart(cairo_t* cr, const ChartReport& rep) {
 
     double xmin = 1e300, xmax = 0, ymin = 1e300, ymax = 0;
     for (const auto& e : rep.entries) {
-        const double x = std::max(e.ns_per_pixel_single, 1e-3);
+        const double x = std::max(e.texels_per_pixel, 1e-3);
         const double y = plotted_rmse(e.metrics.rmse);
         xmin = std::min(xmin, x);
         xmax = std::max(xmax, x);
@@ -175,7 +252,7 @@ void draw_chart(cairo_t* cr, const ChartReport& rep) {
     cairo_stroke(cr);
     cairo_set_font_size(cr, 13);
     cairo_move_to(cr, kLeft + pw / 2 - 150, kChartH - 18);
-    cairo_show_text(cr, "time per pixel, ns (median, 1 thread, log scale)");
+    cairo_show_text(cr, "cost: texels read per pixel (log scale; times in the table)");
     cairo_save(cr);
     cairo_move_to(cr, 22, kTop + ph / 2 + 110);
     cairo_rotate(cr, -kPi / 2);
@@ -185,20 +262,21 @@ void draw_chart(cairo_t* cr, const ChartReport& rep) {
     cairo_move_to(cr, kLeft, 30);
     const std::string title = "texbench chart: " + rep.scene_name + " (" +
                               std::to_string(rep.width) + "x" + std::to_string(rep.height) +
-                              ", reference: " + rep.reference + ")";
+                              ", reference: " + rep.reference + ", " +
+                              std::string(to_string(rep.pixel_filter)) + " pixel filter)";
     cairo_show_text(cr, title.c_str());
 
-    // The Pareto front, joined in order of time.
+    // The Pareto front, joined in order of cost.
     std::vector<const ChartEntry*> front;
     for (const auto& e : rep.entries)
         if (e.pareto) front.push_back(&e);
     std::sort(front.begin(), front.end(), [](const ChartEntry* a, const ChartEntry* b) {
-        return a->ns_per_pixel_single < b->ns_per_pixel_single;
+        return a->texels_per_pixel < b->texels_per_pixel;
     });
     cairo_set_source_rgb(cr, kFront[0], kFront[1], kFront[2]);
     cairo_set_line_width(cr, 2);
     for (size_t i = 0; i < front.size(); ++i) {
-        const double x = X(front[i]->ns_per_pixel_single), y = Y(front[i]->metrics.rmse);
+        const double x = X(front[i]->texels_per_pixel), y = Y(front[i]->metrics.rmse);
         if (i == 0)
             cairo_move_to(cr, x, y);
         else
@@ -207,17 +285,34 @@ void draw_chart(cairo_t* cr, const ChartReport& rep) {
     if (front.size() > 1) cairo_stroke(cr);
     cairo_new_path(cr);
 
-    // Points (one filled circle each) and labels.
-    cairo_set_font_size(cr, 10);
+    std::vector<Box> points;
     for (const auto& e : rep.entries) {
-        const double x = X(e.ns_per_pixel_single), y = Y(e.metrics.rmse);
+        const double x = X(e.texels_per_pixel), y = Y(e.metrics.rmse);
+        points.push_back({x - 6, y - 6, x + 6, y + 6});
+    }
+    const std::vector<LabelSpot> spots = place_labels(cr, rep, points, pw, ph);
+    // Leader lines (grey) from a point to a label placed away from it, then the points
+    // (one filled circle each: the only red/blue fills of the chart) and the labels.
+    cairo_set_line_width(cr, 0.7);
+    for (size_t i = 0; i < rep.entries.size(); ++i) {
+        if (!spots[i].leader) continue;
+        const Box& b = points[i];
+        cairo_set_source_rgb(cr, 0.55, 0.55, 0.55);
+        cairo_move_to(cr, 0.5 * (b.x0 + b.x1), 0.5 * (b.y0 + b.y1));
+        cairo_line_to(cr, spots[i].ax, spots[i].ay);
+        cairo_stroke(cr);
+    }
+    cairo_set_font_size(cr, kLabelFont);
+    for (size_t i = 0; i < rep.entries.size(); ++i) {
+        const ChartEntry& e = rep.entries[i];
+        const double x = X(e.texels_per_pixel), y = Y(e.metrics.rmse);
         const double* col = e.pareto ? kFront : kOther;
         cairo_set_source_rgb(cr, col[0], col[1], col[2]);
         cairo_new_path(cr);
         cairo_arc(cr, x, y, e.pareto ? 5.5 : 4.5, 0, 2 * kPi);
         cairo_fill(cr);
         cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
-        cairo_move_to(cr, x + 7, y - 5);
+        cairo_move_to(cr, spots[i].tx, spots[i].ty);
         cairo_show_text(cr, e.config.label.c_str());
     }
 }
@@ -282,7 +377,8 @@ std::string fmt_g(double v, int prec = 4) {
 std::string csv_text(const ChartReport& rep) {
     std::ostringstream os;
     os << "label,method,max_aniso,cubic,supersample,rmse,psnr_db,max_abs,ssim,"
-          "ns_per_pixel_1thread,ns_per_pixel_mt,texels_per_pixel,pareto\n";
+          "ns_per_pixel_1thread,ns_per_pixel_mt,texels_per_pixel,pareto,"
+          "ns_1thread_min,ns_1thread_max,ns_mt_min,ns_mt_max\n";
     for (const auto& e : rep.entries) {
         const auto& o = e.config.options;
         os << e.config.label << ',' << to_string(o.method) << ',' << o.max_aniso << ','
@@ -290,7 +386,9 @@ std::string csv_text(const ChartReport& rep) {
            << ',' << fmt_g(e.metrics.psnr, 8) << ',' << fmt_g(e.metrics.max_abs, 8) << ','
            << fmt_g(e.metrics.ssim, 8) << ',' << fmt_g(e.ns_per_pixel_single, 8) << ','
            << fmt_g(e.ns_per_pixel_multi, 8) << ',' << fmt_g(e.texels_per_pixel, 8) << ','
-           << (e.pareto ? 1 : 0) << '\n';
+           << (e.pareto ? 1 : 0) << ',' << fmt_g(e.ns_single_min, 8) << ','
+           << fmt_g(e.ns_single_max, 8) << ',' << fmt_g(e.ns_multi_min, 8) << ','
+           << fmt_g(e.ns_multi_max, 8) << '\n';
     }
     return os.str();
 }
@@ -364,10 +462,15 @@ std::string html_text(const ChartReport& rep) {
     h << "</div>\n<div id=\"main\">\n<p>Scene <b>" << html_escape(rep.scene_path)
       << "</b> (" << rep.scene_kind << "), " << rep.hit_pixels << " hit pixels, texture "
       << rep.texture_width << "x" << rep.texture_height << " (" << rep.texture_levels
-      << " levels). Times are medians of " << rep.repeats
-      << " runs, per hit pixel, on 1 and on " << rep.threads
+      << " levels). Reference: " << html_escape(rep.reference) << ", "
+      << to_string(rep.pixel_filter)
+      << " pixel filter. Cost is texels read per hit pixel (deterministic). Times are "
+         "medians of "
+      << rep.repeats << " runs after " << rep.warmup << " warm-up runs, per hit pixel, "
+      << "[min, max] beside them, on 1 and on " << rep.threads
       << " threads; wall-clock, so they depend on the machine's load. Red rows: the "
-         "Pareto front (no configuration is both faster and more accurate).</p>\n"
+         "Pareto front in cost and RMSE (no configuration is both cheaper and more "
+         "accurate).</p>\n"
       << "<table><tr><th>configuration</th><th>RMSE</th><th>PSNR dB</th><th>max err</th>"
          "<th>SSIM</th><th>ns/px 1T</th><th>ns/px "
       << rep.threads << "T</th><th>texels/px</th></tr>\n";
@@ -376,8 +479,24 @@ std::string html_text(const ChartReport& rep) {
           << html_escape(e.config.label) << "</td><td>" << fmt_g(e.metrics.rmse)
           << "</td><td>" << fmt_g(e.metrics.psnr) << "</td><td>" << fmt_g(e.metrics.max_abs)
           << "</td><td>" << fmt_g(e.metrics.ssim) << "</td><td>"
-          << fmt_g(e.ns_per_pixel_single) << "</td><td>" << fmt_g(e.ns_per_pixel_multi)
-          << "</td><td>" << fmt_g(e.texels_per_pixel) << "</td></tr>\n";
+          << fmt_g(e.ns_per_pixel_single) << " [" << fmt_g(e.ns_single_min, 3) << ", "
+          << fmt_g(e.ns_single_max, 3) << "]</td><td>" << fmt_g(e.ns_per_pixel_multi)
+          << " [" << fmt_g(e.ns_multi_min, 3) << ", " << fmt_g(e.ns_multi_max, 3)
+          << "]</td><td>" << fmt_g(e.texels_per_pixel) << "</td></tr>\n";
+    h << "</table>\n<p>Auto against the fixed configurations, per tolerance:</p>"
+         "<table><tr><th>tolerance</th><th>auto RMSE</th><th>auto texels/px</th>"
+         "<th>cheapest fixed that meets it</th><th>its texels/px</th><th>auto is the "
+         "least</th></tr>\n";
+    for (const auto& e : rep.entries) {
+        if (e.config.options.method != SampleMethod::Auto) continue;
+        const AutoFrontCheck c = check_auto_front(rep, e.config.options.tolerance);
+        h << "<tr><td>" << fmt_g(c.tolerance) << "</td><td>" << fmt_g(e.metrics.rmse)
+          << "</td><td>" << fmt_g(e.texels_per_pixel) << "</td><td>"
+          << (c.cheapest_fixed ? html_escape(c.cheapest_fixed->config.label) : "none")
+          << "</td><td>"
+          << (c.cheapest_fixed ? fmt_g(c.cheapest_fixed->texels_per_pixel) : "-")
+          << "</td><td>" << (c.ok ? "yes" : "no") << "</td></tr>\n";
+    }
     h << "</table>\n<p>Each image beside its error heat map (max abs error per pixel, "
          "black = 0, yellow-white = "
       << fmt_g(rep.heatmap_scale) << " or more; grey = not counted).</p>\n"
@@ -394,7 +513,8 @@ std::string html_text(const ChartReport& rep) {
 
 }  // namespace
 
-std::vector<ChartConfig> chart_configurations(WrapMode wrap_s, WrapMode wrap_t) {
+std::vector<ChartConfig> chart_configurations(WrapMode wrap_s, WrapMode wrap_t,
+                                              const std::vector<float>& auto_tolerances) {
     std::vector<ChartConfig> out;
     for (SampleMethod m : all_sample_methods()) {
         SampleOptions o;
@@ -411,6 +531,11 @@ std::vector<ChartConfig> chart_configurations(WrapMode wrap_s, WrapMode wrap_t) 
             for (CubicKernel k : all_cubic_kernels()) {
                 o.cubic = k;
                 out.push_back({name + ":" + std::string(to_string(k)), o});
+            }
+        } else if (m == SampleMethod::Auto) {
+            for (float t : auto_tolerances) {
+                o.tolerance = t;
+                out.push_back({auto_label(t), o});
             }
         } else if (m == SampleMethod::Supersample) {
             for (int n : {2, 4, 8, 16}) {
@@ -434,8 +559,8 @@ void mark_pareto_front(std::vector<ChartEntry>& entries) {
         for (const auto& o : entries) {
             if (&o == &e) continue;
             const bool dominates =
-                (o.ns_per_pixel_single <= e.ns_per_pixel_single && rmse(o) < rmse(e)) ||
-                (o.ns_per_pixel_single < e.ns_per_pixel_single && rmse(o) <= rmse(e));
+                (o.texels_per_pixel <= e.texels_per_pixel && rmse(o) < rmse(e)) ||
+                (o.texels_per_pixel < e.texels_per_pixel && rmse(o) <= rmse(e));
             if (dominates) {
                 e.pareto = false;
                 break;
@@ -460,8 +585,11 @@ std::string chart_report_json(const ChartReport& rep) {
     for (const auto& [spp, e] : rep.convergence)
         conv.push_back({{"samples_per_pixel", spp}, {"rmse_vs_analytic", num(e)}});
     j["reference"]["convergence"] = conv;
+    j["reference"]["pixel_filter"] = std::string(to_string(rep.pixel_filter));
     j["threads"] = rep.threads;
     j["repeats"] = rep.repeats;
+    j["warmup"] = rep.warmup;
+    j["timed"] = rep.timed;
     j["heatmap_scale"] = num(rep.heatmap_scale);
     j["total_seconds"] = num(rep.total_seconds);
     json methods = json::array();
@@ -479,6 +607,10 @@ std::string chart_report_json(const ChartReport& rep) {
                            {"ssim", num(e.metrics.ssim)},
                            {"ns_per_pixel_1thread", num(e.ns_per_pixel_single)},
                            {"ns_per_pixel_mt", num(e.ns_per_pixel_multi)},
+                           {"ns_per_pixel_1thread_min", num(e.ns_single_min)},
+                           {"ns_per_pixel_1thread_max", num(e.ns_single_max)},
+                           {"ns_per_pixel_mt_min", num(e.ns_multi_min)},
+                           {"ns_per_pixel_mt_max", num(e.ns_multi_max)},
                            {"texels_per_pixel", num(e.texels_per_pixel)},
                            {"pareto", e.pareto},
                            {"image_png", e.image_png},
@@ -486,27 +618,263 @@ std::string chart_report_json(const ChartReport& rep) {
                            {"heatmap_png", e.heatmap_png}});
     }
     j["methods"] = methods;
+    json fronts = json::array();
+    for (const auto& e : rep.entries) {
+        if (e.config.options.method != SampleMethod::Auto) continue;
+        const AutoFrontCheck c = check_auto_front(rep, e.config.options.tolerance);
+        fronts.push_back(
+            {{"tolerance", c.tolerance},
+             {"auto", e.config.label},
+             {"auto_meets", c.auto_meets},
+             {"cheapest_fixed",
+              c.cheapest_fixed ? json(c.cheapest_fixed->config.label) : json(nullptr)},
+             {"ok", c.ok}});
+    }
+    j["auto_front"] = fronts;
     return j.dump(2);
+}
+
+namespace {
+
+// What every configuration is rendered from: the scene, its texture with the
+// structures the methods read, the traced pixels and their hit mask.
+struct ChartScene {
+    Scene scene;
+    SamplerTexture tex;
+    std::vector<ScenePixel> pixels;
+    std::vector<uint8_t> mask;
+    uint64_t hits = 0;
+};
+
+Status check_chart_options(const ChartOptions& opt) {
+    if (opt.repeats < 1 || opt.repeats > 1000)
+        return {ErrorCode::InvalidArgument, "repeats must be in [1, 1000]"};
+    if (opt.warmup < 0 || opt.warmup > 1000)
+        return {ErrorCode::InvalidArgument, "warm-up runs must be in [0, 1000]"};
+    if ((opt.width > 0) != (opt.height > 0) || opt.width < 0 || opt.height < 0 ||
+        opt.width > 16384 || opt.height > 16384)
+        return {ErrorCode::InvalidArgument, "size must be WxH, each in [1, 16384]"};
+    if (opt.reference_spp < (opt.allow_low_spp ? 1 : 512) || opt.reference_spp > 65536)
+        return {ErrorCode::InvalidArgument,
+                "reference samples per pixel must be in [512, 65536]"};
+    for (float t : opt.auto_tolerances)
+        if (!(t > 0 && t <= 1))
+            return {ErrorCode::InvalidArgument, "auto tolerances must be in (0, 1]"};
+    return {};
+}
+
+// Loads the scene (size overridden by the options), its texture (mip chain, rip-map,
+// SAT) and traces it.
+Result<ChartScene> load_chart_scene(const std::string& scene_path, const ChartOptions& opt,
+                                    const Executor& mt) {
+    auto scene_r = load_scene(scene_path);
+    if (!scene_r) return scene_r.status();
+    ChartScene cs;
+    cs.scene = std::move(scene_r.value());
+    if (opt.width > 0) {
+        cs.scene.width = opt.width;
+        cs.scene.height = opt.height;
+    }
+    auto tex_img = load_scene_texture(cs.scene);
+    if (!tex_img) return tex_img.status();
+    cs.tex = SamplerTexture::from_image(std::move(tex_img.value()));
+    MipmapOptions mo;
+    mo.wrap_s = cs.scene.texture.wrap_s;
+    mo.wrap_t = cs.scene.texture.wrap_t;
+    for (SampleMethod m :
+         {SampleMethod::Trilinear, SampleMethod::Ripmap, SampleMethod::Sat})
+        if (Status s = cs.tex.prepare(m, mo, mt); !s) return s;
+    auto px_r = trace_scene(cs.scene, mt);
+    if (!px_r) return px_r.status();
+    cs.pixels = std::move(px_r.value());
+    cs.mask.resize(cs.pixels.size());
+    for (size_t k = 0; k < cs.pixels.size(); ++k) {
+        cs.mask[k] = cs.pixels[k].hit ? 1 : 0;
+        cs.hits += cs.mask[k];
+    }
+    if (cs.hits == 0)
+        return Error{ErrorCode::InvalidArgument,
+                     scene_path + ": no pixel of the scene hits the object"};
+    return cs;
+}
+
+// The reference under the chosen pixel filter and, where the analytic one exists, the
+// supersampled one's convergence towards it (box filter only: the analytic one is box).
+Result<Image> chart_reference(const ChartScene& cs, const ChartOptions& opt,
+                              const Executor& mt, ChartReport* rep) {
+    const auto t0 = std::chrono::steady_clock::now();
+    Image reference;
+    rep->pixel_filter = opt.pixel_filter;
+    if (has_analytic_reference(cs.scene) && opt.pixel_filter == PixelFilter::Box) {
+        auto r = analytic_reference(cs.scene, cs.pixels, mt);
+        if (!r) return r.status();
+        reference = std::move(r.value());
+        rep->reference = "analytic";
+    } else {
+        // The continuous checkerboard where there is one, else the texture.
+        const SamplerTexture* t = cs.scene.texture.checkerboard ? nullptr : &cs.tex;
+        auto r =
+            supersampled_reference(cs.scene, t, opt.reference_spp, mt, 0, opt.pixel_filter);
+        if (!r) return r.status();
+        reference = std::move(r.value());
+        rep->reference = "supersampled";
+        const int n = int(std::ceil(std::sqrt(double(opt.reference_spp)) - 1e-9));
+        rep->reference_spp = n * n;
+    }
+    rep->reference_seconds = seconds_since(t0);
+    if (rep->reference == "analytic")
+        for (int spp : opt.convergence_spp) {
+            auto ss = supersampled_reference(cs.scene, nullptr, spp, mt);
+            if (!ss) return ss.status();
+            auto m = compare_images(ss->cview(), reference.cview(), cs.mask);
+            if (!m) return m.status();
+            const int n = int(std::ceil(std::sqrt(double(spp)) - 1e-9));
+            rep->convergence.push_back({n * n, m->rmse});
+        }
+    return reference;
+}
+
+// ns per hit pixel of `runs` timed renders after `warmup` untimed ones: median, min, max.
+Status time_config(const ChartScene& cs, const SampleOptions& so, const Executor& ex,
+                   int warmup, int runs, double* med, double* lo, double* hi) {
+    std::vector<double> t;
+    RenderStats stats;
+    for (int r = 0; r < warmup + runs; ++r) {
+        auto out = render_scene(cs.scene, cs.pixels, cs.tex, so, ex, &stats);
+        if (!out) return out.status();
+        if (r >= warmup) t.push_back(stats.seconds * 1e9 / double(cs.hits));
+    }
+    *med = median(t);
+    *lo = *std::min_element(t.begin(), t.end());
+    *hi = *std::max_element(t.begin(), t.end());
+    return {};
+}
+
+// One configuration: rendered once (image, texels read, errors), then timed.
+Result<ChartEntry> measure_config(const ChartScene& cs, const ChartConfig& cfg,
+                                  const Image& reference, const ChartOptions& opt,
+                                  const Executor& st, const Executor& mt, Image* img) {
+    ChartEntry e;
+    e.config = cfg;
+    RenderStats stats;
+    auto out = render_scene(cs.scene, cs.pixels, cs.tex, cfg.options, st, &stats);
+    if (!out) return out.status();
+    *img = std::move(out.value());
+    e.texels_per_pixel = double(stats.texels_read) / double(cs.hits);
+    auto m = compare_images(img->cview(), reference.cview(), cs.mask);
+    if (!m) return m.status();
+    e.metrics = m.value();
+    if (opt.timing) {
+        if (Status s =
+                time_config(cs, cfg.options, st, opt.warmup, opt.repeats,
+                            &e.ns_per_pixel_single, &e.ns_single_min, &e.ns_single_max);
+            !s)
+            return s;
+        if (Status s = time_config(cs, cfg.options, mt, opt.warmup, opt.repeats,
+                                   &e.ns_per_pixel_multi, &e.ns_multi_min, &e.ns_multi_max);
+            !s)
+            return s;
+    }
+    const std::string stem = "img_" + file_label(cfg.label);
+    e.image_exr = stem + ".exr";
+    e.image_png = stem + ".png";
+    e.heatmap_png = "err_" + file_label(cfg.label) + ".png";
+    return e;
+}
+
+// measure_chart's work; `images` (may be null) receives each configuration's render.
+Result<ChartReport> measure(const std::string& scene_path, const ChartOptions& opt,
+                            ChartScene* cs_out, Image* ref_out,
+                            std::vector<Image>* images) {
+    const auto t_start = std::chrono::steady_clock::now();
+    if (Status s = check_chart_options(opt); !s) return s;
+    auto progress = [&](float f) { return !opt.progress || opt.progress(f); };
+    Executor mt(opt.threads), st(1);
+    auto cs_r = load_chart_scene(scene_path, opt, mt);
+    if (!cs_r) return cs_r.status();
+    ChartScene& cs = cs_r.value();
+    ChartReport rep;
+    rep.scene_path = scene_path;
+    rep.scene_name = cs.scene.name;
+    rep.scene_kind = std::string(to_string(cs.scene.kind));
+    rep.width = cs.scene.width;
+    rep.height = cs.scene.height;
+    rep.hit_pixels = cs.hits;
+    rep.texture_width = cs.tex.width();
+    rep.texture_height = cs.tex.height();
+    rep.texture_levels = cs.tex.mip_levels();
+    rep.threads = mt.threads();
+    rep.repeats = opt.timing ? opt.repeats : 0;
+    rep.warmup = opt.timing ? opt.warmup : 0;
+    rep.timed = opt.timing;
+
+    const auto configs = chart_configurations(cs.scene.texture.wrap_s,
+                                              cs.scene.texture.wrap_t, opt.auto_tolerances);
+    const double total_steps = double(configs.size()) + 2;
+    if (!progress(0)) return Error{ErrorCode::Cancelled, "cancelled"};
+    auto reference = chart_reference(cs, opt, mt, &rep);
+    if (!reference) return reference.status();
+    if (!progress(float(1 / total_steps))) return Error{ErrorCode::Cancelled, "cancelled"};
+    for (size_t ci = 0; ci < configs.size(); ++ci) {
+        Image img;
+        auto e = measure_config(cs, configs[ci], reference.value(), opt, st, mt, &img);
+        if (!e) return e.status();
+        rep.entries.push_back(std::move(e.value()));
+        if (images) images->push_back(std::move(img));
+        if (!progress(float((ci + 2) / total_steps)))
+            return Error{ErrorCode::Cancelled, "cancelled"};
+    }
+    mark_pareto_front(rep.entries);
+    rep.total_seconds = seconds_since(t_start);
+    if (ref_out) *ref_out = std::move(reference.value());
+    if (cs_out) *cs_out = std::move(cs);
+    return rep;
+}
+
+// Every file of the header's list.
+Status write_chart_outputs(const fs::path& dir, ChartReport& rep, const ChartScene& cs,
+                           const Image& reference, const std::vector<Image>& images) {
+    if (Status s = write_pair(dir, "reference", reference.cview()); !s) return s;
+    for (size_t i = 0; i < rep.entries.size(); ++i)
+        if (Status s = write_pair(dir, "img_" + file_label(rep.entries[i].config.label),
+                                  images[i].cview());
+            !s)
+            return s;
+    // Heat maps on one common scale.
+    rep.heatmap_scale = 1.0 / 255;
+    for (const auto& e : rep.entries)
+        if (std::isfinite(e.metrics.max_abs))
+            rep.heatmap_scale = std::max(rep.heatmap_scale, e.metrics.max_abs);
+    for (size_t i = 0; i < rep.entries.size(); ++i) {
+        auto hm =
+            error_heatmap(images[i].cview(), reference.cview(), cs.mask, rep.heatmap_scale);
+        if (!hm) return hm.status();
+        if (Status s = write_png((dir / rep.entries[i].heatmap_png).string(), hm->cview());
+            !s)
+            return s;
+    }
+    for (bool rounded : {false, true}) {
+        Image d = mip_level_image(cs.scene, cs.pixels, cs.tex.width(), cs.tex.height(),
+                                  cs.tex.mip_levels(), rounded);
+        const char* name = rounded ? "mip_level_rounded.png" : "mip_level_continuous.png";
+        if (Status s = write_png((dir / name).string(), d.cview()); !s) return s;
+    }
+    if (Status s = write_chart_files(dir, rep); !s) return s;
+    if (Status s = write_text(dir / "results.csv", csv_text(rep)); !s) return s;
+    if (Status s = write_text(dir / "results.json", chart_report_json(rep)); !s) return s;
+    return write_text(dir / "index.html", html_text(rep));
+}
+
+}  // namespace
+
+Result<ChartReport> measure_chart(const std::string& scene_path, const ChartOptions& opt) {
+    return measure(scene_path, opt, nullptr, nullptr, nullptr);
 }
 
 Result<ChartReport> run_chart(const std::string& scene_path, const std::string& out_dir,
                               const ChartOptions& opt) {
     const auto t_start = std::chrono::steady_clock::now();
-    if (opt.repeats < 1 || opt.repeats > 1000)
-        return Error{ErrorCode::InvalidArgument, "repeats must be in [1, 1000]"};
-    if ((opt.width > 0) != (opt.height > 0) || opt.width < 0 || opt.height < 0 ||
-        opt.width > 16384 || opt.height > 16384)
-        return Error{ErrorCode::InvalidArgument, "size must be WxH, each in [1, 16384]"};
-    if (opt.reference_spp < (opt.allow_low_spp ? 1 : 512) || opt.reference_spp > 65536)
-        return Error{ErrorCode::InvalidArgument,
-                     "reference samples per pixel must be in [512, 65536]"};
-    auto scene_r = load_scene(scene_path);
-    if (!scene_r) return scene_r.status();
-    Scene scene = std::move(scene_r.value());
-    if (opt.width > 0) {
-        scene.width = opt.width;
-        scene.height = opt.height;
-    }
+    if (Status s = check_chart_options(opt); !s) return s;
     const fs::path dir(out_dir);
     {
         std::error_code ec;
@@ -516,141 +884,44 @@ Result<ChartReport> run_chart(const std::string& scene_path, const std::string& 
                          out_dir + ": cannot create the output directory"};
         if (Status s = check_output_path((dir / "index.png").string()); !s) return s;
     }
-    auto progress = [&](float f) { return !opt.progress || opt.progress(f); };
-
-    Executor mt(opt.threads), st(1);
-    auto tex_img = load_scene_texture(scene);
-    if (!tex_img) return tex_img.status();
-    SamplerTexture tex = SamplerTexture::from_image(std::move(tex_img.value()));
-    MipmapOptions mo;
-    mo.wrap_s = scene.texture.wrap_s;
-    mo.wrap_t = scene.texture.wrap_t;
-    for (SampleMethod m :
-         {SampleMethod::Trilinear, SampleMethod::Ripmap, SampleMethod::Sat})
-        if (Status s = tex.prepare(m, mo, mt); !s) return s;
-
-    auto px_r = trace_scene(scene, mt);
-    if (!px_r) return px_r.status();
-    const std::vector<ScenePixel>& pixels = px_r.value();
-    std::vector<uint8_t> mask(pixels.size());
-    ChartReport rep;
-    for (size_t k = 0; k < pixels.size(); ++k) {
-        mask[k] = pixels[k].hit ? 1 : 0;
-        rep.hit_pixels += mask[k];
-    }
-    if (rep.hit_pixels == 0)
-        return Error{ErrorCode::InvalidArgument,
-                     scene_path + ": no pixel of the scene hits the object"};
-    rep.scene_path = scene_path;
-    rep.scene_name = scene.name;
-    rep.scene_kind = std::string(to_string(scene.kind));
-    rep.width = scene.width;
-    rep.height = scene.height;
-    rep.texture_width = tex.width();
-    rep.texture_height = tex.height();
-    rep.texture_levels = tex.mip_levels();
-    rep.threads = mt.threads();
-    rep.repeats = opt.repeats;
-
-    // The reference (and, where the analytic one exists, the supersampled one's
-    // convergence towards it).
-    const auto configs = chart_configurations(scene.texture.wrap_s, scene.texture.wrap_t);
-    const double total_steps = double(configs.size()) + 2;
-    if (!progress(0)) return Error{ErrorCode::Cancelled, "cancelled"};
+    ChartScene cs;
     Image reference;
-    {
-        const auto t0 = std::chrono::steady_clock::now();
-        if (has_analytic_reference(scene)) {
-            auto r = analytic_reference(scene, pixels, mt);
-            if (!r) return r.status();
-            reference = std::move(r.value());
-            rep.reference = "analytic";
-        } else {
-            auto r = supersampled_reference(scene, &tex, opt.reference_spp, mt);
-            if (!r) return r.status();
-            reference = std::move(r.value());
-            rep.reference = "supersampled";
-            const int n = int(std::ceil(std::sqrt(double(opt.reference_spp)) - 1e-9));
-            rep.reference_spp = n * n;
-        }
-        rep.reference_seconds = seconds_since(t0);
-        if (rep.reference == "analytic")
-            for (int spp : opt.convergence_spp) {
-                auto ss = supersampled_reference(scene, nullptr, spp, mt);
-                if (!ss) return ss.status();
-                auto m = compare_images(ss->cview(), reference.cview(), mask);
-                if (!m) return m.status();
-                const int n = int(std::ceil(std::sqrt(double(spp)) - 1e-9));
-                rep.convergence.push_back({n * n, m->rmse});
-            }
-        if (Status s = write_pair(dir, "reference", reference.cview()); !s) return s;
-    }
-    if (!progress(float(1 / total_steps))) return Error{ErrorCode::Cancelled, "cancelled"};
-
     std::vector<Image> images;
-    const double hits = double(rep.hit_pixels);
-    for (size_t ci = 0; ci < configs.size(); ++ci) {
-        ChartEntry e;
-        e.config = configs[ci];
-        Image img;
-        std::vector<double> t1, tn;
-        RenderStats stats;
-        for (int r = 0; r < opt.repeats; ++r) {
-            auto out = render_scene(scene, pixels, tex, e.config.options, st, &stats);
-            if (!out) return out.status();
-            t1.push_back(stats.seconds);
-            if (r == 0) img = std::move(out.value());
-        }
-        e.texels_per_pixel = double(stats.texels_read) / hits;
-        for (int r = 0; r < opt.repeats; ++r) {
-            auto out = render_scene(scene, pixels, tex, e.config.options, mt, &stats);
-            if (!out) return out.status();
-            tn.push_back(stats.seconds);
-        }
-        e.ns_per_pixel_single = median(t1) * 1e9 / hits;
-        e.ns_per_pixel_multi = median(tn) * 1e9 / hits;
-        auto m = compare_images(img.cview(), reference.cview(), mask);
-        if (!m) return m.status();
-        e.metrics = m.value();
-        const std::string stem = "img_" + file_label(e.config.label);
-        e.image_exr = stem + ".exr";
-        e.image_png = stem + ".png";
-        e.heatmap_png = "err_" + file_label(e.config.label) + ".png";
-        if (Status s = write_pair(dir, stem, img.cview()); !s) return s;
-        rep.entries.push_back(std::move(e));
-        images.push_back(std::move(img));
-        if (!progress(float((ci + 2) / total_steps)))
-            return Error{ErrorCode::Cancelled, "cancelled"};
-    }
-
-    // Heat maps on one common scale.
-    rep.heatmap_scale = 1.0 / 255;
-    for (const auto& e : rep.entries)
-        if (std::isfinite(e.metrics.max_abs))
-            rep.heatmap_scale = std::max(rep.heatmap_scale, e.metrics.max_abs);
-    for (size_t i = 0; i < rep.entries.size(); ++i) {
-        auto hm =
-            error_heatmap(images[i].cview(), reference.cview(), mask, rep.heatmap_scale);
-        if (!hm) return hm.status();
-        if (Status s = write_png((dir / rep.entries[i].heatmap_png).string(), hm->cview());
-            !s)
-            return s;
-    }
-    for (bool rounded : {false, true}) {
-        Image d = mip_level_image(scene, pixels, tex.width(), tex.height(),
-                                  tex.mip_levels(), rounded);
-        const char* name = rounded ? "mip_level_rounded.png" : "mip_level_continuous.png";
-        if (Status s = write_png((dir / name).string(), d.cview()); !s) return s;
-    }
-
-    mark_pareto_front(rep.entries);
-    rep.total_seconds = seconds_since(t_start);
-    if (Status s = write_chart_files(dir, rep); !s) return s;
-    if (Status s = write_text(dir / "results.csv", csv_text(rep)); !s) return s;
-    if (Status s = write_text(dir / "results.json", chart_report_json(rep)); !s) return s;
-    if (Status s = write_text(dir / "index.html", html_text(rep)); !s) return s;
-    progress(1);
+    auto rep = measure(scene_path, opt, &cs, &reference, &images);
+    if (!rep) return rep.status();
+    rep->total_seconds = seconds_since(t_start);
+    if (Status s = write_chart_outputs(dir, rep.value(), cs, reference, images); !s)
+        return s;
+    if (opt.progress) opt.progress(1);
     return rep;
+}
+
+std::string auto_label(double tolerance) {
+    std::ostringstream os;
+    os << "auto:" << tolerance;
+    return os.str();
+}
+
+AutoFrontCheck check_auto_front(const ChartReport& rep, double tol) {
+    AutoFrontCheck c;
+    c.tolerance = tol;
+    const std::string label = auto_label(tol);
+    for (const auto& e : rep.entries) {
+        if (e.config.options.method == SampleMethod::Auto) {
+            if (e.config.label == label) c.auto_entry = &e;
+            continue;
+        }
+        // Supersampling is the reference's own estimator (REFERENCE.md: the ground
+        // truth, not a method; plan_scene leaves it out too).
+        if (e.config.options.method == SampleMethod::Supersample) continue;
+        if (!(e.metrics.rmse <= tol)) continue;
+        if (!c.cheapest_fixed || e.texels_per_pixel < c.cheapest_fixed->texels_per_pixel)
+            c.cheapest_fixed = &e;
+    }
+    c.auto_meets = c.auto_entry && c.auto_entry->metrics.rmse <= tol;
+    c.ok = !c.cheapest_fixed || (c.auto_meets && c.auto_entry->texels_per_pixel <=
+                                                     c.cheapest_fixed->texels_per_pixel);
+    return c;
 }
 
 }  // namespace texkit

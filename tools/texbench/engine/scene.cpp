@@ -119,6 +119,25 @@ Status get_wrap(const json& obj, const char* name, const std::string& key, WrapM
     return {};
 }
 
+// "plane.extent": [x0, z0, x1, z1], finite, x0 < x1 and z0 < z1.
+Status get_extent(const json& pl, Scene* sc) {
+    if (!pl.contains("extent")) return {};
+    const json& v = pl["extent"];
+    if (!v.is_array() || v.size() != 4)
+        return key_error("plane.extent", "must be an array of 4 numbers [x0, z0, x1, z1]");
+    std::array<double, 4> e{};
+    for (size_t i = 0; i < 4; ++i) {
+        if (!v[i].is_number() || !std::isfinite(v[i].get<double>()))
+            return key_error("plane.extent", "must be 4 finite numbers");
+        e[i] = v[i].get<double>();
+    }
+    if (!(e[0] < e[2]) || !(e[1] < e[3]))
+        return key_error("plane.extent", "needs x0 < x1 and z0 < z1");
+    sc->bounded = true;
+    sc->extent = e;
+    return {};
+}
+
 Status get_object(const json& obj, const char* name, const std::string& key,
                   const json** out) {
     *out = nullptr;
@@ -214,10 +233,13 @@ Status parse_into(const json& j, const std::string& base_dir, Scene* sc) {
     TK_TRY(get_object(j, "plane", "plane", &pl));
     if (pl) {
         if (sc->kind != SceneKind::Plane) return key_error("plane", "only for kind plane");
-        TK_TRY(check_keys(*pl, "plane.", {"height", "uv_scale"}));
+        TK_TRY(check_keys(*pl, "plane.", {"height", "uv_scale", "uv_rotation", "extent"}));
         TK_TRY(
             get_number(*pl, "height", "plane.height", -1e6, 1e6, false, &sc->plane_height));
         TK_TRY(get_number(*pl, "uv_scale", "plane.uv_scale", 0, 1e6, true, &sc->uv_scale));
+        TK_TRY(get_number(*pl, "uv_rotation", "plane.uv_rotation", -360, 360, false,
+                          &sc->uv_rotation));
+        TK_TRY(get_extent(*pl, sc));
     }
     const json* sp = nullptr;
     TK_TRY(get_object(j, "sphere", "sphere", &sp));
@@ -323,11 +345,18 @@ ScenePixel trace_ray(const Scene& s, const CameraBasis& b, const RayDiff& ray) {
         const double ty = -t * ray.ddy.y / d.y;
         const V3 px_ = t * ray.ddx + tx * d;
         const V3 py_ = t * ray.ddy + ty * d;
+        if (s.bounded && !(p.x >= s.extent[0] && p.x <= s.extent[2] && p.z >= s.extent[1] &&
+                           p.z <= s.extent[3]))
+            return px;  // outside the quad
+        // (u, v) = uv_scale R (x, z), R the rotation by uv_rotation; the derivatives
+        // transform the same way (the map is linear).
+        const double a = s.uv_rotation * kPi / 180;
+        const double c = s.uv_scale * std::cos(a), sn = s.uv_scale * std::sin(a);
         px.hit = true;
-        px.u = s.uv_scale * p.x;
-        px.v = s.uv_scale * p.z;
-        px.fp = {s.uv_scale * px_.x, s.uv_scale * px_.z, s.uv_scale * py_.x,
-                 s.uv_scale * py_.z};
+        px.u = c * p.x + sn * p.z;
+        px.v = c * p.z - sn * p.x;
+        px.fp = {c * px_.x + sn * px_.z, c * px_.z - sn * px_.x, c * py_.x + sn * py_.z,
+                 c * py_.z - sn * py_.x};
         return px;
     }
     // Sphere: |o + t d - c|^2 = R^2 with |d| = 1: t = -b -+ sqrt(b^2 - (|oc|^2 - R^2)).
@@ -616,9 +645,19 @@ Result<Image> analytic_reference(const Scene& scene, const std::vector<ScenePixe
     return img;
 }
 
+std::string_view to_string(PixelFilter f) {
+    return f == PixelFilter::Box ? "box" : "gaussian";
+}
+
+std::optional<PixelFilter> parse_pixel_filter(std::string_view name) {
+    if (name == "box") return PixelFilter::Box;
+    if (name == "gaussian") return PixelFilter::Gaussian;
+    return std::nullopt;
+}
+
 Result<Image> supersampled_reference(const Scene& scene, const SamplerTexture* texture,
                                      int samples_per_pixel, const Executor& exec,
-                                     uint32_t seed) {
+                                     uint32_t seed, PixelFilter filter) {
     if (samples_per_pixel < 1 || samples_per_pixel > 65536)
         return Error{ErrorCode::InvalidArgument,
                      "supersampled_reference: samples per pixel must be in [1, 65536]"};
@@ -642,6 +681,12 @@ Result<Image> supersampled_reference(const Scene& scene, const SamplerTexture* t
     ImageView out = img->view();
     const int n = int(std::ceil(std::sqrt(double(samples_per_pixel)) - 1e-9));
     const CameraBasis b = camera_basis(scene);
+    // Box: the strata cover the pixel square, equal weights. Gaussian: they cover the
+    // square of side 2 kGaussRadius around the pixel centre, weighted by
+    // exp(-r^2 / (2 kGaussSigma^2)) (r in pixels) and normalised by the weights' sum.
+    const bool gauss = filter == PixelFilter::Gaussian;
+    const double span = gauss ? 2 * kGaussRadius : 1.0,
+                 off = gauss ? 0.5 - kGaussRadius : 0;
     exec.parallel_for(0, size_t(scene.height), 1, [&](size_t y0, size_t y1) {
         std::vector<double> acc(static_cast<size_t>(ch));
         std::vector<float> tmp(static_cast<size_t>(ch));
@@ -651,10 +696,16 @@ Result<Image> supersampled_reference(const Scene& scene, const SamplerTexture* t
                 uint64_t state = (uint64_t(seed) << 40) ^ (uint64_t(y) << 20) ^ uint64_t(x);
                 splitmix64(state);
                 std::fill(acc.begin(), acc.end(), 0.0);
+                double wsum = 0;
                 for (int sy = 0; sy < n; ++sy)
                     for (int sx = 0; sx < n; ++sx) {
-                        const double jx = (sx + uniform01(state)) / n;
-                        const double jy = (sy + uniform01(state)) / n;
+                        const double jx = off + span * (sx + uniform01(state)) / n;
+                        const double jy = off + span * (sy + uniform01(state)) / n;
+                        const double rx = jx - 0.5, ry = jy - 0.5;
+                        const double w = gauss ? std::exp(-(rx * rx + ry * ry) /
+                                                          (2 * kGaussSigma * kGaussSigma))
+                                               : 1.0;
+                        wsum += w;
                         const ScenePixel p =
                             trace_ray(scene, b,
                                       camera_ray(b, scene.width, scene.height, x + jx,
@@ -667,10 +718,10 @@ Result<Image> supersampled_reference(const Scene& scene, const SamplerTexture* t
                             const auto c = checker_color(scene.texture, p.u, p.v);
                             for (int k = 0; k < 3; ++k) tmp[size_t(k)] = c[size_t(k)];
                         }
-                        for (int k = 0; k < ch; ++k) acc[size_t(k)] += tmp[size_t(k)];
+                        for (int k = 0; k < ch; ++k) acc[size_t(k)] += w * tmp[size_t(k)];
                     }
                 float* o = out.pixel(x, int(y));
-                for (int k = 0; k < ch; ++k) o[k] = float(acc[size_t(k)] / (n * n));
+                for (int k = 0; k < ch; ++k) o[k] = float(acc[size_t(k)] / wsum);
             }
     });
     return img;

@@ -1,12 +1,16 @@
-// tools/texbench/engine/scene.h: minimal test scenes for comparing sampling methods (texbench).
+// tools/texbench/engine/scene.h: minimal test scenes for comparing sampling methods
+// (texbench).
 //
 // A scene is a small JSON file (samples/scenes/*.json, format in docs/methods.md): one
 // pinhole camera, one textured object, the texture and its wrap modes, the output size.
 // Only what the comparison needs is modelled:
-// - Plane: the infinite plane y = plane_height (world units, +Y up, right-handed), its
-//   texture coordinates u = uv_scale * x, v = uv_scale * z (so the texture repeats
-//   uv_scale times per world unit). Rays that miss it (above the horizon) get the fixed
-//   background colour.
+// - Plane: the plane y = plane_height (world units, +Y up, right-handed), its texture
+//   coordinates u = uv_scale * (x cos a + z sin a), v = uv_scale * (z cos a - x sin a)
+//   with a = uv_rotation (degrees; 0: u = uv_scale x, v = uv_scale z), so the texture
+//   repeats uv_scale times per world unit and its axes can be turned against the
+//   screen's. Infinite, or (with an extent) the quad x0 <= x <= x1, z0 <= z <= z1 on it.
+//   Rays that miss it (above the horizon, or outside the quad) get the fixed background
+//   colour.
 // - Sphere: a mirror sphere (centre, radius) inside a lat-long environment map; the
 //   map is also the backdrop. Every lookup is a lat-long (u, v) (envmap.h conventions:
 //   phi = 2 pi (0.5 - u), theta = pi (0.5 - v), d = (sin phi cos theta, sin theta,
@@ -40,6 +44,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -47,8 +52,8 @@
 #include "texkit/core/exec.h"
 #include "texkit/core/image.h"
 #include "texkit/core/result.h"
-#include "texkit/sample/sampler.h"
 #include "texkit/core/wrap.h"
+#include "texkit/sample/sampler.h"
 
 namespace texkit {
 
@@ -92,6 +97,9 @@ struct Scene {
     // Plane
     double plane_height = 0;  // world y of the plane
     double uv_scale = 1;      // texture units per world unit (> 0)
+    double uv_rotation = 0;   // degrees, the texture axes against world x / z
+    bool bounded = false;     // true: only the quad `extent` of the plane exists
+    std::array<double, 4> extent{0, 0, 0, 0};  // x0, z0, x1, z1 (x0 < x1, z0 < z1)
     // Sphere
     SceneVec3 sphere_center{0, 0, 0};
     double sphere_radius = 1;  // > 0
@@ -104,7 +112,8 @@ struct Scene {
 //               {"checkerboard": {"checks": 16, "color_a": [..], "color_b": [..],
 //                                 "resolution": 1024}},
 //    "wrap": "repeat" | "clamp" | "mirror" | "black"  (both axes; or "wrap_s"/"wrap_t"),
-//    "plane": {"height": y, "uv_scale": s}, "sphere": {"center": [x,y,z], "radius": r}}
+//    "plane": {"height": y, "uv_scale": s, "uv_rotation": deg, "extent": [x0,z0,x1,z1]},
+//    "sphere": {"center": [x,y,z], "radius": r}}
 // Errors: InvalidArgument for unknown keys, wrong types, out-of-range values, invalid
 // JSON, each naming the key ("scene key 'camera.fov': must be in (0, 179]"). The image
 // file is not opened here (only its path is resolved against base_dir). For "sphere"
@@ -172,9 +181,20 @@ bool has_analytic_reference(const Scene& scene);
 // that converges to the exact box-filtered checker over the true pre-image. Sub-rays
 // that miss contribute the background. Deterministic (jitter from `seed`).
 // Errors: InvalidArgument for samples_per_pixel < 1 or > 65536. Cost: O(W H spp).
+//
+// filter: the pixel filter. Box (the default) is the pixel square as above. Gaussian
+// weights sub-rays by exp(-r^2 / (2 sigma^2)), r the distance in pixels from the pixel
+// centre, sigma = kGaussSigma, truncated at kGaussRadius (the n x n strata then cover
+// that larger square, so each pixel's reference overlaps its neighbours'): a smoother
+// reconstruction, closer to what EWA's Gaussian weights approximate.
+enum class PixelFilter { Box, Gaussian };
+std::string_view to_string(PixelFilter filter);  // "box", "gaussian"
+std::optional<PixelFilter> parse_pixel_filter(std::string_view name);
+constexpr double kGaussSigma = 0.5, kGaussRadius = 1.5;  // pixels
 Result<Image> supersampled_reference(const Scene& scene, const SamplerTexture* texture,
                                      int samples_per_pixel, const Executor& exec,
-                                     uint32_t seed = 0);
+                                     uint32_t seed = 0,
+                                     PixelFilter filter = PixelFilter::Box);
 
 // The continuous checkerboard's colour at (u, v) (repeat wrap): colour_a or colour_b.
 std::array<float, 3> checker_color(const SceneTexture& texture, double u, double v);

@@ -1,9 +1,10 @@
-// tools/texbench/engine/scene_plan.h: the least texture a scene needs (texbench plan): the finest mip
-// level it ever reads, the anisotropy it meets, and the cheapest sampling method whose
-// error meets a tolerance, with the figures behind each answer.
+// tools/texbench/engine/scene_plan.h: the least texture a scene needs (texbench plan): the
+// finest mip level it ever reads, the anisotropy it meets, and the cheapest sampling method
+// whose error meets a tolerance, with the figures behind each answer.
 //
-// Definitions, over the hit pixels of trace_scene (tools/texbench/engine/scene.h), with the footprint
-// axes in level-0 texels a, b (sampler.h), major = max(|a|, |b|), minor = min(|a|, |b|):
+// Definitions, over the hit pixels of trace_scene (tools/texbench/engine/scene.h), with the
+// footprint axes in level-0 texels a, b (sampler.h), major = max(|a|, |b|), minor =
+// min(|a|, |b|):
 // - D = log2(major) (trilinear's level; D <= 0 magnifies). Trilinear reads levels
 //   floor(D) and floor(D) + 1, so level 0 is read exactly when some D < 1 (or D <= 0).
 // - The anisotropic methods read finer levels: aniso at log2(major / P) with
@@ -24,10 +25,10 @@
 #include <string>
 #include <vector>
 
+#include "engine/scene.h"
 #include "texkit/core/exec.h"
 #include "texkit/core/result.h"
 #include "texkit/sample/sampler.h"
-#include "engine/scene.h"
 
 namespace texkit {
 
@@ -38,6 +39,9 @@ struct ScenePlanOptions {
     // Methods to render and compare; empty: every method except supersample (whose
     // cost grows with its sample count: it is the reference, not a candidate).
     std::vector<SampleMethod> methods;
+    // When no method meets the tolerance and some pixels are magnified: textures 2x,
+    // 4x ... up to max_upscale times larger (and at most 8192 texels a side) are tried.
+    int max_upscale = 8;
     // Called with the fraction done; returning false cancels (ErrorCode::Cancelled).
     std::function<bool(float)> progress;
 };
@@ -50,6 +54,14 @@ struct MethodMeasurement {
     double texels_per_pixel = 0;  // hit pixels only
     double ns_per_pixel = 0;      // wall time of render_scene / hit pixels
     int finest_level = 0;         // the finest mip level it reads (0 for level-0 methods)
+    bool meets_tolerance = false;
+};
+
+// One larger texture tried (the tolerance was missed at the scene's size).
+struct SizeTrial {
+    int width = 0, height = 0;
+    std::vector<MethodMeasurement> methods;  // the mip-chain and level-0 methods
+    MethodMeasurement best;                  // cheapest meeting it, else most accurate
     bool meets_tolerance = false;
 };
 
@@ -72,6 +84,15 @@ struct ScenePlan {
     SampleMethod recommended_method = SampleMethod::Trilinear;  // cheapest that meets it
                                                                 // (else the most accurate)
     int recommended_width = 0, recommended_height = 0;  // for the recommended method
+    // The answer always names a method and a size: the scene's texture shrunk to the
+    // finest level the method reads (tolerance met at the scene's size), or the first
+    // larger texture that meets it (upsized, verified by rendering: size_trials), or,
+    // when nothing meets it, the most accurate method at the scene's size with the floor.
+    bool upsized = false;
+    std::vector<SizeTrial> size_trials;
+    double floor_rms_error = 0;        // the lowest rms error measured at any size
+    double magnified_error_share = 0;  // the best method's squared error in D <= 0 pixels
+    std::string verdict;               // the answer in one sentence
 };
 
 // Traces the scene, loads its texture, renders it with each method and measures.

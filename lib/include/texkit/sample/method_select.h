@@ -1,5 +1,5 @@
-// texkit/sample/method_select.h: the measured error/cost model of the sampling methods and the
-// per-footprint choice behind SampleMethod::Auto ("no more model than the footprint
+// texkit/sample/method_select.h: the measured error/cost model of the sampling methods and
+// the per-footprint choice behind SampleMethod::Auto ("no more model than the footprint
 // needs").
 //
 // A footprint is described by its two axes in level-0 texels, as the sampler computes
@@ -12,20 +12,28 @@
 // method_select.cpp from a sweep on a broadband texture (a sum of sinusoids with equal
 // energy per octave from a 2.5-texel wavelength up to the texture size, standard
 // deviation 0.15 around 0.5, whose box averages are known in closed form; see
-// tools/texbench/engine/stability.h, measure_error_model). Errors are therefore in the value units of
-// a full-contrast texture spanning about [0, 1]; a low-contrast texture has
+// tools/texbench/engine/stability.h, measure_error_model). Errors are therefore in the
+// value units of a full-contrast texture spanning about [0, 1]; a low-contrast texture has
 // proportionally smaller errors, so the choice is conservative for it.
 //
 // Cost is texels read (the counter Sampler::sample returns): bilinear 4, bicubic 16,
 // trilinear 8, P anisotropic probes 8 P, EWA the measured mean of its ellipse loop.
 //
-// Thread safety: a MethodSelector is immutable after construction; choose() is const,
-// allocation-free and costs a few table look-ups: two log2 calls and ~30 flops when
-// trilinear suffices, up to ~10 look-ups of 8 values each when it searches for the
-// probe count.
+// The choice itself is precomputed: the constructor runs the model's search (below) once
+// per cell of a small table over (log2 minor, log2 ratio) in quarter-octave steps
+// (29 x 33 cells, minor 1/4 .. 32 texels, ratio 1 .. 256) plus 16 magnification cells
+// (log2 major -4 .. 0), about 1 ms for a selector; choose() reads one cell, so a
+// lookup costs a division, two float-bit shifts and a load (bench/bench_sampler.cpp,
+// BM_AutoChoose; docs/sampling.md gives the measured figure). Within a cell the choice is
+// that of the cell's midpoint (a quarter octave: the model's error moves by a few
+// per cent there).
+//
+// Thread safety: a MethodSelector is immutable after construction (copies share the
+// table); choose() is const and allocation-free.
 #pragma once
 
 #include <cstdint>
+#include <memory>
 
 namespace texkit {
 
@@ -52,15 +60,22 @@ public:
     // meets the tolerance; else P anisotropic probes with the smallest P that meets it,
     // or EWA when that is cheaper or only EWA meets it. Non-finite or negative axes
     // count as 0 (an infinite major axis as huge: the coarsest level).
+    // (The rules are search()'s, evaluated once per table cell; choose() reads the
+    // footprint's cell.)
     MethodChoice choose(double major, double minor) const;
+    // The rules above evaluated at this exact footprint (no table): what the table
+    // holds at its cells' midpoints. Cost: ~0.1-0.3 us (the probe search).
+    MethodChoice search(double major, double minor) const;
 
     float tolerance() const { return m_tol; }
     float max_aniso() const { return m_max_aniso; }
 
 private:
+    struct Table;
     float m_tol;
     float m_max_aniso;
     int m_max_probes;
+    std::shared_ptr<const Table> m_table;
 };
 
 // The model's expected RMS error of `method` on a footprint (texels), with P probes
