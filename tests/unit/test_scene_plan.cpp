@@ -106,8 +106,9 @@ TEST(ScenePlan, GrazingPlaneReadsLevelZeroAndMeetsHighAnisotropy) {
     EXPECT_EQ(p->trilinear_finest_level, 0);
     EXPECT_LT(p->min_D, 1);
     EXPECT_GT(p->level_histogram[0], 0u);
-    // Level 0 is read: no smaller texture; magnified near the camera, no method meets
-    // 0.01 at 512^2, so the plan names the larger size that does (verified below).
+    // Level 0 is read: no smaller texture. No method meets 0.01 at 512^2 with 16
+    // probes; the plan names the larger size or the higher probe limit that does
+    // (verified below).
     if (p->upsized) {
         EXPECT_GT(p->recommended_width, 512);
         ASSERT_FALSE(p->size_trials.empty());
@@ -150,7 +151,7 @@ TEST(ScenePlan, GrazingPlaneReadsLevelZeroAndMeetsHighAnisotropy) {
     so.wrap_s = s->texture.wrap_s;
     so.wrap_t = s->texture.wrap_t;
     so.tolerance = o.tolerance;
-    so.max_aniso = o.max_aniso;
+    so.max_aniso = p->recommended_method_max_aniso;  // the answer's probe limit
     auto out = render_scene(s.value(), px.value(), tex, so, Executor(1), nullptr);
     ASSERT_TRUE(out.ok());
     const double rms = rms_hit(s.value(), px.value(), out->cview(), ref->cview());

@@ -91,6 +91,7 @@ int run_plan(const PlanArgs& a) {
             {"recommended_method", std::string(texkit::to_string(p.recommended_method))},
             {"recommended_size", {p.recommended_width, p.recommended_height}},
             {"upsized", p.upsized},
+            {"recommended_method_max_aniso", p.recommended_method_max_aniso},
             {"floor_rms_error", p.floor_rms_error},
             {"magnified_error_share", p.magnified_error_share},
             {"verdict", p.verdict},
@@ -136,9 +137,11 @@ int run_plan(const PlanArgs& a) {
                     m.meets_tolerance ? "yes" : "no");
     }
     for (const auto& t : p.size_trials)
-        std::printf("texture %dx%d: best %s, rms %.4g, %.1f texels/px%s\n", t.width,
-                    t.height, std::string(texkit::to_string(t.best.method)).c_str(),
-                    t.best.rms_error, t.best.texels_per_pixel,
+        std::printf("texture %dx%d%s%s: best %s, rms %.4g, %.1f texels/px%s\n", t.width,
+                    t.height, t.max_aniso > 0 ? ", max-aniso " : "",
+                    t.max_aniso > 0 ? std::to_string(int(t.max_aniso)).c_str() : "",
+                    std::string(texkit::to_string(t.best.method)).c_str(), t.best.rms_error,
+                    t.best.texels_per_pixel,
                     t.meets_tolerance ? " (meets the tolerance)" : "");
     std::printf("%s: %s\n", p.tolerance_met ? "answer" : "no answer meets the tolerance",
                 p.verdict.c_str());

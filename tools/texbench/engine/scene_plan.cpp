@@ -265,6 +265,31 @@ Status try_larger_sizes(const Scene& scene, const std::vector<ScenePixel>& pixel
     return {};
 }
 
+// The error is in minified pixels whose anisotropy passes max_aniso: render aniso and
+// auto with 2x and 4x the probe limit (up to 64) at the scene's size.
+Status try_higher_aniso(const Scene& scene, const std::vector<ScenePixel>& pixels,
+                        const SamplerTexture& tex, const Image& ref,
+                        const ScenePlanOptions& o, const Executor& exec, ScenePlan* plan) {
+    for (float ma = 2 * o.max_aniso; ma <= 64 && ma <= 4 * o.max_aniso; ma *= 2) {
+        ScenePlanOptions oa = o;
+        oa.max_aniso = ma;
+        const MethodSelector sel(o.tolerance, ma);
+        SizeTrial trial;
+        trial.width = tex.width();
+        trial.height = tex.height();
+        trial.max_aniso = ma;
+        for (SampleMethod m : {SampleMethod::Aniso, SampleMethod::Auto}) {
+            auto mm = measure_method(scene, pixels, tex, ref, m, oa, sel, exec, nullptr);
+            if (!mm) return mm.status();
+            trial.methods.push_back(mm.value());
+        }
+        trial.best = *pick(trial.methods, &trial.meets_tolerance);
+        plan->size_trials.push_back(trial);
+        if (trial.meets_tolerance) break;
+    }
+    return {};
+}
+
 // The recommendation and its one-sentence verdict from the measurements and trials.
 void conclude(const ScenePlanOptions& o, double mag_share, ScenePlan* plan) {
     const int W = plan->texture_width, H = plan->texture_height;
@@ -273,6 +298,7 @@ void conclude(const ScenePlanOptions& o, double mag_share, ScenePlan* plan) {
     plan->recommended_width = std::max(1, W >> best->finest_level);
     plan->recommended_height = std::max(1, H >> best->finest_level);
     plan->floor_rms_error = best->rms_error;
+    plan->recommended_method_max_aniso = o.max_aniso;
     plan->magnified_error_share = mag_share;
     char buf[512];
     if (plan->tolerance_met) {
@@ -285,10 +311,24 @@ void conclude(const ScenePlanOptions& o, double mag_share, ScenePlan* plan) {
     for (const SizeTrial& t : plan->size_trials) {
         plan->floor_rms_error = std::min(plan->floor_rms_error, t.best.rms_error);
         if (!t.meets_tolerance) continue;
-        plan->tolerance_met = plan->upsized = true;
+        plan->tolerance_met = true;
         plan->recommended_method = t.best.method;
         plan->recommended_width = t.width;
         plan->recommended_height = t.height;
+        if (t.max_aniso > 0) {
+            plan->recommended_method_max_aniso = t.max_aniso;
+            std::snprintf(buf, sizeof buf,
+                          "the footprints are more anisotropic than max-aniso %g allows: "
+                          "use %s with max-aniso %g and the texture at %dx%d (rms %.4g "
+                          "<= %g, verified by rendering)",
+                          double(o.max_aniso),
+                          std::string(to_string(t.best.method)).c_str(),
+                          double(t.max_aniso), t.width, t.height, t.best.rms_error,
+                          double(o.tolerance));
+            plan->verdict = buf;
+            return;
+        }
+        plan->upsized = true;
         std::snprintf(buf, sizeof buf,
                       "the texture is magnified (%.0f%% of the squared error at %dx%d): "
                       "ship it at %dx%d and use %s (rms %.4g <= %g, verified by "
@@ -360,8 +400,14 @@ Result<ScenePlan> plan_scene(const Scene& scene, const ScenePlanOptions& options
     bool met = false;
     const MethodMeasurement* best = pick(plan.methods, &met);
     const double share = mag_shares[size_t(best - plan.methods.data())];
-    if (!met && plan.magnified_pixels > 0)
+    if (!met && plan.magnified_pixels > 0 && share >= 0.5)
         if (Status s = try_larger_sizes(scene, pixels.value(), level0, ref.value(), methods,
+                                        options, exec, &plan);
+            !s)
+            return s;
+    const bool sized = !plan.size_trials.empty() && plan.size_trials.back().meets_tolerance;
+    if (!met && !sized && plan.aniso_p99 > options.max_aniso)
+        if (Status s = try_higher_aniso(scene, pixels.value(), tex.value(), ref.value(),
                                         options, exec, &plan);
             !s)
             return s;

@@ -39,8 +39,8 @@ struct ScenePlanOptions {
     // Methods to render and compare; empty: every method except supersample (whose
     // cost grows with its sample count: it is the reference, not a candidate).
     std::vector<SampleMethod> methods;
-    // When no method meets the tolerance and some pixels are magnified: textures 2x,
-    // 4x ... up to max_upscale times larger (and at most 8192 texels a side) are tried.
+    // When no method meets the tolerance and most of the error is in magnified pixels:
+    // textures 2x, 4x ... up to max_upscale times larger (at most 8192 a side) are tried.
     int max_upscale = 8;
     // Called with the fraction done; returning false cancels (ErrorCode::Cancelled).
     std::function<bool(float)> progress;
@@ -57,9 +57,11 @@ struct MethodMeasurement {
     bool meets_tolerance = false;
 };
 
-// One larger texture tried (the tolerance was missed at the scene's size).
+// One larger texture (max_aniso 0), or a higher probe limit at the scene's size
+// (max_aniso > 0), tried because the tolerance was missed.
 struct SizeTrial {
     int width = 0, height = 0;
+    float max_aniso = 0;
     std::vector<MethodMeasurement> methods;  // the mip-chain and level-0 methods
     MethodMeasurement best;                  // cheapest meeting it, else most accurate
     bool meets_tolerance = false;
@@ -88,7 +90,11 @@ struct ScenePlan {
     // finest level the method reads (tolerance met at the scene's size), or the first
     // larger texture that meets it (upsized, verified by rendering: size_trials), or,
     // when nothing meets it, the most accurate method at the scene's size with the floor.
+    // when the error is in minified pixels more anisotropic than max_aniso, aniso/auto
+    // with 2x, 4x the probe limit (up to 64) at the scene's size (size_trials with
+    // max_aniso > 0; the answer's limit in recommended_method_max_aniso).
     bool upsized = false;
+    float recommended_method_max_aniso = 16;
     std::vector<SizeTrial> size_trials;
     double floor_rms_error = 0;        // the lowest rms error measured at any size
     double magnified_error_share = 0;  // the best method's squared error in D <= 0 pixels
