@@ -224,12 +224,11 @@ inline int full_probes(const Pos& p, int max_probes) {
     return int(std::clamp(std::ceil(std::min(p.ratio, 1e9)), 1.0, double(max_probes)));
 }
 
-// Auto's price of one texel read in squared error, per squared tolerance (search()):
-// chosen so that the charted scenes' RMS error under auto lands at or under the
-// tolerance (tests/unit/test_scene_auto.cpp).
+// Auto's price of one texel read in squared error, per squared tolerance (search()).
+// Fitted on the bundled scenes' charts (tests/unit/test_scene_auto.cpp): 0.1 left
+// plane's RMS error at 0.0115 for tolerance 0.01, 0.05 meets it at fewer texels than
+// aniso:8; smaller values buy accuracy nobody asked for.
 constexpr double kLambdaPerTol2 = 0.05;
-constexpr double kTolScale = 1.0;
-constexpr bool kMeetsRule = false;
 
 // The choice table's cells: quarter-octave steps of a piecewise-linear log2 read
 // straight from a float's bits (exponent and the top two mantissa bits), so a lookup
@@ -304,32 +303,27 @@ MethodChoice MethodSelector::search(double major, double minor) const {
     // e^2, lands near the tolerance at the least total cost; a pixel whose error no
     // candidate can bring under the tolerance does not take the most expensive one).
     // Ties go to the cheaper candidate. tolerance 0: the most accurate.
-    const double tol = kTolScale * double(m_tol);
-    const double lambda = kLambdaPerTol2 * tol * tol;
+    const double lambda = kLambdaPerTol2 * double(m_tol) * double(m_tol);
     MethodChoice best{SampleMethod::Trilinear, 1, 0, 0};
     double best_j = std::numeric_limits<double>::infinity();
-    MethodChoice meets{SampleMethod::Trilinear, 0, 0, 0};  // probes 0: none yet
     auto consider = [&](SampleMethod m, int probes, double e, double c) {
         const double j = e * e + lambda * c;
         if (j < best_j || (j == best_j && c < best.texels)) {
             best_j = j;
             best = {m, probes, float(e), float(c)};
         }
-        if (e <= tol && (meets.probes == 0 || c < meets.texels))
-            meets = {m, probes, float(e), float(c)};
     };
-    auto result = [&] { return kMeetsRule && meets.probes ? meets : best; };
     if (p.magnify) {
         const double pos = table_pos(p.log2_major, kMagLog2Lo, kMag);
         consider(SampleMethod::Bilinear, 1, lerp1(kBilinearMag, kMag, pos), 4);
         consider(SampleMethod::Bicubic, 1, lerp1(kBicubicMag, kMag, pos), 16);
-        return result();
+        return best;
     }
     consider(SampleMethod::Trilinear, 1, lerp2(kTrilinear, p.pm, p.pr), 8);
     const int pfull = full_probes(p, m_max_probes);
     for (int probes = 2; probes <= pfull; ++probes)
         consider(SampleMethod::Aniso, probes, aniso_error(p, probes), 8.0 * probes);
-    return result();
+    return best;
 }
 
 double model_error(SampleMethod method, double major, double minor, int probes,

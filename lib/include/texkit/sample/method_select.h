@@ -41,7 +41,7 @@ enum class SampleMethod;  // texkit/sample/sampler.h
 
 // What Auto does for one footprint.
 struct MethodChoice {
-    SampleMethod method;  // Bilinear, Bicubic, Trilinear, Aniso or Ewa
+    SampleMethod method;  // Bilinear, Bicubic, Trilinear or Aniso
     int probes = 1;       // anisotropic probes when method is Aniso
     float error = 0;      // the model's expected RMS error for this footprint
     float texels = 0;     // the model's expected texels read
@@ -50,20 +50,22 @@ struct MethodChoice {
 class MethodSelector {
 public:
     // tolerance: the RMS error the caller accepts (value units, see above; >= 0).
-    // max_aniso: the probe limit and EWA eccentricity bound of the sampler (>= 1).
+    // max_aniso: the sampler's probe limit (>= 1).
     MethodSelector(float tolerance = 0.01f, float max_aniso = 16);
 
-    // The cheapest candidate whose expected error meets the tolerance; if none does,
-    // the one with the lowest expected error (ties to the cheaper). Rules, in order:
-    // major <= 1 (magnifying): bilinear, or bicubic (Catmull-Rom in the model) when
-    // bilinear misses the tolerance and bicubic's error is lower; trilinear when it
-    // meets the tolerance; else P anisotropic probes with the smallest P that meets it,
-    // or EWA when that is cheaper or only EWA meets it. Non-finite or negative axes
-    // count as 0 (an infinite major axis as huge: the coarsest level).
-    // (The rules are search()'s, evaluated once per table cell; choose() reads the
+    // The candidate minimising e^2 + lambda * texels, e its expected RMS error and
+    // lambda = 0.05 * tolerance^2 (a Lagrangian choice: texels go where they remove the
+    // most squared error, so a scene's RMS error lands near the tolerance at the least
+    // total cost; tolerance 0: the most accurate candidate; ties to the cheaper).
+    // Candidates: major <= 1 (magnifying) bilinear and bicubic (Catmull-Rom in the
+    // model); else trilinear and P = 2 .. min(ceil(R), max_aniso) anisotropic probes.
+    // EWA is not a candidate (against box-filtered references aniso dominates it on
+    // every bundled scene; docs/sampling.md). Non-finite or negative axes count as 0
+    // (an infinite major axis as huge: the coarsest level).
+    // (The rule is search()'s, evaluated once per table cell; choose() reads the
     // footprint's cell.)
     MethodChoice choose(double major, double minor) const;
-    // The rules above evaluated at this exact footprint (no table): what the table
+    // The rule above evaluated at this exact footprint (no table): what the table
     // holds at its cells' midpoints. Cost: ~0.1-0.3 us (the probe search).
     MethodChoice search(double major, double minor) const;
 

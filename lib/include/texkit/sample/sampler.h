@@ -55,10 +55,11 @@ enum class SampleMethod {
                   // the two mip levels around log2(minor axis); eccentricity bounded by
                   // max_aniso by growing the minor axis (pbrt), 1 added to A and C so the
                   // ellipse never covers less than a texel [~(2 minor+2)(2 major+2)]
-    Auto,         // per sample, the cheapest of bilinear, bicubic, trilinear, P aniso
-                  // probes (P as small as the anisotropy needs) and EWA whose expected
-                  // error (the measured model of texkit/sample/method_select.h) meets
-                  // SampleOptions::tolerance; reads what the chosen method reads
+    Auto,         // per sample, of bilinear, bicubic, trilinear and P aniso probes,
+                  // the one with the least expected squared error (the measured model
+                  // of texkit/sample/method_select.h) plus a price per texel set by
+                  // SampleOptions::tolerance, from a precomputed table; reads what the
+                  // chosen method reads
 };
 std::optional<SampleMethod> parse_sample_method(std::string_view name);
 std::string_view to_string(SampleMethod method);  // "nearest", "mip-nearest", "ewa"...
