@@ -11,8 +11,8 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "test_util.h"
 #include "engine/bench_chart.h"
+#include "test_util.h"
 
 using texkit_test::quote;
 using texkit_test::run;
@@ -324,6 +324,30 @@ TEST(ChartCli, SphereSceneUsesTheSupersampledReference) {
     EXPECT_GE(j["reference"]["samples_per_pixel"].get<int>(), 512);
     EXPECT_EQ(j["scene"]["hit_pixels"], 48 * 48);  // the backdrop covers every pixel
     EXPECT_TRUE(fs::exists(tmp.file("sph/index.html")));
+}
+
+// --pixel-filter gaussian: the reference is supersampled (even on the analytic plane),
+// the chart and the report name the filter; a bad name is a one-line error.
+TEST(ChartCli, GaussianPixelFilterIsNamedAndSupersampled) {
+    TempDir tmp;
+    auto r = run(quote(kTexbench) + " chart " + quote(kScenes + "plane.json") + " -o " +
+                 quote(tmp.file("g")) +
+                 " --size 32x32 --repeats 1 --warmup 0 --threads 2 --quiet "
+                 "--pixel-filter gaussian");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    auto j = nlohmann::json::parse(slurp(tmp.file("g/results.json")), nullptr, false);
+    ASSERT_FALSE(j.is_discarded());
+    EXPECT_EQ(j["reference"]["kind"], "supersampled");
+    EXPECT_EQ(j["reference"]["pixel_filter"], "gaussian");
+    // (cairo's SVG draws the chart title as glyphs, so the page is where it reads.)
+    EXPECT_NE(slurp(tmp.file("g/index.html")).find("gaussian pixel filter"),
+              std::string::npos);
+    EXPECT_EQ(j["auto_front"].size(), 3u);
+    r = run(quote(kTexbench) + " chart " + quote(kScenes + "plane.json") + " -o " +
+            quote(tmp.file("h")) + " --size 32x32 --pixel-filter tent");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_EQ(texkit_test::count_lines(r.err), 1u) << r.err;
+    EXPECT_NE(r.err.find("--pixel-filter"), std::string::npos) << r.err;
 }
 
 TEST(ChartCli, BadInputsGiveOneLineErrors) {

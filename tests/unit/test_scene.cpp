@@ -8,10 +8,10 @@
 #include <fstream>
 #include <random>
 
-#include "test_util.h"
-#include "texkit/envmap/envmap.h"
 #include "engine/image_metrics.h"
 #include "engine/scene.h"
+#include "test_util.h"
+#include "texkit/envmap/envmap.h"
 
 using namespace texkit;
 
@@ -55,7 +55,8 @@ void uv_at(const Scene& s, double px, double py, double* u, double* v) {
 }  // namespace
 
 TEST(SceneParse, CommittedScenesLoad) {
-    for (const char* name : {"plane.json", "plane_image.json", "sphere.json"}) {
+    for (const char* name : {"plane.json", "plane_image.json", "sphere.json",
+                             "quad_tilted.json", "mixed_mag.json"}) {
         auto r = load_scene(kScenes + name);
         ASSERT_TRUE(r.ok()) << name << ": " << r.error().message;
         EXPECT_GT(r->width, 0);
@@ -87,6 +88,56 @@ TEST(SceneParse, ValuesAndRelativePaths) {
     EXPECT_EQ(s.texture.wrap_t, WrapMode::Clamp);
     EXPECT_DOUBLE_EQ(s.plane_height, -1);
     EXPECT_DOUBLE_EQ(s.uv_scale, 2);
+}
+
+// plane.extent bounds the plane to a quad (misses outside are background) and
+// plane.uv_rotation turns (u, v) and the derivatives by the same rotation.
+TEST(SceneParse, QuadExtentAndUvRotation) {
+    const std::string cam =
+        R"("camera": {"position": [0, 5, 0], "look_at": [0, 0, 0.001], "fov": 60}, )";
+    Scene q =
+        parse_ok(std::string(R"({"kind": "plane", "width": 16, "height": 16, )") + cam +
+                 kChecker + R"(, "plane": {"uv_scale": 1, "extent": [-1, -1, 1, 1]}})");
+    EXPECT_TRUE(q.bounded);
+    auto px = trace_scene(q, Executor(1));
+    ASSERT_TRUE(px.ok());
+    int hits = 0;
+    for (const auto& p : px.value()) {
+        hits += p.hit;
+        if (p.hit) {
+            EXPECT_LE(std::fabs(p.u), 1 + 1e-9);
+            EXPECT_LE(std::fabs(p.v), 1 + 1e-9);
+        }
+    }
+    // Looking straight down from 5 units with a 60 degree view: the frame spans
+    // +-2.89 units, the quad +-1: about (2 / 5.77)^2 of the 256 pixels.
+    EXPECT_GT(hits, 20);
+    EXPECT_LT(hits, 45);
+
+    Scene r0 = parse_ok(std::string(R"({"kind": "plane", "width": 8, "height": 8, )") +
+                        cam + kChecker + R"(, "plane": {"uv_scale": 2}})");
+    Scene r90 =
+        parse_ok(std::string(R"({"kind": "plane", "width": 8, "height": 8, )") + cam +
+                 kChecker + R"(, "plane": {"uv_scale": 2, "uv_rotation": 90}})");
+    const ScenePixel a = trace_scene_point(r0, 2.5, 6.5),
+                     b = trace_scene_point(r90, 2.5, 6.5);
+    ASSERT_TRUE(a.hit && b.hit);
+    // Rotation by 90 degrees: u' = z-part = v, v' = -x-part = -u.
+    EXPECT_NEAR(b.u, a.v, 1e-12);
+    EXPECT_NEAR(b.v, -a.u, 1e-12);
+    EXPECT_NEAR(b.fp.dudx, a.fp.dvdx, 1e-12);
+    EXPECT_NEAR(b.fp.dvdy, -a.fp.dudy, 1e-12);
+
+    const std::string base = std::string(R"({"kind": "plane", )") + kChecker;
+    EXPECT_NE(parse_error(base + R"(, "plane": {"extent": [1, 0, 0, 1]}})")
+                  .find("'plane.extent'"),
+              std::string::npos);
+    EXPECT_NE(
+        parse_error(base + R"(, "plane": {"extent": [0, 0, 1]}})").find("'plane.extent'"),
+        std::string::npos);
+    EXPECT_NE(parse_error(base + R"(, "plane": {"uv_rotation": 400}})")
+                  .find("'plane.uv_rotation'"),
+              std::string::npos);
 }
 
 TEST(SceneParse, ErrorsNameTheKey) {
