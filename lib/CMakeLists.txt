@@ -3,6 +3,8 @@
 # OpenColorIO; src/jobs/ holds the file-to-file jobs (read, call a family, write).
 # The tools' own engines (texbench's charts, scenes and sweeps) live in tools/, not here.
 set(TEXKIT_SOURCES
+  src/compress/bc6h.cpp
+  src/compress/bc7.cpp
   src/core/color.cpp
   src/core/exec.cpp
   src/core/filter.cpp

@@ -74,6 +74,8 @@ endfunction()
 texkit_add_tests(unit unit
   test_ao
   test_batch
+  test_bc6h
+  test_bc7
   test_color
   test_containers
   test_core

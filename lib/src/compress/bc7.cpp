@@ -1,0 +1,546 @@
+// BC7 (BPTC UNORM) block decoder and encoder, written from the format specification
+// (ARB_texture_compression_bptc / Khronos Data Format Specification 1.3, "BC7"); Debian
+// has no BC7 encoder library. Conventions are those of block_codec.h.
+//
+// Encoder outline (per block, single-threaded, deterministic):
+//   1. candidate modes by effort (opaque blocks skip the alpha-only work);
+//   2. for partitioned modes, every partition of the mode is ranked by the residual of a
+//      least-squares line fit per subset (trace minus the largest eigenvalue of the
+//      subset's covariance: the error of the best unquantized line), and only the best
+//      few are encoded in full;
+//   3. per subset: endpoints from the principal axis, then a few rounds of
+//      "assign each texel its best index; least-squares endpoints for those indices;
+//      quantize with the best p-bits", keeping the best; at Max a +-1 search on every
+//      quantized endpoint channel follows;
+//   4. the candidate with the least squared RGBA error is packed.
+// Error metric: sum of squared differences of the four 8-bit channels (alpha counts as
+// much as a colour channel; opaque-only modes pay for the alpha they cannot store).
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+
+#include "compress/bc_tables.h"
+#include "compress/block_codec.h"
+
+namespace texkit::compress {
+namespace {
+
+using namespace bptc;
+
+// Table.M: subsets, partition bits, rotation bits, index-selection bits, colour bits,
+// alpha bits, per-endpoint p-bits, shared p-bits, index bits, secondary index bits.
+struct ModeInfo {
+    int ns, pb, rb, isb, cb, ab, epb, spb, ib, ib2;
+};
+constexpr ModeInfo kModes[8] = {
+    {3, 4, 0, 0, 4, 0, 1, 0, 3, 0}, {2, 6, 0, 0, 6, 0, 0, 1, 3, 0},
+    {3, 6, 0, 0, 5, 0, 0, 0, 2, 0}, {2, 6, 0, 0, 7, 0, 1, 0, 2, 0},
+    {1, 0, 2, 1, 5, 6, 0, 0, 2, 3}, {1, 0, 2, 0, 7, 8, 0, 0, 2, 2},
+    {1, 0, 0, 0, 7, 7, 1, 0, 4, 0}, {2, 6, 0, 0, 5, 5, 1, 0, 2, 0}};
+
+// The fields of one block, as stored (endpoints without their p-bit).
+struct Params {
+    int mode = 0, partition = 0, rotation = 0, isb = 0;
+    int ep[3][2][4] = {};  // [subset][endpoint][channel], colour then alpha bits
+    int pbit[3][2] = {};   // per endpoint; a shared p-bit is stored in both
+    uint8_t idx[16] = {}, idx2[16] = {};
+};
+
+// An n-bit value (n = bits + p-bit) widened to 8 bits by replicating its top bits.
+int expand(int q, int p, int bits) {
+    int n = bits, v = q;
+    if (p >= 0) v = (v << 1) | p, ++n;
+    v <<= 8 - n;
+    return v | (v >> n);
+}
+
+void pack(const Params& P, uint8_t out[16]) {
+    const ModeInfo& m = kModes[P.mode];
+    BitWriter w(out);
+    w.write(1u << P.mode, P.mode + 1);
+    w.write(uint32_t(P.partition), m.pb);
+    w.write(uint32_t(P.rotation), m.rb);
+    w.write(uint32_t(P.isb), m.isb);
+    for (int c = 0; c < 4; ++c)
+        for (int s = 0; s < m.ns; ++s)
+            for (int e = 0; e < 2; ++e)
+                w.write(uint32_t(P.ep[s][e][c]), c < 3 ? m.cb : m.ab);
+    for (int s = 0; s < m.ns; ++s)
+        for (int e = 0; e < 2; ++e)
+            if (m.epb) w.write(uint32_t(P.pbit[s][e]), 1);
+    for (int s = 0; s < m.ns; ++s)
+        if (m.spb) w.write(uint32_t(P.pbit[s][0]), 1);
+    for (int i = 0; i < 16; ++i)
+        w.write(P.idx[i], m.ib - (is_anchor(m.ns, P.partition, i) ? 1 : 0));
+    for (int i = 0; i < 16 && m.ib2; ++i) w.write(P.idx2[i], m.ib2 - (i == 0 ? 1 : 0));
+}
+
+// Returns false for the reserved mode (low byte 0).
+bool unpack(const uint8_t in[16], Params& P) {
+    if (in[0] == 0) return false;
+    int mode = 0;
+    while (!((in[0] >> mode) & 1)) ++mode;
+    const ModeInfo& m = kModes[mode];
+    BitReader r(in);
+    r.read(mode + 1);
+    P.mode = mode;
+    P.partition = int(r.read(m.pb));
+    P.rotation = int(r.read(m.rb));
+    P.isb = int(r.read(m.isb));
+    for (int c = 0; c < 4; ++c)
+        for (int s = 0; s < m.ns; ++s)
+            for (int e = 0; e < 2; ++e) P.ep[s][e][c] = int(r.read(c < 3 ? m.cb : m.ab));
+    for (int s = 0; s < m.ns; ++s)
+        for (int e = 0; e < 2; ++e) P.pbit[s][e] = m.epb ? int(r.read(1)) : 0;
+    for (int s = 0; s < m.ns; ++s)
+        if (m.spb) P.pbit[s][0] = P.pbit[s][1] = int(r.read(1));
+    for (int i = 0; i < 16; ++i)
+        P.idx[i] = uint8_t(r.read(m.ib - (is_anchor(m.ns, P.partition, i) ? 1 : 0)));
+    for (int i = 0; i < 16 && m.ib2; ++i) P.idx2[i] = uint8_t(r.read(m.ib2 - (i == 0)));
+    return true;
+}
+
+// The 8-bit endpoint channel c of subset s, endpoint e (alpha 255 in modes without it).
+int endpoint8(const Params& P, int s, int e, int c) {
+    const ModeInfo& m = kModes[P.mode];
+    const int bits = c < 3 ? m.cb : m.ab;
+    if (bits == 0) return 255;
+    return expand(P.ep[s][e][c], (m.epb || m.spb) ? P.pbit[s][e] : -1, bits);
+}
+
+void decode(const Params& P, uint8_t rgba[16][4]) {
+    const ModeInfo& m = kModes[P.mode];
+    for (int i = 0; i < 16; ++i) {
+        const int s = subset_of(m.ns, P.partition, i);
+        // Colour takes the secondary indices when the selection bit is 1; alpha takes
+        // the secondary indices when there are any and the bit is 0.
+        int ci = P.idx[i], cbits = m.ib, ai = P.idx[i], abits = m.ib;
+        if (m.ib2) {
+            if (P.isb)
+                ci = P.idx2[i], cbits = m.ib2;
+            else
+                ai = P.idx2[i], abits = m.ib2;
+        }
+        for (int c = 0; c < 4; ++c) {
+            const int w = c < 3 ? weights(cbits)[ci] : weights(abits)[ai];
+            rgba[i][c] =
+                uint8_t(interpolate(endpoint8(P, s, 0, c), endpoint8(P, s, 1, c), w));
+        }
+        if (P.rotation) std::swap(rgba[i][3], rgba[i][P.rotation - 1]);
+    }
+}
+
+// ---------------------------------------------------------------------------------
+// Encoder
+
+// How one subset's endpoints are stored: channels [c0, c1), `bits` per channel, p-bits
+// none (0), one per endpoint (1) or one shared by both (2), and the index width.
+struct FitSpec {
+    int c0, c1, bits, pbits, index_bits;
+};
+
+struct SubsetFit {
+    int q[2][4] = {};
+    int p[2] = {0, 0};
+    uint8_t idx[16] = {};
+    long err = -1;
+};
+
+struct Texels {
+    int px[16][4];
+    uint8_t list[16];  // the texel numbers of the subset
+    int n;
+};
+
+// Assigns each texel of the subset its best index for the decoded endpoints e8 and
+// returns the squared error over the spec's channels.
+long assign(const Texels& t, const FitSpec& f, const int e8[2][4], uint8_t idx[16]) {
+    const int nw = 1 << f.index_bits;
+    const uint8_t* w = weights(f.index_bits);
+    int pal[16][4];
+    for (int k = 0; k < nw; ++k)
+        for (int c = f.c0; c < f.c1; ++c) pal[k][c] = interpolate(e8[0][c], e8[1][c], w[k]);
+    long total = 0;
+    for (int j = 0; j < t.n; ++j) {
+        const int* x = t.px[t.list[j]];
+        long best = -1;
+        int bk = 0;
+        for (int k = 0; k < nw; ++k) {
+            long d = 0;
+            for (int c = f.c0; c < f.c1; ++c)
+                d += long(pal[k][c] - x[c]) * (pal[k][c] - x[c]);
+            if (best < 0 || d < best) best = d, bk = k;
+        }
+        idx[j] = uint8_t(bk);
+        total += best;
+    }
+    return total;
+}
+
+// The stored value (and the decoded 8-bit value) nearest to v for p-bit p (-1: none).
+int quantize(float v, int p, int bits, int& q) {
+    const int n = bits + (p >= 0), qmax = (1 << bits) - 1;
+    const int full = int(std::lround(v * float((1 << n) - 1) / 255.0f));
+    const int guess = p >= 0 ? full >> 1 : full;
+    int best = -1, bd = 1 << 30;
+    for (int c = std::max(0, guess - 1); c <= std::min(qmax, guess + 1); ++c) {
+        const int d = std::abs(expand(c, p, bits) - int(std::lround(v)));
+        if (d < bd) bd = d, best = c;
+    }
+    q = best;
+    return expand(best, p, bits);
+}
+
+// Quantizes float endpoints with p-bit choice `pc` (bit 0: endpoint 0, bit 1: endpoint
+// 1; shared p-bits use bit 0 for both) into `fit`, returning its decoded 8-bit values.
+void quantize_endpoints(const float e[2][4], const FitSpec& f, int pc, SubsetFit& fit,
+                        int e8[2][4]) {
+    for (int k = 0; k < 2; ++k) {
+        const int p = f.pbits == 0 ? -1 : f.pbits == 2 ? (pc & 1) : ((pc >> k) & 1);
+        fit.p[k] = std::max(p, 0);
+        for (int c = f.c0; c < f.c1; ++c)
+            e8[k][c] = quantize(std::clamp(e[k][c], 0.0f, 255.0f), p, f.bits, fit.q[k][c]);
+    }
+}
+
+void decoded_endpoints(const SubsetFit& fit, const FitSpec& f, int e8[2][4]) {
+    for (int k = 0; k < 2; ++k)
+        for (int c = f.c0; c < f.c1; ++c)
+            e8[k][c] = expand(fit.q[k][c], f.pbits ? fit.p[k] : -1, f.bits);
+}
+
+// Tries every p-bit combination for the float endpoints (or the one nearest when
+// `all_pbits` is false), keeping the best in `best`.
+void try_endpoints(const Texels& t, const FitSpec& f, const float e[2][4], bool all_pbits,
+                   SubsetFit& best) {
+    const int combos = f.pbits == 0 ? 1 : f.pbits == 2 ? 2 : 4;
+    int best_pc = 0;
+    if (!all_pbits && combos > 1) {
+        // The p-bits whose quantized endpoints lie nearest the float ones.
+        float bd = 1e30f;
+        for (int pc = 0; pc < combos; ++pc) {
+            SubsetFit tmp;
+            int e8[2][4];
+            quantize_endpoints(e, f, pc, tmp, e8);
+            float d = 0;
+            for (int k = 0; k < 2; ++k)
+                for (int c = f.c0; c < f.c1; ++c)
+                    d += (e8[k][c] - e[k][c]) * (e8[k][c] - e[k][c]);
+            if (d < bd) bd = d, best_pc = pc;
+        }
+    }
+    for (int pc = all_pbits ? 0 : best_pc; pc < (all_pbits ? combos : best_pc + 1); ++pc) {
+        SubsetFit cand;
+        int e8[2][4];
+        quantize_endpoints(e, f, pc, cand, e8);
+        cand.err = assign(t, f, e8, cand.idx);
+        if (best.err < 0 || cand.err < best.err) best = cand;
+    }
+}
+
+// Least-squares endpoints for the indices in `fit` (the 2x2 normal equations shared by
+// all channels); false when every texel has the same weight.
+bool least_squares(const Texels& t, const FitSpec& f, const uint8_t idx[16],
+                   float e[2][4]) {
+    const uint8_t* w = weights(f.index_bits);
+    float A = 0, B = 0, C = 0, r0[4] = {}, r1[4] = {};
+    for (int j = 0; j < t.n; ++j) {
+        const float a = w[idx[j]] / 64.0f, b = 1.0f - a;
+        A += b * b, B += a * b, C += a * a;
+        for (int c = f.c0; c < f.c1; ++c)
+            r0[c] += b * float(t.px[t.list[j]][c]), r1[c] += a * float(t.px[t.list[j]][c]);
+    }
+    const float det = A * C - B * B;
+    if (std::fabs(det) < 1e-6f) return false;
+    for (int c = f.c0; c < f.c1; ++c) {
+        e[0][c] = (C * r0[c] - B * r1[c]) / det;
+        e[1][c] = (A * r1[c] - B * r0[c]) / det;
+    }
+    return true;
+}
+
+// Initial endpoints: the extent of the texels along their principal axis.
+void principal_endpoints(const Texels& t, const FitSpec& f, float e[2][4]) {
+    float mean[4] = {}, cov[4][4] = {};
+    for (int j = 0; j < t.n; ++j)
+        for (int c = f.c0; c < f.c1; ++c) mean[c] += float(t.px[t.list[j]][c]) / float(t.n);
+    for (int j = 0; j < t.n; ++j)
+        for (int a = f.c0; a < f.c1; ++a)
+            for (int b = f.c0; b < f.c1; ++b)
+                cov[a][b] +=
+                    (t.px[t.list[j]][a] - mean[a]) * (t.px[t.list[j]][b] - mean[b]);
+    float axis[4] = {1, 1, 1, 1};
+    for (int it = 0; it < 8; ++it) {  // power iteration: converges to the top eigenvector
+        float nv[4] = {}, len = 0;
+        for (int a = f.c0; a < f.c1; ++a) {
+            for (int b = f.c0; b < f.c1; ++b) nv[a] += cov[a][b] * axis[b];
+            len = std::max(len, std::fabs(nv[a]));
+        }
+        if (len < 1e-9f) break;
+        for (int a = f.c0; a < f.c1; ++a) axis[a] = nv[a] / len;
+    }
+    float norm = 0;
+    for (int c = f.c0; c < f.c1; ++c) norm += axis[c] * axis[c];
+    norm = std::sqrt(norm);
+    float tmin = 0, tmax = 0;
+    for (int j = 0; j < t.n; ++j) {
+        float d = 0;
+        for (int c = f.c0; c < f.c1; ++c)
+            d += (t.px[t.list[j]][c] - mean[c]) * axis[c] / norm;
+        tmin = std::min(tmin, d), tmax = std::max(tmax, d);
+    }
+    for (int c = f.c0; c < f.c1; ++c) {
+        e[0][c] = mean[c] + tmin * axis[c] / norm;
+        e[1][c] = mean[c] + tmax * axis[c] / norm;
+    }
+}
+
+// +-1 steps on every stored endpoint channel while any lowers the error (Max effort).
+void refine_steps(const Texels& t, const FitSpec& f, SubsetFit& best) {
+    const int qmax = (1 << f.bits) - 1;
+    for (bool improved = true; improved;) {
+        improved = false;
+        for (int k = 0; k < 2; ++k)
+            for (int c = f.c0; c < f.c1; ++c)
+                for (int step : {-1, 1}) {
+                    SubsetFit cand = best;
+                    cand.q[k][c] += step;
+                    if (cand.q[k][c] < 0 || cand.q[k][c] > qmax) continue;
+                    int e8[2][4];
+                    decoded_endpoints(cand, f, e8);
+                    cand.err = assign(t, f, e8, cand.idx);
+                    if (cand.err < best.err) best = cand, improved = true;
+                }
+    }
+}
+
+// Fits one subset: principal-axis endpoints, then `rounds` of index assignment and
+// least-squares refit.
+SubsetFit fit_subset(const Texels& t, const FitSpec& f, Effort effort) {
+    SubsetFit best;
+    float e[2][4] = {};
+    principal_endpoints(t, f, e);
+    const bool all_pbits = effort != Effort::Fast;
+    try_endpoints(t, f, e, all_pbits, best);
+    const int rounds = effort == Effort::Fast ? 1 : effort == Effort::Normal ? 2 : 4;
+    for (int r = 0; r < rounds && best.err > 0; ++r) {
+        const long before = best.err;
+        if (!least_squares(t, f, best.idx, e)) break;
+        try_endpoints(t, f, e, all_pbits, best);
+        if (best.err >= before) break;
+    }
+    if (effort == Effort::Max && best.err > 0) refine_steps(t, f, best);
+    return best;
+}
+
+// Orders the endpoints so the anchor texel's index has its top bit clear, as the
+// format requires (the anchor is list[anchor_pos]).
+void fix_anchor(SubsetFit& fit, const FitSpec& f, int anchor_pos) {
+    const int top = (1 << f.index_bits) - 1;
+    if (fit.idx[anchor_pos] <= top / 2) return;
+    for (int c = 0; c < 4; ++c) std::swap(fit.q[0][c], fit.q[1][c]);
+    std::swap(fit.p[0], fit.p[1]);
+    for (int j = 0; j < 16; ++j) fit.idx[j] = uint8_t(top - fit.idx[j]);
+}
+
+struct Candidate {
+    Params params;
+    long err = -1;
+};
+
+// Encodes the block in a partitioned or single-subset colour+alpha mode (0-3, 6, 7).
+Candidate encode_joint(const int px[16][4], int mode, int partition, Effort effort) {
+    const ModeInfo& m = kModes[mode];
+    const FitSpec f{0, m.ab ? 4 : 3, m.cb, m.epb ? 1 : m.spb ? 2 : 0, m.ib};
+    Candidate cand;
+    cand.params.mode = mode;
+    cand.params.partition = partition;
+    cand.err = 0;
+    for (int s = 0; s < m.ns; ++s) {
+        Texels t;
+        std::memcpy(t.px, px, sizeof(t.px));
+        t.n = 0;
+        int anchor_pos = 0;
+        for (int i = 0; i < 16; ++i)
+            if (subset_of(m.ns, partition, i) == s) {
+                if (i == anchor_of(m.ns, partition, s)) anchor_pos = t.n;
+                t.list[t.n++] = uint8_t(i);
+            }
+        SubsetFit fit = fit_subset(t, f, effort);
+        fix_anchor(fit, f, anchor_pos);
+        cand.err += fit.err;
+        if (!m.ab)  // modes without alpha decode it as 255
+            for (int j = 0; j < t.n; ++j)
+                cand.err += long(255 - px[t.list[j]][3]) * (255 - px[t.list[j]][3]);
+        for (int e = 0; e < 2; ++e) {
+            for (int c = 0; c < f.c1; ++c) cand.params.ep[s][e][c] = fit.q[e][c];
+            cand.params.pbit[s][e] = f.pbits == 2 ? fit.p[0] : fit.p[e];
+        }
+        for (int j = 0; j < t.n; ++j) cand.params.idx[t.list[j]] = fit.idx[j];
+    }
+    return cand;
+}
+
+// Encodes in mode 4 or 5: colour and alpha fitted apart, each with its own indices,
+// after swapping alpha with channel rotation-1.
+Candidate encode_separate(const int px[16][4], int mode, int rotation, int isb,
+                          Effort effort) {
+    const ModeInfo& m = kModes[mode];
+    Texels t;
+    std::memcpy(t.px, px, sizeof(t.px));
+    for (int i = 0; i < 16; ++i) {
+        t.list[i] = uint8_t(i);
+        if (rotation) std::swap(t.px[i][3], t.px[i][rotation - 1]);
+    }
+    t.n = 16;
+    // Primary indices (m.ib bits) go with colour unless the selection bit is set.
+    const int color_bits = isb ? m.ib2 : m.ib, alpha_bits = isb ? m.ib : m.ib2;
+    const FitSpec fc{0, 3, m.cb, 0, color_bits}, fa{3, 4, m.ab, 0, alpha_bits};
+    SubsetFit col = fit_subset(t, fc, effort), alp = fit_subset(t, fa, effort);
+    fix_anchor(col, fc, 0);
+    fix_anchor(alp, fa, 0);
+    Candidate cand;
+    Params& P = cand.params;
+    P.mode = mode, P.rotation = rotation, P.isb = isb;
+    for (int e = 0; e < 2; ++e) {
+        for (int c = 0; c < 3; ++c) P.ep[0][e][c] = col.q[e][c];
+        P.ep[0][e][3] = alp.q[e][3];
+    }
+    for (int i = 0; i < 16; ++i) {
+        P.idx[i] = isb ? alp.idx[i] : col.idx[i];
+        P.idx2[i] = isb ? col.idx[i] : alp.idx[i];
+    }
+    cand.err = col.err + alp.err;
+    return cand;
+}
+
+// Ranks the 64 partitions of a table by the summed line-fit residual of their subsets
+// (trace of the covariance minus its largest eigenvalue), over `nc` channels. Cost: one
+// pass of per-texel moments, then 64 x subsets small eigenproblems.
+void rank_partitions(const int px[16][4], int subsets, int count, int nc,
+                     std::array<uint8_t, 64>& order) {
+    float score[64];
+    for (int p = 0; p < count; ++p) {
+        float sum[3][4] = {}, sq[3][4][4] = {}, n[3] = {};
+        for (int i = 0; i < 16; ++i) {
+            const int s = subset_of(subsets, p, i);
+            n[s] += 1;
+            for (int a = 0; a < nc; ++a) {
+                sum[s][a] += float(px[i][a]);
+                for (int b = a; b < nc; ++b) sq[s][a][b] += float(px[i][a] * px[i][b]);
+            }
+        }
+        float total = 0;
+        for (int s = 0; s < subsets; ++s) {
+            if (n[s] < 2) continue;
+            float cov[4][4], trace = 0;
+            for (int a = 0; a < nc; ++a)
+                for (int b = a; b < nc; ++b) {
+                    cov[a][b] = cov[b][a] = sq[s][a][b] - sum[s][a] * sum[s][b] / n[s];
+                    if (a == b) trace += cov[a][a];
+                }
+            float v[4] = {1, 1, 1, 1}, lambda = 0;
+            for (int it = 0; it < 4; ++it) {
+                float nv[4] = {}, len2 = 0, vv = 0;
+                for (int a = 0; a < nc; ++a) {
+                    for (int b = 0; b < nc; ++b) nv[a] += cov[a][b] * v[b];
+                    len2 += nv[a] * v[a], vv += v[a] * v[a];
+                }
+                lambda = vv > 0 ? len2 / vv : 0;  // Rayleigh quotient
+                float mx = 0;
+                for (int a = 0; a < nc; ++a) mx = std::max(mx, std::fabs(nv[a]));
+                if (mx < 1e-9f) break;
+                for (int a = 0; a < nc; ++a) v[a] = nv[a] / mx;
+            }
+            total += std::max(0.0f, trace - lambda);
+        }
+        score[p] = total;
+    }
+    for (int p = 0; p < count; ++p) order[p] = uint8_t(p);
+    std::stable_sort(order.begin(), order.begin() + count,
+                     [&](uint8_t a, uint8_t b) { return score[a] < score[b]; });
+}
+
+void keep_best(Candidate& best, const Candidate& cand) {
+    if (best.err < 0 || cand.err < best.err) best = cand;
+}
+
+// The partitioned modes: each tries its `tries` best-ranked partitions.
+void try_partitioned(const int px[16][4], bool has_alpha, Effort effort, Candidate& best) {
+    const int nc = has_alpha ? 4 : 3;
+    std::array<uint8_t, 64> order2{}, order3{}, order3_16{};
+    rank_partitions(px, 2, 64, nc, order2);
+    rank_partitions(px, 3, 64, 3, order3);
+    rank_partitions(px, 3, 16, 3, order3_16);  // mode 0 reaches only partitions 0-15
+    const bool fast = effort == Effort::Fast, max = effort == Effort::Max;
+    struct Plan {
+        int mode, tries;
+        const std::array<uint8_t, 64>* order;
+    };
+    const Plan plans[] = {{1,
+                           fast  ? 1
+                           : max ? 16
+                                 : 3,
+                           &order2},
+                          {3,
+                           fast  ? 0
+                           : max ? 16
+                                 : 2,
+                           &order2},
+                          {7,
+                           has_alpha ? (fast  ? 1
+                                        : max ? 16
+                                              : 3)
+                                     : 0,
+                           &order2},
+                          {0,
+                           fast  ? 0
+                           : max ? 16
+                                 : 1,
+                           &order3_16},
+                          {2,
+                           fast  ? 0
+                           : max ? 16
+                                 : 1,
+                           &order3}};
+    for (const Plan& pl : plans) {
+        if (pl.mode != 7 && has_alpha && !max) continue;  // opaque-only modes
+        for (int k = 0; k < pl.tries && best.err != 0; ++k)
+            keep_best(best, encode_joint(px, pl.mode, (*pl.order)[k], effort));
+    }
+}
+
+}  // namespace
+
+void decode_bc7_block(const uint8_t in[16], uint8_t rgba[16][4]) {
+    Params P;
+    if (!unpack(in, P)) {
+        std::memset(rgba, 0, 64);  // reserved mode: every channel 0
+        return;
+    }
+    decode(P, rgba);
+}
+
+void encode_bc7_block(const uint8_t rgba[16][4], Effort effort, uint8_t out[16]) {
+    int px[16][4];
+    bool has_alpha = false;
+    for (int i = 0; i < 16; ++i)
+        for (int c = 0; c < 4; ++c) px[i][c] = rgba[i][c];
+    for (int i = 0; i < 16; ++i) has_alpha = has_alpha || rgba[i][3] != 255;
+
+    Candidate best = encode_joint(px, 6, 0, effort);
+    const bool fast = effort == Effort::Fast, max = effort == Effort::Max;
+    // Modes 5 and 4: alpha (or, rotated, one colour channel) gets its own indices.
+    const int rotations = max ? 4 : (fast ? 1 : (has_alpha ? 4 : 1));
+    for (int rot = 0; rot < rotations && best.err != 0; ++rot) {
+        keep_best(best, encode_separate(px, 5, rot, 0, effort));
+        if (max || (has_alpha && !fast))
+            for (int isb = 0; isb < 2; ++isb)
+                keep_best(best, encode_separate(px, 4, rot, isb, effort));
+    }
+    if (best.err != 0) try_partitioned(px, has_alpha, effort, best);
+    pack(best.params, out);
+}
+
+}  // namespace texkit::compress
