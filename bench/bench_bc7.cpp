@@ -19,6 +19,7 @@
 #include <ctime>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <functional>
@@ -104,6 +105,14 @@ Rgba8 decode_blocks(const std::vector<uint8_t>& blocks, int w, int h) {
     return out;
 }
 
+// The efforts to run: all, or the one named by TEXKIT_BENCH_EFFORT (fast|normal|max).
+std::vector<Effort> efforts() {
+    const char* only = std::getenv("TEXKIT_BENCH_EFFORT");
+    if (!only) return {Effort::Fast, Effort::Normal, Effort::Max};
+    const std::string o = only;
+    return {o == "fast" ? Effort::Fast : o == "max" ? Effort::Max : Effort::Normal};
+}
+
 const char* effort_name(Effort e) {
     return e == Effort::Fast ? "fast" : e == Effort::Normal ? "normal" : "max";
 }
@@ -117,7 +126,7 @@ int run_bc7(int argc, char** argv) {
     const Rgba8 src = to_rgba8(*img);
     const int bw = (src.w + 3) / 4, bh = (src.h + 3) / 4;
     std::printf("image %s %dx%d\n", argv[2], src.w, src.h);
-    for (Effort e : {Effort::Fast, Effort::Normal, Effort::Max}) {
+    for (Effort e : efforts()) {
         std::vector<uint8_t> blocks(size_t(bw) * bh * 16);
         const auto t0 = std::chrono::steady_clock::now();
         const double c0 = cpu_seconds();
@@ -213,7 +222,7 @@ int run_bc6h(int argc, char** argv) {
     const int w = img->width(), h = img->height(), bw = (w + 3) / 4, bh = (h + 3) / 4;
     const std::vector<float> ref = rgb_of(*img);
     std::printf("image %s %dx%d %s\n", argv[2], w, h, is_signed ? "signed" : "unsigned");
-    for (Effort e : {Effort::Fast, Effort::Normal, Effort::Max}) {
+    for (Effort e : efforts()) {
         std::vector<float> out(ref.size());
         const auto t0 = std::chrono::steady_clock::now();
         const double c0 = cpu_seconds();

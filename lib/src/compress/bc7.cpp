@@ -153,20 +153,58 @@ struct Texels {
     int n;
 };
 
+// For each position 0..64 along the endpoint segment (in 64ths), the nearest weight
+// index of a 2-, 3- or 4-bit index set.
+const uint8_t* nearest_index(int index_bits) {
+    static const std::array<std::array<uint8_t, 65>, 5> tables = [] {
+        std::array<std::array<uint8_t, 65>, 5> t{};
+        for (int bits = 2; bits <= 4; ++bits)
+            for (int pos = 0; pos <= 64; ++pos) {
+                int best = 0;
+                for (int k = 1; k < (1 << bits); ++k)
+                    if (std::abs(weights(bits)[k] - pos) <
+                        std::abs(weights(bits)[best] - pos))
+                        best = k;
+                t[bits][pos] = uint8_t(best);
+            }
+        return t;
+    }();
+    return tables[index_bits].data();
+}
+
 // Assigns each texel of the subset its best index for the decoded endpoints e8 and
-// returns the squared error over the spec's channels.
-long assign(const Texels& t, const FitSpec& f, const int e8[2][4], uint8_t idx[16]) {
+// returns the squared error over the spec's channels. The projection on the endpoint
+// segment gives a first index; it and its two neighbours are scored exactly (the
+// palette is not exactly uniform and the error is per channel), or all indices when
+// `exhaustive`.
+long assign(const Texels& t, const FitSpec& f, const int e8[2][4], uint8_t idx[16],
+            bool exhaustive = false) {
     const int nw = 1 << f.index_bits;
     const uint8_t* w = weights(f.index_bits);
-    int pal[16][4];
+    const uint8_t* near = nearest_index(f.index_bits);
+    int pal[16][4], dir[4] = {};
+    long len2 = 0;
+    for (int c = f.c0; c < f.c1; ++c) {
+        dir[c] = e8[1][c] - e8[0][c];
+        len2 += long(dir[c]) * dir[c];
+    }
     for (int k = 0; k < nw; ++k)
         for (int c = f.c0; c < f.c1; ++c) pal[k][c] = interpolate(e8[0][c], e8[1][c], w[k]);
     long total = 0;
     for (int j = 0; j < t.n; ++j) {
         const int* x = t.px[t.list[j]];
+        int lo = 0, hi = nw - 1;
+        if (!exhaustive) {
+            long dot = 0;
+            for (int c = f.c0; c < f.c1; ++c) dot += long(x[c] - e8[0][c]) * dir[c];
+            const long pos =
+                len2 > 0 ? std::clamp((dot * 64 + len2 / 2) / len2, 0L, 64L) : 0;
+            const int k0 = near[pos];
+            lo = std::max(0, k0 - 1), hi = std::min(nw - 1, k0 + 1);
+        }
         long best = -1;
-        int bk = 0;
-        for (int k = 0; k < nw; ++k) {
+        int bk = lo;
+        for (int k = lo; k <= hi; ++k) {
             long d = 0;
             for (int c = f.c0; c < f.c1; ++c)
                 d += long(pal[k][c] - x[c]) * (pal[k][c] - x[c]);
@@ -178,18 +216,26 @@ long assign(const Texels& t, const FitSpec& f, const int e8[2][4], uint8_t idx[1
     return total;
 }
 
-// The stored value (and the decoded 8-bit value) nearest to v for p-bit p (-1: none).
+// The stored value (and the decoded 8-bit value) nearest to v (in [0, 255]) for p-bit p
+// (-1: none) at `bits` (4..8) bits: a table per (bits, p) over the rounded value,
+// built once.
 int quantize(float v, int p, int bits, int& q) {
-    const int n = bits + (p >= 0), qmax = (1 << bits) - 1;
-    const int full = int(std::lround(v * float((1 << n) - 1) / 255.0f));
-    const int guess = p >= 0 ? full >> 1 : full;
-    int best = -1, bd = 1 << 30;
-    for (int c = std::max(0, guess - 1); c <= std::min(qmax, guess + 1); ++c) {
-        const int d = std::abs(expand(c, p, bits) - int(std::lround(v)));
-        if (d < bd) bd = d, best = c;
-    }
-    q = best;
-    return expand(best, p, bits);
+    static const auto tables = [] {
+        std::array<std::array<std::array<uint8_t, 256>, 3>, 9> t{};
+        for (int b = 4; b <= 8; ++b)
+            for (int pp = -1; pp <= 1; ++pp)
+                for (int target = 0; target < 256; ++target) {
+                    int best = 0;
+                    for (int c = 1; c < (1 << b); ++c)
+                        if (std::abs(expand(c, pp, b) - target) <
+                            std::abs(expand(best, pp, b) - target))
+                            best = c;
+                    t[b][pp + 1][target] = uint8_t(best);
+                }
+        return t;
+    }();
+    q = tables[bits][p + 1][int(v + 0.5f)];
+    return expand(q, p, bits);
 }
 
 // Quantizes float endpoints with p-bit choice `pc` (bit 0: endpoint 0, bit 1: endpoint
@@ -466,49 +512,99 @@ void keep_best(Candidate& best, const Candidate& cand) {
     if (best.err < 0 || cand.err < best.err) best = cand;
 }
 
-// The partitioned modes: each tries its `tries` best-ranked partitions.
+// The partitioned modes. Each mode's best-ranked partitions are first encoded with the
+// Fast fit (`scan` of them), and the best `keep` of those are refitted at full effort.
 void try_partitioned(const int px[16][4], bool has_alpha, Effort effort, Candidate& best) {
     const int nc = has_alpha ? 4 : 3;
+    const bool fast = effort == Effort::Fast, max = effort == Effort::Max;
     std::array<uint8_t, 64> order2{}, order3{}, order3_16{};
     rank_partitions(px, 2, 64, nc, order2);
-    rank_partitions(px, 3, 64, 3, order3);
-    rank_partitions(px, 3, 16, 3, order3_16);  // mode 0 reaches only partitions 0-15
-    const bool fast = effort == Effort::Fast, max = effort == Effort::Max;
+    if (!fast) {
+        rank_partitions(px, 3, 64, 3, order3);
+        rank_partitions(px, 3, 16, 3, order3_16);  // mode 0 reaches only partitions 0-15
+    }
     struct Plan {
-        int mode, tries;
+        int mode, scan, keep;
         const std::array<uint8_t, 64>* order;
     };
     const Plan plans[] = {{1,
                            fast  ? 1
-                           : max ? 16
-                                 : 3,
+                           : max ? 64
+                                 : 8,
+                           fast  ? 1
+                           : max ? 4
+                                 : 1,
                            &order2},
                           {3,
                            fast  ? 0
-                           : max ? 16
-                                 : 2,
-                           &order2},
+                           : max ? 64
+                                 : 4,
+                           max ? 4 : 1, &order2},
                           {7,
                            has_alpha ? (fast  ? 1
-                                        : max ? 16
-                                              : 3)
+                                        : max ? 64
+                                              : 8)
                                      : 0,
-                           &order2},
+                           max ? 4 : 1, &order2},
                           {0,
                            fast  ? 0
                            : max ? 16
-                                 : 1,
-                           &order3_16},
+                                 : 2,
+                           max ? 4 : 1, &order3_16},
                           {2,
                            fast  ? 0
-                           : max ? 16
-                                 : 1,
-                           &order3}};
+                           : max ? 64
+                                 : 2,
+                           max ? 4 : 1, &order3}};
     for (const Plan& pl : plans) {
         if (pl.mode != 7 && has_alpha && !max) continue;  // opaque-only modes
-        for (int k = 0; k < pl.tries && best.err != 0; ++k)
-            keep_best(best, encode_joint(px, pl.mode, (*pl.order)[k], effort));
+        if (pl.scan == 0 || best.err == 0) continue;
+        // The `keep` best Fast fits, in order of error (insertion into a short list).
+        std::array<Candidate, 4> top;
+        int kept = 0;
+        const int keep = std::min(pl.keep, 4);
+        for (int k = 0; k < pl.scan; ++k) {
+            Candidate c = encode_joint(px, pl.mode, (*pl.order)[k], Effort::Fast);
+            int at = kept;
+            while (at > 0 && c.err < top[at - 1].err) --at;
+            if (at >= keep) continue;
+            for (int j = std::min(kept, keep - 1); j > at; --j) top[j] = top[j - 1];
+            top[at] = c;
+            kept = std::min(kept + 1, keep);
+        }
+        for (int k = 0; k < kept; ++k) {
+            keep_best(best, top[k]);
+            if (!fast && best.err != 0)
+                keep_best(best, encode_joint(px, pl.mode, top[k].params.partition, effort));
+        }
     }
+}
+
+// A solid colour, exactly: mode 5 with every colour index 1 (weight 21) and per-channel
+// 7-bit endpoint pairs chosen so ((43 * e0 + 21 * e1 + 32) >> 6) hits each 8-bit value
+// (every value has such a pair); alpha is stored in 8 bits.
+Candidate encode_solid(const int px[16][4]) {
+    static const std::array<std::array<uint8_t, 2>, 256> pairs = [] {
+        std::array<std::array<uint8_t, 2>, 256> t{};
+        std::array<int, 256> gap;
+        gap.fill(1 << 20);
+        for (int a = 0; a < 128; ++a)
+            for (int b = 0; b < 128; ++b) {
+                const int v = interpolate(expand(a, -1, 7), expand(b, -1, 7), kWeights2[1]);
+                if (std::abs(a - b) < gap[v])
+                    gap[v] = std::abs(a - b), t[v] = {uint8_t(a), uint8_t(b)};
+            }
+        return t;
+    }();
+    Candidate cand;
+    Params& P = cand.params;
+    P.mode = 5;
+    for (int c = 0; c < 3; ++c)
+        P.ep[0][0][c] = pairs[px[0][c]][0], P.ep[0][1][c] = pairs[px[0][c]][1];
+    P.ep[0][0][3] = P.ep[0][1][3] = px[0][3];
+    for (int i = 0; i < 16; ++i) P.idx[i] = 1, P.idx2[i] = 0;
+    cand.err = 0;
+    return cand;
 }
 
 }  // namespace
@@ -527,7 +623,15 @@ void encode_bc7_block(const uint8_t rgba[16][4], Effort effort, uint8_t out[16])
     bool has_alpha = false;
     for (int i = 0; i < 16; ++i)
         for (int c = 0; c < 4; ++c) px[i][c] = rgba[i][c];
-    for (int i = 0; i < 16; ++i) has_alpha = has_alpha || rgba[i][3] != 255;
+    bool solid = true;
+    for (int i = 0; i < 16; ++i) {
+        has_alpha = has_alpha || rgba[i][3] != 255;
+        solid = solid && std::memcmp(rgba[i], rgba[0], 4) == 0;
+    }
+    if (solid) {
+        pack(encode_solid(px).params, out);
+        return;
+    }
 
     Candidate best = encode_joint(px, 6, 0, effort);
     const bool fast = effort == Effort::Fast, max = effort == Effort::Max;
