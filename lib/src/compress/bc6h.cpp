@@ -551,8 +551,9 @@ void rank_partitions(const Input& in, std::array<uint8_t, 32>& order) {
         score[p] = total;
     }
     for (int p = 0; p < 32; ++p) order[p] = uint8_t(p);
-    std::stable_sort(order.begin(), order.end(),
-                     [&](uint8_t a, uint8_t b) { return score[a] < score[b]; });
+    std::sort(order.begin(), order.end(), [&](uint8_t a, uint8_t b) {
+        return score[a] < score[b] || (score[a] == score[b] && a < b);
+    });
 }
 
 void keep_best(Candidate& best, const Candidate& c) {

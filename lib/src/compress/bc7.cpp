@@ -342,10 +342,12 @@ void principal_endpoints(const Texels& t, const FitSpec& f, float e[2][4]) {
     }
 }
 
-// +-1 steps on every stored endpoint channel while any lowers the error (Max effort).
-void refine_steps(const Texels& t, const FitSpec& f, SubsetFit& best) {
+// +-1 steps on every stored endpoint channel, kept when they lower the error; `passes`
+// sweeps at most (each costs 16 index assignments), stopping early when one gains
+// nothing.
+void refine_steps(const Texels& t, const FitSpec& f, int passes, SubsetFit& best) {
     const int qmax = (1 << f.bits) - 1;
-    for (bool improved = true; improved;) {
+    for (bool improved = true; improved && passes-- > 0;) {
         improved = false;
         for (int k = 0; k < 2; ++k)
             for (int c = f.c0; c < f.c1; ++c)
@@ -376,7 +378,8 @@ SubsetFit fit_subset(const Texels& t, const FitSpec& f, Effort effort) {
         try_endpoints(t, f, e, all_pbits, best);
         if (best.err >= before) break;
     }
-    if (effort == Effort::Max && best.err > 0) refine_steps(t, f, best);
+    if (effort != Effort::Fast && best.err > 0)
+        refine_steps(t, f, effort == Effort::Max ? 64 : 1, best);
     return best;
 }
 
@@ -504,16 +507,20 @@ void rank_partitions(const int px[16][4], int subsets, int count, int nc,
         score[p] = total;
     }
     for (int p = 0; p < count; ++p) order[p] = uint8_t(p);
-    std::stable_sort(order.begin(), order.begin() + count,
-                     [&](uint8_t a, uint8_t b) { return score[a] < score[b]; });
+    // Ties broken by partition number: the order is fully determined (and std::sort
+    // needs no buffer, unlike stable_sort).
+    std::sort(order.begin(), order.begin() + count, [&](uint8_t a, uint8_t b) {
+        return score[a] < score[b] || (score[a] == score[b] && a < b);
+    });
 }
 
 void keep_best(Candidate& best, const Candidate& cand) {
     if (best.err < 0 || cand.err < best.err) best = cand;
 }
 
-// The partitioned modes. Each mode's best-ranked partitions are first encoded with the
-// Fast fit (`scan` of them), and the best `keep` of those are refitted at full effort.
+// The partitioned modes. Each mode's `scan` best-ranked partitions are encoded with the
+// Fast fit; the `refit` best of all those (over every mode) are then refitted at full
+// effort.
 void try_partitioned(const int px[16][4], bool has_alpha, Effort effort, Candidate& best) {
     const int nc = has_alpha ? 4 : 3;
     const bool fast = effort == Effort::Fast, max = effort == Effort::Max;
@@ -521,63 +528,42 @@ void try_partitioned(const int px[16][4], bool has_alpha, Effort effort, Candida
     rank_partitions(px, 2, 64, nc, order2);
     if (!fast) {
         rank_partitions(px, 3, 64, 3, order3);
-        rank_partitions(px, 3, 16, 3, order3_16);  // mode 0 reaches only partitions 0-15
+        // Mode 0 reaches only partitions 0-15: the same ranking, filtered.
+        for (int k = 0, n = 0; k < 64; ++k)
+            if (order3[k] < 16) order3_16[n++] = order3[k];
     }
     struct Plan {
-        int mode, scan, keep;
+        int mode, scan;
         const std::array<uint8_t, 64>* order;
     };
-    const Plan plans[] = {{1,
-                           fast  ? 1
-                           : max ? 64
-                                 : 8,
-                           fast  ? 1
-                           : max ? 4
-                                 : 1,
-                           &order2},
-                          {3,
-                           fast  ? 0
-                           : max ? 64
-                                 : 4,
-                           max ? 4 : 1, &order2},
-                          {7,
-                           has_alpha ? (fast  ? 1
-                                        : max ? 64
-                                              : 8)
-                                     : 0,
-                           max ? 4 : 1, &order2},
-                          {0,
-                           fast  ? 0
-                           : max ? 16
-                                 : 2,
-                           max ? 4 : 1, &order3_16},
-                          {2,
-                           fast  ? 0
-                           : max ? 64
-                                 : 2,
-                           max ? 4 : 1, &order3}};
+    // Partitions scanned per mode at Fast / Normal / Max.
+    auto scan = [&](int f, int n, int m) { return fast ? f : max ? m : n; };
+    const Plan plans[] = {{1, scan(1, 5, 64), &order2},
+                          {3, scan(0, 2, 64), &order2},
+                          {7, has_alpha ? scan(1, 8, 64) : 0, &order2},
+                          {0, scan(0, 2, 16), &order3_16},
+                          {2, scan(0, 2, 64), &order3}};
+    // The `refit` best Fast fits, in order of error (insertion into a short list).
+    constexpr int kMaxRefit = 8;
+    const int refit = fast ? 0 : max ? kMaxRefit : 2;
+    std::array<Candidate, kMaxRefit> top;
+    int kept = 0;
     for (const Plan& pl : plans) {
         if (pl.mode != 7 && has_alpha && !max) continue;  // opaque-only modes
-        if (pl.scan == 0 || best.err == 0) continue;
-        // The `keep` best Fast fits, in order of error (insertion into a short list).
-        std::array<Candidate, 4> top;
-        int kept = 0;
-        const int keep = std::min(pl.keep, 4);
-        for (int k = 0; k < pl.scan; ++k) {
-            Candidate c = encode_joint(px, pl.mode, (*pl.order)[k], Effort::Fast);
+        for (int k = 0; k < pl.scan && best.err != 0; ++k) {
+            const Candidate c = encode_joint(px, pl.mode, (*pl.order)[k], Effort::Fast);
+            keep_best(best, c);
             int at = kept;
             while (at > 0 && c.err < top[at - 1].err) --at;
-            if (at >= keep) continue;
-            for (int j = std::min(kept, keep - 1); j > at; --j) top[j] = top[j - 1];
+            if (at >= refit) continue;
+            for (int j = std::min(kept, refit - 1); j > at; --j) top[j] = top[j - 1];
             top[at] = c;
-            kept = std::min(kept + 1, keep);
-        }
-        for (int k = 0; k < kept; ++k) {
-            keep_best(best, top[k]);
-            if (!fast && best.err != 0)
-                keep_best(best, encode_joint(px, pl.mode, top[k].params.partition, effort));
+            kept = std::min(kept + 1, refit);
         }
     }
+    for (int k = 0; k < kept && best.err != 0; ++k)
+        keep_best(best,
+                  encode_joint(px, top[k].params.mode, top[k].params.partition, effort));
 }
 
 // A solid colour, exactly: mode 5 with every colour index 1 (weight 21) and per-channel
@@ -643,7 +629,10 @@ void encode_bc7_block(const uint8_t rgba[16][4], Effort effort, uint8_t out[16])
             for (int isb = 0; isb < 2; ++isb)
                 keep_best(best, encode_separate(px, 4, rot, isb, effort));
     }
-    if (best.err != 0) try_partitioned(px, has_alpha, effort, best);
+    // Below Max, a block that one subset already fits to about one level per channel
+    // (squared error 4 over the block) gains too little from partitions to pay for them.
+    const long good_enough = max ? 0 : 4;
+    if (best.err > good_enough) try_partitioned(px, has_alpha, effort, best);
     pack(best.params, out);
 }
 
