@@ -317,7 +317,7 @@ void principal_endpoints(const Texels& t, const FitSpec& f, float e[2][4]) {
                 cov[a][b] +=
                     (t.px[t.list[j]][a] - mean[a]) * (t.px[t.list[j]][b] - mean[b]);
     float axis[4] = {1, 1, 1, 1};
-    for (int it = 0; it < 8; ++it) {  // power iteration: converges to the top eigenvector
+    for (int it = 0; it < 4; ++it) {  // power iteration: converges to the top eigenvector
         float nv[4] = {}, len = 0;
         for (int a = f.c0; a < f.c1; ++a) {
             for (int b = f.c0; b < f.c1; ++b) nv[a] += cov[a][b] * axis[b];
@@ -469,28 +469,47 @@ Candidate encode_separate(const int px[16][4], int mode, int rotation, int isb,
 // pass of per-texel moments, then 64 x subsets small eigenproblems.
 void rank_partitions(const int px[16][4], int subsets, int count, int nc,
                      std::array<uint8_t, 64>& order) {
+    // Per-texel moments {1, x_a, x_a x_b (a <= b)}, exact in int: a subset's moments
+    // are sums of these, and subset 0's are the block's minus the others'.
+    int mom[16][16] = {}, total_mom[16] = {};
+    for (int i = 0; i < 16; ++i) {
+        int k = 0;
+        mom[i][k++] = 1;
+        for (int a = 0; a < 4; ++a) mom[i][k++] = px[i][a];
+        for (int a = 0; a < 4; ++a)
+            for (int b = a; b < 4; ++b) mom[i][k++] = px[i][a] * px[i][b];
+        for (int j = 0; j < 16; ++j) total_mom[j] += mom[i][j];
+    }
+    // Index of x_a x_b in a moment vector.
+    auto sq_at = [](int a, int b) {
+        static constexpr int row[4] = {5, 9, 12, 14};
+        return row[a] + (b - a);
+    };
     float score[64];
     for (int p = 0; p < count; ++p) {
-        float sum[3][4] = {}, sq[3][4][4] = {}, n[3] = {};
+        int acc[3][16] = {};
         for (int i = 0; i < 16; ++i) {
             const int s = subset_of(subsets, p, i);
-            n[s] += 1;
-            for (int a = 0; a < nc; ++a) {
-                sum[s][a] += float(px[i][a]);
-                for (int b = a; b < nc; ++b) sq[s][a][b] += float(px[i][a] * px[i][b]);
-            }
+            if (s == 0) continue;
+            for (int j = 0; j < 16; ++j) acc[s][j] += mom[i][j];
+        }
+        for (int j = 0; j < 16; ++j) {
+            acc[0][j] = total_mom[j];
+            for (int s = 1; s < subsets; ++s) acc[0][j] -= acc[s][j];
         }
         float total = 0;
         for (int s = 0; s < subsets; ++s) {
-            if (n[s] < 2) continue;
+            const float n = float(acc[s][0]);
+            if (n < 2) continue;
             float cov[4][4], trace = 0;
             for (int a = 0; a < nc; ++a)
                 for (int b = a; b < nc; ++b) {
-                    cov[a][b] = cov[b][a] = sq[s][a][b] - sum[s][a] * sum[s][b] / n[s];
+                    cov[a][b] = cov[b][a] = float(acc[s][sq_at(a, b)]) -
+                                            float(acc[s][1 + a]) * float(acc[s][1 + b]) / n;
                     if (a == b) trace += cov[a][a];
                 }
             float v[4] = {1, 1, 1, 1}, lambda = 0;
-            for (int it = 0; it < 4; ++it) {
+            for (int it = 0; it < 3; ++it) {
                 float nv[4] = {}, len2 = 0, vv = 0;
                 for (int a = 0; a < nc; ++a) {
                     for (int b = 0; b < nc; ++b) nv[a] += cov[a][b] * v[b];
