@@ -177,43 +177,51 @@ const uint8_t* nearest_index(int index_bits) {
 // segment gives a first index; it and its two neighbours are scored exactly (the
 // palette is not exactly uniform and the error is per channel), or all indices when
 // `exhaustive`.
-long assign(const Texels& t, const FitSpec& f, const int e8[2][4], uint8_t idx[16],
-            bool exhaustive = false) {
-    const int nw = 1 << f.index_bits;
-    const uint8_t* w = weights(f.index_bits);
-    const uint8_t* near = nearest_index(f.index_bits);
-    int pal[16][4], dir[4] = {};
-    long len2 = 0;
-    for (int c = f.c0; c < f.c1; ++c) {
+// The channel range is a template parameter so the per-channel loops unroll.
+template <int C0, int C1>
+long assign_channels(const Texels& t, int index_bits, const int e8[2][4], uint8_t idx[16],
+                     bool exhaustive) {
+    const int nw = 1 << index_bits;
+    const uint8_t* w = weights(index_bits);
+    const uint8_t* near = nearest_index(index_bits);
+    int pal[16][4], dir[4] = {}, len2 = 0;
+    for (int c = C0; c < C1; ++c) {
         dir[c] = e8[1][c] - e8[0][c];
-        len2 += long(dir[c]) * dir[c];
+        len2 += dir[c] * dir[c];
     }
+    const float scale = len2 > 0 ? 64.0f / float(len2) : 0.0f;
     for (int k = 0; k < nw; ++k)
-        for (int c = f.c0; c < f.c1; ++c) pal[k][c] = interpolate(e8[0][c], e8[1][c], w[k]);
+        for (int c = C0; c < C1; ++c) pal[k][c] = interpolate(e8[0][c], e8[1][c], w[k]);
     long total = 0;
     for (int j = 0; j < t.n; ++j) {
         const int* x = t.px[t.list[j]];
         int lo = 0, hi = nw - 1;
         if (!exhaustive) {
-            long dot = 0;
-            for (int c = f.c0; c < f.c1; ++c) dot += long(x[c] - e8[0][c]) * dir[c];
-            const long pos =
-                len2 > 0 ? std::clamp((dot * 64 + len2 / 2) / len2, 0L, 64L) : 0;
+            int dot = 0;
+            for (int c = C0; c < C1; ++c) dot += (x[c] - e8[0][c]) * dir[c];
+            const int pos = std::clamp(int(float(dot) * scale + 0.5f), 0, 64);
             const int k0 = near[pos];
             lo = std::max(0, k0 - 1), hi = std::min(nw - 1, k0 + 1);
         }
-        long best = -1;
-        int bk = lo;
+        int best = 1 << 30, bk = lo;
         for (int k = lo; k <= hi; ++k) {
-            long d = 0;
-            for (int c = f.c0; c < f.c1; ++c)
-                d += long(pal[k][c] - x[c]) * (pal[k][c] - x[c]);
-            if (best < 0 || d < best) best = d, bk = k;
+            int d = 0;
+            for (int c = C0; c < C1; ++c) d += (pal[k][c] - x[c]) * (pal[k][c] - x[c]);
+            if (d < best) best = d, bk = k;
         }
         idx[j] = uint8_t(bk);
         total += best;
     }
     return total;
+}
+
+long assign(const Texels& t, const FitSpec& f, const int e8[2][4], uint8_t idx[16],
+            bool exhaustive = false) {
+    if (f.c0 == 0 && f.c1 == 4)
+        return assign_channels<0, 4>(t, f.index_bits, e8, idx, exhaustive);
+    if (f.c0 == 0 && f.c1 == 3)
+        return assign_channels<0, 3>(t, f.index_bits, e8, idx, exhaustive);
+    return assign_channels<3, 4>(t, f.index_bits, e8, idx, exhaustive);
 }
 
 // The stored value (and the decoded 8-bit value) nearest to v (in [0, 255]) for p-bit p
@@ -380,6 +388,11 @@ SubsetFit fit_subset(const Texels& t, const FitSpec& f, Effort effort) {
     }
     if (effort != Effort::Fast && best.err > 0)
         refine_steps(t, f, effort == Effort::Max ? 64 : 1, best);
+    if (effort == Effort::Max && best.err > 0) {  // the exact best index of every texel
+        int e8[2][4];
+        decoded_endpoints(best, f, e8);
+        best.err = assign(t, f, e8, best.idx, true);
+    }
     return best;
 }
 
