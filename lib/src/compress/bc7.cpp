@@ -570,7 +570,7 @@ void try_partitioned(const int px[16][4], bool has_alpha, Effort effort, Candida
     };
     // Partitions scanned per mode at Fast / Normal / Max.
     auto scan = [&](int f, int n, int m) { return fast ? f : max ? m : n; };
-    const Plan plans[] = {{1, scan(1, 5, 64), &order2},
+    const Plan plans[] = {{1, scan(1, 8, 64), &order2},
                           {3, scan(0, 2, 64), &order2},
                           {7, has_alpha ? scan(1, 8, 64) : 0, &order2},
                           {0, scan(0, 2, 16), &order3_16},
@@ -654,7 +654,7 @@ void encode_bc7_block(const uint8_t rgba[16][4], Effort effort, uint8_t out[16])
     Candidate best = encode_joint(px, 6, 0, effort);
     const bool fast = effort == Effort::Fast, max = effort == Effort::Max;
     // Modes 5 and 4: alpha (or, rotated, one colour channel) gets its own indices.
-    const int rotations = max ? 4 : (fast ? 1 : (has_alpha ? 4 : 1));
+    const int rotations = fast ? 1 : 4;
     for (int rot = 0; rot < rotations && best.err != 0; ++rot) {
         keep_best(best, encode_separate(px, 5, rot, 0, effort));
         if (max || (has_alpha && !fast))
