@@ -373,7 +373,7 @@ void refine_steps(const Texels& t, const FitSpec& f, int passes, SubsetFit& best
 
 // Fits one subset: principal-axis endpoints, then `rounds` of index assignment and
 // least-squares refit.
-SubsetFit fit_subset(const Texels& t, const FitSpec& f, Effort effort) {
+SubsetFit fit_subset(const Texels& t, const FitSpec& f, Effort effort, int refine_passes) {
     SubsetFit best;
     float e[2][4] = {};
     principal_endpoints(t, f, e);
@@ -386,8 +386,7 @@ SubsetFit fit_subset(const Texels& t, const FitSpec& f, Effort effort) {
         try_endpoints(t, f, e, all_pbits, best);
         if (best.err >= before) break;
     }
-    if (effort != Effort::Fast && best.err > 0)
-        refine_steps(t, f, effort == Effort::Max ? 64 : 1, best);
+    if (refine_passes > 0 && best.err > 0) refine_steps(t, f, refine_passes, best);
     if (effort == Effort::Max && best.err > 0) {  // the exact best index of every texel
         int e8[2][4];
         decoded_endpoints(best, f, e8);
@@ -412,7 +411,8 @@ struct Candidate {
 };
 
 // Encodes the block in a partitioned or single-subset colour+alpha mode (0-3, 6, 7).
-Candidate encode_joint(const int px[16][4], int mode, int partition, Effort effort) {
+Candidate encode_joint(const int px[16][4], int mode, int partition, Effort effort,
+                       int refine_passes) {
     const ModeInfo& m = kModes[mode];
     const FitSpec f{0, m.ab ? 4 : 3, m.cb, m.epb ? 1 : m.spb ? 2 : 0, m.ib};
     Candidate cand;
@@ -429,7 +429,7 @@ Candidate encode_joint(const int px[16][4], int mode, int partition, Effort effo
                 if (i == anchor_of(m.ns, partition, s)) anchor_pos = t.n;
                 t.list[t.n++] = uint8_t(i);
             }
-        SubsetFit fit = fit_subset(t, f, effort);
+        SubsetFit fit = fit_subset(t, f, effort, refine_passes);
         fix_anchor(fit, f, anchor_pos);
         cand.err += fit.err;
         if (!m.ab)  // modes without alpha decode it as 255
@@ -447,7 +447,7 @@ Candidate encode_joint(const int px[16][4], int mode, int partition, Effort effo
 // Encodes in mode 4 or 5: colour and alpha fitted apart, each with its own indices,
 // after swapping alpha with channel rotation-1.
 Candidate encode_separate(const int px[16][4], int mode, int rotation, int isb,
-                          Effort effort) {
+                          Effort effort, int refine_passes) {
     const ModeInfo& m = kModes[mode];
     Texels t;
     std::memcpy(t.px, px, sizeof(t.px));
@@ -459,7 +459,8 @@ Candidate encode_separate(const int px[16][4], int mode, int rotation, int isb,
     // Primary indices (m.ib bits) go with colour unless the selection bit is set.
     const int color_bits = isb ? m.ib2 : m.ib, alpha_bits = isb ? m.ib : m.ib2;
     const FitSpec fc{0, 3, m.cb, 0, color_bits}, fa{3, 4, m.ab, 0, alpha_bits};
-    SubsetFit col = fit_subset(t, fc, effort), alp = fit_subset(t, fa, effort);
+    SubsetFit col = fit_subset(t, fc, effort, refine_passes),
+              alp = fit_subset(t, fa, effort, refine_passes);
     fix_anchor(col, fc, 0);
     fix_anchor(alp, fa, 0);
     Candidate cand;
@@ -553,7 +554,8 @@ void keep_best(Candidate& best, const Candidate& cand) {
 // The partitioned modes. Each mode's `scan` best-ranked partitions are encoded with the
 // Fast fit; the `refit` best of all those (over every mode) are then refitted at full
 // effort.
-void try_partitioned(const int px[16][4], bool has_alpha, Effort effort, Candidate& best) {
+void try_partitioned(const int px[16][4], bool has_alpha, Effort effort, int passes,
+                     Candidate& best) {
     const int nc = has_alpha ? 4 : 3;
     const bool fast = effort == Effort::Fast, max = effort == Effort::Max;
     std::array<uint8_t, 64> order2{}, order3{}, order3_16{};
@@ -583,7 +585,7 @@ void try_partitioned(const int px[16][4], bool has_alpha, Effort effort, Candida
     for (const Plan& pl : plans) {
         if (pl.mode != 7 && has_alpha && !max) continue;  // opaque-only modes
         for (int k = 0; k < pl.scan && best.err != 0; ++k) {
-            const Candidate c = encode_joint(px, pl.mode, (*pl.order)[k], Effort::Fast);
+            const Candidate c = encode_joint(px, pl.mode, (*pl.order)[k], Effort::Fast, 0);
             keep_best(best, c);
             int at = kept;
             while (at > 0 && c.err < top[at - 1].err) --at;
@@ -594,8 +596,8 @@ void try_partitioned(const int px[16][4], bool has_alpha, Effort effort, Candida
         }
     }
     for (int k = 0; k < kept && best.err != 0; ++k)
-        keep_best(best,
-                  encode_joint(px, top[k].params.mode, top[k].params.partition, effort));
+        keep_best(best, encode_joint(px, top[k].params.mode, top[k].params.partition,
+                                     effort, passes));
 }
 
 // A solid colour, exactly: mode 5 with every colour index 1 (weight 21) and per-channel
@@ -651,20 +653,30 @@ void encode_bc7_block(const uint8_t rgba[16][4], Effort effort, uint8_t out[16])
         return;
     }
 
-    Candidate best = encode_joint(px, 6, 0, effort);
+    // +-1 endpoint sweeps per subset fit: to convergence at Max; at Normal, one on the
+    // winner (below); none at Fast.
+    const int passes = effort == Effort::Max ? 64 : 0;
+    Candidate best = encode_joint(px, 6, 0, effort, passes);
     const bool fast = effort == Effort::Fast, max = effort == Effort::Max;
     // Modes 5 and 4: alpha (or, rotated, one colour channel) gets its own indices.
     const int rotations = fast ? 1 : 4;
     for (int rot = 0; rot < rotations && best.err != 0; ++rot) {
-        keep_best(best, encode_separate(px, 5, rot, 0, effort));
+        keep_best(best, encode_separate(px, 5, rot, 0, effort, passes));
         if (max || (has_alpha && !fast))
             for (int isb = 0; isb < 2; ++isb)
-                keep_best(best, encode_separate(px, 4, rot, isb, effort));
+                keep_best(best, encode_separate(px, 4, rot, isb, effort, passes));
     }
     // Below Max, a block that one subset already fits to about one level per channel
     // (squared error 4 over the block) gains too little from partitions to pay for them.
     const long good_enough = max ? 0 : 4;
-    if (best.err > good_enough) try_partitioned(px, has_alpha, effort, best);
+    if (best.err > good_enough) try_partitioned(px, has_alpha, effort, passes, best);
+    // At Normal the +-1 endpoint search (up to 4 sweeps) runs on the winner only.
+    if (effort == Effort::Normal && best.err > 0) {
+        const Params& P = best.params;
+        keep_best(best, P.mode == 4 || P.mode == 5
+                            ? encode_separate(px, P.mode, P.rotation, P.isb, effort, 4)
+                            : encode_joint(px, P.mode, P.partition, effort, 4));
+    }
     pack(best.params, out);
 }
 
