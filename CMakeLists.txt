@@ -54,6 +54,9 @@ foreach(_target OpenImageIO::OpenImageIO OpenColorIO::OpenColorIO)
 endforeach()
 find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
 find_library(XXHASH_LIBRARY xxhash REQUIRED)
+# KTX2 Zstandard supercompression (Debian libzstd-dev).
+find_path(ZSTD_INCLUDE_DIR zstd.h REQUIRED)
+find_library(ZSTD_LIBRARY zstd REQUIRED)
 
 set(TEXKIT_WARNINGS -Wall -Wextra)
 

@@ -36,8 +36,25 @@ set(TEXKIT_SOURCES
   src/jobs/batch.cpp
   src/jobs/container_texture.cpp
   src/jobs/make_texture.cpp
-  src/jobs/normalmap_file.cpp)
+  src/jobs/normalmap_file.cpp
+  src/compress/bc1.cpp
+  src/compress/bc4.cpp
+  src/compress/encode_image.cpp
+  src/compress/level_error.cpp)
+# BC7/BC6H block codecs come from their own branch: until compress/bc7.cpp and bc6h.cpp
+# are here, stand-ins keep the build linking and the image-level API refuses BC7/BC6H.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/compress/bc7.cpp AND
+   EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/compress/bc6h.cpp)
+  list(APPEND TEXKIT_SOURCES src/compress/bc7.cpp src/compress/bc6h.cpp)
+  set(TEXKIT_HAVE_BC67 ON)
+else()
+  list(APPEND TEXKIT_SOURCES src/compress/bc67_stub.cpp)
+  set(TEXKIT_HAVE_BC67 OFF)
+endif()
 add_library(texkit SHARED ${TEXKIT_SOURCES})
+if(TEXKIT_HAVE_BC67)
+  target_compile_definitions(texkit PRIVATE TEXKIT_HAVE_BC67=1)
+endif()
 add_library(texkit::texkit ALIAS texkit)
 set_target_properties(texkit PROPERTIES
   VERSION ${PROJECT_VERSION}
@@ -49,12 +66,12 @@ target_include_directories(texkit
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
          $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${XXHASH_INCLUDE_DIR})
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${XXHASH_INCLUDE_DIR} ${ZSTD_INCLUDE_DIR})
 target_compile_options(texkit PRIVATE ${TEXKIT_WARNINGS})
 target_link_libraries(texkit
   PRIVATE OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util
           OpenEXR::OpenEXR Imath::Imath OpenColorIO::OpenColorIO
-          TBB::tbb glm::glm nlohmann_json::nlohmann_json ${XXHASH_LIBRARY})
+          TBB::tbb glm::glm nlohmann_json::nlohmann_json ${XXHASH_LIBRARY} ${ZSTD_LIBRARY})
 # A sanitizer build of libtexkit needs the sanitizer runtime in every program that
 # links it: the exported target says so, so an installed instrumented texkit (the
 # CMake asset-step test in scripts/sanitize.sh) links in a consumer built with the same

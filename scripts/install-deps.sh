@@ -16,6 +16,9 @@ PACKAGES=(
   libjpeg-dev
   # texbench's report page is checked in a real browser (headless).
   chromium fonts-dejavu-core
+  # Block-compressed containers: KTX2 Zstandard supercompression, ASTC through ARM's
+  # encoder; the interop tests decode with astcenc and NVTT's nvdecompress.
+  libzstd-dev libastcenc-dev astcenc libnvtt-bin
   # texbench chart draws its chart (SVG and PNG) with cairo.
   libcairo2-dev
   # The batch runner's integration test starts a one-node Slurm on localhost.

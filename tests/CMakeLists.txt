@@ -75,6 +75,8 @@ texkit_add_tests(unit unit
   test_ao
   test_batch
   test_color
+  test_compress
+  test_compress_containers
   test_containers
   test_core
   test_envmap
@@ -91,6 +93,8 @@ texkit_add_tests(unit unit
   test_scene
   test_scene_plan
   test_stability)
+# The block-format container test decompresses KTX2 Zstandard levels itself.
+target_link_libraries(unit_test_compress_containers PRIVATE ${ZSTD_LIBRARY})
 texkit_add_tests(cli cli
   test_cli_badinput_catalogue
   test_cli_batch

@@ -28,6 +28,8 @@ struct Args {
     bool report = false, json = false, quiet = false, mipmap = false;
     std::string colorspace, nan = "refuse", type = "auto", compression;
     std::string format, dds_header = "auto";  // .ktx2/.dds cube outputs
+    std::string effort = "normal";             // block formats
+    int zstd = 0;                              // KTX2 supercompression level
     int threads = 0;
     int min_samples = 2, max_aniso = 45;
     texkit::ReadLimits limits;  // --max-pixels / --max-memory (common/limits.h)
@@ -109,6 +111,13 @@ int run(const Args& a) {
     else
         return usage_error("--dds-header: expected auto, dx10 or legacy, got '" +
                            a.dds_header + "'");
+    if (auto e = texkit::compress::parse_effort(a.effort))
+        job.container.effort = *e;
+    else
+        return usage_error("--effort: expected fast, normal or max, got '" + a.effort + "'");
+    if (a.zstd != 0 && container_kind_for_path(a.output) != ContainerKind::KTX2)
+        return usage_error("--zstd applies to .ktx2 outputs only");
+    job.container.zstd_level = a.zstd;
     if (!a.layout.empty() && !container) {
         job.layout = parse_env_layout(a.layout);
         if (!job.layout)
@@ -229,6 +238,10 @@ int main(int argc, char** argv) {
                    "KTX2/DDS cube outputs: " + texkit::container_format_names() +
                        " (default from the input: rgba8-srgb/rgba8, rgba16f for half, "
                        "rgba32f for float)");
+    app.add_option("--effort", a.effort,
+                   "Block formats (bc*) of KTX2/DDS cubes: encoder effort fast|normal|max");
+    app.add_option("--zstd", a.zstd, "KTX2: Zstandard supercompression level (1-22)")
+        ->check(CLI::Range(0, 22));
     app.add_option("--dds-header", a.dds_header,
                    "DDS header: auto (legacy for rgba8/rg8/r8, DX10 otherwise), dx10 or "
                    "legacy (docs/containers.md)");

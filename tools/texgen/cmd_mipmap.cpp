@@ -1,5 +1,6 @@
 // texgen mipmap IN -o OUT: a tiled, mip-mapped texture (maketx's job), via
 // texkit::make_mipmap_texture.
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -30,6 +31,9 @@ struct MipmapArgs {
     bool normal_map = false, levels_as_files = false, update = false, json = false;
     bool quiet = false;
     std::string format, dds_header = "auto";  // KTX2/DDS outputs (docs/containers.md)
+    std::string effort = "normal";             // block formats
+    int zstd = 0;                              // KTX2 supercompression level
+    bool report = false;                       // per-level error of block formats
     int threads = 0;
 };
 
@@ -119,6 +123,17 @@ int run_mipmap(const MipmapArgs& a) {
     else
         return fail({texkit::ErrorCode::InvalidArgument,
                      "unknown --dds-header '" + a.dds_header + "' (auto|dx10|legacy)"});
+    if (auto e = texkit::compress::parse_effort(a.effort))
+        copts.effort = *e;
+    else
+        return fail({texkit::ErrorCode::InvalidArgument,
+                     "unknown --effort '" + a.effort + "' (fast|normal|max)"});
+    if (a.zstd != 0 &&
+        texkit::container_kind_for_path(a.output) != texkit::ContainerKind::KTX2)
+        return fail({texkit::ErrorCode::InvalidArgument,
+                     "--zstd applies to .ktx2 outputs only"});
+    copts.zstd_level = a.zstd;
+    copts.measure_error = a.report || a.json;
     texkit_cli::ProgressBar bar("mipmap", !a.quiet && !a.json);
     auto result =
         container
@@ -168,8 +183,31 @@ int run_mipmap(const MipmapArgs& a) {
             {"seconds", r.seconds},
             {"threads", exec.threads()},
             {"warnings", r.warnings}};
+        if (!r.level_errors.empty()) {
+            nlohmann::json errs = nlohmann::json::array();
+            for (const auto& e : r.level_errors) {
+                nlohmann::json le = {{"max_error", e.max_error}};
+                // PSNR of an exact level is infinite: JSON null.
+                le["psnr"] = std::isinf(e.psnr) ? nlohmann::json() : nlohmann::json(e.psnr);
+                if (opts.mip.normal_map) {
+                    le["mean_angle_deg"] = e.mean_angle_deg;
+                    le["max_angle_deg"] = e.max_angle_deg;
+                }
+                errs.push_back(le);
+            }
+            j["effort"] = std::string(texkit::compress::to_string(copts.effort));
+            j["level_errors"] = errs;
+        }
         std::cout << j.dump(2) << "\n";
     } else if (!a.quiet) {
+        for (size_t l = 0; a.report && l < r.level_errors.size(); ++l) {
+            const auto& e = r.level_errors[l];
+            std::printf("level %zu: PSNR %.2f dB, max error %.0f", l, e.psnr, e.max_error);
+            if (opts.mip.normal_map)
+                std::printf(", angle mean %.3f max %.2f deg", e.mean_angle_deg,
+                            e.max_angle_deg);
+            std::printf("\n");
+        }
         if (r.skipped)
             std::printf("%s is up to date\n",
                         r.outputs.empty() ? a.output.c_str() : r.outputs[0].c_str());
@@ -238,9 +276,16 @@ std::function<int()> setup_mipmap(CLI::App& sub) {
     texkit_cli::add_limit_options(sub, &a->limits);
     sub.add_option("--format", a->format,
                    "KTX2/DDS outputs: " + texkit::container_format_names() +
-                       " (default: r8/rg8 for 1/2 channels, rgba8-srgb or rgba8 for "
-                       "3/4, rgba16f/rgba32f for half/float input; 3 channels get "
-                       "alpha 1)");
+                       " (default: keeps the input's encoding: r8/r8-srgb for 1 "
+                       "channel, rg8 or rgba8-srgb for 2, rgba8-srgb or rgba8 for 3/4, "
+                       "rgba16f/rgba32f for half/float input; 3 channels get alpha 1)");
+    sub.add_option("--effort", a->effort,
+                   "Block formats (bc*): encoder effort fast|normal|max");
+    sub.add_option("--zstd", a->zstd, "KTX2: Zstandard supercompression level (1-22)")
+        ->check(CLI::Range(0, 22));
+    sub.add_flag("--report", a->report,
+                 "Block formats: print each level's PSNR and max error (normal maps: "
+                 "angular error)");
     sub.add_option("--dds-header", a->dds_header,
                    "DDS header: auto (legacy for rgba8/rg8/r8, which OpenImageIO 2.4 "
                    "reads; DX10 for rgba8-srgb and float), dx10 or legacy");

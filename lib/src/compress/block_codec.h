@@ -22,9 +22,9 @@
 
 #include <cstdint>
 
-namespace texkit::compress {
+#include "texkit/compress/compress.h"  // Effort
 
-enum class Effort { Fast, Normal, Max };
+namespace texkit::compress {
 
 // BC1: RGB 5:6:5 endpoints, 2-bit indices. With `allow_punchthrough`, texels whose
 // alpha < 128 become the transparent index (BC1 with 1-bit alpha, "bc1a"); otherwise

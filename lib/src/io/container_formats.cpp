@@ -17,17 +17,39 @@ namespace {
 struct FormatRow {
     ContainerFormat format;
     const char* name;
-    int channels, bytes;
-    uint32_t vk, dxgi;
+    int channels;  // channels an image maps onto (4 for the RGB(A) block formats)
+    int bytes;     // bytes of a texel, or of a 4x4 block for the block formats
+    uint32_t vk, dxgi;  // 0: no such format in that API
+    bool srgb;
+    int block;  // compress::BlockFormat, or -1 for the uncompressed formats
 };
+using compress::BlockFormat;
+constexpr int kNone = -1;
+constexpr int bf(BlockFormat f) { return int(f); }
 // Vulkan VkFormat and DXGI_FORMAT enumerant values (vulkan_core.h, dxgiformat.h).
+// DXGI has no one- or two-channel sRGB format (r8-srgb and rg8-srgb: legacy DDS only).
 constexpr FormatRow kFormats[] = {
-    {ContainerFormat::RGBA8, "rgba8", 4, 4, 37, 28},
-    {ContainerFormat::RGBA8_SRGB, "rgba8-srgb", 4, 4, 43, 29},
-    {ContainerFormat::RG8, "rg8", 2, 2, 16, 49},
-    {ContainerFormat::R8, "r8", 1, 1, 9, 61},
-    {ContainerFormat::RGBA16F, "rgba16f", 4, 8, 97, 10},
-    {ContainerFormat::RGBA32F, "rgba32f", 4, 16, 109, 2},
+    {ContainerFormat::RGBA8, "rgba8", 4, 4, 37, 28, false, kNone},
+    {ContainerFormat::RGBA8_SRGB, "rgba8-srgb", 4, 4, 43, 29, true, kNone},
+    {ContainerFormat::RG8, "rg8", 2, 2, 16, 49, false, kNone},
+    {ContainerFormat::RG8_SRGB, "rg8-srgb", 2, 2, 23, 0, true, kNone},
+    {ContainerFormat::R8, "r8", 1, 1, 9, 61, false, kNone},
+    {ContainerFormat::R8_SRGB, "r8-srgb", 1, 1, 15, 0, true, kNone},
+    {ContainerFormat::RGBA16F, "rgba16f", 4, 8, 97, 10, false, kNone},
+    {ContainerFormat::RGBA32F, "rgba32f", 4, 16, 109, 2, false, kNone},
+    {ContainerFormat::BC1, "bc1", 4, 8, 131, 71, false, bf(BlockFormat::BC1)},
+    {ContainerFormat::BC1_SRGB, "bc1-srgb", 4, 8, 132, 72, true, bf(BlockFormat::BC1)},
+    {ContainerFormat::BC1A, "bc1a", 4, 8, 133, 71, false, bf(BlockFormat::BC1A)},
+    {ContainerFormat::BC1A_SRGB, "bc1a-srgb", 4, 8, 134, 72, true, bf(BlockFormat::BC1A)},
+    {ContainerFormat::BC3, "bc3", 4, 16, 137, 77, false, bf(BlockFormat::BC3)},
+    {ContainerFormat::BC3_SRGB, "bc3-srgb", 4, 16, 138, 78, true, bf(BlockFormat::BC3)},
+    {ContainerFormat::BC4, "bc4", 1, 8, 139, 80, false, bf(BlockFormat::BC4)},
+    {ContainerFormat::BC5, "bc5", 2, 16, 141, 83, false, bf(BlockFormat::BC5)},
+    {ContainerFormat::BC6H, "bc6h", 4, 16, 143, 95, false, bf(BlockFormat::BC6H)},
+    {ContainerFormat::BC6H_SIGNED, "bc6h-signed", 4, 16, 144, 96, false,
+     bf(BlockFormat::BC6H_SF)},
+    {ContainerFormat::BC7, "bc7", 4, 16, 145, 98, false, bf(BlockFormat::BC7)},
+    {ContainerFormat::BC7_SRGB, "bc7-srgb", 4, 16, 146, 99, true, bf(BlockFormat::BC7)},
 };
 
 const FormatRow& row_of(ContainerFormat f) {
@@ -71,10 +93,24 @@ int container_texel_bytes(ContainerFormat format) {
     return row_of(format).bytes;
 }
 bool container_is_srgb(ContainerFormat format) {
-    return format == ContainerFormat::RGBA8_SRGB;
+    return row_of(format).srgb;
 }
 bool container_is_float(ContainerFormat format) {
-    return format == ContainerFormat::RGBA16F || format == ContainerFormat::RGBA32F;
+    return format == ContainerFormat::RGBA16F || format == ContainerFormat::RGBA32F ||
+           format == ContainerFormat::BC6H || format == ContainerFormat::BC6H_SIGNED;
+}
+std::optional<compress::BlockFormat> container_block_format(ContainerFormat format) {
+    const int b = row_of(format).block;
+    if (b < 0) return std::nullopt;
+    return compress::BlockFormat(b);
+}
+bool container_is_compressed(ContainerFormat format) {
+    return row_of(format).block >= 0;
+}
+size_t container_level_bytes(ContainerFormat format, int width, int height) {
+    if (auto b = container_block_format(format))
+        return compress::level_block_bytes(*b, width, height);
+    return size_t(width) * size_t(height) * size_t(row_of(format).bytes);
 }
 uint32_t vk_format_of(ContainerFormat format) {
     return row_of(format).vk;
@@ -108,15 +144,25 @@ std::string_view to_string(DdsHeader header) {
 
 DdsHeader resolve_dds_header(DdsHeader header, ContainerFormat format) {
     if (header != DdsHeader::Auto) return header;
-    return (format == ContainerFormat::RGBA8 || format == ContainerFormat::RG8 ||
-            format == ContainerFormat::R8)
-               ? DdsHeader::Legacy
-               : DdsHeader::DX10;
+    switch (format) {
+    case ContainerFormat::RGBA8:
+    case ContainerFormat::RG8:
+    case ContainerFormat::R8:
+    case ContainerFormat::RG8_SRGB:  // no DXGI format: legacy, sRGB codes untagged
+    case ContainerFormat::R8_SRGB:
+    case ContainerFormat::BC1:  // FourCC DXT1/DXT5/ATI1/ATI2, what OIIO 2.4 reads
+    case ContainerFormat::BC1A:
+    case ContainerFormat::BC3:
+    case ContainerFormat::BC4:
+    case ContainerFormat::BC5: return DdsHeader::Legacy;
+    default: return DdsHeader::DX10;
+    }
 }
 
 Status check_container_channels(int channels, ContainerFormat format) {
     const int n = container_channels(format);
     if (channels == n || (n == 4 && channels >= 1 && channels <= 3)) return {};
+    if (format == ContainerFormat::BC5 && channels == 3) return {};  // normal map x, y
     return {ErrorCode::InvalidArgument,
             std::to_string(channels) + (channels == 1 ? " channel" : " channels") +
                 " cannot be stored as " + std::string(to_string(format)) + " (" +
@@ -129,14 +175,18 @@ Status check_container_channels(int channels, ContainerFormat format) {
 ContainerFormat default_container_format(int channels, PixelType type, bool srgb) {
     if (type == PixelType::Half) return ContainerFormat::RGBA16F;
     if (type == PixelType::Float) return ContainerFormat::RGBA32F;
-    if (channels == 1) return ContainerFormat::R8;
-    if (channels == 2) return ContainerFormat::RG8;
+    if (channels == 1) return srgb ? ContainerFormat::R8_SRGB : ContainerFormat::R8;
+    // Grey + alpha in sRGB: rgba8-srgb keeps alpha linear (rg8-srgb would not).
+    if (channels == 2) return srgb ? ContainerFormat::RGBA8_SRGB : ContainerFormat::RG8;
     return srgb ? ContainerFormat::RGBA8_SRGB : ContainerFormat::RGBA8;
 }
 
 Status pack_texels(ConstImageView image, ContainerFormat format,
                    std::vector<uint8_t>* out) {
     if (Status s = check_container_channels(image.channels, format); !s) return s;
+    if (container_is_compressed(format))
+        return {ErrorCode::InvalidArgument,
+                std::string(to_string(format)) + " is a block format: use pack_level"};
     const int C = image.channels, N = container_channels(format);
     const int B = container_texel_bytes(format);
     const size_t start = out->size();
@@ -157,12 +207,6 @@ Status pack_texels(ConstImageView image, ContainerFormat format,
                 px[3] = C == 2 ? p[1] : 1.f;
             }
             switch (format) {
-            case ContainerFormat::RGBA8:
-            case ContainerFormat::RGBA8_SRGB:
-            case ContainerFormat::RG8:
-            case ContainerFormat::R8:
-                for (int c = 0; c < N; ++c) dst[c] = unorm8(px[c]);
-                break;
             case ContainerFormat::RGBA16F:
                 for (int c = 0; c < 4; ++c) {
                     const uint16_t h = Imath::half(px[c]).bits();
@@ -177,10 +221,26 @@ Status pack_texels(ConstImageView image, ContainerFormat format,
                     for (int k = 0; k < 4; ++k) dst[4 * c + k] = uint8_t(u >> (8 * k));
                 }
                 break;
+            default:  // the 8-bit formats
+                for (int c = 0; c < N; ++c) dst[c] = unorm8(px[c]);
+                break;
             }
         }
     }
     return {};
+}
+
+Status pack_level(const ContainerImage& image, size_t level, size_t face,
+                  const Executor& exec, std::vector<uint8_t>* out) {
+    if (!image.blocks.empty()) {
+        const std::vector<uint8_t>& b = image.blocks[level][face];
+        out->insert(out->end(), b.begin(), b.end());
+        return {};
+    }
+    const ConstImageView& v = image.levels[level][face];
+    if (auto bf = container_block_format(image.format))
+        return compress::encode_level(v, *bf, image.effort, exec, out);
+    return pack_texels(v, image.format, out);
 }
 
 Status validate_container(const ContainerImage& image) {
@@ -208,6 +268,22 @@ Status validate_container(const ContainerImage& image) {
             if (v.channels != base.channels) return bad("levels differ in channel count");
         }
     }
+    if (!image.blocks.empty()) {
+        if (image.blocks.size() != image.levels.size())
+            return bad("encoded blocks for " + std::to_string(image.blocks.size()) +
+                       " levels, the image has " + std::to_string(image.levels.size()));
+        for (size_t l = 0; l < image.levels.size(); ++l) {
+            if (image.blocks[l].size() != size_t(faces)) return bad("encoded blocks per face");
+            const auto& v = image.levels[l][0];
+            for (const auto& b : image.blocks[l])
+                if (b.size() != container_level_bytes(image.format, v.width, v.height))
+                    return bad("level " + std::to_string(l) + ": encoded size mismatch");
+        }
+    }
+    if (auto bf = container_block_format(image.format);
+        bf && !compress::block_format_available(*bf))
+        return bad(std::string(to_string(image.format)) +
+                   " is not implemented in this build");
     return check_container_channels(base.channels, image.format);
 }
 

@@ -12,6 +12,10 @@
 //        cube) miscFlags2 (alpha mode: 1 straight, 2 premultiplied, 0 no alpha)
 //   then for each face (+X, -X, +Y, -Y, +Z, -Z for a cube) its levels, largest first,
 //   rows tightly packed: the pitch of an uncompressed format is width * texel bytes.
+//   Block formats set DDSD_LINEARSIZE with the byte size of level 0 instead of a
+//   pitch; legacy headers name them by FourCC DXT1 (bc1, bc1a), DXT5 (bc3), ATI1
+//   (bc4), ATI2 (bc5). DX10 alpha mode: 0 (unknown) for formats without alpha (bc1,
+//   bc4, bc5, bc6h and the 1/2-channel formats), else 1 straight / 2 premultiplied.
 #include "texkit/io/containers.h"
 
 namespace texkit {
@@ -20,7 +24,8 @@ namespace {
 constexpr uint32_t kMagic = 0x20534444;  // "DDS "
 // dwFlags
 constexpr uint32_t kDdsdCaps = 0x1, kDdsdHeight = 0x2, kDdsdWidth = 0x4, kDdsdPitch = 0x8,
-                   kDdsdPixelFormat = 0x1000, kDdsdMipMapCount = 0x20000;
+                   kDdsdPixelFormat = 0x1000, kDdsdMipMapCount = 0x20000,
+                   kDdsdLinearSize = 0x80000;
 // DDS_PIXELFORMAT dwFlags
 constexpr uint32_t kDdpfAlphaPixels = 0x1, kDdpfFourCC = 0x4, kDdpfRgb = 0x40,
                    kDdpfLuminance = 0x20000;
@@ -49,12 +54,22 @@ PixelFormat legacy_pixel_format(ContainerFormat f) {
     case ContainerFormat::RGBA8:
     case ContainerFormat::RGBA8_SRGB:  // legacy DDS has no sRGB tag
         return {kDdpfRgb | kDdpfAlphaPixels, 0, 32, 0xff, 0xff00, 0xff0000, 0xff000000};
-    case ContainerFormat::RG8: return {kDdpfRgb, 0, 16, 0xff, 0xff00, 0, 0};
-    case ContainerFormat::R8: return {kDdpfLuminance, 0, 8, 0xff, 0, 0, 0};
+    case ContainerFormat::RG8:
+    case ContainerFormat::RG8_SRGB: return {kDdpfRgb, 0, 16, 0xff, 0xff00, 0, 0};
+    case ContainerFormat::R8:
+    case ContainerFormat::R8_SRGB: return {kDdpfLuminance, 0, 8, 0xff, 0, 0, 0};
     case ContainerFormat::RGBA16F: return {kDdpfFourCC, kD3dfmtA16B16G16R16F};
     case ContainerFormat::RGBA32F: return {kDdpfFourCC, kD3dfmtA32B32G32R32F};
+    case ContainerFormat::BC1:
+    case ContainerFormat::BC1_SRGB:
+    case ContainerFormat::BC1A:
+    case ContainerFormat::BC1A_SRGB: return {kDdpfFourCC, fourcc('D', 'X', 'T', '1')};
+    case ContainerFormat::BC3:
+    case ContainerFormat::BC3_SRGB: return {kDdpfFourCC, fourcc('D', 'X', 'T', '5')};
+    case ContainerFormat::BC4: return {kDdpfFourCC, fourcc('A', 'T', 'I', '1')};
+    case ContainerFormat::BC5: return {kDdpfFourCC, fourcc('A', 'T', 'I', '2')};
+    default: return {};  // bc6h, bc7: no FourCC (refused before)
     }
-    return {};
 }
 
 }  // namespace
@@ -66,17 +81,30 @@ Result<std::vector<uint8_t>> encode_dds(const ContainerImage& image, DdsHeader h
     const int levels = int(image.levels.size());
     const int faces = image.cube ? 6 : 1;
     const ConstImageView& base = image.levels[0][0];
-    const uint32_t texel = uint32_t(container_texel_bytes(f));
+    const bool compressed = container_is_compressed(f);
+    if (!dx10 && legacy_pixel_format(f).flags == 0)
+        return Error{ErrorCode::InvalidArgument,
+                     std::string(to_string(f)) +
+                         " has no legacy DDS header (no FourCC): use the DX10 header"};
+    if (dx10 && dxgi_format_of(f) == 0)
+        return Error{ErrorCode::InvalidArgument,
+                     std::string(to_string(f)) +
+                         " has no DXGI format: use the legacy DDS header or .ktx2"};
+    Executor serial(1);
+    const Executor& exec = image.exec ? *image.exec : serial;
 
     std::vector<uint8_t> b;
     put(b, kMagic);
     put(b, 124);
-    uint32_t flags = kDdsdCaps | kDdsdHeight | kDdsdWidth | kDdsdPixelFormat | kDdsdPitch;
+    uint32_t flags = kDdsdCaps | kDdsdHeight | kDdsdWidth | kDdsdPixelFormat |
+                     (compressed ? kDdsdLinearSize : kDdsdPitch);
     if (levels > 1) flags |= kDdsdMipMapCount;
     put(b, flags);
     put(b, uint32_t(base.height));
     put(b, uint32_t(base.width));
-    put(b, uint32_t(base.width) * texel);  // pitch: bytes per row of level 0
+    // Pitch: bytes per row of level 0; linear size: bytes of level 0 (block formats).
+    put(b, compressed ? uint32_t(container_level_bytes(f, base.width, base.height))
+                      : uint32_t(base.width) * uint32_t(container_texel_bytes(f)));
     put(b, 0);                             // depth
     put(b, uint32_t(levels));
     for (int k = 0; k < 11; ++k) put(b, 0);  // dwReserved1
@@ -103,12 +131,15 @@ Result<std::vector<uint8_t>> encode_dds(const ContainerImage& image, DdsHeader h
         put(b, kDimensionTexture2D);
         put(b, image.cube ? kMiscTextureCube : 0);
         put(b, 1);  // arraySize: one texture (for a cube: one cube of six faces)
-        const bool has_alpha = container_channels(f) == 4;
+        const bool has_alpha =
+            container_channels(f) == 4 && f != ContainerFormat::BC1 &&
+            f != ContainerFormat::BC1_SRGB && f != ContainerFormat::BC6H &&
+            f != ContainerFormat::BC6H_SIGNED;
         put(b, has_alpha ? (image.alpha_premultiplied ? 2u : 1u) : 0u);
     }
     for (int face = 0; face < faces; ++face)
         for (int l = 0; l < levels; ++l)
-            if (Status s = pack_texels(image.levels[size_t(l)][size_t(face)], f, &b); !s)
+            if (Status s = pack_level(image, size_t(l), size_t(face), exec, &b); !s)
                 return s;
     return b;
 }

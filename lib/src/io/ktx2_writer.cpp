@@ -4,16 +4,30 @@
 // File layout (all integers little-endian):
 //   0   identifier  AB 4B 54 58 20 32 30 BB 0D 0A 1A 0A  ("«KTX 20»\r\n\x1A\n")
 //   12  header      vkFormat typeSize pixelWidth pixelHeight pixelDepth(0) layerCount(0)
-//                   faceCount(1|6) levelCount supercompressionScheme(0)   9 x u32
+//                   faceCount(1|6) levelCount supercompressionScheme        9 x u32
+//                   (0 none, 2 Zstandard; typeSize is 1 for block formats)
 //   48  index       dfdByteOffset dfdByteLength kvdByteOffset kvdByteLength (u32)
-//                   sgdByteOffset sgdByteLength (u64, both 0: no supercompression)
+//                   sgdByteOffset sgdByteLength (u64, both 0: Zstandard has no
+//                   global data)
 //   80  level index levelCount x {byteOffset, byteLength, uncompressedByteLength} u64,
 //                   level 0 (the largest) first
 //   ..  DFD         dfdTotalSize (u32, counts itself) + one basic descriptor block
 //   ..  KVD         entries {u32 keyAndValueByteLength, key NUL, value NUL} sorted by
 //                   key, each padded with zeros to a multiple of 4 (padding not counted)
 //   ..  level data  smallest level first (mip padding before each level to a multiple
-//                   of lcm(texel size, 4)); a level holds its faces in order
+//                   of lcm(texel or block size, 4); none when supercompressed); a
+//                   level holds its faces in order; with Zstandard each level (all its
+//                   faces) is one zstd frame, byteLength its size and
+//                   uncompressedByteLength the size before compression.
+// Block formats' DFD (Khronos Data Format 1.3 section 5.6 and the BCn chapter):
+// colour model BC1A 128, BC3 130, BC4 131, BC5 132, BC6H 133, BC7 134;
+// texelBlockDimension 3, 3 (4x4); bytesPlane0 the block size; one sample per
+// independent part of the block: BC1 colour (channel 0; 1 "alpha present" for bc1a),
+// BC3 alpha (15) then colour (0), BC4 data (0), BC5 red (0) then green (1), BC6H and
+// BC7 colour (0); each sample's sampleLower/Upper 0 / 0xFFFFFFFF, or for BC6H -1.0f
+// (signed; 0 unsigned) / 1.0f with the float (and signed) qualifiers.
+#include <zstd.h>
+
 #include <cstring>
 #include <numeric>
 
@@ -66,8 +80,72 @@ private:
     std::vector<uint8_t> m_b;
 };
 
+constexpr uint32_t kSupercompressionZstd = 2;
+
+struct BlockSample {
+    uint8_t channel;
+    uint32_t bit_offset, bits;
+};
+
+// The samples of a block format's basic descriptor (see the file comment).
+std::vector<BlockSample> block_samples(compress::BlockFormat f) {
+    using compress::BlockFormat;
+    switch (f) {
+    case BlockFormat::BC1: return {{0, 0, 64}};
+    case BlockFormat::BC1A: return {{1, 0, 64}};
+    case BlockFormat::BC3: return {{kChannelAlpha, 0, 64}, {0, 64, 64}};
+    case BlockFormat::BC4: return {{0, 0, 64}};
+    case BlockFormat::BC5: return {{0, 0, 64}, {1, 64, 64}};
+    default: return {{0, 0, 128}};  // BC6H, BC7
+    }
+}
+
+uint8_t block_color_model(compress::BlockFormat f) {
+    using compress::BlockFormat;
+    switch (f) {
+    case BlockFormat::BC1:
+    case BlockFormat::BC1A: return 128;  // KHR_DF_MODEL_BC1A
+    case BlockFormat::BC3: return 130;   // KHR_DF_MODEL_BC3
+    case BlockFormat::BC4: return 131;   // KHR_DF_MODEL_BC4
+    case BlockFormat::BC5: return 132;   // KHR_DF_MODEL_BC5
+    case BlockFormat::BC6H:
+    case BlockFormat::BC6H_SF: return 133;  // KHR_DF_MODEL_BC6H
+    case BlockFormat::BC7: return 134;      // KHR_DF_MODEL_BC7
+    }
+    return 128;
+}
+
+void write_block_dfd(Bytes& b, ContainerFormat format, compress::BlockFormat f,
+                     bool premultiplied) {
+    const std::vector<BlockSample> samples = block_samples(f);
+    const bool flt = compress::block_is_float(f);
+    const bool sgn = f == compress::BlockFormat::BC6H_SF;
+    const uint32_t block_size = 24 + 16 * uint32_t(samples.size());
+    b.u32(4 + block_size);  // dfdTotalSize
+    b.u32(0);               // vendorId 0 | descriptorType 0
+    b.u32(kDfVersion13 | (block_size << 16));
+    b.u8(block_color_model(f));
+    b.u8(kPrimariesBt709);
+    b.u8(container_is_srgb(format) ? kTransferSrgb : kTransferLinear);
+    b.u8(premultiplied ? kFlagAlphaPremultiplied : 0);
+    b.u8(3), b.u8(3), b.u8(0), b.u8(0);  // texelBlockDimension0..3 (size - 1): 4x4x1x1
+    b.u8(uint8_t(compress::block_bytes(f)));  // bytesPlane0
+    for (int k = 1; k < 8; ++k) b.u8(0);
+    for (const BlockSample& s : samples) {
+        uint8_t type = s.channel;
+        if (flt) type |= kQualifierFloat;
+        if (sgn) type |= kQualifierSigned;
+        b.u32(s.bit_offset | ((s.bits - 1) << 16) | (uint32_t(type) << 24));
+        b.u32(0);  // samplePosition0..3
+        b.u32(flt ? (sgn ? 0xBF800000u : 0u) : 0u);
+        b.u32(flt ? 0x3F800000u : 0xFFFFFFFFu);
+    }
+}
+
 // The basic descriptor block for `format`, preceded by dfdTotalSize.
 void write_dfd(Bytes& b, ContainerFormat format, bool premultiplied) {
+    if (auto bf = container_block_format(format))
+        return write_block_dfd(b, format, *bf, premultiplied);
     const int n = container_channels(format);
     const int texel = container_texel_bytes(format);
     const int bits = texel * 8 / n;  // bits per channel: 8, 16 or 32
@@ -115,7 +193,15 @@ Result<std::vector<uint8_t>> encode_ktx2(const ContainerImage& image) {
     const int faces = image.cube ? 6 : 1;
     const ConstImageView& base = image.levels[0][0];
     const int texel = container_texel_bytes(f);
-    const int channel_bits = texel * 8 / container_channels(f);
+    const bool compressed = container_is_compressed(f);
+    const int channel_bits = compressed ? 8 : texel * 8 / container_channels(f);
+    if (image.zstd_level < 0 || image.zstd_level > ZSTD_maxCLevel())
+        return Error{ErrorCode::InvalidArgument,
+                     "zstd level " + std::to_string(image.zstd_level) + " is outside 0.." +
+                         std::to_string(ZSTD_maxCLevel())};
+    const bool zstd = image.zstd_level > 0;
+    Executor serial(1);
+    const Executor& exec = image.exec ? *image.exec : serial;
 
     Bytes b;
     static const uint8_t kIdentifier[12] = {0xAB, 0x4B, 0x54, 0x58, 0x20, 0x32,
@@ -129,7 +215,7 @@ Result<std::vector<uint8_t>> encode_ktx2(const ContainerImage& image) {
     b.u32(0);  // layerCount: not an array
     b.u32(uint32_t(faces));
     b.u32(uint32_t(levels));
-    b.u32(0);  // supercompressionScheme: none
+    b.u32(zstd ? kSupercompressionZstd : 0);  // supercompressionScheme
     const size_t index_at = b.size();
     for (int k = 0; k < 4; ++k) b.u32(0);  // dfd/kvd offsets and lengths, filled below
     b.u64(0);                              // sgdByteOffset
@@ -154,20 +240,32 @@ Result<std::vector<uint8_t>> encode_ktx2(const ContainerImage& image) {
     b.put_u32(index_at + 8, uint32_t(kvd_at));
     b.put_u32(index_at + 12, uint32_t(kvd_len));
 
-    // Level data, smallest first; each level starts on a multiple of lcm(texel, 4).
-    const size_t align = size_t(std::lcm(texel, 4));
+    // Level data, smallest first; each level starts on a multiple of lcm(texel, 4)
+    // (1 when supercompressed: the KTX2 specification's requiredAlignment).
+    const size_t align = zstd ? 1 : size_t(std::lcm(texel, 4));
+    std::vector<uint8_t> raw, packed;
     for (int l = levels - 1; l >= 0; --l) {
         b.pad_to(align);
-        const size_t at = b.size();
+        raw.clear();
         for (int face = 0; face < faces; ++face)
-            if (Status s = pack_texels(image.levels[size_t(l)][size_t(face)], f, &b.data());
-                !s)
+            if (Status s = pack_level(image, size_t(l), size_t(face), exec, &raw); !s)
                 return s;
-        const uint64_t len = b.size() - at;
+        const size_t at = b.size();
+        if (zstd) {
+            packed.resize(ZSTD_compressBound(raw.size()));
+            const size_t n = ZSTD_compress(packed.data(), packed.size(), raw.data(),
+                                           raw.size(), image.zstd_level);
+            if (ZSTD_isError(n))
+                return Error{ErrorCode::Internal,
+                             std::string("zstd: ") + ZSTD_getErrorName(n)};
+            b.data().insert(b.data().end(), packed.begin(), packed.begin() + long(n));
+        } else {
+            b.data().insert(b.data().end(), raw.begin(), raw.end());
+        }
         const size_t entry = level_index_at + size_t(l) * 24;
         b.put_u64(entry, at);
-        b.put_u64(entry + 8, len);
-        b.put_u64(entry + 16, len);  // uncompressedByteLength: no supercompression
+        b.put_u64(entry + 8, b.size() - at);
+        b.put_u64(entry + 16, raw.size());  // uncompressedByteLength
     }
     return std::move(b.data());
 }

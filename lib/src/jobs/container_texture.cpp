@@ -17,7 +17,9 @@ std::string stored_colorspace(ContainerFormat f, const std::string& input_space)
 }
 
 PixelType pixel_type_of(ContainerFormat f) {
-    if (f == ContainerFormat::RGBA16F) return PixelType::Half;
+    if (f == ContainerFormat::RGBA16F || f == ContainerFormat::BC6H ||
+        f == ContainerFormat::BC6H_SIGNED)
+        return PixelType::Half;
     if (f == ContainerFormat::RGBA32F) return PixelType::Float;
     return PixelType::UInt8;
 }
@@ -36,6 +38,33 @@ void unpremultiply(ImageView img, int alpha, int color, const Executor& exec) {
                               }
                           }
                       });
+}
+
+// The format hook for block formats: encodes every level of `ci` (one face) into
+// ci->blocks and, when asked, decodes each back and records its error in the report.
+Status encode_blocks(ContainerImage* ci, const ContainerTextureOptions& o, bool normal_map,
+                     const Executor& exec, MakeTextureReport* report) {
+    const auto bf = container_block_format(ci->format);
+    if (!bf) return {};
+    for (const auto& level : ci->levels) {
+        std::vector<std::vector<uint8_t>> faces;
+        for (const ConstImageView& v : level) {
+            std::vector<uint8_t> bytes;
+            if (Status s = compress::encode_level(v, *bf, o.effort, exec, &bytes); !s) return s;
+            if (o.measure_error) {
+                auto dec = compress::decode_level(bytes.data(), bytes.size(), v.width,
+                                                  v.height, *bf, exec);
+                if (!dec) return dec.status();
+                const compress::LevelError e =
+                    compress::measure_level_error(v, dec->cview(), *bf, normal_map, exec);
+                report->level_errors.push_back(
+                    {e.psnr, e.max_error, e.mean_angle_deg, e.max_angle_deg});
+            }
+            faces.push_back(std::move(bytes));
+        }
+        ci->blocks.push_back(std::move(faces));
+    }
+    return {};
 }
 
 }  // namespace
@@ -75,6 +104,10 @@ Result<MakeTextureReport> make_container_texture(const std::string& input,
                                        : default_container_format(C, type, in_cs == "srgb");
     if (Status s = check_container_channels(C, format); !s)
         return Error{s.code(), output + ": " + input + ": " + s.message()};
+    if (format == ContainerFormat::BC5 && C == 3 && !o.mip.normal_map)
+        return Error{ErrorCode::InvalidArgument,
+                     output + ": bc5 stores 2 channels; " + input +
+                         " has 3 (add --normal-map to store a normal map's x and y)"};
     const std::string out_cs = stored_colorspace(format, in_cs);
 
     MakeTextureReport report;
@@ -151,6 +184,11 @@ Result<MakeTextureReport> make_container_texture(const std::string& input,
     ci.levels.push_back({level0.cview()});
     for (const Image& l : chain.value()) ci.levels.push_back({l.cview()});
     for (const auto& l : ci.levels) report.levels.push_back({l[0].width, l[0].height});
+    ci.effort = container.effort;
+    ci.exec = &exec;
+    ci.zstd_level = container.zstd_level;
+    if (Status s = encode_blocks(&ci, container, o.mip.normal_map, exec, &report); !s)
+        return Error{s.code(), output + ": " + s.message()};
     if (Status s = write_container(output, ci, container.dds_header); !s) return s;
     report.outputs.push_back(output);
     report.seconds =
@@ -192,6 +230,9 @@ Status write_cube_container(const std::string& path, const EnvImage& cube,
     ContainerImage ci;
     ci.format = format;
     ci.cube = true;
+    ci.effort = o.container.effort;
+    ci.exec = &exec;
+    ci.zstd_level = o.container.zstd_level;
     for (EnvImage& e : levels) {
         std::vector<ConstImageView> faces;
         for (Image& p : e.planes) {

@@ -1,14 +1,31 @@
 // texkit/io/containers.h: engine containers, KTX2 (Khronos KTX 2.0) and DDS (Direct3D),
 // written by hand (no libktx in Debian 12). docs/containers.md describes every field.
 //
-// Formats (uncompressed only; no BCn/ASTC encoder):
-//   name         KTX2 vkFormat                 DXGI format                 texel bytes
+// Formats:
+//   name         KTX2 vkFormat                 DXGI format                 texel/block bytes
 //   rgba8        37 R8G8B8A8_UNORM             28 R8G8B8A8_UNORM           4
 //   rgba8-srgb   43 R8G8B8A8_SRGB              29 R8G8B8A8_UNORM_SRGB      4
 //   rg8          16 R8G8_UNORM                 49 R8G8_UNORM               2
+//   rg8-srgb     23 R8G8_SRGB                   - (legacy DDS, untagged)   2
 //   r8            9 R8_UNORM                   61 R8_UNORM                 1
+//   r8-srgb      15 R8_SRGB                     - (legacy DDS, untagged)   1
 //   rgba16f      97 R16G16B16A16_SFLOAT        10 R16G16B16A16_FLOAT       8
 //   rgba32f     109 R32G32B32A32_SFLOAT         2 R32G32B32A32_FLOAT      16
+//   bc1         131 BC1_RGB_UNORM_BLOCK        71 BC1_UNORM (FourCC DXT1)  8 per 4x4
+//   bc1-srgb    132 BC1_RGB_SRGB_BLOCK         72 BC1_UNORM_SRGB           8
+//   bc1a        133 BC1_RGBA_UNORM_BLOCK       71 BC1_UNORM (FourCC DXT1)  8
+//   bc1a-srgb   134 BC1_RGBA_SRGB_BLOCK        72 BC1_UNORM_SRGB           8
+//   bc3         137 BC3_UNORM_BLOCK            77 BC3_UNORM (FourCC DXT5) 16
+//   bc3-srgb    138 BC3_SRGB_BLOCK             78 BC3_UNORM_SRGB          16
+//   bc4         139 BC4_UNORM_BLOCK            80 BC4_UNORM (FourCC ATI1)  8
+//   bc5         141 BC5_UNORM_BLOCK            83 BC5_UNORM (FourCC ATI2) 16
+//   bc6h        143 BC6H_UFLOAT_BLOCK          95 BC6H_UF16               16
+//   bc6h-signed 144 BC6H_SFLOAT_BLOCK          96 BC6H_SF16               16
+//   bc7         145 BC7_UNORM_BLOCK            98 BC7_UNORM               16
+//   bc7-srgb    146 BC7_SRGB_BLOCK             99 BC7_UNORM_SRGB          16
+// The block formats are encoded by texkit/compress/compress.h (its channel mapping and
+// edge padding); a level of W x H holds ceil(W/4) * ceil(H/4) blocks, rows of blocks
+// top first. bc5 also takes a 3-channel normal map (x and y are stored).
 //
 // Values handed to the writers are already in the container's encoding: sRGB-encoded
 // colour in [0, 1] for rgba8-srgb (alpha linear), linear light or data otherwise.
@@ -30,6 +47,7 @@
 #include <string_view>
 #include <vector>
 
+#include "texkit/compress/compress.h"
 #include "texkit/envmap/envmap.h"
 #include "texkit/core/exec.h"
 #include "texkit/core/image.h"
@@ -39,17 +57,25 @@
 
 namespace texkit {
 
-enum class ContainerFormat { RGBA8, RGBA8_SRGB, RG8, R8, RGBA16F, RGBA32F };
-// "rgba8", "rgba8-srgb", "rg8", "r8", "rgba16f", "rgba32f".
+enum class ContainerFormat {
+    RGBA8, RGBA8_SRGB, RG8, RG8_SRGB, R8, R8_SRGB, RGBA16F, RGBA32F,
+    BC1, BC1_SRGB, BC1A, BC1A_SRGB, BC3, BC3_SRGB, BC4, BC5, BC6H, BC6H_SIGNED, BC7,
+    BC7_SRGB
+};
+// The names in the table above ("rgba8", ..., "bc7-srgb"), case-insensitive.
 std::optional<ContainerFormat> parse_container_format(std::string_view name);
 std::string_view to_string(ContainerFormat format);
-std::string container_format_names();  // "rgba8|rgba8-srgb|rg8|r8|rgba16f|rgba32f"
-int container_channels(ContainerFormat format);     // 4, 4, 2, 1, 4, 4
-int container_texel_bytes(ContainerFormat format);  // 4, 4, 2, 1, 8, 16
+std::string container_format_names();  // "rgba8|rgba8-srgb|...|bc7-srgb"
+int container_channels(ContainerFormat format);     // channels an image maps onto
+int container_texel_bytes(ContainerFormat format);  // texel bytes; block bytes for BCn
 bool container_is_srgb(ContainerFormat format);
-bool container_is_float(ContainerFormat format);
+bool container_is_float(ContainerFormat format);  // rgba16f, rgba32f, bc6h, bc6h-signed
+bool container_is_compressed(ContainerFormat format);
+std::optional<compress::BlockFormat> container_block_format(ContainerFormat format);
+// Bytes of one face of a W x H level.
+size_t container_level_bytes(ContainerFormat format, int width, int height);
 uint32_t vk_format_of(ContainerFormat format);
-uint32_t dxgi_format_of(ContainerFormat format);
+uint32_t dxgi_format_of(ContainerFormat format);  // 0 (UNKNOWN): no DXGI format
 
 enum class ContainerKind { KTX2, DDS };
 // By extension, case-insensitive: .ktx2 -> KTX2, .dds -> DDS, anything else nullopt.
@@ -61,6 +87,10 @@ std::optional<ContainerKind> container_kind_for_path(std::string_view path);
 // (A16B16G16R16F) and 116 (A32B32G32R32F) for the float formats. Auto: legacy for
 // rgba8, rg8 and r8 (the same bytes, and the form OpenImageIO 2.4 can read back: it
 // rejects every uncompressed DX10 file), DX10 for rgba8-srgb and the float formats.
+// Block formats: legacy FourCC DXT1 (bc1, bc1a), DXT5 (bc3), ATI1 (bc4), ATI2 (bc5)
+// under Auto for the linear ones (what OIIO 2.4 reads); DX10 for the -srgb ones, bc6h
+// and bc7 (no FourCC exists; Legacy for those is InvalidArgument). r8-srgb and
+// rg8-srgb have no DXGI format: Auto gives Legacy (sRGB codes, no tag), DX10 fails.
 enum class DdsHeader { Auto, DX10, Legacy };
 std::optional<DdsHeader> parse_dds_header(std::string_view name);  // auto|dx10|legacy
 std::string_view to_string(DdsHeader header);
@@ -69,13 +99,15 @@ DdsHeader resolve_dds_header(DdsHeader header, ContainerFormat format);
 
 // InvalidArgument unless an image of `channels` channels maps onto `format` (above).
 Status check_container_channels(int channels, ContainerFormat format);
-// The format texkit picks when none is given: 1 channel -> r8, 2 -> rg8, 3-4 ->
-// rgba8-srgb when the stored colour is sRGB else rgba8; float input (half -> rgba16f,
-// float -> rgba32f) whatever the channel count.
+// The format texkit picks when none is given, keeping the input's encoding: 1 channel
+// -> r8-srgb when the stored colour is sRGB else r8; 2 -> rgba8-srgb (grey + alpha:
+// alpha stays linear) when sRGB else rg8; 3-4 -> rgba8-srgb when sRGB else rgba8;
+// float input (half -> rgba16f, float -> rgba32f) whatever the channel count.
 ContainerFormat default_container_format(int channels, PixelType type, bool srgb);
 
-// Appends the texels of `image` in `format` to *out (row 0 first, tightly packed).
-// Errors: InvalidArgument (channel mapping). Cost: one pass over the image.
+// Appends the texels of `image` in an uncompressed `format` to *out (row 0 first,
+// tightly packed). Errors: InvalidArgument (channel mapping, a block format). Cost:
+// one pass over the image.
 Status pack_texels(ConstImageView image, ContainerFormat format, std::vector<uint8_t>* out);
 
 // What a container holds: levels[l][f] is face f of mip level l (one face unless a
@@ -87,7 +119,20 @@ struct ContainerImage {
                                        // miscFlags2 alpha mode is written: 1 straight,
                                        // 2 premultiplied)
     std::vector<std::vector<ConstImageView>> levels;
+    // Block formats: blocks[l][f], the encoded bytes of levels[l][f] when the caller
+    // has encoded them already (to measure their error); empty: the writer encodes the
+    // views with `effort` on `exec` (serially when exec is null).
+    std::vector<std::vector<std::vector<uint8_t>>> blocks;
+    compress::Effort effort = compress::Effort::Normal;
+    const Executor* exec = nullptr;
+    // KTX2 only: Zstandard supercompression (scheme 2) of every level at this level
+    // (1..22, libzstd); 0 stores levels as they are. DDS ignores it.
+    int zstd_level = 0;
 };
+// Appends the bytes of face `face` of level `level` of `image` in its format to *out:
+// the pre-encoded blocks, the encoded views, or the packed texels.
+Status pack_level(const ContainerImage& image, size_t level, size_t face,
+                  const Executor& exec, std::vector<uint8_t>* out);
 // InvalidArgument unless the levels follow the floor rule from level 0, every level
 // has 1 face (6 and square for a cube), all views are non-empty and map onto format.
 Status validate_container(const ContainerImage& image);
@@ -110,6 +155,10 @@ Status write_container(const std::string& path, const ContainerImage& image,
 struct ContainerTextureOptions {
     std::optional<ContainerFormat> format;  // nullopt: default_container_format
     DdsHeader dds_header = DdsHeader::Auto;
+    compress::Effort effort = compress::Effort::Normal;  // block formats
+    int zstd_level = 0;                                  // KTX2 (ContainerImage)
+    // Block formats: decode every level and fill MakeTextureReport::level_errors.
+    bool measure_error = false;
 };
 
 // `texgen mipmap IN -o OUT.ktx2|OUT.dds`: reads IN whole, decodes it to linear light

@@ -52,6 +52,13 @@ struct MakeTextureReport {
     size_t nonfinite_repaired = 0;
     double seconds = 0;
     std::vector<std::string> warnings;
+    // Block-compressed containers with error measurement (texkit/compress/compress.h
+    // LevelError, level 0 first; faces pooled for cubes): PSNR in dB over the stored
+    // values, max error in 8-bit steps, normal maps' mean / max angle in degrees.
+    struct LevelQuality {
+        double psnr = 0, max_error = 0, mean_angle_deg = 0, max_angle_deg = 0;
+    };
+    std::vector<LevelQuality> level_errors;
 };
 
 // Errors: those of ImageReader::open and the writers, NonFiniteData (NaN/Inf found

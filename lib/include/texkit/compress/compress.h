@@ -1,0 +1,84 @@
+// texkit/compress/compress.h: block-compressed texture levels (BC1-BC7, BC6H) for
+// engines. Encoders and decoders are written here from the Khronos Data Format
+// Specification 1.3 and the Direct3D 11 functional specification (Debian has no
+// BC7/BC6H encoder library, and libsquish/NVTT 2.0.8 are old); docs/containers.md.
+//
+// Conventions:
+//   - a level is a ConstImageView of the values as they will be stored: for the LDR
+//     formats values in [0, 1] in the format's transfer (sRGB-encoded colour for the
+//     -srgb container formats; the caller converts), quantised to 8 bits as
+//     round(clamp(v, 0, 1) * 255) before encoding; for BC6H linear light, converted
+//     to half (nearest even);
+//   - channel mapping into the format's channels, as the uncompressed containers do
+//     (texkit/io/containers.h): RGB(A) formats take 1 (grey), 2 (grey + alpha), 3 (alpha
+//     1) or 4 channels; BC4 takes channel 0 of any image, BC5 channels 0 and 1 (a
+//     normal map's x and y: the engine rebuilds z = sqrt(1 - x^2 - y^2));
+//   - blocks are 4x4 texels, row-major, the first block at the top-left; a level whose
+//     size is not a multiple of 4 is padded by repeating its last column and row (the
+//     padding decodes to texels a sampler never reads);
+//   - work runs in parallel over rows of blocks on the Executor and the bytes are the
+//     same for any thread count (each block depends on its own texels only).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "texkit/core/exec.h"
+#include "texkit/core/image.h"
+#include "texkit/core/result.h"
+
+namespace texkit::compress {
+
+// Encoder effort: Fast for previews, Normal the default, Max the most exhaustive
+// search each format allows. Cost grows roughly 3-10x per step (docs/performance.md).
+enum class Effort { Fast, Normal, Max };
+std::optional<Effort> parse_effort(std::string_view name);  // fast|normal|max
+std::string_view to_string(Effort effort);
+
+// The block formats. BC1: RGB, alpha ignored (decodes opaque). BC1A: RGB + 1-bit alpha
+// (alpha < 0.5 -> transparent black). BC3: RGBA. BC4: one channel. BC5: two channels.
+// BC6H / BC6H_SF: RGB half float, unsigned / signed. BC7: RGBA.
+enum class BlockFormat { BC1, BC1A, BC3, BC4, BC5, BC6H, BC6H_SF, BC7 };
+std::string_view to_string(BlockFormat format);  // "bc1", "bc1a", ..., "bc6h-signed"
+int block_bytes(BlockFormat format);             // 8 for BC1, BC1A and BC4; 16 otherwise
+int block_channels(BlockFormat format);          // channels decoded: 4, 4, 4, 1, 2, 3, 3, 4
+bool block_is_float(BlockFormat format);         // BC6H and BC6H_SF
+// Bytes of a level: ceil(w / 4) * ceil(h / 4) * block_bytes.
+size_t level_block_bytes(BlockFormat format, int width, int height);
+
+// True when this build has the codec (BC7/BC6H come from their own source files; a
+// build without them encodes and decodes every other format).
+bool block_format_available(BlockFormat format);
+
+// Encodes one level (see the conventions above) and appends its blocks in file order
+// (block rows top first) to *out. Errors: InvalidArgument (empty image, a channel
+// count the format cannot take, a codec missing from this build). Cost: one block
+// search per 16 texels (Effort), parallel over block rows.
+Status encode_level(ConstImageView level, BlockFormat format, Effort effort,
+                    const Executor& exec, std::vector<uint8_t>* out);
+
+// Decodes level_block_bytes(format, width, height) bytes at `blocks` into an image of
+// block_channels(format) channels: LDR values v / 255, BC6H the half values as float.
+// Errors: InvalidArgument (size mismatch, codec missing).
+Result<Image> decode_level(const uint8_t* blocks, size_t size, int width, int height,
+                           BlockFormat format, const Executor& exec);
+
+// The error of a decoded level against the values that were encoded (the `--report`).
+// LDR: both sides in 8-bit units, over the channels the input holds and the format
+// stores (alpha counted only when the input has alpha and the format stores it):
+// psnr = 10 log10(255^2 / mse), max_error in 8-bit steps. BC6H: over RGB after the
+// tone map x / (1 + x) (negative values -> 0), psnr against a peak of 1, max_error in
+// tone-mapped units. normal_map: the reference holds encoded normals 0.5 n + 0.5 in
+// channels 0..2 and the decoded ones are rebuilt from x, y (and z unless the format
+// holds two channels); mean and max angle in degrees. PSNR of an exact level is inf.
+struct LevelError {
+    double psnr = 0, rmse = 0, max_error = 0;
+    double mean_angle_deg = 0, max_angle_deg = 0;  // normal maps only
+};
+LevelError measure_level_error(ConstImageView reference, ConstImageView decoded,
+                               BlockFormat format, bool normal_map, const Executor& exec);
+
+}  // namespace texkit::compress

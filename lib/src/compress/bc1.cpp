@@ -1,0 +1,338 @@
+// BC1 (with and without 1-bit alpha) and the colour half of BC3, written here from the
+// Khronos Data Format Specification 1.3 section "BC1" and the Direct3D 11 functional
+// specification (no Debian library encodes BCn at this quality; libsquish/NVTT 2.0.8
+// are old and not used).
+//
+// Block (8 bytes, little-endian): u16 colour0, u16 colour1 (R5 G6 B5, red in the top
+// bits), then u32 of 2-bit indices, texel i in bits 2i..2i+1.
+// Decoding: endpoints expand to 8 bits by bit replication (r8 = r5 << 3 | r5 >> 2).
+// colour0 > colour1 (as u16) or BC3: 4-colour mode, palette {c0, c1, (2 c0 + c1) / 3,
+// (c0 + 2 c1) / 3}; otherwise 3-colour mode {c0, c1, (c0 + c1) / 2, transparent black}.
+// The divisions truncate (the integer form NVTT's decoder uses; the specification lets
+// decoders differ within 1/255, so truncation keeps us bit-exact with nvdecompress).
+//
+// Encoding (all efforts minimise the unweighted squared RGB error, the error PSNR sees):
+//   - a block of one colour uses per-channel tables of the endpoint pair whose decoded
+//     palette entry is closest to each 8-bit value (exact when representable);
+//   - otherwise endpoints start at the extremes of the texels along the principal axis
+//     (Fast stops there), then least-squares refinement of the endpoints given the
+//     indices, alternated with index reassignment (Normal: 2 rounds, Max: 8), and for
+//     Max a hill-climb over +-1 steps of each of the six quantised components.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+
+#include "compress/bc_common.h"
+#include "compress/block_codec.h"
+
+namespace texkit::compress {
+namespace {
+
+struct Rgb565 {
+    int r = 0, g = 0, b = 0;  // 5, 6, 5 bits
+    uint16_t packed() const { return uint16_t(r << 11 | g << 5 | b); }
+};
+
+int expand5(int v) {
+    return v << 3 | v >> 2;
+}
+int expand6(int v) {
+    return v << 2 | v >> 4;
+}
+
+Rgb565 unpack565(uint16_t v) {
+    return {v >> 11 & 31, v >> 5 & 63, v & 31};
+}
+
+// The palette of a block; `four` selects the 4-colour mode. Entry 3 of the 3-colour
+// mode is transparent black (alpha 0).
+void palette(Rgb565 e0, Rgb565 e1, bool four, int pal[4][4]) {
+    const int c0[3] = {expand5(e0.r), expand6(e0.g), expand5(e0.b)};
+    const int c1[3] = {expand5(e1.r), expand6(e1.g), expand5(e1.b)};
+    for (int c = 0; c < 3; ++c) {
+        pal[0][c] = c0[c];
+        pal[1][c] = c1[c];
+        if (four) {
+            pal[2][c] = (2 * c0[c] + c1[c]) / 3;
+            pal[3][c] = (c0[c] + 2 * c1[c]) / 3;
+        } else {
+            pal[2][c] = (c0[c] + c1[c]) / 2;
+            pal[3][c] = 0;
+        }
+    }
+    for (int k = 0; k < 4; ++k) pal[k][3] = 255;
+    if (!four) pal[3][3] = 0;
+}
+
+// Per-channel tables for one-colour blocks: for each 8-bit value, the endpoint pair
+// (e0, e1) whose entry 2 of the 4-colour palette, (2 e0 + e1) / 3, is closest (entry 0
+// when that is exact). Built once, 256 x 32 x 32 (x 64 for green) evaluations.
+struct SingleColour {
+    uint8_t e0, e1;
+};
+struct SingleTables {
+    std::array<SingleColour, 256> r5, g6;
+    SingleTables() {
+        fill(r5, 5);
+        fill(g6, 6);
+    }
+    static void fill(std::array<SingleColour, 256>& t, int bits) {
+        const int n = 1 << bits;
+        for (int v = 0; v < 256; ++v) {
+            int best = 1 << 30;
+            for (int a = 0; a < n; ++a)
+                for (int b = 0; b < n; ++b) {
+                    const int ea = bits == 5 ? expand5(a) : expand6(a);
+                    const int eb = bits == 5 ? expand5(b) : expand6(b);
+                    const int d = std::abs((2 * ea + eb) / 3 - v) * 2 + (a != b);
+                    if (d < best) best = d, t[size_t(v)] = {uint8_t(a), uint8_t(b)};
+                }
+        }
+    }
+};
+const SingleTables& single_tables() {
+    static const SingleTables t;
+    return t;
+}
+
+Rgb565 quantise(const float c[3]) {
+    auto q = [](float v, int maxv) {
+        return std::clamp(int(std::lrint(v / 255.f * float(maxv))), 0, maxv);
+    };
+    return {q(c[0], 31), q(c[1], 63), q(c[2], 31)};
+}
+
+// Texels to fit: the opaque ones (all, unless punch-through).
+struct Texels {
+    int n = 0;
+    float p[16][3];
+    int index_of[16];  // position in the block of texel k
+};
+
+// Best palette entry per texel and the total squared error. `entries` is 4 or 3.
+int assign(const Texels& t, const int pal[4][4], int entries, uint8_t idx[16]) {
+    int total = 0;
+    for (int k = 0; k < t.n; ++k) {
+        int best = 1 << 30, bi = 0;
+        for (int e = 0; e < entries; ++e) {
+            int d = 0;
+            for (int c = 0; c < 3; ++c) {
+                const int v = pal[e][c] - int(t.p[k][c]);
+                d += v * v;
+            }
+            if (d < best) best = d, bi = e;
+        }
+        idx[k] = uint8_t(bi);
+        total += best;
+    }
+    return total;
+}
+
+// Endpoints minimising sum |a_k e0 + b_k e1 - p_k|^2 for the weights of the given
+// indices (least squares, 2x2 normal equations per channel). False when singular.
+bool least_squares(const Texels& t, const uint8_t idx[16], bool four, float e0[3],
+                   float e1[3]) {
+    static const float w4[4] = {1.f, 0.f, 2.f / 3.f, 1.f / 3.f};
+    static const float w3[3] = {1.f, 0.f, 0.5f};
+    double aa = 0, ab = 0, bb = 0, ap[3] = {}, bp[3] = {};
+    for (int k = 0; k < t.n; ++k) {
+        const double a = four ? w4[idx[k]] : w3[idx[k]], b = 1.0 - a;
+        aa += a * a, ab += a * b, bb += b * b;
+        for (int c = 0; c < 3; ++c) ap[c] += a * t.p[k][c], bp[c] += b * t.p[k][c];
+    }
+    const double det = aa * bb - ab * ab;
+    if (std::fabs(det) < 1e-9) return false;
+    for (int c = 0; c < 3; ++c) {
+        e0[c] = float((ap[c] * bb - bp[c] * ab) / det);
+        e1[c] = float((bp[c] * aa - ap[c] * ab) / det);
+    }
+    return true;
+}
+
+// Principal-axis extremes of the texels: the starting endpoints.
+void principal_extremes(const Texels& t, float e0[3], float e1[3]) {
+    float mean[3] = {};
+    for (int k = 0; k < t.n; ++k)
+        for (int c = 0; c < 3; ++c) mean[c] += t.p[k][c] / float(t.n);
+    float cov[6] = {};  // xx xy xz yy yz zz
+    for (int k = 0; k < t.n; ++k) {
+        const float d[3] = {t.p[k][0] - mean[0], t.p[k][1] - mean[1], t.p[k][2] - mean[2]};
+        cov[0] += d[0] * d[0], cov[1] += d[0] * d[1], cov[2] += d[0] * d[2];
+        cov[3] += d[1] * d[1], cov[4] += d[1] * d[2], cov[5] += d[2] * d[2];
+    }
+    float axis[3] = {1.f, 1.f, 1.f};  // power iteration from the grey axis
+    for (int it = 0; it < 8; ++it) {
+        const float v[3] = {cov[0] * axis[0] + cov[1] * axis[1] + cov[2] * axis[2],
+                            cov[1] * axis[0] + cov[3] * axis[1] + cov[4] * axis[2],
+                            cov[2] * axis[0] + cov[4] * axis[1] + cov[5] * axis[2]};
+        const float m = std::max({std::fabs(v[0]), std::fabs(v[1]), std::fabs(v[2])});
+        if (m < 1e-12f) break;
+        for (int c = 0; c < 3; ++c) axis[c] = v[c] / m;
+    }
+    float lo = 1e30f, hi = -1e30f;
+    for (int k = 0; k < t.n; ++k) {
+        const float d = (t.p[k][0] - mean[0]) * axis[0] + (t.p[k][1] - mean[1]) * axis[1] +
+                        (t.p[k][2] - mean[2]) * axis[2];
+        lo = std::min(lo, d), hi = std::max(hi, d);
+    }
+    const float n2 = axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2];
+    for (int c = 0; c < 3; ++c) {
+        e0[c] = mean[c] + axis[c] * hi / n2;
+        e1[c] = mean[c] + axis[c] * lo / n2;
+    }
+}
+
+struct Candidate {
+    Rgb565 e0, e1;
+    int error = 1 << 30;
+    uint8_t idx[16] = {};
+};
+
+// Error of endpoints (e0, e1) in the given mode; the palette order is fixed later.
+void evaluate(const Texels& t, Rgb565 e0, Rgb565 e1, bool four, Candidate* best) {
+    int pal[4][4];
+    palette(e0, e1, four, pal);
+    Candidate c;
+    c.e0 = e0, c.e1 = e1;
+    c.error = assign(t, pal, four ? 4 : 3, c.idx);
+    if (c.error < best->error) *best = c;
+}
+
+// Fit the texels with 4 (or 3) palette entries at the given effort.
+Candidate fit(const Texels& t, bool four, Effort effort) {
+    Candidate best;
+    float f0[3], f1[3];
+    principal_extremes(t, f0, f1);
+    evaluate(t, quantise(f0), quantise(f1), four, &best);
+    const int rounds = effort == Effort::Fast ? 0 : effort == Effort::Normal ? 2 : 8;
+    for (int r = 0; r < rounds; ++r) {
+        const int before = best.error;
+        if (!least_squares(t, best.idx, four, f0, f1)) break;
+        evaluate(t, quantise(f0), quantise(f1), four, &best);
+        if (best.error >= before) break;
+    }
+    if (effort != Effort::Max) return best;
+    for (bool improved = true; improved && best.error > 0;) {  // +-1 hill climb
+        improved = false;
+        for (int comp = 0; comp < 6; ++comp)
+            for (int step : {-1, 1}) {
+                Rgb565 e[2] = {best.e0, best.e1};
+                int* v[6] = {&e[0].r, &e[0].g, &e[0].b, &e[1].r, &e[1].g, &e[1].b};
+                const int maxv = comp % 3 == 1 ? 63 : 31;
+                *v[comp] += step;
+                if (*v[comp] < 0 || *v[comp] > maxv) continue;
+                const int before = best.error;
+                evaluate(t, e[0], e[1], four, &best);
+                improved |= best.error < before;
+            }
+    }
+    return best;
+}
+
+// Writes the block: orders endpoints for the mode and remaps indices accordingly.
+// `transparent` marks texels that take index 3 of the 3-colour mode.
+void write_block(Candidate c, bool four, const Texels& t, const bool transparent[16],
+                 uint8_t out[8]) {
+    uint16_t p0 = c.e0.packed(), p1 = c.e1.packed();
+    uint8_t idx[16] = {};
+    for (int k = 0; k < t.n; ++k) idx[t.index_of[k]] = c.idx[k];
+    if (four) {
+        if (p0 < p1) {  // 4-colour mode needs p0 > p1: swap, index 0<->1, 2<->3
+            std::swap(p0, p1);
+            for (uint8_t& i : idx) i ^= 1;
+        } else if (p0 == p1) {
+            for (uint8_t& i : idx) i = 0;  // every entry but 3 is the colour
+        }
+    } else if (p0 > p1) {  // 3-colour mode needs p0 <= p1: swap, index 0<->1
+        std::swap(p0, p1);
+        for (uint8_t& i : idx)
+            if (i < 2) i ^= 1;
+    }
+    for (int i = 0; i < 16; ++i)
+        if (transparent[i]) idx[i] = 3;
+    uint32_t bits = 0;
+    for (int i = 0; i < 16; ++i) bits |= uint32_t(idx[i]) << (2 * i);
+    store_u16(out, p0);
+    store_u16(out + 2, p1);
+    store_u32(out + 4, bits);
+}
+
+bool one_colour(const Texels& t) {
+    for (int k = 1; k < t.n; ++k)
+        for (int c = 0; c < 3; ++c)
+            if (t.p[k][c] != t.p[0][c]) return false;
+    return true;
+}
+
+// The single-colour fit from the tables (entry 2 of the 4-colour mode).
+Candidate single_colour_fit(const Texels& t) {
+    const SingleTables& s = single_tables();
+    const int r = int(t.p[0][0]), g = int(t.p[0][1]), b = int(t.p[0][2]);
+    Candidate c;
+    c.e0 = {s.r5[size_t(r)].e0, s.g6[size_t(g)].e0, s.r5[size_t(b)].e0};
+    c.e1 = {s.r5[size_t(r)].e1, s.g6[size_t(g)].e1, s.r5[size_t(b)].e1};
+    int pal[4][4];
+    palette(c.e0, c.e1, true, pal);
+    c.error = 0;
+    for (int k = 0; k < t.n; ++k) c.idx[k] = 2;
+    for (int ch = 0; ch < 3; ++ch) {
+        const int d = pal[2][ch] - int(t.p[0][ch]);
+        c.error += d * d * t.n;
+    }
+    return c;
+}
+
+// Shared by BC1 and BC3's colour block; `punchthrough`: alpha < 128 -> transparent.
+void encode_colour(const uint8_t rgba[16][4], bool punchthrough, Effort effort,
+                   uint8_t out[8]) {
+    Texels t;
+    bool transparent[16] = {};
+    for (int i = 0; i < 16; ++i) {
+        transparent[i] = punchthrough && rgba[i][3] < 128;
+        if (transparent[i]) continue;
+        for (int c = 0; c < 3; ++c) t.p[t.n][c] = rgba[i][c];
+        t.index_of[t.n++] = i;
+    }
+    if (t.n == 0) {  // all transparent: c0 = c1 = 0, every index 3
+        std::memset(out, 0, 4);
+        store_u32(out + 4, 0xffffffffu);
+        return;
+    }
+    const bool four = t.n == 16;  // any transparent texel needs the 3-colour mode
+    Candidate c = four && one_colour(t) ? single_colour_fit(t) : fit(t, four, effort);
+    if (four && c.error > 0 && one_colour(t)) {
+        Candidate f = fit(t, true, effort);  // the table is optimal for entry 2 only
+        if (f.error < c.error) c = f;
+    }
+    write_block(c, four, t, transparent, out);
+}
+
+}  // namespace
+
+void decode_colour_block(const uint8_t in[8], bool force_four, uint8_t rgba[16][4]) {
+    const uint16_t p0 = load_u16(in), p1 = load_u16(in + 2);
+    const uint32_t bits = load_u32(in + 4);
+    int pal[4][4];
+    palette(unpack565(p0), unpack565(p1), force_four || p0 > p1, pal);
+    for (int i = 0; i < 16; ++i) {
+        const int e = int(bits >> (2 * i) & 3);
+        for (int c = 0; c < 4; ++c) rgba[i][c] = uint8_t(pal[e][c]);
+    }
+}
+
+void encode_colour_block(const uint8_t rgba[16][4], bool punchthrough, Effort effort,
+                         uint8_t out[8]) {
+    encode_colour(rgba, punchthrough, effort, out);
+}
+
+void encode_bc1_block(const uint8_t rgba[16][4], bool allow_punchthrough, Effort effort,
+                      uint8_t out[8]) {
+    encode_colour(rgba, allow_punchthrough, effort, out);
+}
+
+void decode_bc1_block(const uint8_t in[8], uint8_t rgba[16][4]) {
+    decode_colour_block(in, false, rgba);
+}
+
+}  // namespace texkit::compress
