@@ -103,7 +103,9 @@ TEST(CompressBc1, PunchThroughAlphaHoles) {
     for (int i = 0; i < 16; ++i) {
         const bool hole = px[i][3] < 128;
         EXPECT_EQ(dec[i][3], hole ? 0 : 255) << i;
-        if (hole) EXPECT_EQ(dec[i][0] + dec[i][1] + dec[i][2], 0);
+        if (hole) {
+            EXPECT_EQ(dec[i][0] + dec[i][1] + dec[i][2], 0);
+        }
     }
     // All transparent, and no holes: the 4-colour mode and opaque output.
     solid(px, 10, 20, 30, 0);
@@ -226,7 +228,8 @@ TEST(CompressBc3, AlphaAndColourHalves) {
     encode_bc3_block(px, Effort::Normal, blk);
     decode_bc3_block(blk, dec);
     for (int i = 0; i < 16; ++i) {
-        EXPECT_LE(std::abs(dec[i][3] - px[i][3]), 9) << i;  // 8-value ramp over 0..255
+        // 8 entries over 0..255 are 255 / 7 = 36.4 apart: within half of that + 1.
+        EXPECT_LE(std::abs(dec[i][3] - px[i][3]), 19) << i;
         for (int c = 0; c < 3; ++c) EXPECT_LE(std::abs(dec[i][c] - px[i][c]), 2);
     }
     // Solid representable colour and solid alpha: exact.

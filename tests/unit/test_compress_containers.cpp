@@ -35,7 +35,8 @@ texkit::Image test_image(int w, int h, int c) {
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x)
             for (int k = 0; k < c; ++k) {
-                float v = 0.5f + 0.45f * std::sin(0.3f * float(x + 2 * k) + 0.2f * float(y));
+                float v =
+                    0.5f + 0.45f * std::sin(0.3f * float(x + 2 * k) + 0.2f * float(y));
                 if (k == 3) v = ((x / 3 + y / 2) % 3 == 0) ? 0.f : 1.f;
                 img.view().at(x, y, k) = v;
             }
@@ -65,8 +66,8 @@ Chain chain_of(int w, int h, int c) {
 std::vector<uint8_t> encoded(const texkit::Image& img, BlockFormat f) {
     texkit::Executor exec(1);
     std::vector<uint8_t> b;
-    EXPECT_TRUE(texkit::compress::encode_level(img.cview(), f, texkit::compress::Effort::Normal,
-                                               exec, &b));
+    EXPECT_TRUE(texkit::compress::encode_level(img.cview(), f,
+                                               texkit::compress::Effort::Normal, exec, &b));
     return b;
 }
 
@@ -96,8 +97,9 @@ TEST(CompressKtx2, BlockFormatHeaderDfdAndLevels) {
         EXPECT_EQ(u32(b, 16), 1u);  // typeSize 1 for block formats
         EXPECT_EQ(u32(b, 20), 13u);
         EXPECT_EQ(u32(b, 24), 6u);
-        EXPECT_EQ(u32(b, 36), 4u);  // levels 13x6, 6x3, 3x1, 1x1
-        EXPECT_EQ(u32(b, 40), 0u);  // no supercompression
+        EXPECT_EQ(u32(b, 36), 1u);  // faceCount
+        EXPECT_EQ(u32(b, 40), 4u);  // levels 13x6, 6x3, 3x1, 1x1
+        EXPECT_EQ(u32(b, 44), 0u);  // no supercompression
         const uint32_t dfd = u32(b, 48);
         EXPECT_EQ(b[dfd + 12], k.model);
         EXPECT_EQ(b[dfd + 14], k.transfer);
@@ -131,7 +133,8 @@ TEST(CompressKtx2, ZstdLevelsDecompressToTheSameBytes) {
             const uint64_t z_at = u64(*z, e), z_len = u64(*z, e + 8);
             ASSERT_EQ(u64(*z, e + 16), raw_len);
             std::vector<uint8_t> out(raw_len);
-            const size_t n = ZSTD_decompress(out.data(), out.size(), z->data() + z_at, z_len);
+            const size_t n =
+                ZSTD_decompress(out.data(), out.size(), z->data() + z_at, z_len);
             ASSERT_FALSE(ZSTD_isError(n));
             ASSERT_EQ(n, raw_len);
             EXPECT_EQ(std::memcmp(out.data(), a->data() + raw_at, raw_len), 0);
@@ -148,8 +151,10 @@ TEST(CompressDds, FourCcAndDx10Headers) {
         ContainerFormat f;
         const char* fourcc;
         uint32_t dxgi;  // 0: legacy
-    } cases[] = {{ContainerFormat::BC1, "DXT1", 0},     {ContainerFormat::BC1A, "DXT1", 0},
-                 {ContainerFormat::BC3, "DXT5", 0},     {ContainerFormat::BC1_SRGB, "DX10", 72},
+    } cases[] = {{ContainerFormat::BC1, "DXT1", 0},
+                 {ContainerFormat::BC1A, "DXT1", 0},
+                 {ContainerFormat::BC3, "DXT5", 0},
+                 {ContainerFormat::BC1_SRGB, "DX10", 72},
                  {ContainerFormat::BC3_SRGB, "DX10", 78}};
     for (const Case& c : cases) {
         SCOPED_TRACE(std::string(texkit::to_string(c.f)));
@@ -161,16 +166,21 @@ TEST(CompressDds, FourCcAndDx10Headers) {
         const size_t level0 = texkit::container_level_bytes(c.f, 8, 8);
         EXPECT_EQ(u32(b, 20), level0);
         EXPECT_EQ(u32(b, 28), 4u);  // mip count
-        if (c.dxgi) EXPECT_EQ(u32(b, 128), c.dxgi);
+        if (c.dxgi) {
+            EXPECT_EQ(u32(b, 128), c.dxgi);
+        }
         const size_t data = c.dxgi ? 148 : 128;
         size_t total = 0;
-        for (int l = 0; l < 4; ++l) total += texkit::container_level_bytes(c.f, 8 >> l, 8 >> l);
+        for (int l = 0; l < 4; ++l)
+            total += texkit::container_level_bytes(c.f, 8 >> l, 8 >> l);
         EXPECT_EQ(b.size(), data + total);
     }
     // BC7 has no FourCC; r8-srgb has no DXGI format.
-    EXPECT_FALSE(texkit::encode_dds(ch.image(ContainerFormat::BC7), DdsHeader::Legacy).ok());
+    EXPECT_FALSE(
+        texkit::encode_dds(ch.image(ContainerFormat::BC7), DdsHeader::Legacy).ok());
     Chain grey = chain_of(4, 4, 1);
-    EXPECT_FALSE(texkit::encode_dds(grey.image(ContainerFormat::R8_SRGB), DdsHeader::DX10).ok());
+    EXPECT_FALSE(
+        texkit::encode_dds(grey.image(ContainerFormat::R8_SRGB), DdsHeader::DX10).ok());
     EXPECT_TRUE(texkit::encode_dds(grey.image(ContainerFormat::R8_SRGB)).ok());
 }
 
@@ -178,13 +188,14 @@ TEST(CompressContainers, DefaultFormatKeepsTheInputEncoding) {
     using texkit::PixelType;
     EXPECT_EQ(texkit::default_container_format(1, PixelType::UInt8, true),
               ContainerFormat::R8_SRGB);
-    EXPECT_EQ(texkit::default_container_format(1, PixelType::UInt8, false), ContainerFormat::R8);
+    EXPECT_EQ(texkit::default_container_format(1, PixelType::UInt8, false),
+              ContainerFormat::R8);
     EXPECT_EQ(texkit::default_container_format(2, PixelType::UInt8, true),
               ContainerFormat::RGBA8_SRGB);
     EXPECT_EQ(texkit::vk_format_of(ContainerFormat::R8_SRGB), 15u);
     EXPECT_EQ(texkit::vk_format_of(ContainerFormat::RG8_SRGB), 23u);
-    for (const char* n : {"bc1", "bc1a-srgb", "bc3", "bc4", "bc5", "bc6h-signed", "bc7-srgb",
-                          "r8-srgb", "rg8-srgb"}) {
+    for (const char* n : {"bc1", "bc1a-srgb", "bc3", "bc4", "bc5", "bc6h-signed",
+                          "bc7-srgb", "r8-srgb", "rg8-srgb"}) {
         auto f = texkit::parse_container_format(n);
         ASSERT_TRUE(f) << n;
         EXPECT_EQ(texkit::to_string(*f), n);
@@ -196,8 +207,8 @@ std::vector<uint8_t> our_rgba8(const texkit::Image& img, ContainerFormat f) {
     texkit::Executor exec(1);
     const auto bf = *texkit::container_block_format(f);
     const std::vector<uint8_t> b = encoded(img, bf);
-    auto dec = texkit::compress::decode_level(b.data(), b.size(), img.width(), img.height(), bf,
-                                              exec);
+    auto dec = texkit::compress::decode_level(b.data(), b.size(), img.width(), img.height(),
+                                              bf, exec);
     EXPECT_TRUE(dec.ok());
     std::vector<uint8_t> out;
     const int N = dec->channels();
@@ -216,8 +227,11 @@ TEST(CompressInterop, OiioReadsOurBc1ToBc5Dds) {
     struct Case {
         ContainerFormat f;
         int channels;
-    } cases[] = {{ContainerFormat::BC1, 3}, {ContainerFormat::BC1A, 4}, {ContainerFormat::BC3, 4},
-                 {ContainerFormat::BC4, 1}, {ContainerFormat::BC5, 2}};
+    } cases[] = {{ContainerFormat::BC1, 3},
+                 {ContainerFormat::BC1A, 4},
+                 {ContainerFormat::BC3, 4},
+                 {ContainerFormat::BC4, 1},
+                 {ContainerFormat::BC5, 2}};
     for (const Case& c : cases) {
         SCOPED_TRACE(std::string(texkit::to_string(c.f)));
         const texkit::Image img = test_image(12, 8, c.channels);
@@ -232,7 +246,8 @@ TEST(CompressInterop, OiioReadsOurBc1ToBc5Dds) {
         ASSERT_EQ(spec.width, 12);
         ASSERT_EQ(spec.height, 8);
         std::vector<uint8_t> px(size_t(12 * 8 * spec.nchannels));
-        ASSERT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, px.data()));
+        ASSERT_TRUE(
+            in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, px.data()));
         const std::vector<uint8_t> ours = our_rgba8(img, c.f);
         int worst = 0;
         const int K = std::min(spec.nchannels, c.f == ContainerFormat::BC4   ? 1
@@ -256,8 +271,11 @@ TEST(CompressInterop, NvdecompressMatchesOurDecoderBitForBit) {
     struct Case {
         ContainerFormat f;
         int channels;
-    } cases[] = {{ContainerFormat::BC1, 3}, {ContainerFormat::BC1A, 4}, {ContainerFormat::BC3, 4},
-                 {ContainerFormat::BC4, 1}, {ContainerFormat::BC5, 2}};
+    } cases[] = {{ContainerFormat::BC1, 3},
+                 {ContainerFormat::BC1A, 4},
+                 {ContainerFormat::BC3, 4},
+                 {ContainerFormat::BC4, 1},
+                 {ContainerFormat::BC5, 2}};
     for (const Case& c : cases) {
         SCOPED_TRACE(std::string(texkit::to_string(c.f)));
         const texkit::Image img = test_image(16, 8, c.channels);
@@ -270,14 +288,20 @@ TEST(CompressInterop, NvdecompressMatchesOurDecoderBitForBit) {
                                         " && nvdecompress " + texkit_test::quote(path));
         ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
         const std::string tga = path.substr(0, path.size() - 4) + ".tga";
-        auto in = OIIO::ImageInput::open(tga);
+        OIIO::ImageSpec config;  // read the TGA's straight alpha as it is (no premultiply)
+        config.attribute("oiio:UnassociatedAlpha", 1);
+        auto in = OIIO::ImageInput::open(tga, &config);
         ASSERT_TRUE(in) << OIIO::geterror();
         const OIIO::ImageSpec spec = in->spec();
         ASSERT_EQ(spec.width, 16);
         std::vector<uint8_t> px(size_t(16 * 8 * spec.nchannels));
-        ASSERT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, px.data()));
+        ASSERT_TRUE(
+            in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, px.data()));
         const std::vector<uint8_t> ours = our_rgba8(img, c.f);
-        const int K = c.f == ContainerFormat::BC4 ? 1 : c.f == ContainerFormat::BC5 ? 2 : 3;
+        const int K = c.f == ContainerFormat::BC4   ? 1
+                      : c.f == ContainerFormat::BC5 ? 2
+                      : c.f == ContainerFormat::BC1 ? 3
+                                                    : 4;
         int diffs = 0;
         for (int i = 0; i < 16 * 8; ++i)
             for (int k = 0; k < std::min(K, spec.nchannels); ++k)

@@ -28,8 +28,8 @@ struct Args {
     bool report = false, json = false, quiet = false, mipmap = false;
     std::string colorspace, nan = "refuse", type = "auto", compression;
     std::string format, dds_header = "auto";  // .ktx2/.dds cube outputs
-    std::string effort = "normal";             // block formats
-    int zstd = 0;                              // KTX2 supercompression level
+    std::string effort = "normal";            // block formats
+    int zstd = 0;                             // KTX2 supercompression level
     int threads = 0;
     int min_samples = 2, max_aniso = 45;
     texkit::ReadLimits limits;  // --max-pixels / --max-memory (common/limits.h)
@@ -114,7 +114,8 @@ int run(const Args& a) {
     if (auto e = texkit::compress::parse_effort(a.effort))
         job.container.effort = *e;
     else
-        return usage_error("--effort: expected fast, normal or max, got '" + a.effort + "'");
+        return usage_error("--effort: expected fast, normal or max, got '" + a.effort +
+                           "'");
     if (a.zstd != 0 && container_kind_for_path(a.output) != ContainerKind::KTX2)
         return usage_error("--zstd applies to .ktx2 outputs only");
     job.container.zstd_level = a.zstd;

@@ -31,9 +31,9 @@ struct MipmapArgs {
     bool normal_map = false, levels_as_files = false, update = false, json = false;
     bool quiet = false;
     std::string format, dds_header = "auto";  // KTX2/DDS outputs (docs/containers.md)
-    std::string effort = "normal";             // block formats
-    int zstd = 0;                              // KTX2 supercompression level
-    bool report = false;                       // per-level error of block formats
+    std::string effort = "normal";            // block formats
+    int zstd = 0;                             // KTX2 supercompression level
+    bool report = false;                      // per-level error of block formats
     int threads = 0;
 };
 
@@ -130,8 +130,8 @@ int run_mipmap(const MipmapArgs& a) {
                      "unknown --effort '" + a.effort + "' (fast|normal|max)"});
     if (a.zstd != 0 &&
         texkit::container_kind_for_path(a.output) != texkit::ContainerKind::KTX2)
-        return fail({texkit::ErrorCode::InvalidArgument,
-                     "--zstd applies to .ktx2 outputs only"});
+        return fail(
+            {texkit::ErrorCode::InvalidArgument, "--zstd applies to .ktx2 outputs only"});
     copts.zstd_level = a.zstd;
     copts.measure_error = a.report || a.json;
     texkit_cli::ProgressBar bar("mipmap", !a.quiet && !a.json);

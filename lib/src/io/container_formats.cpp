@@ -7,9 +7,9 @@
 #include <cstring>
 #include <fstream>
 
+#include "core/util.h"
 #include "texkit/io/containers.h"
 #include "texkit/mip/mipmap.h"
-#include "core/util.h"
 
 namespace texkit {
 namespace {
@@ -17,15 +17,17 @@ namespace {
 struct FormatRow {
     ContainerFormat format;
     const char* name;
-    int channels;  // channels an image maps onto (4 for the RGB(A) block formats)
-    int bytes;     // bytes of a texel, or of a 4x4 block for the block formats
+    int channels;       // channels an image maps onto (4 for the RGB(A) block formats)
+    int bytes;          // bytes of a texel, or of a 4x4 block for the block formats
     uint32_t vk, dxgi;  // 0: no such format in that API
     bool srgb;
     int block;  // compress::BlockFormat, or -1 for the uncompressed formats
 };
 using compress::BlockFormat;
 constexpr int kNone = -1;
-constexpr int bf(BlockFormat f) { return int(f); }
+constexpr int bf(BlockFormat f) {
+    return int(f);
+}
 // Vulkan VkFormat and DXGI_FORMAT enumerant values (vulkan_core.h, dxgiformat.h).
 // DXGI has no one- or two-channel sRGB format (r8-srgb and rg8-srgb: legacy DDS only).
 constexpr FormatRow kFormats[] = {
@@ -273,7 +275,8 @@ Status validate_container(const ContainerImage& image) {
             return bad("encoded blocks for " + std::to_string(image.blocks.size()) +
                        " levels, the image has " + std::to_string(image.levels.size()));
         for (size_t l = 0; l < image.levels.size(); ++l) {
-            if (image.blocks[l].size() != size_t(faces)) return bad("encoded blocks per face");
+            if (image.blocks[l].size() != size_t(faces))
+                return bad("encoded blocks per face");
             const auto& v = image.levels[l][0];
             for (const auto& b : image.blocks[l])
                 if (b.size() != container_level_bytes(image.format, v.width, v.height))

@@ -105,7 +105,7 @@ Result<std::vector<uint8_t>> encode_dds(const ContainerImage& image, DdsHeader h
     // Pitch: bytes per row of level 0; linear size: bytes of level 0 (block formats).
     put(b, compressed ? uint32_t(container_level_bytes(f, base.width, base.height))
                       : uint32_t(base.width) * uint32_t(container_texel_bytes(f)));
-    put(b, 0);                             // depth
+    put(b, 0);  // depth
     put(b, uint32_t(levels));
     for (int k = 0; k < 11; ++k) put(b, 0);  // dwReserved1
     const PixelFormat pf = dx10 ? PixelFormat{kDdpfFourCC, fourcc('D', 'X', '1', '0')}
@@ -131,10 +131,10 @@ Result<std::vector<uint8_t>> encode_dds(const ContainerImage& image, DdsHeader h
         put(b, kDimensionTexture2D);
         put(b, image.cube ? kMiscTextureCube : 0);
         put(b, 1);  // arraySize: one texture (for a cube: one cube of six faces)
-        const bool has_alpha =
-            container_channels(f) == 4 && f != ContainerFormat::BC1 &&
-            f != ContainerFormat::BC1_SRGB && f != ContainerFormat::BC6H &&
-            f != ContainerFormat::BC6H_SIGNED;
+        const bool has_alpha = container_channels(f) == 4 && f != ContainerFormat::BC1 &&
+                               f != ContainerFormat::BC1_SRGB &&
+                               f != ContainerFormat::BC6H &&
+                               f != ContainerFormat::BC6H_SIGNED;
         put(b, has_alpha ? (image.alpha_premultiplied ? 2u : 1u) : 0u);
     }
     for (int face = 0; face < faces; ++face)

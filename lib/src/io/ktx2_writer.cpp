@@ -128,7 +128,7 @@ void write_block_dfd(Bytes& b, ContainerFormat format, compress::BlockFormat f,
     b.u8(kPrimariesBt709);
     b.u8(container_is_srgb(format) ? kTransferSrgb : kTransferLinear);
     b.u8(premultiplied ? kFlagAlphaPremultiplied : 0);
-    b.u8(3), b.u8(3), b.u8(0), b.u8(0);  // texelBlockDimension0..3 (size - 1): 4x4x1x1
+    b.u8(3), b.u8(3), b.u8(0), b.u8(0);       // texelBlockDimension0..3 (size - 1): 4x4x1x1
     b.u8(uint8_t(compress::block_bytes(f)));  // bytesPlane0
     for (int k = 1; k < 8; ++k) b.u8(0);
     for (const BlockSample& s : samples) {

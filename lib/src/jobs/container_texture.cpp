@@ -50,7 +50,8 @@ Status encode_blocks(ContainerImage* ci, const ContainerTextureOptions& o, bool 
         std::vector<std::vector<uint8_t>> faces;
         for (const ConstImageView& v : level) {
             std::vector<uint8_t> bytes;
-            if (Status s = compress::encode_level(v, *bf, o.effort, exec, &bytes); !s) return s;
+            if (Status s = compress::encode_level(v, *bf, o.effort, exec, &bytes); !s)
+                return s;
             if (o.measure_error) {
                 auto dec = compress::decode_level(bytes.data(), bytes.size(), v.width,
                                                   v.height, *bf, exec);

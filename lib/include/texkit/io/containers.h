@@ -2,8 +2,8 @@
 // written by hand (no libktx in Debian 12). docs/containers.md describes every field.
 //
 // Formats:
-//   name         KTX2 vkFormat                 DXGI format                 texel/block bytes
-//   rgba8        37 R8G8B8A8_UNORM             28 R8G8B8A8_UNORM           4
+//   name         KTX2 vkFormat                 DXGI format                 texel/block
+//   bytes rgba8        37 R8G8B8A8_UNORM             28 R8G8B8A8_UNORM           4
 //   rgba8-srgb   43 R8G8B8A8_SRGB              29 R8G8B8A8_UNORM_SRGB      4
 //   rg8          16 R8G8_UNORM                 49 R8G8_UNORM               2
 //   rg8-srgb     23 R8G8_SRGB                   - (legacy DDS, untagged)   2
@@ -48,24 +48,41 @@
 #include <vector>
 
 #include "texkit/compress/compress.h"
-#include "texkit/envmap/envmap.h"
 #include "texkit/core/exec.h"
 #include "texkit/core/image.h"
-#include "texkit/io/io.h"
 #include "texkit/core/result.h"
+#include "texkit/envmap/envmap.h"
+#include "texkit/io/io.h"
 #include "texkit/jobs/texture.h"
 
 namespace texkit {
 
 enum class ContainerFormat {
-    RGBA8, RGBA8_SRGB, RG8, RG8_SRGB, R8, R8_SRGB, RGBA16F, RGBA32F,
-    BC1, BC1_SRGB, BC1A, BC1A_SRGB, BC3, BC3_SRGB, BC4, BC5, BC6H, BC6H_SIGNED, BC7,
+    RGBA8,
+    RGBA8_SRGB,
+    RG8,
+    RG8_SRGB,
+    R8,
+    R8_SRGB,
+    RGBA16F,
+    RGBA32F,
+    BC1,
+    BC1_SRGB,
+    BC1A,
+    BC1A_SRGB,
+    BC3,
+    BC3_SRGB,
+    BC4,
+    BC5,
+    BC6H,
+    BC6H_SIGNED,
+    BC7,
     BC7_SRGB
 };
 // The names in the table above ("rgba8", ..., "bc7-srgb"), case-insensitive.
 std::optional<ContainerFormat> parse_container_format(std::string_view name);
 std::string_view to_string(ContainerFormat format);
-std::string container_format_names();  // "rgba8|rgba8-srgb|...|bc7-srgb"
+std::string container_format_names();               // "rgba8|rgba8-srgb|...|bc7-srgb"
 int container_channels(ContainerFormat format);     // channels an image maps onto
 int container_texel_bytes(ContainerFormat format);  // texel bytes; block bytes for BCn
 bool container_is_srgb(ContainerFormat format);
