@@ -98,6 +98,7 @@ target_link_libraries(unit_test_compress_containers PRIVATE ${ZSTD_LIBRARY})
 texkit_add_tests(cli cli
   test_cli_badinput_catalogue
   test_cli_batch
+  test_cli_compress
   test_cli_containers
   test_cli_diskfull
   test_cli_interrupt
@@ -109,3 +110,7 @@ texkit_add_tests(cli cli
   test_cli_texbench_stability
   test_cli_texconv
   test_cli_texsample)
+# ktx-parse (npm), the independent KTX2 reader of the block-format test, is installed
+# into the build tree on first use (the test skips when npm cannot fetch it).
+target_compile_definitions(cli_test_cli_compress PRIVATE
+  TEXKIT_NPM_DIR="${CMAKE_BINARY_DIR}/npm")

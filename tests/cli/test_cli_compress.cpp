@@ -1,0 +1,198 @@
+// texgen mipmap / texconv with block formats end to end: --report and --json give a
+// PSNR per level, the KTX2 files are read by an independent reader (ktx-parse, npm,
+// installed into the build tree on first use; skipped when node/npm or the network is
+// missing), and bad requests fail with one line, exit 2 and no file.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "test_util.h"
+#include "texkit/compress/compress.h"
+#include "texkit/io/io.h"
+
+namespace {
+
+using texkit_test::quote;
+using texkit_test::run;
+using texkit_test::TempDir;
+
+const std::string kTexgen = TEXGEN_EXE;
+const std::string kTexconv = TEXCONV_EXE;
+const std::string kNpmDir = TEXKIT_NPM_DIR;
+
+// A smooth RGB(A) image: a photograph-like gradient with a little texture.
+texkit::Image smooth_image(int w, int h, int c) {
+    texkit::Image img(w, h, c);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            for (int k = 0; k < c; ++k)
+                img.view().at(x, y, k) =
+                    0.5f + 0.4f * std::sin(0.11f * float(x) + 0.07f * float(y) + float(k));
+    return img;
+}
+
+std::string write_png(const TempDir& d, const std::string& name, const texkit::Image& img) {
+    texkit::WriteOptions wo;
+    wo.type = texkit::PixelType::UInt8;
+    if (img.channels() == 4) wo.alpha_channel = 3;
+    const std::string p = d.file(name);
+    EXPECT_TRUE(texkit::write_image(p, img.cview(), wo).ok());
+    return p;
+}
+
+TEST(CliCompress, ReportAndJsonGiveAnErrorPerLevel) {
+    TempDir d;
+    const std::string in = write_png(d, "in.png", smooth_image(64, 32, 3));
+    auto r = run(kTexgen + " mipmap " + quote(in) + " -o " + quote(d.file("a.dds")) +
+                 " --format bc1 --report");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(texkit_test::count_lines(r.out), 7u + 1u);  // 7 levels + the summary line
+    EXPECT_NE(r.out.find("level 0: PSNR "), std::string::npos) << r.out;
+    r = run(kTexgen + " mipmap " + quote(in) + " -o " + quote(d.file("a.ktx2")) +
+            " --format bc1-srgb --effort max --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["container_format"], "bc1-srgb");
+    EXPECT_EQ(j["effort"], "max");
+    ASSERT_EQ(j["level_errors"].size(), 7u);
+    // A smooth gradient compresses well: level 0 above 35 dB, no texel off by > 24.
+    EXPECT_GT(j["level_errors"][0]["psnr"].get<double>(), 35.0);
+    EXPECT_LE(j["level_errors"][0]["max_error"].get<double>(), 24.0);
+}
+
+TEST(CliCompress, NormalMapBc5ReportsAngles) {
+    TempDir d;
+    texkit::Image n(32, 32, 3);
+    for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x) {
+            const float nx = 0.3f * std::sin(0.2f * float(x)),
+                        ny = 0.3f * std::cos(0.3f * float(y));
+            const float nz = std::sqrt(1.f - nx * nx - ny * ny);
+            n.view().at(x, y, 0) = 0.5f * nx + 0.5f;
+            n.view().at(x, y, 1) = 0.5f * ny + 0.5f;
+            n.view().at(x, y, 2) = 0.5f * nz + 0.5f;
+        }
+    const std::string in = write_png(d, "n.png", n);
+    auto r = run(kTexgen + " mipmap " + quote(in) + " -o " + quote(d.file("n.dds")) +
+                 " --format bc5 --normal-map --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    const auto& e0 = j["level_errors"][0];
+    // 8-bit storage alone costs ~0.2 degrees; BC5's 8 steps per block a little more.
+    EXPECT_LT(e0["mean_angle_deg"].get<double>(), 1.0);
+    EXPECT_LT(e0["max_angle_deg"].get<double>(), 5.0);
+    // Without --normal-map a 3-channel image does not fit bc5.
+    r = run(kTexgen + " mipmap " + quote(in) + " -o " + quote(d.file("m.dds")) +
+            " --format bc5");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_FALSE(std::filesystem::exists(d.file("m.dds")));
+}
+
+TEST(CliCompress, BadRequestsAreOneLineUsageErrors) {
+    TempDir d;
+    const std::string in = write_png(d, "in.png", smooth_image(16, 16, 3));
+    std::vector<std::string> bad = {
+        " -o " + quote(d.file("x.dds")) + " --format bc4",  // 3 channels into 1
+        " -o " + quote(d.file("x.dds")) + " --format bc1 --zstd 3",
+        " -o " + quote(d.file("x.ktx2")) + " --format bc1 --effort best",
+        " -o " + quote(d.file("x.ktx2")) + " --format bc9"};
+    if (!texkit::compress::block_format_available(texkit::compress::BlockFormat::BC7))
+        bad.push_back(" -o " + quote(d.file("x.ktx2")) + " --format bc7");
+    for (const std::string& args : bad) {
+        const auto r = run(kTexgen + " mipmap " + quote(in) + args);
+        EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
+        EXPECT_EQ(texkit_test::count_lines(r.err), 1u) << r.err;
+        EXPECT_FALSE(std::filesystem::exists(d.file("x.dds")));
+        EXPECT_FALSE(std::filesystem::exists(d.file("x.ktx2")));
+    }
+}
+
+TEST(CliCompress, TexconvCubeInBlockFormats) {
+    TempDir d;
+    texkit::WriteOptions wo;
+    wo.type = texkit::PixelType::Half;
+    ASSERT_TRUE(
+        texkit::write_image(d.file("sky.exr"), smooth_image(64, 32, 3).cview(), wo).ok());
+    auto r =
+        run(kTexconv + " " + quote(d.file("sky.exr")) +
+            " --to cube --face-size 16 --mipmap --format bc1 -o " + quote(d.file("c.dds")));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    // 6 faces x (16x16: 16 blocks + 8x8: 4 + 4x4, 2x2, 1x1: 1 each) x 8 bytes + header.
+    EXPECT_EQ(std::filesystem::file_size(d.file("c.dds")),
+              128u + 6u * (16 + 4 + 1 + 1 + 1) * 8u);
+    r = run(kTexconv + " " + quote(d.file("sky.exr")) +
+            " --to cube --face-size 16 --format bc3 --zstd 19 -o " +
+            quote(d.file("c.ktx2")));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+}
+
+// ktx-parse (npm) in the build tree: installs it once; empty when that is impossible.
+std::string ktx_parse_script() {
+    if (!texkit_test::have_program("node")) return "";
+    const std::string module = kNpmDir + "/node_modules/ktx-parse";
+    if (!std::filesystem::exists(module)) {
+        if (!texkit_test::have_program("npm")) return "";
+        const auto r = run("npm install --prefix " + quote(kNpmDir) + " ktx-parse");
+        if (r.exit_code != 0 || !std::filesystem::exists(module)) return "";
+    }
+    const std::string script = kNpmDir + "/ktx_summary.mjs";
+    std::ofstream(script) << R"(import { read } from 'ktx-parse';
+import { readFileSync } from 'fs';
+const c = read(new Uint8Array(readFileSync(process.argv[2])));
+const d = c.dataFormatDescriptor[0];
+console.log(JSON.stringify({vkFormat: c.vkFormat, colorModel: d.colorModel,
+  transfer: d.transferFunction, levels: c.levels.length, faces: c.faceCount,
+  scheme: c.supercompressionScheme, block: d.texelBlockDimension}));
+)";
+    return script;
+}
+
+TEST(CliCompress, KtxParseReadsWhatWeMeant) {
+    const std::string script = ktx_parse_script();
+    if (script.empty())
+        GTEST_SKIP()
+            << "ktx-parse unavailable (needs node, and npm with network access once)";
+    TempDir d;
+    const std::string rgb = write_png(d, "rgb.png", smooth_image(40, 24, 3));
+    const std::string rgba = write_png(d, "rgba.png", smooth_image(40, 24, 4));
+    struct Case {
+        std::string input, format, extra;
+        int vk, model, transfer, levels, scheme;
+    } cases[] = {
+        {rgb, "bc1", "", 131, 128, 1, 6, 0},
+        {rgb, "bc1-srgb", " --max-levels 3", 132, 128, 2, 3, 0},
+        {rgba, "bc1a-srgb", " --zstd 3", 134, 128, 2, 6, 2},
+        {rgba, "bc3", "", 137, 130, 1, 6, 0},
+        {rgba, "bc3-srgb", " --zstd 10 --max-levels 1", 138, 130, 2, 1, 2},
+    };
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.format);
+        const std::string out = d.file(c.format + ".ktx2");
+        auto r = run(kTexgen + " mipmap " + quote(c.input) + " -o " + quote(out) +
+                     " --format " + c.format + c.extra);
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        r = run("node " + quote(script) + " " + quote(out));
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        const auto j = nlohmann::json::parse(r.out);
+        EXPECT_EQ(j["vkFormat"], c.vk);
+        EXPECT_EQ(j["colorModel"], c.model);
+        EXPECT_EQ(j["transfer"], c.transfer);
+        EXPECT_EQ(j["levels"], c.levels);
+        EXPECT_EQ(j["scheme"], c.scheme);
+        EXPECT_EQ(j["block"], nlohmann::json::array({3, 3, 0, 0}));
+    }
+    // Grey (bc4) and normal-map (bc5) single-channel and two-channel models.
+    texkit::Image grey(20, 20, 1);
+    for (size_t i = 0; i < grey.size(); ++i) grey.data()[i] = float(i % 20) / 19.f;
+    const std::string g = write_png(d, "g.png", grey);
+    auto r = run(kTexgen + " mipmap " + quote(g) + " -o " + quote(d.file("g.ktx2")) +
+                 " --format bc4 --colorspace data");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    r = run("node " + quote(script) + " " + quote(d.file("g.ktx2")));
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["vkFormat"], 139);
+    EXPECT_EQ(j["colorModel"], 131);
+}
+
+}  // namespace
