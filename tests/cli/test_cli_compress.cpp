@@ -127,6 +127,53 @@ TEST(CliCompress, TexconvCubeInBlockFormats) {
     ASSERT_EQ(r.exit_code, 0) << r.err;
 }
 
+TEST(CliCompress, AutoFormatMeetsItsBoundAndPicksCheaperWhenLoose) {
+    TempDir d;
+    const std::string in = write_png(d, "in.png", smooth_image(64, 64, 3));
+    auto pick = [&](const std::string& bound, const std::string& extra = "") {
+        const auto r =
+            run(kTexgen + " mipmap " + quote(in) + " -o " + quote(d.file("auto.ktx2")) +
+                " --format auto " + bound + extra + " --json");
+        EXPECT_EQ(r.exit_code, 0) << r.err;
+        return nlohmann::json::parse(r.out.empty() ? "{}" : r.out);
+    };
+    // Loose: BC1 (4 bits per texel) meets 30 dB on a smooth image, and its measured
+    // level-0 PSNR is reported and meets the bound.
+    auto j = pick("--min-psnr 30");
+    EXPECT_EQ(j["container_format"], "bc1-srgb");
+    ASSERT_FALSE(j["level_errors"].empty());
+    EXPECT_GE(j["level_errors"][0]["psnr"].get<double>(), 30.0);
+    // Tight: no block format reaches 70 dB: the uncompressed format (32 bits).
+    j = pick("--min-psnr 70");
+    EXPECT_EQ(j["container_format"], "rgba8-srgb");
+    // Normal maps: BC5 within 5 degrees mean, and uncompressed for 0.001 degrees.
+    texkit::Image n(32, 32, 3);
+    for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x) {
+            const float nx = 0.4f * std::sin(0.5f * float(x + y)),
+                        nz = std::sqrt(1 - nx * nx);
+            n.view().at(x, y, 0) = 0.5f * nx + 0.5f;
+            n.view().at(x, y, 1) = 0.5f;
+            n.view().at(x, y, 2) = 0.5f * nz + 0.5f;
+        }
+    const std::string nm = write_png(d, "n.png", n);
+    for (auto [bound, want] : {std::pair{"5", "bc5"}, {"0.001", "rgba8"}}) {
+        const auto r =
+            run(kTexgen + " mipmap " + quote(nm) + " -o " + quote(d.file("n.ktx2")) +
+                " --normal-map --format auto --max-angle " + bound + " --json");
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        const auto jn = nlohmann::json::parse(r.out);
+        EXPECT_EQ(jn["container_format"], want) << bound;
+        if (std::string(want) == "bc5")
+            EXPECT_LE(jn["level_errors"][0]["mean_angle_deg"].get<double>(), 5.0);
+    }
+    // auto without a bound is a usage error.
+    const auto r = run(kTexgen + " mipmap " + quote(in) + " -o " + quote(d.file("x.ktx2")) +
+                       " --format auto");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_FALSE(std::filesystem::exists(d.file("x.ktx2")));
+}
+
 // ktx-parse (npm) in the build tree: installs it once; empty when that is impossible.
 std::string ktx_parse_script() {
     if (!texkit_test::have_program("node")) return "";

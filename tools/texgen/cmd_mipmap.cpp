@@ -108,16 +108,19 @@ int run_mipmap(const MipmapArgs& a) {
     // KTX2/DDS: the in-memory chain written as an engine container.
     texkit::ContainerTextureOptions copts;
     const bool container = texkit::container_kind_for_path(a.output).has_value();
-    if (!a.format.empty()) {
+    copts.auto_format = a.format == "auto";
+    copts.min_psnr = a.min_psnr;
+    copts.max_angle_deg = a.max_angle;
+    if (!a.format.empty() && !copts.auto_format) {
         copts.format = texkit::parse_container_format(a.format);
         if (!copts.format)
             return fail({texkit::ErrorCode::InvalidArgument,
-                         "unknown --format '" + a.format + "' (" +
+                         "unknown --format '" + a.format + "' (auto|" +
                              texkit::container_format_names() + ")"});
-        if (!container)
-            return fail({texkit::ErrorCode::InvalidArgument,
-                         "--format applies to .ktx2 and .dds outputs only"});
     }
+    if (!a.format.empty() && !container)
+        return fail({texkit::ErrorCode::InvalidArgument,
+                     "--format applies to .ktx2 and .dds outputs only"});
     if (auto h = texkit::parse_dds_header(a.dds_header))
         copts.dds_header = *h;
     else
@@ -275,10 +278,16 @@ std::function<int()> setup_mipmap(CLI::App& sub) {
                  "options (texkit:hash metadata)");
     texkit_cli::add_limit_options(sub, &a->limits);
     sub.add_option("--format", a->format,
-                   "KTX2/DDS outputs: " + texkit::container_format_names() +
+                   "KTX2/DDS outputs: auto|" + texkit::container_format_names() +
                        " (default: keeps the input's encoding: r8/r8-srgb for 1 "
                        "channel, rg8 or rgba8-srgb for 2, rgba8-srgb or rgba8 for 3/4, "
                        "rgba16f/rgba32f for half/float input; 3 channels get alpha 1)");
+    sub.add_option("--min-psnr", a->min_psnr,
+                   "--format auto: the least bits per texel whose level 0 reaches this "
+                   "PSNR (dB, over the stored values)");
+    sub.add_option("--max-angle", a->max_angle,
+                   "--format auto with --normal-map: the least bits whose level 0 has at "
+                   "most this mean angular error (degrees)");
     sub.add_option("--effort", a->effort,
                    "Block formats (bc*): encoder effort fast|normal|max");
     sub.add_option("--zstd", a->zstd, "KTX2: Zstandard supercompression level (1-22)")

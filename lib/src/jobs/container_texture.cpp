@@ -68,6 +68,47 @@ Status encode_blocks(ContainerImage* ci, const ContainerTextureOptions& o, bool 
     return {};
 }
 
+// The --format auto candidates, cheapest first (containers.h).
+std::vector<ContainerFormat> auto_candidates(int C, bool srgb, bool normal_map) {
+    using F = ContainerFormat;
+    const bool bc7 = compress::block_format_available(compress::BlockFormat::BC7);
+    std::vector<F> c;
+    if (normal_map) return {F::BC5, F::RGBA8};
+    if (C == 1) return {F::BC4, srgb ? F::R8_SRGB : F::R8};
+    if (C == 2)
+        return srgb ? std::vector<F>{F::BC3_SRGB, F::RGBA8_SRGB}
+                    : std::vector<F>{F::BC5, F::RG8};
+    if (C == 4) c.push_back(srgb ? F::BC1A_SRGB : F::BC1A);
+    if (C == 3) c.push_back(srgb ? F::BC1_SRGB : F::BC1);
+    if (C == 4) c.push_back(srgb ? F::BC3_SRGB : F::BC3);
+    if (bc7) c.push_back(srgb ? F::BC7_SRGB : F::BC7);
+    c.push_back(srgb ? F::RGBA8_SRGB : F::RGBA8);
+    return c;
+}
+
+// The first candidate whose level 0 (stored values) meets the bound; the last (an
+// uncompressed format) when none does.
+Result<ContainerFormat> choose_auto_format(ConstImageView level0, bool srgb,
+                                           const ContainerTextureOptions& o,
+                                           bool normal_map, const Executor& exec) {
+    const std::vector<ContainerFormat> cands =
+        auto_candidates(level0.channels, srgb, normal_map);
+    for (size_t k = 0; k + 1 < cands.size(); ++k) {
+        const compress::BlockFormat bf = *container_block_format(cands[k]);
+        std::vector<uint8_t> bytes;
+        if (Status s = compress::encode_level(level0, bf, o.effort, exec, &bytes); !s)
+            return s;
+        auto dec = compress::decode_level(bytes.data(), bytes.size(), level0.width,
+                                          level0.height, bf, exec);
+        if (!dec) return dec.error();
+        const compress::LevelError e =
+            compress::measure_level_error(level0, dec->cview(), bf, normal_map, exec);
+        if (normal_map ? e.mean_angle_deg <= o.max_angle_deg : e.psnr >= o.min_psnr)
+            return cands[k];
+    }
+    return cands.back();
+}
+
 }  // namespace
 
 Result<MakeTextureReport> make_container_texture(const std::string& input,
@@ -100,9 +141,18 @@ Result<MakeTextureReport> make_container_texture(const std::string& input,
                               : o.colorspace.empty() ? default_colorspace(info)
                                                      : canonical_colorspace(o.colorspace);
     const PixelType type = o.type == PixelType::Auto ? info.type : o.type;
-    const ContainerFormat format = container.format
-                                       ? *container.format
-                                       : default_container_format(C, type, in_cs == "srgb");
+    if (container.auto_format &&
+        (o.mip.normal_map ? !(container.max_angle_deg > 0) : !(container.min_psnr > 0)))
+        return Error{ErrorCode::InvalidArgument,
+                     o.mip.normal_map
+                         ? "--format auto for a normal map needs --max-angle DEG"
+                         : "--format auto needs --min-psnr DB"};
+    // --format auto: every candidate has the transfer of the last (uncompressed) one,
+    // which stands in until level 0 is encoded and the choice made.
+    ContainerFormat format =
+        container.auto_format ? auto_candidates(C, in_cs == "srgb", o.mip.normal_map).back()
+        : container.format    ? *container.format
+                              : default_container_format(C, type, in_cs == "srgb");
     if (Status s = check_container_channels(C, format); !s)
         return Error{s.code(), output + ": " + input + ": " + s.message()};
     if (format == ContainerFormat::BC5 && C == 3 && !o.mip.normal_map)
@@ -178,6 +228,15 @@ Result<MakeTextureReport> make_container_texture(const std::string& input,
     };
     encode(level0.view());
     for (Image& l : chain.value()) encode(l.view());
+    if (container.auto_format) {
+        auto chosen = choose_auto_format(level0.cview(), in_cs == "srgb", container,
+                                         o.mip.normal_map, exec);
+        if (!chosen)
+            return Error{chosen.error().code, output + ": " + chosen.error().message};
+        format = chosen.value();
+        report.container_format = std::string(to_string(format));
+        report.type = pixel_type_of(format);
+    }
 
     ContainerImage ci;
     ci.format = format;

@@ -162,6 +162,17 @@ struct ContainerTextureOptions {
     int zstd_level = 0;                                  // KTX2 (ContainerImage)
     // Block formats: decode every level and fill MakeTextureReport::level_errors.
     bool measure_error = false;
+    // `--format auto`: the fewest bits per texel whose level 0 meets the bound, tried
+    // cheapest first (the candidates keep the input's transfer, -srgb when sRGB):
+    // normal maps bc5 then rgba8 (bound: max_angle_deg, the mean angle); 1 channel
+    // bc4 then r8; 2 channels bc5 then rg8 (sRGB grey + alpha: bc3-srgb then
+    // rgba8-srgb); 3 channels bc1, bc7, rgba8; 4 channels bc1a, bc3, bc7, rgba8 (bound:
+    // min_psnr in dB over the stored values). BC7 only when this build has it. When
+    // no block format meets the bound, the uncompressed format is chosen. Overrides
+    // `format`; the choice is MakeTextureReport::container_format.
+    bool auto_format = false;
+    double min_psnr = 0;       // dB, > 0 for colour/grey
+    double max_angle_deg = 0;  // degrees, > 0 for normal maps
 };
 
 // `texgen mipmap IN -o OUT.ktx2|OUT.dds`: reads IN whole, decodes it to linear light
