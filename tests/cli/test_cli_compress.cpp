@@ -164,8 +164,9 @@ TEST(CliCompress, AutoFormatMeetsItsBoundAndPicksCheaperWhenLoose) {
         ASSERT_EQ(r.exit_code, 0) << r.err;
         const auto jn = nlohmann::json::parse(r.out);
         EXPECT_EQ(jn["container_format"], want) << bound;
-        if (std::string(want) == "bc5")
+        if (std::string(want) == "bc5") {
             EXPECT_LE(jn["level_errors"][0]["mean_angle_deg"].get<double>(), 5.0);
+        }
     }
     // auto without a bound is a usage error.
     const auto r = run(kTexgen + " mipmap " + quote(in) + " -o " + quote(d.file("x.ktx2")) +

@@ -34,6 +34,7 @@ struct MipmapArgs {
     std::string effort = "normal";            // block formats
     int zstd = 0;                             // KTX2 supercompression level
     bool report = false;                      // per-level error of block formats
+    double min_psnr = 0, max_angle = 0;       // --format auto bounds
     int threads = 0;
 };
 
