@@ -11,7 +11,8 @@
 // The divisions truncate (the integer form NVTT's decoder uses; the specification lets
 // decoders differ within 1/255, so truncation keeps us bit-exact with nvdecompress).
 //
-// Encoding (all efforts minimise the unweighted squared RGB error, the error PSNR sees):
+// Encoding (all efforts minimise the unweighted squared RGB error, the error PSNR sees;
+// Normal and Max also try BC1's 3-colour mode for opaque blocks, never its index 3):
 //   - a block of one colour uses per-channel tables of the endpoint pair whose decoded
 //     palette entry is closest to each 8-bit value (exact when representable);
 //   - otherwise endpoints start at the extremes of the texels along the principal axis
@@ -283,9 +284,10 @@ Candidate single_colour_fit(const Texels& t) {
     return c;
 }
 
-// Shared by BC1 and BC3's colour block; `punchthrough`: alpha < 128 -> transparent.
-void encode_colour(const uint8_t rgba[16][4], bool punchthrough, Effort effort,
-                   uint8_t out[8]) {
+// Shared by BC1 and BC3's colour block; `punchthrough`: alpha < 128 -> transparent;
+// `allow_three`: the 3-colour mode may hold opaque blocks (BC1 only).
+void encode_colour(const uint8_t rgba[16][4], bool punchthrough, bool allow_three,
+                   Effort effort, uint8_t out[8]) {
     Texels t;
     bool transparent[16] = {};
     for (int i = 0; i < 16; ++i) {
@@ -299,11 +301,18 @@ void encode_colour(const uint8_t rgba[16][4], bool punchthrough, Effort effort,
         store_u32(out + 4, 0xffffffffu);
         return;
     }
-    const bool four = t.n == 16;  // any transparent texel needs the 3-colour mode
+    bool four = t.n == 16;  // any transparent texel needs the 3-colour mode
     Candidate c = four && one_colour(t) ? single_colour_fit(t) : fit(t, four, effort);
     if (four && c.error > 0 && one_colour(t)) {
         Candidate f = fit(t, true, effort);  // the table is optimal for entry 2 only
         if (f.error < c.error) c = f;
+    }
+    // Opaque BC1 may also use the 3-colour mode without its transparent entry (the
+    // block still decodes opaque): {c0, c1, (c0 + c1) / 2} fits some blocks better.
+    // Not for BC3, whose colour half always decodes as 4-colour.
+    if (four && allow_three && c.error > 0 && effort != Effort::Fast) {
+        Candidate f = fit(t, false, effort);
+        if (f.error < c.error) c = f, four = false;
     }
     write_block(c, four, t, transparent, out);
 }
@@ -323,12 +332,12 @@ void decode_colour_block(const uint8_t in[8], bool force_four, uint8_t rgba[16][
 
 void encode_colour_block(const uint8_t rgba[16][4], bool punchthrough, Effort effort,
                          uint8_t out[8]) {
-    encode_colour(rgba, punchthrough, effort, out);
+    encode_colour(rgba, punchthrough, false, effort, out);  // BC3: 4-colour only
 }
 
 void encode_bc1_block(const uint8_t rgba[16][4], bool allow_punchthrough, Effort effort,
                       uint8_t out[8]) {
-    encode_colour(rgba, allow_punchthrough, effort, out);
+    encode_colour(rgba, allow_punchthrough, true, effort, out);
 }
 
 void decode_bc1_block(const uint8_t in[8], uint8_t rgba[16][4]) {

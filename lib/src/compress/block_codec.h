@@ -28,7 +28,8 @@ namespace texkit::compress {
 
 // BC1: RGB 5:6:5 endpoints, 2-bit indices. With `allow_punchthrough`, texels whose
 // alpha < 128 become the transparent index (BC1 with 1-bit alpha, "bc1a"); otherwise
-// alpha is ignored and the block always uses the 4-colour mode.
+// alpha is ignored and every texel decodes opaque (the 3-colour mode may be used
+// without its transparent entry).
 void encode_bc1_block(const uint8_t rgba[16][4], bool allow_punchthrough, Effort effort,
                       uint8_t out[8]);
 void decode_bc1_block(const uint8_t in[8], uint8_t rgba[16][4]);
