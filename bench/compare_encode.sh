@@ -41,3 +41,30 @@ if command -v nvcompress >/dev/null; then
     t=$(seconds nvcompress -bc1 -nomips "$W/ref.png" "$W/nv.dds")
     row "nvcompress -bc1" "$(psnr "$W/nv.dds")" "$t"
 fi
+
+# BC4 on the photograph's luminance (a gloss/height-like grey map) and BC5 on a normal
+# map baked from it (texgen normal, height scale 8): PSNR over R, and over R,G.
+oiiotool "$W/ref.png" --chsum:weight=.2126,.7152,.0722 -d uint8 -o "$W/grey.png"
+"$BUILD/tools/texgen" normal "$W/grey.png" -o "$W/normal.png" --height-scale 8 -q 2>/dev/null ||
+    "$BUILD/tools/texgen" normal "$W/grey.png" -o "$W/normal.png" --height-scale 8
+oiiotool "$W/grey.png" --ch 0,0,0 -o "$W/grey3.png"  # rgbcx reads RGB(A)
+psnr_ch() {  # DDS, channels -> PSNR against the reference image
+    (cd "$W" && nvdecompress "$1" >/dev/null 2>&1)
+    oiiotool "$2" --ch "$3" "${1%.dds}.tga" --ch "$3" --diff 2>&1 | awk '/Peak SNR/ {print $NF; exit}'
+}
+for e in fast normal max; do
+    t=$(seconds "$TEXGEN" mipmap "$W/grey.png" -o "$W/tk4_$e.dds" --format bc4 --colorspace data --max-levels 1 --effort $e -q)
+    row "texkit bc4 --effort $e" "$(psnr_ch "$W/tk4_$e.dds" "$W/grey.png" 0)" "$t"
+done
+if [ -x "$ANCHOR" ]; then
+    t=$(cd "$W" && seconds "$ANCHOR" -4 -g -q grey3.png "rgbcx4.dds")
+    row "rgbcx bc7enc -4" "$(psnr_ch "$W/rgbcx4.dds" "$W/grey.png" 0)" "$t"
+fi
+for e in fast normal max; do
+    t=$(seconds "$TEXGEN" mipmap "$W/normal.png" -o "$W/tk5_$e.dds" --format bc5 --normal-map --max-levels 1 --effort $e -q)
+    row "texkit bc5 --effort $e" "$(psnr_ch "$W/tk5_$e.dds" "$W/normal.png" 0,1)" "$t"
+done
+if [ -x "$ANCHOR" ]; then
+    t=$(cd "$W" && seconds "$ANCHOR" -5 -g -q normal.png "rgbcx5.dds")
+    row "rgbcx bc7enc -5" "$(psnr_ch "$W/rgbcx5.dds" "$W/normal.png" 0,1)" "$t"
+fi
