@@ -17,8 +17,9 @@
 //     palette entry is closest to each 8-bit value (exact when representable);
 //   - otherwise endpoints start at the extremes of the texels along the principal axis
 //     (Fast stops there), then least-squares refinement of the endpoints given the
-//     indices, alternated with index reassignment (Normal: 2 rounds, Max: 8), and for
-//     Max a hill-climb over +-1 steps of each of the six quantised components.
+//     indices, alternated with index reassignment (Normal: 2 rounds, Max: 8), then a
+//     hill-climb over +-1 steps of each of the six quantised components (Normal: one
+//     pass, Max: until no step improves).
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -213,8 +214,10 @@ Candidate fit(const Texels& t, bool four, Effort effort) {
         evaluate(t, quantise(f0), quantise(f1), four, &best);
         if (best.error >= before) break;
     }
-    if (effort != Effort::Max) return best;
-    for (bool improved = true; improved && best.error > 0;) {  // +-1 hill climb
+    // +-1 hill climb over the six quantised components: Normal one pass, Max until no
+    // step improves.
+    int passes = effort == Effort::Max ? 1 << 20 : effort == Effort::Normal ? 1 : 0;
+    for (bool improved = true; improved && best.error > 0 && passes-- > 0;) {
         improved = false;
         for (int comp = 0; comp < 6; ++comp)
             for (int step : {-1, 1}) {

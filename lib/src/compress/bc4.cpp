@@ -9,8 +9,8 @@
 //
 // Encoding minimises the squared error over a window of endpoint pairs around the
 // block's range, in both palette modes (the six-value mode wins when 0 or 255 are
-// outliers): Fast tries only (max, min) in the eight-value mode, Normal a +-2 window
-// around the range in both modes (50 pairs), Max +-8 (578 pairs). Each pair costs
+// outliers): Fast tries only (max, min) in the eight-value mode, Normal a +-4 window
+// around the range in both modes (162 pairs), Max +-8 (578 pairs). Each pair costs
 // 16 x 8 comparisons.
 #include <algorithm>
 #include <cstring>
@@ -74,7 +74,7 @@ void encode_bc4_block(const uint8_t values[16], Effort effort, uint8_t out[8]) {
     } else {
         best = {*mx, *mn, evaluate(values, *mx, *mn, nullptr)};
         if (effort != Effort::Fast) {
-            const int w = effort == Effort::Normal ? 2 : 8;
+            const int w = effort == Effort::Normal ? 4 : 8;
             search(values, *mx, *mn, w, true, &best);
             // Six-value mode: the range of the texels that 0 and 255 do not cover.
             int lo = 255, hi = 0;
