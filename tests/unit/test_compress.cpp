@@ -1,6 +1,7 @@
 // BC1/BC1A/BC3/BC4/BC5 block codecs (compress/block_codec.h) on tiny hand-made blocks,
 // decoders against palette values computed by hand from the Khronos Data Format
 // Specification 1.3, and the image-level API (texkit/compress/compress.h).
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -151,6 +152,28 @@ TEST(CompressBc1, GradientErrorBoundAndEffortOrder) {
     }
     EXPECT_LE(total[2], total[1]);
     EXPECT_LE(total[1], total[0]);
+}
+
+TEST(CompressBc1, OpaqueBlocksNeverDecodeTransparent) {
+    // Normal and Max may pick the 3-colour mode for opaque BC1, never its index 3.
+    std::mt19937 rng(11);
+    int three_colour = 0;
+    for (int n = 0; n < 500; ++n) {
+        uint8_t px[16][4], dec[16][4], blk[8];
+        const int base = int(rng() & 255);
+        for (auto& p : px) {
+            for (int c = 0; c < 3; ++c)
+                p[c] = uint8_t(std::clamp(base + int(rng() % 90) - 45, 0, 255));
+            p[3] = uint8_t(rng() & 255);  // ignored by bc1
+        }
+        for (Effort e : {Effort::Normal, Effort::Max}) {
+            encode_bc1_block(px, false, e, blk);
+            three_colour += texkit_test_load_u16(blk) <= texkit_test_load_u16(blk + 2);
+            decode_bc1_block(blk, dec);
+            for (int i = 0; i < 16; ++i) ASSERT_EQ(dec[i][3], 255) << n;
+        }
+    }
+    EXPECT_GT(three_colour, 0);  // the mode is in use, so the check above means something
 }
 
 TEST(CompressBc4, DecoderMatchesHandComputedPalettes) {
