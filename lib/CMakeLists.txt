@@ -3,8 +3,12 @@
 # OpenColorIO; src/jobs/ holds the file-to-file jobs (read, call a family, write).
 # The tools' own engines (texbench's charts, scenes and sweeps) live in tools/, not here.
 set(TEXKIT_SOURCES
+  src/compress/bc1.cpp
+  src/compress/bc4.cpp
   src/compress/bc6h.cpp
   src/compress/bc7.cpp
+  src/compress/encode_image.cpp
+  src/compress/level_error.cpp
   src/core/color.cpp
   src/core/exec.cpp
   src/core/filter.cpp
@@ -38,25 +42,8 @@ set(TEXKIT_SOURCES
   src/jobs/batch.cpp
   src/jobs/container_texture.cpp
   src/jobs/make_texture.cpp
-  src/jobs/normalmap_file.cpp
-  src/compress/bc1.cpp
-  src/compress/bc4.cpp
-  src/compress/encode_image.cpp
-  src/compress/level_error.cpp)
-# BC7/BC6H block codecs come from their own branch: until compress/bc7.cpp and bc6h.cpp
-# are here, stand-ins keep the build linking and the image-level API refuses BC7/BC6H.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/compress/bc7.cpp AND
-   EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/compress/bc6h.cpp)
-  list(APPEND TEXKIT_SOURCES src/compress/bc7.cpp src/compress/bc6h.cpp)
-  set(TEXKIT_HAVE_BC67 ON)
-else()
-  list(APPEND TEXKIT_SOURCES src/compress/bc67_stub.cpp)
-  set(TEXKIT_HAVE_BC67 OFF)
-endif()
+  src/jobs/normalmap_file.cpp)
 add_library(texkit SHARED ${TEXKIT_SOURCES})
-if(TEXKIT_HAVE_BC67)
-  target_compile_definitions(texkit PRIVATE TEXKIT_HAVE_BC67=1)
-endif()
 add_library(texkit::texkit ALIAS texkit)
 set_target_properties(texkit PROPERTIES
   VERSION ${PROJECT_VERSION}

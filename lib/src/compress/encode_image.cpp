@@ -178,14 +178,8 @@ size_t level_block_bytes(BlockFormat f, int width, int height) {
            size_t(block_bytes(f));
 }
 
-bool block_format_available(BlockFormat f) {
-#ifdef TEXKIT_HAVE_BC67
-    (void)f;
-    return true;
-#else
-    // This build links compress/bc67_stub.cpp: the BC7/BC6H sources are not here yet.
-    return f != BlockFormat::BC7 && f != BlockFormat::BC6H && f != BlockFormat::BC6H_SF;
-#endif
+bool block_format_available(BlockFormat) {
+    return true;  // every codec is in this build (BC7/BC6H: compress/bc7.cpp, bc6h.cpp)
 }
 
 Status encode_level(ConstImageView level, BlockFormat f, Effort effort,
