@@ -213,6 +213,8 @@ TEST(CliCompress, KtxParseReadsWhatWeMeant) {
         {rgba, "bc1a-srgb", " --zstd 3", 134, 128, 2, 6, 2},
         {rgba, "bc3", "", 137, 130, 1, 6, 0},
         {rgba, "bc3-srgb", " --zstd 10 --max-levels 1", 138, 130, 2, 1, 2},
+        {rgba, "bc7-srgb", "", 146, 134, 2, 6, 0},
+        {rgb, "bc7", " --zstd 3", 145, 134, 1, 6, 2},
     };
     for (const Case& c : cases) {
         SCOPED_TRACE(c.format);

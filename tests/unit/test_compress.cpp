@@ -349,6 +349,34 @@ TEST(CompressImage, BadInputIsInvalidArgument) {
     }
 }
 
+TEST(CompressImage, Bc7AndBc6hThroughTheImageApi) {
+    // The BC7/BC6H block codecs (compress/bc7.cpp, bc6h.cpp) behind encode_level and
+    // decode_level: a smooth level comes back close, and BC6H keeps HDR values.
+    texkit::Executor exec(2);
+    texkit::Image img(9, 6, 4);
+    for (int y = 0; y < 6; ++y)
+        for (int x = 0; x < 9; ++x)
+            for (int c = 0; c < 4; ++c)
+                img.view().at(x, y, c) = 0.2f + 0.05f * float(x + c) + 0.02f * float(y);
+    std::vector<uint8_t> b;
+    ASSERT_TRUE(encode_level(img.cview(), BlockFormat::BC7, Effort::Normal, exec, &b));
+    auto d = decode_level(b.data(), b.size(), 9, 6, BlockFormat::BC7, exec);
+    ASSERT_TRUE(d);
+    const LevelError e =
+        measure_level_error(img.cview(), d->cview(), BlockFormat::BC7, false, exec);
+    EXPECT_GT(e.psnr, 40.0);
+    texkit::Image hdr(8, 4, 3);
+    // Grey texels 4..5.5 (on one line in RGB: what one BC6H subset holds well).
+    for (size_t i = 0; i < hdr.size(); ++i) hdr.data()[i] = 4.f + 0.25f * float(i / 3 % 7);
+    b.clear();
+    ASSERT_TRUE(encode_level(hdr.cview(), BlockFormat::BC6H, Effort::Normal, exec, &b));
+    EXPECT_EQ(b.size(), level_block_bytes(BlockFormat::BC6H, 8, 4));
+    d = decode_level(b.data(), b.size(), 8, 4, BlockFormat::BC6H, exec);
+    ASSERT_TRUE(d);
+    for (size_t i = 0; i < d->size(); ++i)
+        EXPECT_NEAR(d->data()[i], hdr.data()[i], 0.1f) << i;  // 16 index steps over 1.5
+}
+
 TEST(CompressImage, EffortNames) {
     for (Effort e : {Effort::Fast, Effort::Normal, Effort::Max})
         EXPECT_EQ(parse_effort(to_string(e)), e);
