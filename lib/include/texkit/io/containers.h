@@ -60,9 +60,25 @@ namespace texkit {
 // Values keep their order of introduction (the first six are the uncompressed formats
 // of texkit 1.x); the table above is the order of the names.
 enum class ContainerFormat {
-    RGBA8, RGBA8_SRGB, RG8, R8, RGBA16F, RGBA32F,
-    RG8_SRGB, R8_SRGB,
-    BC1, BC1_SRGB, BC1A, BC1A_SRGB, BC3, BC3_SRGB, BC4, BC5, BC6H, BC6H_SIGNED, BC7,
+    RGBA8,
+    RGBA8_SRGB,
+    RG8,
+    R8,
+    RGBA16F,
+    RGBA32F,
+    RG8_SRGB,
+    R8_SRGB,
+    BC1,
+    BC1_SRGB,
+    BC1A,
+    BC1A_SRGB,
+    BC3,
+    BC3_SRGB,
+    BC4,
+    BC5,
+    BC6H,
+    BC6H_SIGNED,
+    BC7,
     BC7_SRGB
 };
 // The names in the table above ("rgba8", ..., "bc7-srgb"), case-insensitive.
