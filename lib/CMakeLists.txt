@@ -3,8 +3,12 @@
 # OpenColorIO; src/jobs/ holds the file-to-file jobs (read, call a family, write).
 # The tools' own engines (texbench's charts, scenes and sweeps) live in tools/, not here.
 set(TEXKIT_SOURCES
+  src/compress/bc1.cpp
+  src/compress/bc4.cpp
   src/compress/bc6h.cpp
   src/compress/bc7.cpp
+  src/compress/encode_image.cpp
+  src/compress/level_error.cpp
   src/core/color.cpp
   src/core/exec.cpp
   src/core/filter.cpp
@@ -51,12 +55,12 @@ target_include_directories(texkit
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
          $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${XXHASH_INCLUDE_DIR})
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${XXHASH_INCLUDE_DIR} ${ZSTD_INCLUDE_DIR})
 target_compile_options(texkit PRIVATE ${TEXKIT_WARNINGS})
 target_link_libraries(texkit
   PRIVATE OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util
           OpenEXR::OpenEXR Imath::Imath OpenColorIO::OpenColorIO
-          TBB::tbb glm::glm nlohmann_json::nlohmann_json ${XXHASH_LIBRARY})
+          TBB::tbb glm::glm nlohmann_json::nlohmann_json ${XXHASH_LIBRARY} ${ZSTD_LIBRARY})
 # A sanitizer build of libtexkit needs the sanitizer runtime in every program that
 # links it: the exported target says so, so an installed instrumented texkit (the
 # CMake asset-step test in scripts/sanitize.sh) links in a consumer built with the same

@@ -78,6 +78,8 @@ texkit_add_tests(unit unit
   test_bc6h
   test_bc7
   test_color
+  test_compress
+  test_compress_containers
   test_containers
   test_core
   test_envmap
@@ -95,9 +97,12 @@ texkit_add_tests(unit unit
   test_scene_auto
   test_scene_plan
   test_stability)
+# The block-format container test decompresses KTX2 Zstandard levels itself.
+target_link_libraries(unit_test_compress_containers PRIVATE ${ZSTD_LIBRARY})
 texkit_add_tests(cli cli
   test_cli_badinput_catalogue
   test_cli_batch
+  test_cli_compress
   test_cli_containers
   test_cli_diskfull
   test_cli_interrupt
@@ -110,3 +115,7 @@ texkit_add_tests(cli cli
   test_cli_texbench_stability
   test_cli_texconv
   test_cli_texsample)
+# ktx-parse (npm), the independent KTX2 reader of the block-format test, is installed
+# into the build tree on first use (the test skips when npm cannot fetch it).
+target_compile_definitions(cli_test_cli_compress PRIVATE
+  TEXKIT_NPM_DIR="${CMAKE_BINARY_DIR}/npm")
