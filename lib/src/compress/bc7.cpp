@@ -17,6 +17,7 @@
 // much as a colour channel; opaque-only modes pay for the alpha they cannot store).
 #include <algorithm>
 #include <array>
+#include <climits>
 #include <cmath>
 #include <cstring>
 
@@ -178,9 +179,11 @@ const uint8_t* nearest_index(int index_bits) {
 // palette is not exactly uniform and the error is per channel), or all indices when
 // `exhaustive`.
 // The channel range is a template parameter so the per-channel loops unroll.
+// Stops as soon as the running error exceeds `limit` (the caller then rejects the
+// candidate: the returned error is > limit, the indices are incomplete).
 template <int C0, int C1>
 long assign_channels(const Texels& t, int index_bits, const int e8[2][4], uint8_t idx[16],
-                     bool exhaustive) {
+                     bool exhaustive, long limit) {
     const int nw = 1 << index_bits;
     const uint8_t* w = weights(index_bits);
     const uint8_t* near = nearest_index(index_bits);
@@ -211,17 +214,18 @@ long assign_channels(const Texels& t, int index_bits, const int e8[2][4], uint8_
         }
         idx[j] = uint8_t(bk);
         total += best;
+        if (total > limit) return total;
     }
     return total;
 }
 
 long assign(const Texels& t, const FitSpec& f, const int e8[2][4], uint8_t idx[16],
-            bool exhaustive = false) {
+            bool exhaustive = false, long limit = LONG_MAX) {
     if (f.c0 == 0 && f.c1 == 4)
-        return assign_channels<0, 4>(t, f.index_bits, e8, idx, exhaustive);
+        return assign_channels<0, 4>(t, f.index_bits, e8, idx, exhaustive, limit);
     if (f.c0 == 0 && f.c1 == 3)
-        return assign_channels<0, 3>(t, f.index_bits, e8, idx, exhaustive);
-    return assign_channels<3, 4>(t, f.index_bits, e8, idx, exhaustive);
+        return assign_channels<0, 3>(t, f.index_bits, e8, idx, exhaustive, limit);
+    return assign_channels<3, 4>(t, f.index_bits, e8, idx, exhaustive, limit);
 }
 
 // The stored value (and the decoded 8-bit value) nearest to v (in [0, 255]) for p-bit p
@@ -288,7 +292,8 @@ void try_endpoints(const Texels& t, const FitSpec& f, const float e[2][4], bool 
         SubsetFit cand;
         int e8[2][4];
         quantize_endpoints(e, f, pc, cand, e8);
-        cand.err = assign(t, f, e8, cand.idx);
+        // Only a strictly lower error is kept, so an early-stopped assignment is safe.
+        cand.err = assign(t, f, e8, cand.idx, false, best.err < 0 ? LONG_MAX : best.err);
         if (best.err < 0 || cand.err < best.err) best = cand;
     }
 }
@@ -365,7 +370,7 @@ void refine_steps(const Texels& t, const FitSpec& f, int passes, SubsetFit& best
                     if (cand.q[k][c] < 0 || cand.q[k][c] > qmax) continue;
                     int e8[2][4];
                     decoded_endpoints(cand, f, e8);
-                    cand.err = assign(t, f, e8, cand.idx);
+                    cand.err = assign(t, f, e8, cand.idx, false, best.err);
                     if (cand.err < best.err) best = cand, improved = true;
                 }
     }
@@ -411,15 +416,19 @@ struct Candidate {
 };
 
 // Encodes the block in a partitioned or single-subset colour+alpha mode (0-3, 6, 7).
+// Stops early, returning a candidate whose error exceeds `bound` (and whose fields are
+// incomplete), once the subsets fitted so far already exceed it.
 Candidate encode_joint(const int px[16][4], int mode, int partition, Effort effort,
-                       int refine_passes) {
+                       int refine_passes, long bound = LONG_MAX) {
     const ModeInfo& m = kModes[mode];
     const FitSpec f{0, m.ab ? 4 : 3, m.cb, m.epb ? 1 : m.spb ? 2 : 0, m.ib};
     Candidate cand;
     cand.params.mode = mode;
     cand.params.partition = partition;
     cand.err = 0;
-    for (int s = 0; s < m.ns; ++s) {
+    if (!m.ab)  // modes without alpha decode it as 255
+        for (int i = 0; i < 16; ++i) cand.err += long(255 - px[i][3]) * (255 - px[i][3]);
+    for (int s = 0; s < m.ns && cand.err <= bound; ++s) {
         Texels t;
         std::memcpy(t.px, px, sizeof(t.px));
         t.n = 0;
@@ -432,9 +441,6 @@ Candidate encode_joint(const int px[16][4], int mode, int partition, Effort effo
         SubsetFit fit = fit_subset(t, f, effort, refine_passes);
         fix_anchor(fit, f, anchor_pos);
         cand.err += fit.err;
-        if (!m.ab)  // modes without alpha decode it as 255
-            for (int j = 0; j < t.n; ++j)
-                cand.err += long(255 - px[t.list[j]][3]) * (255 - px[t.list[j]][3]);
         for (int e = 0; e < 2; ++e) {
             for (int c = 0; c < f.c1; ++c) cand.params.ep[s][e][c] = fit.q[e][c];
             cand.params.pbit[s][e] = f.pbits == 2 ? fit.p[0] : fit.p[e];
@@ -446,8 +452,10 @@ Candidate encode_joint(const int px[16][4], int mode, int partition, Effort effo
 
 // Encodes in mode 4 or 5: colour and alpha fitted apart, each with its own indices,
 // after swapping alpha with channel rotation-1.
+// Like encode_joint, returns early (error > bound, fields incomplete) when the colour
+// fit alone exceeds `bound`.
 Candidate encode_separate(const int px[16][4], int mode, int rotation, int isb,
-                          Effort effort, int refine_passes) {
+                          Effort effort, int refine_passes, long bound = LONG_MAX) {
     const ModeInfo& m = kModes[mode];
     Texels t;
     std::memcpy(t.px, px, sizeof(t.px));
@@ -459,11 +467,15 @@ Candidate encode_separate(const int px[16][4], int mode, int rotation, int isb,
     // Primary indices (m.ib bits) go with colour unless the selection bit is set.
     const int color_bits = isb ? m.ib2 : m.ib, alpha_bits = isb ? m.ib : m.ib2;
     const FitSpec fc{0, 3, m.cb, 0, color_bits}, fa{3, 4, m.ab, 0, alpha_bits};
-    SubsetFit col = fit_subset(t, fc, effort, refine_passes),
-              alp = fit_subset(t, fa, effort, refine_passes);
+    Candidate cand;
+    SubsetFit col = fit_subset(t, fc, effort, refine_passes);
+    if (col.err > bound) {
+        cand.err = col.err;
+        return cand;
+    }
+    SubsetFit alp = fit_subset(t, fa, effort, refine_passes);
     fix_anchor(col, fc, 0);
     fix_anchor(alp, fa, 0);
-    Candidate cand;
     Params& P = cand.params;
     P.mode = mode, P.rotation = rotation, P.isb = isb;
     for (int e = 0; e < 2; ++e) {
@@ -585,7 +597,12 @@ void try_partitioned(const int px[16][4], bool has_alpha, Effort effort, int pas
     for (const Plan& pl : plans) {
         if (pl.mode != 7 && has_alpha && !max) continue;  // opaque-only modes
         for (int k = 0; k < pl.scan && best.err != 0; ++k) {
-            const Candidate c = encode_joint(px, pl.mode, (*pl.order)[k], Effort::Fast, 0);
+            // A fit above both the best so far and the last of a full list is dropped
+            // unused, so it may stop early.
+            const long bound =
+                kept < refit ? LONG_MAX : std::max(best.err, top[refit - 1].err);
+            const Candidate c =
+                encode_joint(px, pl.mode, (*pl.order)[k], Effort::Fast, 0, bound);
             keep_best(best, c);
             int at = kept;
             while (at > 0 && c.err < top[at - 1].err) --at;
@@ -597,7 +614,7 @@ void try_partitioned(const int px[16][4], bool has_alpha, Effort effort, int pas
     }
     for (int k = 0; k < kept && best.err != 0; ++k)
         keep_best(best, encode_joint(px, top[k].params.mode, top[k].params.partition,
-                                     effort, passes));
+                                     effort, passes, best.err));
 }
 
 // A solid colour, exactly: mode 5 with every colour index 1 (weight 21) and per-channel
@@ -661,10 +678,10 @@ void encode_bc7_block(const uint8_t rgba[16][4], Effort effort, uint8_t out[16])
     // Modes 5 and 4: alpha (or, rotated, one colour channel) gets its own indices.
     const int rotations = fast ? 1 : 4;
     for (int rot = 0; rot < rotations && best.err != 0; ++rot) {
-        keep_best(best, encode_separate(px, 5, rot, 0, effort, passes));
+        keep_best(best, encode_separate(px, 5, rot, 0, effort, passes, best.err));
         if (max || (has_alpha && !fast))
             for (int isb = 0; isb < 2; ++isb)
-                keep_best(best, encode_separate(px, 4, rot, isb, effort, passes));
+                keep_best(best, encode_separate(px, 4, rot, isb, effort, passes, best.err));
     }
     // Below Max, a block that one subset already fits to about one level per channel
     // (squared error 4 over the block) gains too little from partitions to pay for them.
@@ -673,9 +690,10 @@ void encode_bc7_block(const uint8_t rgba[16][4], Effort effort, uint8_t out[16])
     // At Normal the +-1 endpoint search (up to 4 sweeps) runs on the winner only.
     if (effort == Effort::Normal && best.err > 0) {
         const Params& P = best.params;
-        keep_best(best, P.mode == 4 || P.mode == 5
-                            ? encode_separate(px, P.mode, P.rotation, P.isb, effort, 4)
-                            : encode_joint(px, P.mode, P.partition, effort, 4));
+        keep_best(best,
+                  P.mode == 4 || P.mode == 5
+                      ? encode_separate(px, P.mode, P.rotation, P.isb, effort, 4, best.err)
+                      : encode_joint(px, P.mode, P.partition, effort, 4, best.err));
     }
     pack(best.params, out);
 }
