@@ -490,48 +490,62 @@ Candidate encode_separate(const int px[16][4], int mode, int rotation, int isb,
     return cand;
 }
 
-// Ranks the 64 partitions of a table by the summed line-fit residual of their subsets
-// (trace of the covariance minus its largest eigenvalue), over `nc` channels. Cost: one
-// pass of per-texel moments, then 64 x subsets small eigenproblems.
-void rank_partitions(const int px[16][4], int subsets, int count, int nc,
-                     std::array<uint8_t, 64>& order) {
-    // Per-texel moments {1, x_a, x_a x_b (a <= b)}, exact in int: a subset's moments
-    // are sums of these, and subset 0's are the block's minus the others'.
-    int mom[16][16] = {}, total_mom[16] = {};
-    for (int i = 0; i < 16; ++i) {
-        int k = 0;
-        mom[i][k++] = 1;
-        for (int a = 0; a < 4; ++a) mom[i][k++] = px[i][a];
-        for (int a = 0; a < 4; ++a)
-            for (int b = a; b < 4; ++b) mom[i][k++] = px[i][a] * px[i][b];
-        for (int j = 0; j < 16; ++j) total_mom[j] += mom[i][j];
+// Ranks the first `count` partitions of a table by the summed line-fit residual of their
+// subsets (trace of the covariance minus its largest eigenvalue), over `nc` channels,
+// and puts the `need` best first in `order` (ties broken by partition number, so the
+// order is fully determined). Cost: per partition, masked sums of 16 per-texel moments
+// (vectorizable int arithmetic) and one small eigenproblem per subset.
+void score_partitions(const int px[16][4], int subsets, int nc, float score[64]) {
+    // sel[subsets - 2][p][s][i]: all ones when texel i is in subset s of partition p.
+    static const auto sel = [] {
+        std::array<std::array<std::array<std::array<int, 16>, 3>, 64>, 2> t{};
+        for (int ns = 2; ns <= 3; ++ns)
+            for (int p = 0; p < 64; ++p)
+                for (int i = 0; i < 16; ++i) t[ns - 2][p][subset_of(ns, p, i)][i] = -1;
+        return t;
+    }();
+    // Per-texel moments {1, x_a, x_a x_b (a <= b)}, exact in int, stored moment-major
+    // so a subset's sums are masked 16-wide reductions.
+    int mom[15][16], nm = 0;
+    for (int i = 0; i < 16; ++i) mom[0][i] = 1;
+    nm = 1 + nc;
+    for (int a = 0; a < nc; ++a)
+        for (int i = 0; i < 16; ++i) mom[1 + a][i] = px[i][a];
+    int sq_at[4][4];
+    for (int a = 0; a < nc; ++a)
+        for (int b = a; b < nc; ++b) {
+            sq_at[a][b] = nm;
+            for (int i = 0; i < 16; ++i) mom[nm][i] = px[i][a] * px[i][b];
+            ++nm;
+        }
+    int whole[15];
+    for (int j = 0; j < nm; ++j) {
+        whole[j] = 0;
+        for (int i = 0; i < 16; ++i) whole[j] += mom[j][i];
     }
-    // Index of x_a x_b in a moment vector.
-    auto sq_at = [](int a, int b) {
-        static constexpr int row[4] = {5, 9, 12, 14};
-        return row[a] + (b - a);
-    };
-    float score[64];
-    for (int p = 0; p < count; ++p) {
-        int acc[3][16] = {};
-        for (int i = 0; i < 16; ++i) {
-            const int s = subset_of(subsets, p, i);
-            if (s == 0) continue;
-            for (int j = 0; j < 16; ++j) acc[s][j] += mom[i][j];
-        }
-        for (int j = 0; j < 16; ++j) {
-            acc[0][j] = total_mom[j];
-            for (int s = 1; s < subsets; ++s) acc[0][j] -= acc[s][j];
-        }
+    for (int p = 0; p < 64; ++p) {
         float total = 0;
+        int rest[15];  // the last subset's sums: the block's minus the others'
+        std::memcpy(rest, whole, sizeof(rest));
         for (int s = 0; s < subsets; ++s) {
-            const float n = float(acc[s][0]);
+            int acc[15];
+            if (s + 1 < subsets) {
+                const int* m = sel[subsets - 2][p][s].data();
+                for (int j = 0; j < nm; ++j) {
+                    int sum = 0;
+                    for (int i = 0; i < 16; ++i) sum += mom[j][i] & m[i];
+                    acc[j] = sum, rest[j] -= sum;
+                }
+            } else {
+                std::memcpy(acc, rest, sizeof(acc));
+            }
+            const float n = float(acc[0]);
             if (n < 2) continue;
             float cov[4][4], trace = 0;
             for (int a = 0; a < nc; ++a)
                 for (int b = a; b < nc; ++b) {
-                    cov[a][b] = cov[b][a] = float(acc[s][sq_at(a, b)]) -
-                                            float(acc[s][1 + a]) * float(acc[s][1 + b]) / n;
+                    cov[a][b] = cov[b][a] =
+                        float(acc[sq_at[a][b]]) - float(acc[1 + a]) * float(acc[1 + b]) / n;
                     if (a == b) trace += cov[a][a];
                 }
             float v[4] = {1, 1, 1, 1}, lambda = 0;
@@ -551,12 +565,16 @@ void rank_partitions(const int px[16][4], int subsets, int count, int nc,
         }
         score[p] = total;
     }
+}
+
+// Puts the `need` best of the first `count` partitions by `score` first in `order`.
+void rank_partitions(const float score[64], int count, int need,
+                     std::array<uint8_t, 64>& order) {
     for (int p = 0; p < count; ++p) order[p] = uint8_t(p);
-    // Ties broken by partition number: the order is fully determined (and std::sort
-    // needs no buffer, unlike stable_sort).
-    std::sort(order.begin(), order.begin() + count, [&](uint8_t a, uint8_t b) {
-        return score[a] < score[b] || (score[a] == score[b] && a < b);
-    });
+    std::partial_sort(order.begin(), order.begin() + std::min(need, count),
+                      order.begin() + count, [&](uint8_t a, uint8_t b) {
+                          return score[a] < score[b] || (score[a] == score[b] && a < b);
+                      });
 }
 
 void keep_best(Candidate& best, const Candidate& cand) {
@@ -571,13 +589,6 @@ void try_partitioned(const int px[16][4], bool has_alpha, Effort effort, int pas
     const int nc = has_alpha ? 4 : 3;
     const bool fast = effort == Effort::Fast, max = effort == Effort::Max;
     std::array<uint8_t, 64> order2{}, order3{}, order3_16{};
-    rank_partitions(px, 2, 64, nc, order2);
-    if (!fast) {
-        rank_partitions(px, 3, 64, 3, order3);
-        // Mode 0 reaches only partitions 0-15: the same ranking, filtered.
-        for (int k = 0, n = 0; k < 64; ++k)
-            if (order3[k] < 16) order3_16[n++] = order3[k];
-    }
     struct Plan {
         int mode, scan;
         const std::array<uint8_t, 64>* order;
@@ -589,6 +600,17 @@ void try_partitioned(const int px[16][4], bool has_alpha, Effort effort, int pas
                           {7, has_alpha ? scan(1, 8, 64) : 0, &order2},
                           {0, scan(0, 2, 16), &order3_16},
                           {2, scan(0, 2, 64), &order3}};
+    // Only the ranks scanned are ordered.
+    const int need2 = std::max({plans[0].scan, plans[1].scan, plans[2].scan});
+    float score[64];
+    score_partitions(px, 2, nc, score);
+    rank_partitions(score, 64, need2, order2);
+    if (!fast) {
+        score_partitions(px, 3, 3, score);
+        rank_partitions(score, 64, plans[4].scan, order3);
+        // Mode 0 reaches only partitions 0-15: the same ranking over those.
+        rank_partitions(score, 16, plans[3].scan, order3_16);
+    }
     // The `refit` best Fast fits, in order of error (insertion into a short list).
     constexpr int kMaxRefit = 8;
     const int refit = fast ? 0 : max ? kMaxRefit : 2;
