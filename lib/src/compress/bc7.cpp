@@ -175,8 +175,7 @@ const uint8_t* nearest_index(int index_bits) {
 
 // Assigns each texel of the subset its best index for the decoded endpoints e8 and
 // returns the squared error over the spec's channels. The projection on the endpoint
-// segment gives a first index; it and its neighbour towards the projection are scored
-// exactly (the
+// segment gives a first index; it and its two neighbours are scored exactly (the
 // palette is not exactly uniform and the error is per channel), or all indices when
 // `exhaustive`.
 // The channel range is a template parameter so the per-channel loops unroll.
@@ -204,14 +203,8 @@ long assign_channels(const Texels& t, int index_bits, const int e8[2][4], uint8_
             int dot = 0;
             for (int c = C0; c < C1; ++c) dot += (x[c] - e8[0][c]) * dir[c];
             const int pos = std::clamp(int(float(dot) * scale + 0.5f), 0, 64);
-            // The neighbour on the far side of the projection is farther along the
-            // segment, so only the near-side neighbour is scored with k0.
             const int k0 = near[pos];
-            lo = hi = k0;
-            if (pos > w[k0])
-                hi = std::min(nw - 1, k0 + 1);
-            else if (pos < w[k0])
-                lo = std::max(0, k0 - 1);
+            lo = std::max(0, k0 - 1), hi = std::min(nw - 1, k0 + 1);
         }
         int best = 1 << 30, bk = lo;
         for (int k = lo; k <= hi; ++k) {
