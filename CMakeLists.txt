@@ -57,6 +57,9 @@ find_library(XXHASH_LIBRARY xxhash REQUIRED)
 # KTX2 Zstandard supercompression (Debian libzstd-dev).
 find_path(ZSTD_INCLUDE_DIR zstd.h REQUIRED)
 find_library(ZSTD_LIBRARY zstd REQUIRED)
+# ASTC encoder/decoder (ARM astc-encoder 4.2, Debian libastcenc-dev).
+find_path(ASTCENC_INCLUDE_DIR astcenc.h REQUIRED)
+find_library(ASTCENC_LIBRARY astcenc REQUIRED)
 
 set(TEXKIT_WARNINGS -Wall -Wextra)
 

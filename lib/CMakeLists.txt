@@ -3,6 +3,7 @@
 # OpenColorIO; src/jobs/ holds the file-to-file jobs (read, call a family, write).
 # The tools' own engines (texbench's charts, scenes and sweeps) live in tools/, not here.
 set(TEXKIT_SOURCES
+  src/compress/astc.cpp
   src/compress/bc1.cpp
   src/compress/bc4.cpp
   src/compress/bc6h.cpp
@@ -55,12 +56,14 @@ target_include_directories(texkit
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
          $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${XXHASH_INCLUDE_DIR} ${ZSTD_INCLUDE_DIR})
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${XXHASH_INCLUDE_DIR} ${ZSTD_INCLUDE_DIR}
+  ${ASTCENC_INCLUDE_DIR})
 target_compile_options(texkit PRIVATE ${TEXKIT_WARNINGS})
 target_link_libraries(texkit
   PRIVATE OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util
           OpenEXR::OpenEXR Imath::Imath OpenColorIO::OpenColorIO
-          TBB::tbb glm::glm nlohmann_json::nlohmann_json ${XXHASH_LIBRARY} ${ZSTD_LIBRARY})
+          TBB::tbb glm::glm nlohmann_json::nlohmann_json ${XXHASH_LIBRARY} ${ZSTD_LIBRARY}
+          ${ASTCENC_LIBRARY})
 # A sanitizer build of libtexkit needs the sanitizer runtime in every program that
 # links it: the exported target says so, so an installed instrumented texkit (the
 # CMake asset-step test in scripts/sanitize.sh) links in a consumer built with the same

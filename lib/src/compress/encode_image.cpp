@@ -12,7 +12,6 @@
 #include "texkit/compress/compress.h"
 
 namespace texkit::compress {
-namespace {
 
 uint8_t unorm8(float v) {
     if (!(v > 0.f)) return 0;  // also NaN
@@ -20,7 +19,6 @@ uint8_t unorm8(float v) {
     return uint8_t(std::lrint(v * 255.f));
 }
 
-// The RGBA of texel p of a C-channel image (the channel mapping of compress.h).
 void map_rgba(const float* p, int C, float out[4]) {
     if (C >= 3) {
         out[0] = p[0], out[1] = p[1], out[2] = p[2], out[3] = C >= 4 ? p[3] : 1.f;
@@ -29,6 +27,8 @@ void map_rgba(const float* p, int C, float out[4]) {
         out[3] = C == 2 ? p[1] : 1.f;
     }
 }
+
+namespace {
 
 // Block (bx, by) of the level as RGBA floats, edge texels repeated past the border.
 // `raw` (BC4, BC5): channels 0 and 1 as they are, no grey replication.
@@ -77,6 +77,7 @@ void encode_block(const float px[16][4], BlockFormat f, Effort effort, uint8_t* 
         encode_bc6h_block(h, f == BlockFormat::BC6H_SF, effort, out);
         return;
     }
+    default: return;  // ASTC: a whole level at a time (encode_astc_level)
     }
 }
 
@@ -112,12 +113,13 @@ void decode_block(const uint8_t* in, BlockFormat f, float out[16][4]) {
             }
         return;
     }
+    default: break;  // ASTC: a whole level at a time (decode_astc_level)
     }
     for (int i = 0; i < 16; ++i)
         for (int c = 0; c < 4; ++c) out[i][c] = float(q[i][c]) / 255.f;
 }
 
-int blocks_along(int n) {
+int blocks_along(int n) {  // BCn: 4-texel blocks
     return (n + 3) / 4;
 }
 
@@ -150,6 +152,20 @@ std::string_view to_string(BlockFormat f) {
     case BlockFormat::BC6H: return "bc6h";
     case BlockFormat::BC6H_SF: return "bc6h-signed";
     case BlockFormat::BC7: return "bc7";
+    default: break;
+    }
+    if (block_is_astc(f)) {
+        static const std::vector<std::string> names = [] {
+            std::vector<std::string> n;
+            for (int i = 0; i < kAstcBlockSizes; ++i) {
+                const BlockFormat b = astc_format(i, 0);
+                const std::string base = "astc-" + std::to_string(block_width(b)) + "x" +
+                                         std::to_string(block_height(b));
+                n.insert(n.end(), {base, base + "-srgb", base + "-hdr"});
+            }
+            return n;
+        }();
+        return names[size_t(int(f) - int(BlockFormat::ASTC_4x4))];
     }
     return "bc1";
 }
@@ -170,11 +186,12 @@ int block_channels(BlockFormat f) {
 }
 
 bool block_is_float(BlockFormat f) {
-    return f == BlockFormat::BC6H || f == BlockFormat::BC6H_SF;
+    return f == BlockFormat::BC6H || f == BlockFormat::BC6H_SF || block_is_astc_hdr(f);
 }
 
 size_t level_block_bytes(BlockFormat f, int width, int height) {
-    return size_t(blocks_along(width)) * size_t(blocks_along(height)) *
+    const size_t bw = size_t(block_width(f)), bh = size_t(block_height(f));
+    return (size_t(width) + bw - 1) / bw * ((size_t(height) + bh - 1) / bh) *
            size_t(block_bytes(f));
 }
 
@@ -194,6 +211,7 @@ Status encode_level(ConstImageView level, BlockFormat f, Effort effort,
                                                 std::string(to_string(f))};
     if (f == BlockFormat::BC5 && level.channels < 2)
         return {ErrorCode::InvalidArgument, "bc5 needs 2 or more channels"};
+    if (block_is_astc(f)) return encode_astc_level(level, f, effort, exec, out);
     const int bw = blocks_along(level.width), bh = blocks_along(level.height);
     const size_t B = size_t(block_bytes(f)), row_bytes = size_t(bw) * B;
     const size_t start = out->size();
@@ -228,6 +246,10 @@ Result<Image> decode_level(const uint8_t* blocks, size_t size, int width, int he
     if (!made) return made.error();
     Image img = std::move(made.value());
     ImageView v = img.view();
+    if (block_is_astc(f)) {
+        if (Status s = decode_astc_level(blocks, f, exec, v); !s) return s.error();
+        return img;
+    }
     const int bw = blocks_along(width), bh = blocks_along(height), N = v.channels;
     const size_t B = size_t(block_bytes(f));
     exec.parallel_for(0, size_t(bh), 1, [&](size_t r0, size_t r1) {

@@ -6,6 +6,9 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
 
 #include "core/util.h"
 #include "texkit/io/containers.h"
@@ -16,7 +19,7 @@ namespace {
 
 struct FormatRow {
     ContainerFormat format;
-    const char* name;
+    std::string name;
     int channels;       // channels an image maps onto (4 for the RGB(A) block formats)
     int bytes;          // bytes of a texel, or of a 4x4 block for the block formats
     uint32_t vk, dxgi;  // 0: no such format in that API
@@ -30,7 +33,7 @@ constexpr int bf(BlockFormat f) {
 }
 // Vulkan VkFormat and DXGI_FORMAT enumerant values (vulkan_core.h, dxgiformat.h).
 // DXGI has no one- or two-channel sRGB format (r8-srgb and rg8-srgb: legacy DDS only).
-constexpr FormatRow kFormats[] = {
+const FormatRow kFixedFormats[] = {
     {ContainerFormat::RGBA8, "rgba8", 4, 4, 37, 28, false, kNone},
     {ContainerFormat::RGBA8_SRGB, "rgba8-srgb", 4, 4, 43, 29, true, kNone},
     {ContainerFormat::RG8, "rg8", 2, 2, 16, 49, false, kNone},
@@ -54,10 +57,33 @@ constexpr FormatRow kFormats[] = {
     {ContainerFormat::BC7_SRGB, "bc7-srgb", 4, 16, 146, 99, true, bf(BlockFormat::BC7)},
 };
 
+// The fixed rows, then the ASTC rows of every block size i (compress::BlockFormat
+// order): VK_FORMAT_ASTC_*_UNORM_BLOCK = 157 + 2i, *_SRGB_BLOCK = 158 + 2i,
+// *_SFLOAT_BLOCK = 1000066000 + i (EXT_texture_compression_astc_hdr); no DXGI format.
+std::vector<FormatRow> build_formats() {
+    std::vector<FormatRow> rows(std::begin(kFixedFormats), std::end(kFixedFormats));
+    for (int i = 0; i < compress::kAstcBlockSizes; ++i)
+        for (int p = 0; p < 3; ++p) {
+            const BlockFormat b = compress::astc_format(i, p);
+            const int offset = int(b) - int(BlockFormat::ASTC_4x4);
+            const uint32_t vk =
+                p == 2 ? 1000066000u + uint32_t(i) : 157u + 2u * uint32_t(i) + uint32_t(p);
+            rows.push_back({ContainerFormat(int(ContainerFormat::ASTC_4x4) + offset),
+                            std::string(compress::to_string(b)), 4, 16, vk, 0, p == 1,
+                            bf(b)});
+        }
+    return rows;
+}
+
+const std::vector<FormatRow>& formats() {
+    static const std::vector<FormatRow> rows = build_formats();
+    return rows;
+}
+
 const FormatRow& row_of(ContainerFormat f) {
-    for (const auto& r : kFormats)
+    for (const auto& r : formats())
         if (r.format == f) return r;
-    return kFormats[0];
+    return formats()[0];
 }
 
 uint8_t unorm8(float v) {
@@ -70,7 +96,7 @@ uint8_t unorm8(float v) {
 
 std::optional<ContainerFormat> parse_container_format(std::string_view name) {
     const std::string n = detail::lower(name);
-    for (const auto& r : kFormats)
+    for (const auto& r : formats())
         if (n == r.name) return r.format;
     return std::nullopt;
 }
@@ -81,7 +107,7 @@ std::string_view to_string(ContainerFormat format) {
 
 std::string container_format_names() {
     std::string s;
-    for (const auto& r : kFormats) {
+    for (const auto& r : formats()) {
         if (!s.empty()) s += '|';
         s += r.name;
     }
@@ -98,8 +124,8 @@ bool container_is_srgb(ContainerFormat format) {
     return row_of(format).srgb;
 }
 bool container_is_float(ContainerFormat format) {
-    return format == ContainerFormat::RGBA16F || format == ContainerFormat::RGBA32F ||
-           format == ContainerFormat::BC6H || format == ContainerFormat::BC6H_SIGNED;
+    if (auto b = container_block_format(format)) return compress::block_is_float(*b);
+    return format == ContainerFormat::RGBA16F || format == ContainerFormat::RGBA32F;
 }
 std::optional<compress::BlockFormat> container_block_format(ContainerFormat format) {
     const int b = row_of(format).block;

@@ -82,6 +82,9 @@ Result<std::vector<uint8_t>> encode_dds(const ContainerImage& image, DdsHeader h
     const int faces = image.cube ? 6 : 1;
     const ConstImageView& base = image.levels[0][0];
     const bool compressed = container_is_compressed(f);
+    if (auto b = container_block_format(f); b && compress::block_is_astc(*b))
+        return Error{ErrorCode::InvalidArgument,
+                     std::string(to_string(f)) + ": DDS has no ASTC format, write .ktx2"};
     if (!dx10 && legacy_pixel_format(f).flags == 0)
         return Error{ErrorCode::InvalidArgument,
                      std::string(to_string(f)) +

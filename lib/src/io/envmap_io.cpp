@@ -18,9 +18,9 @@
 #include <filesystem>
 #include <memory>
 
+#include "core/util.h"
 #include "io/exr_util.h"
 #include "texkit/core/color.h"
-#include "core/util.h"
 
 namespace fs = std::filesystem;
 

@@ -15,9 +15,9 @@
 #include <thread>
 #include <vector>
 
+#include "core/util.h"
 #include "io/exr_util.h"
 #include "texkit/io/io.h"
-#include "core/util.h"
 
 namespace texkit {
 namespace {

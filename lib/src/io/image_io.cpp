@@ -17,11 +17,11 @@
 #include <random>
 #include <vector>
 
+#include "core/util.h"
 #include "io/exr_util.h"
 #include "texkit/core/color.h"
 #include "texkit/io/interrupt.h"
 #include "texkit/io/io.h"
-#include "core/util.h"
 
 namespace OIIO = OIIO_NAMESPACE;
 namespace fs = std::filesystem;

@@ -25,7 +25,9 @@
 // independent part of the block: BC1 colour (channel 0; 1 "alpha present" for bc1a),
 // BC3 alpha (15) then colour (0), BC4 data (0), BC5 red (0) then green (1), BC6H and
 // BC7 colour (0); each sample's sampleLower/Upper 0 / 0xFFFFFFFF, or for BC6H -1.0f
-// (signed; 0 unsigned) / 1.0f with the float (and signed) qualifiers.
+// (signed; 0 unsigned) / 1.0f with the float (and signed) qualifiers. ASTC: colour
+// model ASTC 162, texelBlockDimension W - 1, H - 1, bytesPlane0 16, one sample of 128
+// bits (channel 0, ASTC data); the -hdr formats float + signed, -1.0f / 1.0f.
 #include <zstd.h>
 
 #include <cstring>
@@ -111,15 +113,18 @@ uint8_t block_color_model(compress::BlockFormat f) {
     case BlockFormat::BC6H:
     case BlockFormat::BC6H_SF: return 133;  // KHR_DF_MODEL_BC6H
     case BlockFormat::BC7: return 134;      // KHR_DF_MODEL_BC7
+    default: break;
     }
-    return 128;
+    return compress::block_is_astc(f) ? 162 : 128;  // KHR_DF_MODEL_ASTC
 }
 
 void write_block_dfd(Bytes& b, ContainerFormat format, compress::BlockFormat f,
                      bool premultiplied) {
     const std::vector<BlockSample> samples = block_samples(f);
     const bool flt = compress::block_is_float(f);
-    const bool sgn = f == compress::BlockFormat::BC6H_SF;
+    // Float blocks are signed for BC6H_SF and ASTC HDR (KTX-Software's dfd.c does so).
+    const bool sgn =
+        f == compress::BlockFormat::BC6H_SF || (flt && compress::block_is_astc(f));
     const uint32_t block_size = 24 + 16 * uint32_t(samples.size());
     b.u32(4 + block_size);  // dfdTotalSize
     b.u32(0);               // vendorId 0 | descriptorType 0
@@ -128,7 +133,10 @@ void write_block_dfd(Bytes& b, ContainerFormat format, compress::BlockFormat f,
     b.u8(kPrimariesBt709);
     b.u8(container_is_srgb(format) ? kTransferSrgb : kTransferLinear);
     b.u8(premultiplied ? kFlagAlphaPremultiplied : 0);
-    b.u8(3), b.u8(3), b.u8(0), b.u8(0);       // texelBlockDimension0..3 (size - 1): 4x4x1x1
+    // texelBlockDimension0..3 (size - 1): 4x4x1x1 for BCn, W x H x 1 x 1 for ASTC
+    b.u8(uint8_t(compress::block_width(f) - 1)),
+        b.u8(uint8_t(compress::block_height(f) - 1));
+    b.u8(0), b.u8(0);
     b.u8(uint8_t(compress::block_bytes(f)));  // bytesPlane0
     for (int k = 1; k < 8; ++k) b.u8(0);
     for (const BlockSample& s : samples) {

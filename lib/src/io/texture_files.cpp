@@ -23,9 +23,9 @@
 #include <new>
 #include <sstream>
 
+#include "core/util.h"
 #include "io/exr_util.h"
 #include "texkit/core/color.h"
-#include "core/util.h"
 
 namespace texkit {
 namespace {

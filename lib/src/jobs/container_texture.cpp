@@ -17,10 +17,8 @@ std::string stored_colorspace(ContainerFormat f, const std::string& input_space)
 }
 
 PixelType pixel_type_of(ContainerFormat f) {
-    if (f == ContainerFormat::RGBA16F || f == ContainerFormat::BC6H ||
-        f == ContainerFormat::BC6H_SIGNED)
-        return PixelType::Half;
     if (f == ContainerFormat::RGBA32F) return PixelType::Float;
+    if (container_is_float(f)) return PixelType::Half;  // rgba16f, bc6h*, astc-*-hdr
     return PixelType::UInt8;
 }
 

@@ -13,9 +13,11 @@
 //     (texkit/io/containers.h): RGB(A) formats take 1 (grey), 2 (grey + alpha), 3 (alpha
 //     1) or 4 channels; BC4 takes channel 0 of any image, BC5 channels 0 and 1 (a
 //     normal map's x and y: the engine rebuilds z = sqrt(1 - x^2 - y^2));
-//   - blocks are 4x4 texels, row-major, the first block at the top-left; a level whose
-//     size is not a multiple of 4 is padded by repeating its last column and row (the
-//     padding decodes to texels a sampler never reads);
+//   - blocks are 4x4 texels (ASTC: W x H), row-major, the first block at the top-left;
+//     a level whose size is not a multiple of the block size is padded by repeating
+//     its last column and row (the padding decodes to texels a sampler never reads);
+//   - ASTC: LDR formats quantise to 8 bits as above; HDR takes linear light as float
+//     (negative values and NaN are the caller's business, as for BC6H);
 //   - work runs in parallel over rows of blocks on the Executor and the bytes are the
 //     same for any thread count (each block depends on its own texels only).
 #pragma once
@@ -41,12 +43,78 @@ std::string_view to_string(Effort effort);
 // The block formats. BC1: RGB, alpha ignored (decodes opaque). BC1A: RGB + 1-bit alpha
 // (alpha < 0.5 -> transparent black). BC3: RGBA. BC4: one channel. BC5: two channels.
 // BC6H / BC6H_SF: RGB half float, unsigned / signed. BC7: RGBA.
-enum class BlockFormat { BC1, BC1A, BC3, BC4, BC5, BC6H, BC6H_SF, BC7 };
-std::string_view to_string(BlockFormat format);  // "bc1", "bc1a", ..., "bc6h-signed"
-int block_bytes(BlockFormat format);             // 8 for BC1, BC1A and BC4; 16 otherwise
-int block_channels(BlockFormat format);          // channels decoded: 4, 4, 4, 1, 2, 3, 3, 4
-bool block_is_float(BlockFormat format);         // BC6H and BC6H_SF
-// Bytes of a level: ceil(w / 4) * ceil(h / 4) * block_bytes.
+// ASTC (ARM's libastcenc, Debian libastcenc-dev; compress/astc.cpp): RGBA, 16 bytes a
+// block of W x H texels for every 2D block size, three per size in this order: LDR
+// (linear, astcenc profile LDR), LDR sRGB (LDR_SRGB: the values are sRGB-encoded, the
+// decoder interpolates as an sRGB texture does) and HDR (profile HDR: linear light,
+// values above 1 kept; decoded as half floats).
+enum class BlockFormat {
+    BC1,
+    BC1A,
+    BC3,
+    BC4,
+    BC5,
+    BC6H,
+    BC6H_SF,
+    BC7,
+    ASTC_4x4,
+    ASTC_4x4_SRGB,
+    ASTC_4x4_HDR,
+    ASTC_5x4,
+    ASTC_5x4_SRGB,
+    ASTC_5x4_HDR,
+    ASTC_5x5,
+    ASTC_5x5_SRGB,
+    ASTC_5x5_HDR,
+    ASTC_6x5,
+    ASTC_6x5_SRGB,
+    ASTC_6x5_HDR,
+    ASTC_6x6,
+    ASTC_6x6_SRGB,
+    ASTC_6x6_HDR,
+    ASTC_8x5,
+    ASTC_8x5_SRGB,
+    ASTC_8x5_HDR,
+    ASTC_8x6,
+    ASTC_8x6_SRGB,
+    ASTC_8x6_HDR,
+    ASTC_8x8,
+    ASTC_8x8_SRGB,
+    ASTC_8x8_HDR,
+    ASTC_10x5,
+    ASTC_10x5_SRGB,
+    ASTC_10x5_HDR,
+    ASTC_10x6,
+    ASTC_10x6_SRGB,
+    ASTC_10x6_HDR,
+    ASTC_10x8,
+    ASTC_10x8_SRGB,
+    ASTC_10x8_HDR,
+    ASTC_10x10,
+    ASTC_10x10_SRGB,
+    ASTC_10x10_HDR,
+    ASTC_12x10,
+    ASTC_12x10_SRGB,
+    ASTC_12x10_HDR,
+    ASTC_12x12,
+    ASTC_12x12_SRGB,
+    ASTC_12x12_HDR
+};
+constexpr int kAstcBlockSizes = 14;  // ASTC_4x4 ... ASTC_12x12
+// "bc1", "bc1a", ..., "bc6h-signed", "astc-4x4", "astc-4x4-srgb", "astc-4x4-hdr", ...
+std::string_view to_string(BlockFormat format);
+int block_bytes(BlockFormat format);     // 8 for BC1, BC1A and BC4; 16 otherwise
+int block_channels(BlockFormat format);  // channels decoded: 4, 4, 4, 1, 2, 3, 3, 4; ASTC 4
+bool block_is_float(BlockFormat format);  // BC6H, BC6H_SF and the ASTC HDR formats
+bool block_is_astc(BlockFormat format);
+bool block_is_srgb(BlockFormat format);  // the ASTC sRGB formats (BC: a container matter)
+// Texels a block covers: 4 x 4 for BCn, W x H for ASTC.
+int block_width(BlockFormat format);
+int block_height(BlockFormat format);
+// The ASTC format of block size `index` (0 = 4x4 ... 13 = 12x12) and profile
+// (0 LDR, 1 sRGB, 2 HDR).
+BlockFormat astc_format(int index, int profile);
+// Bytes of a level: ceil(w / bw) * ceil(h / bh) * block_bytes.
 size_t level_block_bytes(BlockFormat format, int width, int height);
 
 // True when this build has the codec (BC7/BC6H come from their own source files; a
@@ -61,7 +129,8 @@ Status encode_level(ConstImageView level, BlockFormat format, Effort effort,
                     const Executor& exec, std::vector<uint8_t>* out);
 
 // Decodes level_block_bytes(format, width, height) bytes at `blocks` into an image of
-// block_channels(format) channels: LDR values v / 255, BC6H the half values as float.
+// block_channels(format) channels: LDR values v / 255, BC6H and ASTC HDR the half
+// values as float.
 // Errors: InvalidArgument (size mismatch, codec missing).
 Result<Image> decode_level(const uint8_t* blocks, size_t size, int width, int height,
                            BlockFormat format, const Executor& exec);

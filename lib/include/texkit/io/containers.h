@@ -23,6 +23,11 @@
 //   bc6h-signed 144 BC6H_SFLOAT_BLOCK          96 BC6H_SF16               16
 //   bc7         145 BC7_UNORM_BLOCK            98 BC7_UNORM               16
 //   bc7-srgb    146 BC7_SRGB_BLOCK             99 BC7_UNORM_SRGB          16
+//   astc-WxH    157 + 2i ASTC_WxH_UNORM_BLOCK   - (KTX2 only)             16 per WxH
+//   astc-WxH-srgb 158 + 2i ASTC_WxH_SRGB_BLOCK  -                        16
+//   astc-WxH-hdr  1000066000 + i ASTC_WxH_SFLOAT_BLOCK (EXT_texture_compression_astc_hdr)
+//   for the block sizes i = 0..13: 4x4 5x4 5x5 6x5 6x6 8x5 8x6 8x8 10x5 10x6 10x8 10x10
+//   12x10 12x12 (libastcenc; DDS has no ASTC format: writing one is InvalidArgument).
 // The block formats are encoded by texkit/compress/compress.h (its channel mapping and
 // edge padding); a level of W x H holds ceil(W/4) * ceil(H/4) blocks, rows of blocks
 // top first. bc5 also takes a 3-channel normal map (x and y are stored).
@@ -79,7 +84,50 @@ enum class ContainerFormat {
     BC6H,
     BC6H_SIGNED,
     BC7,
-    BC7_SRGB
+    BC7_SRGB,
+    // ASTC, three per block size in the order of compress::BlockFormat (see below).
+    ASTC_4x4,
+    ASTC_4x4_SRGB,
+    ASTC_4x4_HDR,
+    ASTC_5x4,
+    ASTC_5x4_SRGB,
+    ASTC_5x4_HDR,
+    ASTC_5x5,
+    ASTC_5x5_SRGB,
+    ASTC_5x5_HDR,
+    ASTC_6x5,
+    ASTC_6x5_SRGB,
+    ASTC_6x5_HDR,
+    ASTC_6x6,
+    ASTC_6x6_SRGB,
+    ASTC_6x6_HDR,
+    ASTC_8x5,
+    ASTC_8x5_SRGB,
+    ASTC_8x5_HDR,
+    ASTC_8x6,
+    ASTC_8x6_SRGB,
+    ASTC_8x6_HDR,
+    ASTC_8x8,
+    ASTC_8x8_SRGB,
+    ASTC_8x8_HDR,
+    ASTC_10x5,
+    ASTC_10x5_SRGB,
+    ASTC_10x5_HDR,
+    ASTC_10x6,
+    ASTC_10x6_SRGB,
+    ASTC_10x6_HDR,
+    ASTC_10x8,
+    ASTC_10x8_SRGB,
+    ASTC_10x8_HDR,
+    ASTC_10x10,
+    ASTC_10x10_SRGB,
+    ASTC_10x10_HDR,
+    ASTC_12x10,
+    ASTC_12x10_SRGB,
+    ASTC_12x10_HDR,
+    ASTC_12x12,
+    ASTC_12x12_SRGB,
+    ASTC_12x12_HDR
 };
 // The names in the table above ("rgba8", ..., "bc7-srgb"), case-insensitive.
 std::optional<ContainerFormat> parse_container_format(std::string_view name);
@@ -88,7 +136,8 @@ std::string container_format_names();               // "rgba8|rgba8-srgb|...|bc7
 int container_channels(ContainerFormat format);     // channels an image maps onto
 int container_texel_bytes(ContainerFormat format);  // texel bytes; block bytes for BCn
 bool container_is_srgb(ContainerFormat format);
-bool container_is_float(ContainerFormat format);  // rgba16f, rgba32f, bc6h, bc6h-signed
+// rgba16f, rgba32f, bc6h, bc6h-signed, astc-*-hdr
+bool container_is_float(ContainerFormat format);
 bool container_is_compressed(ContainerFormat format);
 std::optional<compress::BlockFormat> container_block_format(ContainerFormat format);
 // Bytes of one face of a W x H level.
