@@ -75,6 +75,7 @@ endfunction()
 texkit_add_tests(unit unit
   test_ao
   test_batch
+  test_astc
   test_bc6h
   test_bc7
   test_color
