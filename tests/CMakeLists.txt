@@ -101,6 +101,7 @@ texkit_add_tests(unit unit
 # The block-format container test decompresses KTX2 Zstandard levels itself.
 target_link_libraries(unit_test_compress_containers PRIVATE ${ZSTD_LIBRARY})
 texkit_add_tests(cli cli
+  test_cli_astc
   test_cli_badinput_catalogue
   test_cli_batch
   test_cli_compress
@@ -119,4 +120,6 @@ texkit_add_tests(cli cli
 # ktx-parse (npm), the independent KTX2 reader of the block-format test, is installed
 # into the build tree on first use (the test skips when npm cannot fetch it).
 target_compile_definitions(cli_test_cli_compress PRIVATE
+  TEXKIT_NPM_DIR="${CMAKE_BINARY_DIR}/npm")
+target_compile_definitions(cli_test_cli_astc PRIVATE
   TEXKIT_NPM_DIR="${CMAKE_BINARY_DIR}/npm")

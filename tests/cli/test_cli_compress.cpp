@@ -7,6 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "cli/ktx_parse_util.h"
 #include "test_util.h"
 #include "texkit/compress/compress.h"
 #include "texkit/io/io.h"
@@ -175,29 +176,8 @@ TEST(CliCompress, AutoFormatMeetsItsBoundAndPicksCheaperWhenLoose) {
     EXPECT_FALSE(std::filesystem::exists(d.file("x.ktx2")));
 }
 
-// ktx-parse (npm) in the build tree: installs it once; empty when that is impossible.
-std::string ktx_parse_script() {
-    if (!texkit_test::have_program("node")) return "";
-    const std::string module = kNpmDir + "/node_modules/ktx-parse";
-    if (!std::filesystem::exists(module)) {
-        if (!texkit_test::have_program("npm")) return "";
-        const auto r = run("npm install --prefix " + quote(kNpmDir) + " ktx-parse");
-        if (r.exit_code != 0 || !std::filesystem::exists(module)) return "";
-    }
-    const std::string script = kNpmDir + "/ktx_summary.mjs";
-    std::ofstream(script) << R"(import { read } from 'ktx-parse';
-import { readFileSync } from 'fs';
-const c = read(new Uint8Array(readFileSync(process.argv[2])));
-const d = c.dataFormatDescriptor[0];
-console.log(JSON.stringify({vkFormat: c.vkFormat, colorModel: d.colorModel,
-  transfer: d.transferFunction, levels: c.levels.length, faces: c.faceCount,
-  scheme: c.supercompressionScheme, block: d.texelBlockDimension}));
-)";
-    return script;
-}
-
 TEST(CliCompress, KtxParseReadsWhatWeMeant) {
-    const std::string script = ktx_parse_script();
+    const std::string script = texkit_test::ktx_parse_script(kNpmDir);
     if (script.empty())
         GTEST_SKIP()
             << "ktx-parse unavailable (needs node, and npm with network access once)";
