@@ -52,6 +52,11 @@ foreach(_target OpenImageIO::OpenImageIO OpenColorIO::OpenColorIO)
     endif()
   endforeach()
 endforeach()
+# The codec stage (lib/src/io/): libdeflate compresses EXR/TIFF tiles in parallel and
+# libtiff takes them as raw tiles (docs/performance.md).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
+pkg_check_modules(LIBTIFF REQUIRED IMPORTED_TARGET libtiff-4)
 find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
 find_library(XXHASH_LIBRARY xxhash REQUIRED)
 

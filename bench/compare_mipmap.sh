@@ -1,42 +1,61 @@
 #!/usr/bin/env bash
-# texgen mipmap against maketx and libvips on the same inputs, in the same run.
-# Usage: bench/compare_mipmap.sh [WORKDIR] [SIZES...]   (default sizes: 2048 4096 8192)
-# Needs: build/tools/texgen, maketx (openimageio-tools), vips (libvips-tools), oiiotool,
-# GNU time. Prints one line per run: tool, case, seconds (wall), peak RSS MiB.
+# texgen mipmap against maketx and libvips on the same inputs, in the same run
+# (issue 16's table). Usage: bench/compare_mipmap.sh [WORKDIR] [SIZES...]
+# Default sizes: 256 4096 8192 (256^2 measures start-up). A size of 16384 runs texgen
+# and vips only, for the peak-RSS figure (maketx takes minutes there).
+# Needs: build/tools/texgen, maketx and oiiotool (openimageio-tools), vips
+# (libvips-tools), GNU time: `bash scripts/install-deps.sh --bench`.
+# Prints one line per run: tool, case, seconds (wall), peak RSS MiB, output KiB; then
+# the peers' time over texgen's per case (above 1: texgen is faster) and the load.
+# Other processes on the machine change every figure: report `uptime` with them.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 texgen=${TEXGEN:-$root/build/tools/texgen}
 work=${1:-/tmp/texkit-bench}
 shift || true
-sizes=${*:-2048 4096 8192}
+sizes=${*:-256 4096 8192}
 mkdir -p "$work"
 cd "$work"
+: >results.txt
 
-measure() {  # label, command...
-    local label=$1
-    shift
+measure() {  # tool, case, output file, command...
+    local tool=$1 case=$2 out=$3
+    shift 3
+    rm -f "$out"
     /usr/bin/time -f "%e %M" -o time.txt "$@" >/dev/null 2>err.txt || {
-        echo "$label FAILED: $(tail -1 err.txt)"
+        echo "$tool $case FAILED: $(tail -1 err.txt)"
         return
     }
     read -r secs kib <time.txt
-    printf '%-44s %7.2f s %6d MiB\n' "$label" "$secs" $((kib / 1024))
+    local size=$(( $(stat -c %s "$out") / 1024 ))
+    printf '%-7s %-30s %7.2f s %6d MiB %8d KiB\n' "$tool" "$case" "$secs" $((kib / 1024)) "$size"
+    echo "$tool|$case|$secs" >>results.txt
 }
 
+echo "load before: $(uptime)"
 for n in $sizes; do
+    # RGBA noise upscaled (smooth detail) plus a checker: not a flat colour.
     [ -f "in$n.png" ] || oiiotool --pattern noise:type=uniform:min=0:max=1 $((n / 4))x$((n / 4)) 4 \
         --resize ${n}x$n --pattern checker:width=64:height=64 ${n}x$n 4 --add --mulc 0.5 \
         -d uint8 -o "in$n.png"
     [ -f "in$n.exr" ] || oiiotool "in$n.png" --colorconvert sRGB linear -d half -o "in$n.exr"
-    # 8-bit PNG -> tiled TIFF, box, zip.
-    measure "texgen  png->tif box   $n" "$texgen" mipmap "in$n.png" -o t.tif -q --compression zip
-    measure "maketx  png->tif box   $n" maketx --filter box "in$n.png" -o m.tif --compression zip
-    measure "vips    png->tif box   $n (sRGB)" vips tiffsave "in$n.png" v.tif --tile --pyramid \
+    big=$([ "$n" -ge 16384 ] && echo 1 || echo 0)
+    # 8-bit PNG -> tiled TIFF, box, zip/deflate, 64x64 tiles.
+    measure texgen "png->tif box $n" t.tif "$texgen" mipmap "in$n.png" -o t.tif -q --compression zip
+    [ "$big" = 1 ] || measure maketx "png->tif box $n" m.tif maketx --filter box "in$n.png" -o m.tif --compression zip
+    measure vips "png->tif box $n" v.tif vips tiffsave "in$n.png" v.tif --tile --pyramid \
         --compression deflate --tile-width 64 --tile-height 64
     # half EXR -> tiled EXR, box and lanczos3, zip.
-    measure "texgen  exr->exr box   $n" "$texgen" mipmap "in$n.exr" -o t.exr -q
-    measure "maketx  exr->exr box   $n" maketx --filter box "in$n.exr" -o m.exr
-    measure "texgen  exr->exr lanczos3 $n" "$texgen" mipmap "in$n.exr" -o t.exr -q --filter lanczos3
-    measure "maketx  exr->exr lanczos3 $n" maketx --filter lanczos3 "in$n.exr" -o m.exr
+    measure texgen "exr->exr box $n" t.exr "$texgen" mipmap "in$n.exr" -o t.exr -q
+    [ "$big" = 1 ] || measure maketx "exr->exr box $n" m.exr maketx --filter box "in$n.exr" -o m.exr
+    [ "$big" = 1 ] && continue
+    measure texgen "exr->exr lanczos3 $n" t.exr "$texgen" mipmap "in$n.exr" -o t.exr -q --filter lanczos3
+    measure maketx "exr->exr lanczos3 $n" m.exr maketx --filter lanczos3 "in$n.exr" -o m.exr
+    [ "$n" -le 512 ] && measure texgen "--version" time.txt "$texgen" --version
 done
+echo "peer time / texgen time:"
+awk -F'|' '$1=="texgen"{t[$2]=$3} $1!="texgen"{p[$1"|"$2]=$3}
+    END{for(k in p){split(k,a,"|"); if(a[2] in t && t[a[2]]>0)
+        printf "  %-7s %-30s %5.2fx\n", a[1], a[2], p[k]/t[a[2]]}}' results.txt | sort -k2
+echo "load after: $(uptime)"
 rm -f t.tif m.tif v.tif t.exr m.exr time.txt err.txt

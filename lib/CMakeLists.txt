@@ -25,6 +25,7 @@ set(TEXKIT_SOURCES
   src/noise/noise_grid.cpp
   src/noise/noise_output.cpp
   src/io/container_formats.cpp
+  src/io/deflate.cpp
   src/io/dds_writer.cpp
   src/io/envmap_io.cpp
   src/io/exr_mip_writer.cpp
@@ -33,6 +34,7 @@ set(TEXKIT_SOURCES
   src/io/ktx2_writer.cpp
   src/io/ocio_color.cpp
   src/io/texture_files.cpp
+  src/io/tiff_tile_writer.cpp
   src/jobs/batch.cpp
   src/jobs/container_texture.cpp
   src/jobs/make_texture.cpp
@@ -53,8 +55,9 @@ target_include_directories(texkit
 target_compile_options(texkit PRIVATE ${TEXKIT_WARNINGS})
 target_link_libraries(texkit
   PRIVATE OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util
-          OpenEXR::OpenEXR Imath::Imath OpenColorIO::OpenColorIO
-          TBB::tbb glm::glm nlohmann_json::nlohmann_json ${XXHASH_LIBRARY})
+          OpenEXR::OpenEXR OpenEXR::OpenEXRCore Imath::Imath OpenColorIO::OpenColorIO
+          TBB::tbb glm::glm nlohmann_json::nlohmann_json ${XXHASH_LIBRARY}
+          PkgConfig::LIBDEFLATE PkgConfig::LIBTIFF)
 # A sanitizer build of libtexkit needs the sanitizer runtime in every program that
 # links it: the exported target says so, so an installed instrumented texkit (the
 # CMake asset-step test in scripts/sanitize.sh) links in a consumer built with the same

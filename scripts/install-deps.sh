@@ -7,6 +7,8 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config git
   libopenimageio-dev openimageio-tools
   libopenexr-dev libimath-dev libopencolorio-dev
+  # The codec stage: parallel deflate, raw TIFF tile writes (lib/src/io/).
+  libdeflate-dev libtiff-dev
   libglm-dev libcli11-dev libfmt-dev libtbb-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libxxhash-dev libtomlplusplus-dev
   clang-format
@@ -23,7 +25,7 @@ PACKAGES=(
 )
 # Only for the cross-tool comparisons in bench/ (not needed to build or test):
 # `scripts/install-deps.sh --bench` adds them.
-BENCH_PACKAGES=(libvips-tools libnoise-dev python3-noise time)
+BENCH_PACKAGES=(libvips-tools libnoise-dev python3-noise time openexr libtiff-tools)
 if [ "${1:-}" = "--bench" ]; then PACKAGES+=("${BENCH_PACKAGES[@]}"); fi
 
 missing=()

@@ -74,6 +74,7 @@ endfunction()
 texkit_add_tests(unit unit
   test_ao
   test_batch
+  test_codec
   test_color
   test_containers
   test_core

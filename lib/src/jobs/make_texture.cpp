@@ -10,10 +10,11 @@
 #include <functional>
 #include <future>
 
+#include "core/util.h"
+#include "io/streaming_writer.h"
 #include "mip/mip_stream.h"
 #include "texkit/core/color.h"
 #include "texkit/jobs/texture.h"
-#include "core/util.h"
 #include "texkit/version.h"
 
 namespace texkit {
@@ -306,9 +307,21 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
 
     const bool coverage_on = o.mip.alpha_coverage_cutoff > 0.f && p.alpha >= 0;
     size_t coverage_above = 0;
+    TextureWriteOptions wo;
+    wo.type = p.type;
+    wo.compression = o.compression;
+    wo.tile_width = o.tile_width;
+    wo.tile_height = o.tile_height;
+    wo.mipmapped = true;
+    wo.channel_names = info.channel_names;
+    wo.alpha_channel = p.alpha;
+    wo.alpha_premultiplied = p.out_premult;
+    wo.attributes = attrs;
     // Every level streamed when the output takes tiles of any level in any order
-    // (OpenEXR) and no level needs a whole-level pass (coverage scaling does).
-    const bool stream_all = p.mipfile && supports_streaming_mips(output) && !coverage_on;
+    // (OpenEXR, zip/none TIFF) and no level needs a whole-level pass (coverage
+    // scaling does).
+    const bool stream_all =
+        p.mipfile && detail::streaming_mips_supported(output, wo) && !coverage_on;
 
     MipmapOptions fin = o.mip;  // storage form of levels 1..
     fin.alpha_channel = p.alpha;
@@ -318,18 +331,8 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
     std::unique_ptr<StreamingMipWriter> stream_writer;
     Image level0_copy;  // only with --levels-as-files (no streaming writer for those)
     if (p.mipfile) {
-        TextureWriteOptions wo;
-        wo.type = p.type;
-        wo.compression = o.compression;
-        wo.tile_width = o.tile_width;
-        wo.tile_height = o.tile_height;
-        wo.mipmapped = true;
-        wo.channel_names = info.channel_names;
-        wo.alpha_channel = p.alpha;
-        wo.alpha_premultiplied = p.out_premult;
-        wo.attributes = attrs;
         if (stream_all) {
-            auto w = StreamingMipWriter::create(output, W, H, C, wo);
+            auto w = detail::create_streaming_mip_writer(output, W, H, C, wo, exec);
             if (!w) return w.error();
             stream_writer = std::move(w.value());
         } else {
