@@ -52,11 +52,12 @@ foreach(_target OpenImageIO::OpenImageIO OpenColorIO::OpenColorIO)
     endif()
   endforeach()
 endforeach()
-# The codec stage (lib/src/io/): libdeflate compresses EXR/TIFF tiles in parallel and
-# libtiff takes them as raw tiles (docs/performance.md).
+# The codec stage (lib/src/io/): libdeflate compresses EXR/TIFF tiles in parallel,
+# libtiff takes them as raw tiles, libspng decodes plain 8-bit PNGs (docs/performance.md).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 pkg_check_modules(LIBTIFF REQUIRED IMPORTED_TARGET libtiff-4)
+pkg_check_modules(LIBSPNG REQUIRED IMPORTED_TARGET spng)
 find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
 find_library(XXHASH_LIBRARY xxhash REQUIRED)
 

@@ -33,6 +33,7 @@ set(TEXKIT_SOURCES
   src/io/interrupt.cpp
   src/io/ktx2_writer.cpp
   src/io/ocio_color.cpp
+  src/io/png_reader.cpp
   src/io/texture_files.cpp
   src/io/tiff_tile_writer.cpp
   src/jobs/batch.cpp
@@ -57,7 +58,7 @@ target_link_libraries(texkit
   PRIVATE OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util
           OpenEXR::OpenEXR OpenEXR::OpenEXRCore Imath::Imath OpenColorIO::OpenColorIO
           TBB::tbb glm::glm nlohmann_json::nlohmann_json ${XXHASH_LIBRARY}
-          PkgConfig::LIBDEFLATE PkgConfig::LIBTIFF)
+          PkgConfig::LIBDEFLATE PkgConfig::LIBTIFF PkgConfig::LIBSPNG)
 # A sanitizer build of libtexkit needs the sanitizer runtime in every program that
 # links it: the exported target says so, so an installed instrumented texkit (the
 # CMake asset-step test in scripts/sanitize.sh) links in a consumer built with the same

@@ -3,6 +3,7 @@
 // interleaved, read back level by level through OIIO, byte-identical for any thread
 // count.
 #include <Imath/half.h>
+#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -199,4 +200,52 @@ TEST(Codec, AbandonedWriterLeavesNoFiles) {
         }  // destroyed without commit()
     }
     EXPECT_TRUE(std::filesystem::is_empty(d.path()));
+}
+
+TEST(Codec, EightBitPngRowsMatchOiioInAnyOrder) {
+    TempDir d;
+    for (int channels : {1, 2, 3, 4}) {
+        Image img(21, 13, channels);
+        for (int y = 0; y < 13; ++y)
+            for (int x = 0; x < 21; ++x)
+                for (int c = 0; c < channels; ++c)
+                    img.view().at(x, y, c) = float((x * 7 + y * 13 + c * 50) % 256) / 255.f;
+        const std::string p = d.file("p" + std::to_string(channels) + ".png");
+        WriteOptions wo;
+        wo.alpha_channel = channels % 2 == 0 ? channels - 1 : -1;
+        ASSERT_TRUE(write_image(p, img.cview(), wo).ok());
+        auto r = ImageReader::open(p);
+        ASSERT_TRUE(r);
+        // Rows 8..12 first, then 0..3 (the decoder restarts), then 4..7.
+        Image back(21, 13, channels);
+        for (auto [y0, y1] : {std::pair{8, 13}, {0, 4}, {4, 8}})
+            ASSERT_TRUE(r.value()->read_rows(y0, y1, back.view().rows(y0, y1)).ok());
+        // OIIO's own float decode of the same file (straight alpha, as texkit opens it).
+        OIIO::ImageSpec config;
+        config.attribute("oiio:UnassociatedAlpha", 1);
+        auto in = OIIO::ImageInput::open(p, &config);
+        ASSERT_TRUE(in);
+        std::vector<float> oiio(back.size());
+        ASSERT_TRUE(in->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, oiio.data()));
+        for (size_t i = 0; i < oiio.size(); ++i) ASSERT_EQ(back.data()[i], oiio[i]) << i;
+    }
+}
+
+TEST(Codec, TruncatedPngIsAnErrorNotGrey) {
+    TempDir d;
+    Image img(64, 64, 3);
+    for (size_t i = 0; i < img.size(); ++i) img.data()[i] = float(i % 251) / 255.f;
+    ASSERT_TRUE(write_image(d.file("a.png"), img.cview(), {}).ok());
+    const std::string bytes = bytes_of(d.file("a.png"));
+    std::ofstream(d.file("cut.png"), std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+    auto r = ImageReader::open(d.file("cut.png"));
+    if (!r) {  // refused at open: also a clean error
+        EXPECT_EQ(r.error().code, ErrorCode::InputUnreadable);
+        return;
+    }
+    Image back(64, 64, 3);
+    const Status s = r.value()->read_rows(0, 64, back.view());
+    ASSERT_FALSE(s.ok());
+    EXPECT_EQ(s.code(), ErrorCode::InputUnreadable);
+    EXPECT_EQ(s.message().find('\n'), std::string::npos) << s.message();
 }

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "io/exr_util.h"
+#include "io/png_reader.h"
 #include "texkit/core/color.h"
 #include "texkit/io/interrupt.h"
 #include "texkit/io/io.h"
@@ -525,6 +526,8 @@ Result<std::unique_ptr<ImageReader>> ImageReader::open(const std::string& path,
     in->seek_subimage(0, 0);
     r->m_spec = in->spec();
     r->in = std::move(in);
+    // Plain 8-bit PNG rows through libspng (io/png_reader.h); OIIO keeps the rest.
+    if (format == "png") return detail::with_fast_png_rows(std::move(r));
     return std::unique_ptr<ImageReader>(std::move(r));
 }
 
