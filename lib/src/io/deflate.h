@@ -17,8 +17,11 @@
 
 namespace texkit::detail {
 
-// libdeflate's level (1..12) used for "zip": 6, zlib's default and OpenEXR's.
-inline constexpr int kDeflateLevel = 6;
+// libdeflate's level (1..12) used for "zip". Measured on 4096^2 RGBA noise+checker
+// (docs/performance.md): level 3 takes 17% less CPU for the whole EXR job than level 6,
+// and its files are still 1% smaller than OpenEXR's own zip (3% larger than OIIO's
+// TIFF deflate).
+inline constexpr int kDeflateLevel = 3;
 
 // zlib stream of data[0, n) appended to out (out is cleared first). Thread-safe (one
 // compressor per thread, kept for the thread's lifetime; ~0.5 MiB each).
