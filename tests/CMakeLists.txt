@@ -77,6 +77,7 @@ texkit_add_tests(unit unit
   test_batch
   test_bc6h
   test_bc7
+  test_codec
   test_color
   test_compress
   test_compress_containers
