@@ -35,8 +35,11 @@ set(TEXKIT_SOURCES
   src/io/texture_files.cpp
   src/jobs/batch.cpp
   src/jobs/container_texture.cpp
+  src/jobs/env_conversion.cpp
+  src/jobs/input.cpp
   src/jobs/make_texture.cpp
-  src/jobs/normalmap_file.cpp)
+  src/jobs/normalmap_file.cpp
+  src/jobs/texture_files.cpp)
 add_library(texkit SHARED ${TEXKIT_SOURCES})
 add_library(texkit::texkit ALIAS texkit)
 set_target_properties(texkit PROPERTIES

@@ -3,11 +3,13 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
 #include <new>
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "common/limits.h"
 #include "common/scripting.h"
@@ -83,12 +85,109 @@ void set_formatter(CLI::App& app) {
     app.option_defaults()->always_capture_default();
 }
 
-int handle_parse_error(CLI::App& app, const CLI::ParseError& e, const std::string& prog) {
-    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+namespace {
+size_t edit_distance(const std::string& a, const std::string& b) {
+    std::vector<size_t> row(b.size() + 1);
+    for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+    for (size_t i = 1; i <= a.size(); ++i) {
+        size_t diag = row[0];
+        row[0] = i;
+        for (size_t j = 1; j <= b.size(); ++j) {
+            const size_t up = row[j];
+            row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] != b[j - 1])});
+            diag = up;
+        }
+    }
+    return row[b.size()];
+}
+
+// The closest of `names` to `word` when it is close enough to be a typo ("" if none).
+std::string closest(const std::string& word, const std::vector<std::string>& names) {
+    std::string best;
+    size_t best_d = std::max<size_t>(2, word.size() / 3) + 1;
+    for (const auto& n : names) {
+        const size_t d = edit_distance(word, n);
+        if (d < best_d) {
+            best_d = d;
+            best = n;
+        }
+    }
+    return best;
+}
+
+// The deepest subcommand the parser entered (the app itself if none).
+CLI::App* parsed_leaf(CLI::App& app) {
+    for (CLI::App* sub : app.get_subcommands())
+        if (sub->parsed()) return parsed_leaf(*sub);
+    return &app;
+}
+
+// Every long and short flag name of `app` ("--filter", "-o").
+std::vector<std::string> flag_names(const CLI::App& app) {
+    std::vector<std::string> names;
+    for (const CLI::Option* o : app.get_options()) {
+        for (const auto& l : o->get_lnames()) names.push_back("--" + l);
+        for (const auto& s : o->get_snames()) names.push_back("-" + s);
+    }
+    return names;
+}
+
+// A parse error in words a user can act on: an unknown subcommand or flag is named,
+// with the closest existing one.
+std::string parse_error_message(CLI::App& app, const CLI::ParseError& e) {
+    CLI::App* leaf = parsed_leaf(app);
+    const std::vector<std::string> extra = leaf->remaining();
+    const auto all_subs = app.get_subcommands([](CLI::App*) { return true; });
+    if (leaf == &app && !all_subs.empty() && !extra.empty() &&
+        extra[0].rfind("-", 0) != 0) {
+        std::vector<std::string> subs;
+        for (const CLI::App* s : all_subs) subs.push_back(s->get_name());
+        const std::string near = closest(extra[0], subs);
+        return "unknown subcommand '" + extra[0] + "'" +
+               (near.empty() ? "" : "; did you mean '" + near + "'?");
+    }
+    for (const auto& x : extra) {
+        if (x.rfind("-", 0) != 0 || x == "-" || x == "--json") continue;
+        const std::string flag = x.substr(0, x.find('='));
+        const std::string near = closest(flag, flag_names(*leaf));
+        return "unknown option '" + flag + "'" +
+               (near.empty() ? "" : "; did you mean '" + near + "'?");
+    }
     std::string what = e.what();
     for (char& c : what)
         if (c == '\n') c = ' ';
-    std::fprintf(stderr, "%s: error: %s (see --help)\n", prog.c_str(), what.c_str());
+    return what;
+}
+
+bool json_requested(CLI::App& app) {
+    if (json_errors()) return true;
+    for (CLI::App* a = &app;;) {
+        for (const auto& x : a->remaining())
+            if (x == "--json") return true;
+        if (const CLI::Option* o = a->get_option_no_throw("--json"); o && o->count())
+            return true;
+        CLI::App* next = nullptr;
+        for (CLI::App* sub : a->get_subcommands())
+            if (sub->parsed()) next = sub;
+        if (!next) return false;
+        a = next;
+    }
+}
+}  // namespace
+
+int handle_parse_error(CLI::App& app, const CLI::ParseError& e, const std::string& prog) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    const std::string msg = parse_error_message(app, e);
+    if (json_requested(app)) {
+        // "a script always reads one JSON object", usage errors included.
+        const nlohmann::json j = {
+            {"status", "error"},
+            {"code", std::string(texkit::to_string(texkit::ErrorCode::InvalidArgument))},
+            {"message", msg}};
+        std::printf("%s\n", j.dump(2).c_str());
+        std::fflush(stdout);
+    }
+    std::fprintf(stderr, "%s: error: %s (see --help)\n", prog.c_str(), msg.c_str());
     return kExitUsage;
 }
 

@@ -118,8 +118,9 @@ void log_options(const std::string& prog, const CLI::App& app) {
             for (const auto& r : o->results()) value += (value.empty() ? "" : ",") + r;
             if (o->get_type_size() == 0 && value.empty()) value = "on";
         } else {
+            // Every option in effect, those without a default too (docs/cli.md).
             value = o->get_default_str();
-            if (value.empty()) continue;
+            if (value.empty()) value = o->get_type_size() == 0 ? "off" : "(none)";
         }
         const std::string name = o->nonpositional() ? o->get_name() : o->get_name(true);
         verbose_line(prog, "option " + name + " = " + value + (given ? "" : " (default)"));

@@ -33,9 +33,10 @@ struct Args {
     texkit::ReadLimits limits;  // --max-pixels / --max-memory (common/limits.h)
 };
 
+// One line on stderr, and with --json one JSON object on stdout (report_error).
 int usage_error(const std::string& msg) {
-    std::fprintf(texkit_cli::diag(), "%s: error: %s (see --help)\n", kProg, msg.c_str());
-    return texkit_cli::kExitUsage;
+    return texkit_cli::report_error(kProg,
+                                    {texkit::ErrorCode::InvalidArgument, msg + " (see --help)"});
 }
 
 // "auto" -> 0; a positive integer -> itself; anything else -> -1.
@@ -124,10 +125,11 @@ int run(const Args& a) {
     const char* size_name = job.to == EnvProjection::Cube      ? "--face-size"
                             : job.to == EnvProjection::LatLong ? "--width"
                                                                : "--size";
-    job.size = parse_size(size_opt);
+    job.size_pow2 = size_opt == "auto-pow2";
+    job.size = job.size_pow2 ? 0 : parse_size(size_opt);
     if (job.size < 0)
         return usage_error(std::string(size_name) +
-                           ": expected a positive integer or auto, got '" + size_opt + "'");
+                           ": expected a positive integer, auto or auto-pow2, got '" + size_opt + "'");
     if (job.to == EnvProjection::LatLong && job.size % 2 != 0)
         return usage_error("--width must be even (lat-long maps are 2:1), got " + size_opt);
     if (a.up == "y" || a.up == "Y")
@@ -232,7 +234,8 @@ int main(int argc, char** argv) {
     app.add_option("--dds-header", a.dds_header,
                    "DDS header: auto (legacy for rgba8/rg8/r8, DX10 otherwise), dx10 or "
                    "legacy (docs/containers.md)");
-    app.add_option("--face-size", a.face_size, "Cube face size N, or auto");
+    app.add_option("--face-size", a.face_size, "Cube face size N, auto (from the input's resolution) or auto-pow2 (that, "
+                   "rounded to the nearest power of two)");
     app.add_option("--width", a.width, "Lat-long width (height = width/2), or auto");
     app.add_option("--size", a.size,
                    "Side of a light-probe/mirror-ball/octahedral output, or auto");
@@ -244,7 +247,7 @@ int main(int argc, char** argv) {
     app.add_flag("--report", a.report,
                  "Print texel solid-angle distortion and how many output texels the input "
                  "can fill (without -o: report only)");
-    app.add_flag("--json", a.json, "Print the report as JSON on stdout");
+    texkit_cli::add_json_flag(app, &a.json);
     app.add_flag("--mipmap", a.mipmap,
                  "Cube faces as tiled mip-mapped textures, levels filtered across faces");
     app.add_option(

@@ -83,6 +83,8 @@ texkit::Status to_options(const MipmapArgs& a, texkit::MakeTextureOptions* o) {
     o->update = a.update;
     o->alpha_channel = a.alpha_channel;
     o->limits = a.limits;
+    o->container_format = a.format;
+    o->dds_header = a.dds_header;
     return {};
 }
 
@@ -101,29 +103,10 @@ int run_mipmap(const MipmapArgs& a) {
     };
     if (auto s = to_options(a, &opts); !s) return fail(s);
     texkit::Executor exec(a.threads);
-    // KTX2/DDS: the in-memory chain written as an engine container.
-    texkit::ContainerTextureOptions copts;
-    const bool container = texkit::container_kind_for_path(a.output).has_value();
-    if (!a.format.empty()) {
-        copts.format = texkit::parse_container_format(a.format);
-        if (!copts.format)
-            return fail({texkit::ErrorCode::InvalidArgument,
-                         "unknown --format '" + a.format + "' (" +
-                             texkit::container_format_names() + ")"});
-        if (!container)
-            return fail({texkit::ErrorCode::InvalidArgument,
-                         "--format applies to .ktx2 and .dds outputs only"});
-    }
-    if (auto h = texkit::parse_dds_header(a.dds_header))
-        copts.dds_header = *h;
-    else
-        return fail({texkit::ErrorCode::InvalidArgument,
-                     "unknown --dds-header '" + a.dds_header + "' (auto|dx10|legacy)"});
     texkit_cli::ProgressBar bar("mipmap", !a.quiet && !a.json);
+    // One call: the library picks the tiled or the KTX2/DDS writer by the extension.
     auto result =
-        container
-            ? texkit::make_container_texture(a.input, a.output, opts, copts, exec)
-            : texkit::make_mipmap_texture(a.input, a.output, opts, exec, bar.callback());
+        texkit::make_mipmap_texture(a.input, a.output, opts, exec, bar.callback());
     bar.finish();
     if (!result) return fail(result.status());
     const auto& r = result.value();

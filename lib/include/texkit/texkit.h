@@ -33,5 +33,6 @@
 #include "texkit/io/io.h"
 #include "texkit/jobs/batch.h"
 #include "texkit/jobs/envmap_io.h"
+#include "texkit/jobs/input.h"
 #include "texkit/jobs/texture.h"
 #include "texkit/jobs/texture_files.h"

@@ -18,9 +18,9 @@
 #include <filesystem>
 #include <memory>
 
+#include "core/util.h"
 #include "io/exr_util.h"
 #include "texkit/core/color.h"
-#include "core/util.h"
 
 namespace fs = std::filesystem;
 
@@ -207,7 +207,8 @@ Status write_mip_face(const std::string& path, const EnvImage& cube,
     if (!base.compression.empty()) to.compression = base.compression;
     to.channel_names = base.channel_names;
     to.alpha_channel = base.alpha_channel;
-    to.attributes = env_attributes(EnvLayout::Faces, face);
+    to.attributes = base.attributes;
+    for (auto& a : env_attributes(EnvLayout::Faces, face)) to.attributes.push_back(a);
     const Image& l0 = cube.planes[face];
     auto w = TiledTextureWriter::create(path, l0.width(), l0.height(), l0.channels(), to);
     if (!w) return w.status();
@@ -353,24 +354,17 @@ Result<std::vector<std::string>> write_env(const std::string& path, const EnvIma
             if (!chain) return chain.error();
             levels = std::move(chain.value());
         }
-        // Write all six to temporaries that keep the extension, then rename them all.
-        std::vector<std::string> temps;
-        auto cleanup = [&] {
-            for (const auto& t : temps) std::remove(t.c_str());
-        };
+        // All six go to AtomicFile temporaries (registered for interrupt cleanup, ending
+        // in the extension), and are renamed into place only when all six are written.
+        std::vector<std::unique_ptr<AtomicFile>> staged;
         for (int f = 0; f < 6; ++f) {
-            const fs::path fp(finals[f]);
-            const std::string tmp =
-                (fp.parent_path() / (".texconv-tmp-" + std::to_string(::getpid()) + "-" +
-                                     fp.filename().string()))
-                    .string();
-            temps.push_back(tmp);
+            staged.push_back(std::make_unique<AtomicFile>(finals[f]));
+            const std::string& tmp = staged.back()->temp_path();
             Status s = options.mipmap
                            ? write_mip_face(tmp, env, levels, f, options.write, finals[f])
                            : write_one(tmp, env.planes[f].cview(), options.write, false,
                                        env_attributes(layout, f));
             if (!s) {
-                cleanup();
                 // Name the final file, not the temporary.
                 std::string msg = s.message();
                 const size_t at = msg.find(tmp);
@@ -378,15 +372,8 @@ Result<std::vector<std::string>> write_env(const std::string& path, const EnvIma
                 return Error{s.code(), msg};
             }
         }
-        for (int f = 0; f < 6; ++f) {
-            std::error_code ec;
-            fs::rename(temps[f], finals[f], ec);
-            if (ec) {
-                cleanup();
-                return Error{ErrorCode::OutputError,
-                             finals[f] + ": cannot rename into place: " + ec.message()};
-            }
-        }
+        for (auto& file : staged)
+            if (Status s = file->commit(); !s) return s;
         return finals;
     }
     if (layout == EnvLayout::Subimages) {
@@ -411,136 +398,6 @@ Result<std::vector<std::string>> write_env(const std::string& path, const EnvIma
         !s)
         return s;
     return std::vector<std::string>{path};
-}
-
-namespace {
-// Straight alpha -> premultiplied (and back), colour channels only.
-void premultiply(EnvImage& env, int alpha, int color_channels, bool inverse) {
-    for (Image& p : env.planes) {
-        float* d = p.data();
-        const int C = p.channels();
-        for (size_t i = 0; i < p.size(); i += size_t(C)) {
-            const float a = d[i + alpha];
-            for (int c = 0; c < color_channels; ++c) {
-                if (c == alpha) continue;
-                if (inverse)
-                    d[i + c] = a > 0 ? d[i + c] / a : 0.f;
-                else
-                    d[i + c] *= a;
-            }
-        }
-    }
-}
-}  // namespace
-
-Result<EnvJobResult> run_env_conversion(const EnvConvertJob& job, const Executor& exec) {
-    EnvJobResult res;
-    res.layout =
-        job.layout
-            ? *job.layout
-            : (job.to == EnvProjection::Cube
-                   ? EnvLayout::Faces
-                   : parse_env_layout(to_string(job.to)).value_or(EnvLayout::LatLong));
-    if (projection_of(res.layout) != job.to)
-        return Error{ErrorCode::InvalidArgument,
-                     "--layout " + std::string(to_string(res.layout)) +
-                         " does not hold a " + std::string(to_string(job.to)) + " map"};
-    if (job.mipmap && res.layout != EnvLayout::Faces)
-        return Error{ErrorCode::InvalidArgument,
-                     "--mipmap needs --to cube with --layout faces"};
-    // Check the outputs before the expensive work.
-    const bool container = !job.dry_run && container_kind_for_path(job.output);
-    if (container && job.to != EnvProjection::Cube)
-        return Error{ErrorCode::InvalidArgument,
-                     job.output + ": KTX2/DDS output holds cube maps only (--to cube)"};
-    if (container) {
-        if (Status s = check_output_path(job.output, job.input); !s) return s;
-    } else if (!job.dry_run) {
-        if (res.layout == EnvLayout::Faces) {
-            for (int f = 0; f < 6; ++f)
-                if (Status s = check_output_path(face_file_path(job.output, f), job.input);
-                    !s)
-                    return s;
-        } else if (Status s = check_output_path(job.output, job.input); !s) {
-            return s;
-        }
-    }
-    auto env = read_env(job.input, job.from_layout, &res.input, job.limits);
-    if (!env) return env.error();
-    const ImageInfo& ii = res.input.info;
-
-    // Colour: decode to linear light; alpha straight -> premultiplied.
-    const std::string space = job.colorspace.empty() ? default_colorspace(ii)
-                                                     : canonical_colorspace(job.colorspace);
-    const int C = env->channels();
-    const int alpha = ii.alpha_channel < C ? ii.alpha_channel : -1;
-    const int ncolor = std::min(C, color_channel_count(C, alpha));
-    const bool convert_color = !is_data_colorspace(space) && space != "linear";
-    ColorConverter to_linear, from_linear;
-    if (convert_color) {
-        auto a = ColorConverter::create(space, "linear");
-        if (!a) return a.error();
-        auto b = ColorConverter::create("linear", space);
-        if (!b) return b.error();
-        to_linear = std::move(a.value());
-        from_linear = std::move(b.value());
-        for (Image& p : env->planes) to_linear.apply(p.view(), ncolor, exec);
-    }
-    // NaN / Inf.
-    for (size_t k = 0; k < env->planes.size(); ++k) {
-        const NonFiniteStats nf = find_nonfinite(env->planes[k].cview(), exec);
-        if (nf.count == 0) continue;
-        const std::string& file = res.input.paths[std::min(k, res.input.paths.size() - 1)];
-        if (job.nan == NanPolicy::Refuse)
-            return Error{ErrorCode::NonFiniteData,
-                         file + ": " + std::to_string(nf.count) +
-                             " NaN/Inf value(s), first at (" + std::to_string(nf.first_x) +
-                             ", " + std::to_string(nf.first_y) +
-                             "); use --nan black or --nan neighbors"};
-        repair_nonfinite(env->planes[k].view(), job.nan, exec);
-        res.nonfinite_repaired += nf.count;
-    }
-    const bool straight = alpha >= 0 && !ii.alpha_premultiplied;
-    if (straight) premultiply(env.value(), alpha, C, false);
-
-    res.size = job.size > 0 ? job.size : auto_env_size(env.value(), job.to);
-    if (job.to == EnvProjection::LatLong && res.size % 2) ++res.size;
-    if (job.report || job.dry_run)
-        res.report =
-            env_conversion_report(env.value(), job.to, res.size, job.convert, exec);
-    if (job.dry_run) return res;
-
-    auto out = convert_env(env.value(), job.to, res.size, job.convert, exec);
-    if (!out) return out.error();
-    if (container) {  // linear, premultiplied faces: encoded by the container writer
-        CubeContainerOptions co;
-        co.container = job.container;
-        co.alpha_channel = alpha;
-        co.colorspace = space;
-        co.input_type = job.type == PixelType::Auto ? ii.type : job.type;
-        co.mipmap = job.mipmap;
-        if (Status s = write_cube_container(job.output, out.value(), co, exec); !s)
-            return s;
-        res.layout = EnvLayout::Faces;
-        res.outputs = {job.output};
-        return res;
-    }
-    if (straight) premultiply(out.value(), alpha, C, true);
-    if (convert_color)
-        for (Image& p : out->planes) from_linear.apply(p.view(), ncolor, exec);
-
-    EnvWriteOptions wo;
-    wo.layout = res.layout;
-    wo.mipmap = job.mipmap;
-    wo.write.type = job.type;
-    wo.write.compression = job.compression;
-    wo.write.channel_names = ii.channel_names;
-    wo.write.alpha_channel = alpha;
-    wo.write.alpha_premultiplied = ii.alpha_premultiplied;
-    auto written = write_env(job.output, out.value(), wo, exec);
-    if (!written) return written.error();
-    res.outputs = std::move(written.value());
-    return res;
 }
 
 }  // namespace texkit

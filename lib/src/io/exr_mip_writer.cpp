@@ -12,12 +12,13 @@
 #include <OpenEXR/ImfTiledOutputFile.h>
 
 #include <algorithm>
+#include <mutex>
 #include <thread>
 #include <vector>
 
+#include "core/util.h"
 #include "io/exr_util.h"
 #include "texkit/io/io.h"
-#include "core/util.h"
 
 namespace texkit {
 namespace {
@@ -31,6 +32,7 @@ public:
     int channels = 0;
     bool half_channels = true;
     std::vector<Imath::half> halfbuf;
+    std::vector<int> rows_written;  // per level: commit refuses a level left incomplete
 
     int levels() const override { return out->numLevels(); }
 
@@ -67,13 +69,23 @@ public:
             const int tx1 = (rows.width + tw - 1) / tw - 1;
             const int ty = y0 / th;
             out->writeTiles(0, tx1, ty, ty, level);
+            rows_written[size_t(level)] += rows.height;
         } catch (const std::exception& e) {
             return {ErrorCode::OutputError, path + ": write failed: " + e.what()};
         }
         return {};
     }
 
+    // The file declares every level of its chain (MIPMAP_LEVELS) or one (ONE_LEVEL):
+    // each must be whole before the file is published.
     Status commit() override {
+        for (int l = 0; l < out->numLevels(); ++l)
+            if (rows_written[size_t(l)] != out->levelHeight(l))
+                return {ErrorCode::Internal,
+                        path + ": level " + std::to_string(l) + " has " +
+                            std::to_string(rows_written[size_t(l)]) + " of " +
+                            std::to_string(out->levelHeight(l)) +
+                            " rows; the file would declare a level it does not hold"};
         try {
             out.reset();  // closes the file, writing the tile offset table
         } catch (const std::exception& e) {
@@ -84,6 +96,16 @@ public:
 };
 
 }  // namespace
+
+int detail::exr_threads(int threads) {
+    const int n =
+        threads <= 0 ? int(std::max(1u, std::thread::hardware_concurrency())) : threads;
+    if (n <= 1) return 0;
+    static std::mutex m;  // setGlobalThreadCount is not safe against itself
+    std::lock_guard<std::mutex> lock(m);
+    if (Imf::globalThreadCount() < n) Imf::setGlobalThreadCount(n);
+    return n;
+}
 
 bool supports_streaming_mips(const std::string& path) {
     return detail::ends_with_ci(path, ".exr");
@@ -138,15 +160,14 @@ Result<std::unique_ptr<StreamingMipWriter>> StreamingMipWriter::create(
         for (const auto& n : w->names) header.channels().insert(n, Imf::Channel(pt));
         if (opt.mipmapped)
             header.insert("textureformat", Imf::StringAttribute("Plain Texture"));
-        for (const auto& [k, v] : opt.attributes)
-            if (k != "oiio:ColorSpace") header.insert(k, Imf::StringAttribute(v));
+        // oiio:ColorSpace too: OIIO reads it back from the header ("Raw" for data).
+        for (const auto& [k, v] : opt.attributes) header.insert(k, Imf::StringAttribute(v));
         w->file = std::make_unique<AtomicFile>(path);
-        // OpenEXR compresses the tiles of one writeTiles call on its own thread pool.
-        if (Imf::globalThreadCount() == 0)
-            Imf::setGlobalThreadCount(
-                int(std::max(1u, std::thread::hardware_concurrency())));
-        w->out = std::make_unique<Imf::TiledOutputFile>(w->file->temp_path().c_str(),
-                                                        header, Imf::globalThreadCount());
+        // OpenEXR compresses the tiles of one writeTiles call on its own thread pool,
+        // as many threads as the job's Executor has (opt.threads).
+        w->out = std::make_unique<Imf::TiledOutputFile>(
+            w->file->temp_path().c_str(), header, detail::exr_threads(opt.threads));
+        w->rows_written.assign(size_t(w->out->numLevels()), 0);
     } catch (const std::exception& e) {
         return Error{ErrorCode::OutputError, path + ": cannot create: " + e.what()};
     }

@@ -7,9 +7,9 @@
 #include <optional>
 #include <string>
 
-#include "texkit/io/io.h"
-#include "texkit/core/result.h"
 #include "core/util.h"
+#include "texkit/core/result.h"
+#include "texkit/io/io.h"
 
 namespace texkit::detail {
 
@@ -35,6 +35,13 @@ inline std::optional<Imf::Compression> exr_compression(const std::string& name) 
 // allocate offset tables from the declared size while opening. Other formats, and
 // headers it cannot find, pass (the checks after opening apply). Defined in image_io.cpp.
 Status check_declared_size(const std::string& path, const ReadLimits& limits);
+
+// The one thread rule for OpenEXR's (process-wide) compression pool, as Executor's:
+// threads <= 0 means one per core, 1 means none (compress inline). Grows the global
+// pool to at least that size (never shrinks it: another writer may be using it) and
+// returns the numThreads to give an Imf output file (0 for inline). Defined in
+// exr_mip_writer.cpp.
+int exr_threads(int threads);
 
 inline const char* exr_compression_names() {
     return "none, rle, zips, zip, piz, pxr24, b44, b44a, dwaa, dwab";

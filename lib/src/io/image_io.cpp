@@ -17,11 +17,11 @@
 #include <random>
 #include <vector>
 
+#include "core/util.h"
 #include "io/exr_util.h"
 #include "texkit/core/color.h"
 #include "texkit/io/interrupt.h"
 #include "texkit/io/io.h"
-#include "core/util.h"
 
 namespace OIIO = OIIO_NAMESPACE;
 namespace fs = std::filesystem;
@@ -66,6 +66,45 @@ PixelType from_oiio(OIIO::TypeDesc t, int* bits) {
     }
 }
 
+// TIFF (as OIIO 2.4 writes it) keeps no string attribute of its own and, of the colour
+// spaces, only sRGB (as Exif:ColorSpace 1): the texkit:* tags and oiio:ColorSpace of a
+// TIFF output go into its ImageDescription instead, one "key=value" line each after
+// any description the caller gave (maketx does the same with "oiio:SHA-1=..."), and
+// the reader takes them back from there.
+bool keeps_tags_in_description(const std::string& path) {
+    return detail::ends_with_ci(path, ".tif") || detail::ends_with_ci(path, ".tiff") ||
+           detail::ends_with_ci(path, ".tx");
+}
+
+bool is_described_tag(std::string_view key) {
+    return key == "oiio:ColorSpace" || key.rfind("texkit:", 0) == 0;
+}
+
+void describe_tags(OIIO::ImageSpec& spec, const std::string& path) {
+    if (!keeps_tags_in_description(path)) return;
+    std::string d = spec.get_string_attribute("ImageDescription");
+    for (const auto& p : spec.extra_attribs)
+        if (p.type() == OIIO::TypeDesc::STRING && is_described_tag(p.name().string()))
+            d += (d.empty() ? "" : "\n") + p.name().string() + "=" + p.get_string();
+    if (!d.empty()) spec.attribute("ImageDescription", d);
+}
+
+std::vector<std::pair<std::string, std::string>> parse_described_tags(
+    const std::string& d) {
+    std::vector<std::pair<std::string, std::string>> tags;
+    size_t at = 0;
+    while (at < d.size()) {
+        size_t end = d.find('\n', at);
+        if (end == std::string::npos) end = d.size();
+        const std::string line = d.substr(at, end - at);
+        const size_t eq = line.find('=');
+        if (eq != std::string::npos && is_described_tag(line.substr(0, eq)))
+            tags.emplace_back(line.substr(0, eq), line.substr(eq + 1));
+        at = end + 1;
+    }
+    return tags;
+}
+
 void fill_info(const OIIO::ImageSpec& spec, const std::string& path, const char* format,
                ImageInfo& info) {
     info.path = path;
@@ -87,6 +126,17 @@ void fill_info(const OIIO::ImageSpec& spec, const std::string& path, const char*
     for (const auto& p : spec.extra_attribs)
         if (p.type() == OIIO::TypeDesc::STRING)
             info.attributes.emplace_back(p.name().string(), p.get_string());
+    // Tags a format cannot hold as attributes, kept in its ImageDescription (see
+    // describe_tags): they fill in what the file's own attributes do not say.
+    for (const auto& [k, v] :
+         parse_described_tags(spec.get_string_attribute("ImageDescription"))) {
+        if (k == "oiio:ColorSpace") {
+            if (info.colorspace_tag.empty() || info.colorspace_tag == "sRGB")
+                info.colorspace_tag = v;
+            continue;
+        }
+        if (info.attribute(k).empty()) info.attributes.emplace_back(k, v);
+    }
 }
 
 class OiioReader final : public ImageReader {
@@ -109,7 +159,8 @@ public:
         if (m_spec.tile_width > 0)
             return read_tiled_rows(y0, y1, OIIO::TypeDesc::FLOAT, dst.data, ys);
         if (!in->read_scanlines(subimage, miplevel, m_spec.y + y0, m_spec.y + y1, 0, 0,
-                                m_info.channels, OIIO::TypeDesc::FLOAT, dst.data, xs, ys))
+                                m_info.channels, OIIO::TypeDesc::FLOAT, dst.data, xs, ys) ||
+            in->has_error())
             return read_error(y0, y1);
         return {};
     }
@@ -117,6 +168,9 @@ public:
     // OIIO 2.4's read_scanlines dies with SIGFPE on tiled files, so tiled inputs are
     // read a tile row at a time (read_tiles wants tile-aligned bounds) and the wanted
     // rows copied out.
+    // A read that "succeeds" with an error pending is a damaged file: libjpeg reports
+    // a truncated JPEG only as a warning ("Premature end of JPEG file") and fills the
+    // rest grey, which OIIO records as an error but does not fail the read for.
     Status read_tiled_rows(int y0, int y1, OIIO::TypeDesc type, void* dst,
                            OIIO::stride_t dst_ystride) {
         const int th = m_spec.tile_height;
@@ -127,7 +181,8 @@ public:
             m_tile_rows.resize(size_t(te - ty) * row_bytes);
             if (!in->read_tiles(subimage, miplevel, m_spec.x, m_spec.x + m_spec.width,
                                 m_spec.y + ty, m_spec.y + te, m_spec.z, m_spec.z + 1, 0,
-                                m_info.channels, type, m_tile_rows.data()))
+                                m_info.channels, type, m_tile_rows.data()) ||
+                in->has_error())
                 return read_error(y0, y1);
             for (int y = std::max(y0, ty); y < std::min(y1, te); ++y)
                 std::memcpy(static_cast<char*>(dst) + ptrdiff_t(y - y0) * dst_ystride,
@@ -145,7 +200,8 @@ public:
             return read_tiled_rows(
                 y0, y1, t, dst, OIIO::stride_t(m_spec.width) * m_info.channels * t.size());
         if (!in->read_scanlines(subimage, miplevel, m_spec.y + y0, m_spec.y + y1, 0, 0,
-                                m_info.channels, t, dst))
+                                m_info.channels, t, dst) ||
+            in->has_error())
             return read_error(y0, y1);
         return {};
     }
@@ -565,7 +621,9 @@ Status check_output_path(const std::string& output, const std::string& input) {
     if (detail::ends_with_ci(output, ".ktx2") || detail::ends_with_ci(output, ".dds"))
         return {};
     auto probe = OIIO::ImageOutput::create(output);
-    if (!probe) return output_error(output, "unknown output format (by extension)");
+    if (!probe)
+        return {ErrorCode::InvalidArgument,
+                output + ": unknown output format (by extension)"};  // usage: exit 2
     return {};
 }
 
@@ -574,9 +632,12 @@ AtomicFile::AtomicFile(std::string path) : m_path(std::move(path)) {
     std::random_device rd;
     const fs::path p(m_path);
     fs::path dir = p.parent_path();
+    // ".NAME.EXT.texkit-tmp-PID-N-R.EXT": hidden, recognisable, and still ending in the
+    // extension, so a writer that picks its format from the name (OIIO) can write the
+    // temporary of a file set committed together (the six faces of a cube map).
     const std::string name = "." + p.filename().string() + ".texkit-tmp-" +
                              std::to_string(::getpid()) + "-" + std::to_string(counter++) +
-                             "-" + std::to_string(rd() & 0xffff);
+                             "-" + std::to_string(rd() & 0xffff) + p.extension().string();
     m_temp = (dir.empty() ? fs::path(name) : dir / name).string();
     m_slot = register_temp_file(m_temp.c_str());
 }
@@ -627,6 +688,7 @@ Status write_views(const std::string& path, const std::vector<ConstImageView>& i
         for (const auto& [k, v] : opt.attributes) spec.attribute(k, v);
         for (const auto& [k, v] : opt.float_attributes) spec.attribute(k, v);
         for (const auto& [k, v] : opt.int_attributes) spec.attribute(k, v);
+        describe_tags(spec, path);
         specs.push_back(spec);
     }
     const bool ok = images.size() > 1
@@ -676,7 +738,8 @@ public:
     std::unique_ptr<AtomicFile> file;
     OIIO::ImageSpec spec;
     std::string path;
-    int levels_written = 0;
+    int levels_written = 0;   // after level 0
+    int levels_declared = 1;  // OpenEXR MIPMAP_LEVELS: the whole chain
 
     Status write_level0_rows(int y0, ConstImageView rows) override {
         const int y1 = y0 + rows.height;
@@ -708,6 +771,11 @@ public:
     }
 
     Status commit() override {
+        if (levels_written + 1 < levels_declared)
+            return {ErrorCode::Internal,
+                    path + ": " + std::to_string(levels_written + 1) + " of " +
+                        std::to_string(levels_declared) +
+                        " levels written; the file would declare levels it does not hold"};
         if (!out->close())
             return output_error(path, "write failed: " + first_line(out->geterror()));
         out.reset();
@@ -737,11 +805,16 @@ Result<std::unique_ptr<TiledTextureWriter>> TiledTextureWriter::create(
     w->spec.tile_depth = 1;
     if (opt.mipmapped) {
         w->spec.attribute("textureformat", "Plain Texture");
-        if (is_exr(path)) w->spec.attribute("openexr:roundingmode", 0);  // floor rule
+        if (is_exr(path)) {
+            w->spec.attribute("openexr:roundingmode", 0);  // floor rule
+            // floor(log2(max(w, h))) + 1 levels, down to 1x1
+            for (int m = std::max(width, height); m > 1; m /= 2) ++w->levels_declared;
+        }
     } else if (is_exr(path)) {
         w->spec.attribute("openexr:levelmode", 0);  // ONE_LEVEL
     }
     for (const auto& [k, v] : opt.attributes) w->spec.attribute(k, v);
+    describe_tags(w->spec, path);
     w->file = std::make_unique<AtomicFile>(path);
     if (!w->out->open(w->file->temp_path(), w->spec))
         return output_error(path, "cannot create: " + first_line(w->out->geterror()));

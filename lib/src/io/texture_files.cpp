@@ -23,9 +23,9 @@
 #include <new>
 #include <sstream>
 
+#include "core/util.h"
 #include "io/exr_util.h"
 #include "texkit/core/color.h"
-#include "core/util.h"
 
 namespace texkit {
 namespace {
@@ -142,7 +142,7 @@ Status write_ripmap_exr(const std::string& path, const Ripmap& rip,
             h.insert("texkit:ripmapMaxDelta", Imf::IntAttribute(rip.max_delta()));
         for (const auto& [k, v] : opt.attributes) h.insert(k, Imf::StringAttribute(v));
         Imf::TiledOutputFile out(file.temp_path().c_str(), h,
-                                 std::max(0, opt.threads) > 1 ? opt.threads : 0);
+                                 detail::exr_threads(opt.threads));
         // Output slices must have the file's pixel type: half levels are converted
         // level by level (one level's worth of memory at a time).
         const bool is_half = type == Imf::HALF;
@@ -318,8 +318,7 @@ Status write_sat_exr(const std::string& path, const SummedAreaTable& sat,
                  Imf::StringAttribute(doubles_to_string(sat.offsets())));
         h.insert("texkit:satScales", Imf::StringAttribute(doubles_to_string(sat.scales())));
         for (const auto& [k, v] : opt.attributes) h.insert(k, Imf::StringAttribute(v));
-        Imf::OutputFile out(file.temp_path().c_str(), h,
-                            std::max(0, opt.threads) > 1 ? opt.threads : 0);
+        Imf::OutputFile out(file.temp_path().c_str(), h, detail::exr_threads(opt.threads));
         Imf::FrameBuffer fb;
         const Imath::Box2i dw = h.dataWindow();
         for (int c = 0; c < C; ++c)
@@ -429,243 +428,6 @@ Result<TextureFileKind> probe_texture_file(const std::string& path,
     if (!r) return r.status();
     return r.value()->info().miplevels > 1 ? TextureFileKind::MipMapped
                                            : TextureFileKind::Image;
-}
-
-Result<SamplerTexture> load_sampler_texture(const std::string& path,
-                                            const TextureLoadOptions& options,
-                                            TextureFileKind* kind_out,
-                                            ImageInfo* info_out) {
-    auto kind = probe_texture_file(path, options.limits);
-    if (!kind) return kind.status();
-    if (kind_out) *kind_out = *kind;
-    if (*kind == TextureFileKind::Sat) {
-        auto t = read_sat_exr(path, options.limits);
-        if (!t) return t.status();
-        if (info_out) {
-            info_out->path = path;
-            info_out->width = t->width();
-            info_out->height = t->height();
-            info_out->channels = t->channels();
-        }
-        return SamplerTexture::from_sat(std::move(t.value()));
-    }
-    if (*kind == TextureFileKind::Ripmap) {
-        auto r = read_ripmap_exr(path, options.limits);
-        if (!r) return r.status();
-        if (info_out) {
-            info_out->path = path;
-            info_out->width = r->width();
-            info_out->height = r->height();
-            info_out->channels = r->channels();
-        }
-        return SamplerTexture::from_ripmap(std::move(r.value()));
-    }
-    ImageInfo info;
-    auto l0 = read_image(path, &info, options.limits, 0, 0);
-    if (!l0) return l0.status();
-    if (info_out) *info_out = info;
-    const std::string space =
-        options.colorspace.empty() ? default_colorspace(info) : options.colorspace;
-    auto conv = ColorConverter::create(space, "linear");
-    if (!conv) return conv.status();
-    const int alpha =
-        options.alpha_channel == -2 ? info.alpha_channel : options.alpha_channel;
-    const int cc = color_channel_count(info.channels, alpha);
-    Executor exec(1);
-    std::vector<Image> levels;
-    levels.push_back(std::move(l0.value()));
-    if (*kind == TextureFileKind::MipMapped) {
-        const int n = mip_level_count(info.width, info.height);
-        bool ok = info.miplevels == n;
-        for (int l = 1; ok && l < n; ++l) {
-            auto img = read_image(path, nullptr, options.limits, 0, l);
-            const LevelSize s = mip_level_size(info.width, info.height, l);
-            if (!img || img->width() != s.width || img->height() != s.height) {
-                ok = false;
-                break;
-            }
-            levels.push_back(std::move(img.value()));
-        }
-        if (!ok) levels.resize(1);  // not the floor rule: rebuild from level 0
-    }
-    for (size_t l = 0; l < levels.size(); ++l) {
-        const NonFiniteStats nf = find_nonfinite(levels[l].cview(), exec);
-        if (!nf.count) continue;
-        if (options.nan == NanPolicy::Refuse)
-            return Error{ErrorCode::NonFiniteData,
-                         path + ": " + std::to_string(nf.count) +
-                             " non-finite values (NaN/Inf) in level " + std::to_string(l) +
-                             ", the first at x=" + std::to_string(nf.first_x) +
-                             " y=" + std::to_string(nf.first_y) + " channel " +
-                             std::to_string(nf.first_channel) +
-                             "; use --nan black or --nan neighbors to repair them"};
-        repair_nonfinite(levels[l].view(), options.nan, exec);
-    }
-    if (!conv->is_identity())
-        for (Image& l : levels) conv->apply(l.view(), cc, exec);
-    if (levels.size() > 1) return SamplerTexture::from_mip_chain(std::move(levels));
-    return SamplerTexture::from_image(std::move(levels[0]));
-}
-
-}  // namespace texkit
-
-// ------------------------------------------------------------------ file to file
-
-namespace texkit {
-namespace {
-
-struct Prepared {
-    Image image;
-    ImageInfo info;
-    std::string space;
-    int alpha = -1;
-    size_t repaired = 0;
-};
-
-// Reads, linearises, checks NaN/Inf and premultiplies (see texture_files.h).
-Result<Prepared> prepare_input(const std::string& input, const std::string& colorspace,
-                               int alpha_channel, NanPolicy nan, bool normal_map,
-                               const ReadLimits& limits, const Executor& exec) {
-    Prepared p;
-    auto img = read_image(input, &p.info, limits);
-    if (!img) return img.status();
-    p.image = std::move(img.value());
-    const int C = p.image.channels();
-    p.alpha = alpha_channel == -2 ? p.info.alpha_channel : alpha_channel;
-    if (p.alpha >= C)
-        return Error{ErrorCode::InvalidArgument,
-                     input + ": alpha channel " + std::to_string(p.alpha) +
-                         " does not exist (" + std::to_string(C) + " channels)"};
-    p.space = normal_map           ? "data"
-              : colorspace.empty() ? default_colorspace(p.info)
-                                   : canonical_colorspace(colorspace);
-    const NonFiniteStats nf = find_nonfinite(p.image.cview(), exec);
-    if (nf.count) {
-        if (nan == NanPolicy::Refuse)
-            return Error{ErrorCode::NonFiniteData,
-                         input + ": " + std::to_string(nf.count) +
-                             " NaN/Inf values, the first at texel (" +
-                             std::to_string(nf.first_x) + ", " +
-                             std::to_string(nf.first_y) + ") channel " +
-                             std::to_string(nf.first_channel) +
-                             " (use --nan black|neighbors to repair)"};
-        repair_nonfinite(p.image.view(), nan, exec);
-        p.repaired = nf.count;
-    }
-    if (!is_data_colorspace(p.space)) {
-        auto conv = ColorConverter::create(p.space, "linear");
-        if (!conv) return conv.status();
-        if (!conv->is_identity())
-            conv->apply(p.image.view(), color_channel_count(C, p.alpha), exec);
-    }
-    if (normal_map && C >= 3) {  // decode 0.5 n + 0.5
-        ImageView v = p.image.view();
-        for (int y = 0; y < v.height; ++y)
-            for (int x = 0; x < v.width; ++x)
-                for (int c = 0; c < 3; ++c) v.at(x, y, c) = v.at(x, y, c) * 2 - 1;
-    }
-    if (p.alpha >= 0 && !p.info.alpha_premultiplied) {
-        ImageView v = p.image.view();
-        for (int y = 0; y < v.height; ++y)
-            for (int x = 0; x < v.width; ++x) {
-                float* px = v.pixel(x, y);
-                for (int c = 0; c < C; ++c)
-                    if (c != p.alpha) px[c] *= px[p.alpha];
-            }
-    }
-    return p;
-}
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-}  // namespace
-
-Result<MakeRipmapReport> make_ripmap_file(const std::string& input,
-                                          const std::string& output,
-                                          const MakeRipmapOptions& options,
-                                          const Executor& exec) {
-    const auto t0 = std::chrono::steady_clock::now();
-    if (Status s = check_output_path(output, input); !s) return s;
-    if (options.write.type != PixelType::Half && options.write.type != PixelType::Float &&
-        options.write.type != PixelType::Auto)
-        return Error{ErrorCode::InvalidArgument,
-                     "rip-maps are OpenEXR files: --type must be half or float"};
-    const bool normal = options.rip.mip.normal_map;
-    auto p = prepare_input(input, options.colorspace, options.alpha_channel, options.nan,
-                           normal, options.limits, exec);
-    if (!p) return p.status();
-    RipmapOptions ro = options.rip;
-    ro.mip.alpha_channel = p->alpha;
-    ro.mip.premultiply = false;  // already premultiplied: keep it so in the file
-    auto rip = Ripmap::build(p->image.cview(), ro, exec);
-    if (!rip) return rip.status();
-    p->image = Image();
-    if (normal && rip->channels() >= 3) {
-        // Re-encode 0.5 n + 0.5 in every kept level (levels are unit vectors now).
-        for (int j = 0; j < rip->levels_y(); ++j)
-            for (int i = 0; i < rip->levels_x(); ++i) {
-                if (!rip->has_level(i, j)) continue;
-                const ImageView l = rip->mutable_level(i, j);
-                float* d = l.data;
-                for (size_t k = 0; k < l.pixel_count(); ++k)
-                    for (int c = 0; c < 3; ++c)
-                        d[k * size_t(l.channels) + size_t(c)] =
-                            d[k * size_t(l.channels) + size_t(c)] * 0.5f + 0.5f;
-            }
-    }
-    RipmapWriteOptions wo = options.write;
-    if (wo.type == PixelType::Auto) wo.type = PixelType::Half;
-    wo.attributes.emplace_back("wrapmodes", std::string(to_oiio_name(ro.mip.wrap_s)) + "," +
-                                                std::string(to_oiio_name(ro.mip.wrap_t)));
-    wo.attributes.emplace_back("texkit:filter", std::string(to_string(ro.mip.filter)));
-    wo.attributes.emplace_back("oiio:ColorSpace",
-                               normal || is_data_colorspace(p->space) ? "data" : "Linear");
-    if (wo.threads == 0) wo.threads = exec.threads();
-    if (Status s = write_ripmap_exr(output, rip.value(), wo); !s) return s;
-    MakeRipmapReport r;
-    r.width = rip->width();
-    r.height = rip->height();
-    r.channels = rip->channels();
-    r.levels_x = rip->levels_x();
-    r.levels_y = rip->levels_y();
-    for (int j = 0; j < r.levels_y; ++j)
-        for (int i = 0; i < r.levels_x; ++i) r.levels_kept += rip->has_level(i, j);
-    r.texels = rip->texel_count();
-    r.input_colorspace = p->space;
-    r.alpha_channel = p->alpha;
-    r.nonfinite_repaired = p->repaired;
-    r.seconds = seconds_since(t0);
-    return r;
-}
-
-Result<MakeSatReport> make_sat_file(const std::string& input, const std::string& output,
-                                    const MakeSatOptions& options, const Executor& exec) {
-    const auto t0 = std::chrono::steady_clock::now();
-    if (Status s = check_output_path(output, input); !s) return s;
-    auto p = prepare_input(input, options.colorspace, options.alpha_channel, options.nan,
-                           false, options.limits, exec);
-    if (!p) return p.status();
-    auto sat = SummedAreaTable::build(p->image.cview(), exec);
-    if (!sat) return Error{sat.error().code, input + ": " + sat.error().message};
-    p->image = Image();
-    SatWriteOptions wo = options.write;
-    wo.attributes.emplace_back("oiio:ColorSpace",
-                               is_data_colorspace(p->space) ? "data" : "Linear");
-    if (wo.threads == 0) wo.threads = exec.threads();
-    if (Status s = write_sat_exr(output, sat.value(), wo); !s) return s;
-    MakeSatReport r;
-    r.width = sat->width();
-    r.height = sat->height();
-    r.channels = sat->channels();
-    r.input_colorspace = p->space;
-    r.alpha_channel = p->alpha;
-    r.nonfinite_repaired = p->repaired;
-    r.offsets = sat->offsets();
-    r.scales = sat->scales();
-    r.seconds = seconds_since(t0);
-    return r;
 }
 
 }  // namespace texkit

@@ -4,6 +4,7 @@
 
 #include "texkit/core/color.h"
 #include "texkit/io/containers.h"
+#include "texkit/jobs/input.h"
 #include "texkit/mip/mipmap.h"
 
 namespace texkit {
@@ -56,19 +57,15 @@ Result<MakeTextureReport> make_container_texture(const std::string& input,
     Image level0 = std::move(read.value());
     const int C = level0.channels();
 
-    if (o.alpha_channel >= C)
-        return Error{ErrorCode::InvalidArgument,
-                     "alpha channel " + std::to_string(o.alpha_channel) + " but " + input +
-                         " has " + std::to_string(C) + " channels"};
-    const int alpha = o.alpha_channel == -2 ? info.alpha_channel : o.alpha_channel;
-    const bool in_premult = alpha >= 0 && info.alpha_premultiplied;
-    if (o.mip.normal_map && C < 3)
-        return Error{ErrorCode::UnsupportedInput,
-                     input + ": --normal-map needs 3 or more channels, the file has " +
-                         std::to_string(C)};
-    const std::string in_cs = o.mip.normal_map       ? "data"
-                              : o.colorspace.empty() ? default_colorspace(info)
-                                                     : canonical_colorspace(o.colorspace);
+    InputOptions io;
+    io.colorspace = o.colorspace;
+    io.alpha_channel = o.alpha_channel;
+    io.normal_map = o.mip.normal_map;
+    auto decided = decide_input(info, io);
+    if (!decided) return decided.error();
+    const int alpha = decided->alpha_channel;
+    const bool in_premult = decided->premultiplied;
+    const std::string in_cs = decided->colorspace;
     const PixelType type = o.type == PixelType::Auto ? info.type : o.type;
     const ContainerFormat format = container.format
                                        ? *container.format
@@ -88,21 +85,11 @@ Result<MakeTextureReport> make_container_texture(const std::string& input,
         report.warnings.push_back(input + " has " + std::to_string(info.subimages) +
                                   " subimages; only the first is used");
 
-    // NaN / Inf policy.
-    const NonFiniteStats nf = find_nonfinite(level0.cview(), exec);
-    if (nf.count && o.nan == NanPolicy::Refuse)
-        return Error{ErrorCode::NonFiniteData,
-                     input + ": " + std::to_string(nf.count) +
-                         " non-finite values (NaN/Inf), the first at x=" +
-                         std::to_string(nf.first_x) + " y=" + std::to_string(nf.first_y) +
-                         " channel " + std::to_string(nf.first_channel) +
-                         "; use --nan black or --nan neighbors to repair them"};
-    if (nf.count) {
-        repair_nonfinite(level0.view(), o.nan, exec);
-        report.nonfinite_repaired = nf.count;
-        report.warnings.push_back("repaired " + std::to_string(nf.count) +
-                                  " non-finite values");
-    }
+    auto nan = apply_nan_policy(level0.view(), o.nan, input, exec);
+    if (!nan) return nan.error();
+    report.nonfinite_repaired = nan.value();
+    if (nan.value())
+        report.warnings.push_back(nonfinite_repaired_warning(nan.value(), o.nan));
 
     // Decode to what the filters work on: linear light, or unit normals (2v - 1).
     const int color = o.mip.normal_map ? 3 : color_channel_count(C, alpha);

@@ -1,6 +1,4 @@
 // make_mipmap_texture: the streaming file pipeline described in texkit/jobs/texture.h.
-#include <xxhash.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -10,10 +8,12 @@
 #include <functional>
 #include <future>
 
+#include "core/util.h"
 #include "mip/mip_stream.h"
 #include "texkit/core/color.h"
+#include "texkit/io/containers.h"
+#include "texkit/jobs/input.h"
 #include "texkit/jobs/texture.h"
-#include "core/util.h"
 #include "texkit/version.h"
 
 namespace texkit {
@@ -21,23 +21,29 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string hex64(uint64_t v) {
-    char buf[17];
-    std::snprintf(buf, sizeof buf, "%016llx", (unsigned long long)v);
-    return buf;
-}
-
 bool is_exr_path(const std::string& p) {
     return detail::ends_with_ci(p, ".exr");
 }
 
-// OIIO's names for the spaces texkit writes into oiio:ColorSpace.
-std::string oiio_colorspace_name(const std::string& cs) {
-    if (cs == "srgb") return "sRGB";
-    if (cs == "linear") return "Linear";
-    if (cs == "data") return "Raw";
-    if (cs.rfind("gamma", 0) == 0) return "Gamma" + cs.substr(5);
-    return cs;
+bool is_tiff_path(const std::string& p) {
+    return detail::ends_with_ci(p, ".tif") || detail::ends_with_ci(p, ".tiff") ||
+           detail::ends_with_ci(p, ".tx");
+}
+
+bool is_integer_type(PixelType t) {
+    return t == PixelType::UInt8 || t == PixelType::UInt16;
+}
+
+// Values an integer output clips (outside [0, 1]), counted per value. HDR input into
+// an 8/16-bit output loses them silently otherwise (docs/mipmap.md: a warning).
+size_t count_clipped(ConstImageView v) {
+    size_t n = 0;
+    for (int y = 0; y < v.height; ++y) {
+        const float* r = v.row(y);
+        for (size_t i = 0; i < size_t(v.width) * size_t(v.channels); ++i)
+            n += !(r[i] >= 0.f && r[i] <= 1.f);
+    }
+    return n;
 }
 
 // The canonical text of every option that changes the output bytes.
@@ -61,26 +67,10 @@ std::string options_key(const MakeTextureOptions& o, const std::string& in_cs,
     return k;
 }
 
-Result<std::string> hash_file_and_key(const std::string& path, const std::string& key) {
-    std::ifstream f(path, std::ios::binary);
-    if (!f) return Error{ErrorCode::InputUnreadable, path + ": cannot open for hashing"};
-    XXH3_state_t* st = XXH3_createState();
-    XXH3_64bits_reset(st);
-    std::vector<char> buf(1 << 20);
-    while (f) {
-        f.read(buf.data(), std::streamsize(buf.size()));
-        const auto got = f.gcount();
-        if (got > 0) XXH3_64bits_update(st, buf.data(), size_t(got));
-    }
-    XXH3_64bits_update(st, key.data(), key.size());
-    const uint64_t h = XXH3_64bits_digest(st);
-    XXH3_freeState(st);
-    return hex64(h);
-}
-
 // Everything decided from the input's header and the options.
 struct Plan {
     ImageInfo info;
+    std::vector<std::string> warnings;
     std::string in_cs, out_cs;
     int alpha = -1;
     bool in_premult = false, out_premult = false;
@@ -94,27 +84,31 @@ Result<Plan> make_plan(const ImageInfo& info, const std::string& output,
                        const MakeTextureOptions& o) {
     Plan p;
     p.info = info;
-    if (o.alpha_channel >= info.channels)
-        return Error{ErrorCode::InvalidArgument,
-                     "alpha channel " + std::to_string(o.alpha_channel) + " but " +
-                         info.path + " has " + std::to_string(info.channels) + " channels"};
-    p.alpha = o.alpha_channel == -2 ? info.alpha_channel : o.alpha_channel;
-    p.in_premult = p.alpha >= 0 && info.alpha_premultiplied;
+    InputOptions io;
+    io.colorspace = o.colorspace;
+    io.alpha_channel = o.alpha_channel;
+    io.normal_map = o.mip.normal_map;
+    auto decided = decide_input(info, io);
+    if (!decided) return decided.error();
+    p.alpha = decided->alpha_channel;
+    p.in_premult = decided->premultiplied;
+    p.in_cs = decided->colorspace;
     if (o.mip.normal_map) {
-        if (info.channels < 3)
-            return Error{ErrorCode::UnsupportedInput,
-                         info.path +
-                             ": --normal-map needs 3 or more channels, the file has " +
-                             std::to_string(info.channels)};
-        p.in_cs = p.out_cs = "data";
+        p.out_cs = "data";
     } else {
-        p.in_cs = o.colorspace.empty() ? default_colorspace(info)
-                                       : canonical_colorspace(o.colorspace);
-        // OpenEXR holds linear light by convention (OIIO tags every EXR it reads as
-        // linear), so EXR output defaults to linear; other formats keep the input's space.
-        const std::string natural = is_exr_path(output) ? "linear" : p.in_cs;
-        p.out_cs = o.output_colorspace.empty() ? natural
-                                               : canonical_colorspace(o.output_colorspace);
+        // OpenEXR holds linear light by definition (OIIO tags every EXR it reads as
+        // linear and cannot store another space there), so EXR output is linear; other
+        // formats keep the input's space unless asked.
+        const std::string asked =
+            o.output_colorspace.empty() ? "" : canonical_colorspace(o.output_colorspace);
+        if (is_linear_format(output) && !asked.empty() && asked != "linear" &&
+            !is_data_colorspace(asked))
+            return Error{ErrorCode::InvalidArgument,
+                         output + ": OpenEXR holds linear values only, not " + asked +
+                             "; write a .tif (or .png with --levels-as-files) for " +
+                             asked + " output"};
+        const std::string natural = is_linear_format(output) ? "linear" : p.in_cs;
+        p.out_cs = asked.empty() ? natural : asked;
     }
     p.type = o.type == PixelType::Auto ? info.type : o.type;
     if (is_exr_path(output) && (p.type == PixelType::UInt8 || p.type == PixelType::UInt16))
@@ -123,6 +117,12 @@ Result<Plan> make_plan(const ImageInfo& info, const std::string& output,
         return Error{ErrorCode::InvalidArgument,
                      output + ": OpenEXR stores half, float or uint32, not " +
                          std::string(to_string(p.type))};
+    // OIIO's TIFF writer stores half as 32-bit float: report (and hash) what is stored.
+    if (p.type == PixelType::Half && is_tiff_path(output)) {
+        if (o.type == PixelType::Half)
+            p.warnings.push_back(output + ": TIFF cannot hold half; writing float");
+        p.type = PixelType::Float;
+    }
     // OpenEXR colour is premultiplied by definition; other formats keep the input's form.
     p.out_premult = p.alpha >= 0 && (is_exr_path(output) || p.in_premult);
     p.mipfile = !o.levels_as_files;
@@ -132,6 +132,20 @@ Result<Plan> make_plan(const ImageInfo& info, const std::string& output,
                          ": this format cannot hold a mip chain; use .exr or .tif, or "
                          "--levels-as-files for one file per level"};
     p.levels = mip_level_count(info.width, info.height);
+    if (o.mip.max_levels < 0)
+        return Error{ErrorCode::InvalidArgument,
+                     "--max-levels must be 0 (the whole chain) or more, not " +
+                         std::to_string(o.mip.max_levels)};
+    if (o.mip.max_levels > 0 && o.mip.max_levels < p.levels && p.mipfile &&
+        is_exr_path(output))
+        // OpenEXR's MIPMAP_LEVELS mode declares every level down to 1x1; a shorter
+        // chain would be a file whose last levels are missing.
+        return Error{ErrorCode::InvalidArgument,
+                     output + ": a mip-mapped OpenEXR holds the whole chain (" +
+                         std::to_string(p.levels) + " levels for " +
+                         std::to_string(info.width) + "x" + std::to_string(info.height) +
+                         "), not " + std::to_string(o.mip.max_levels) +
+                         "; use .tif or --levels-as-files for a shorter chain"};
     if (o.mip.max_levels > 0) p.levels = std::min(p.levels, o.mip.max_levels);
     if (o.tile_width < 1 || o.tile_height < 1 || o.tile_width > 8192 ||
         o.tile_height > 8192)
@@ -230,14 +244,61 @@ Result<std::string> texture_hash(const std::string& input, const std::string& ou
     if (!reader) return reader.error();
     auto plan = make_plan(reader.value()->info(), output, o);
     if (!plan) return plan.error();
-    return hash_file_and_key(input, plan->key);
+    return hash_file(input, plan->key);
 }
+
+namespace {
+// KTX2/DDS: the options by name, then the in-memory container job.
+Result<MakeTextureReport> make_container_job(const std::string& input,
+                                             const std::string& output,
+                                             const MakeTextureOptions& o,
+                                             const Executor& exec) {
+    ContainerTextureOptions copts;
+    if (!o.container_format.empty()) {
+        copts.format = parse_container_format(o.container_format);
+        if (!copts.format)
+            return Error{ErrorCode::InvalidArgument, "unknown --format '" +
+                                                         o.container_format + "' (" +
+                                                         container_format_names() + ")"};
+    }
+    const auto header = parse_dds_header(o.dds_header);
+    if (!header)
+        return Error{ErrorCode::InvalidArgument,
+                     "unknown --dds-header '" + o.dds_header + "' (auto|dx10|legacy)"};
+    copts.dds_header = *header;
+    if (o.update)
+        return Error{ErrorCode::InvalidArgument,
+                     output +
+                         ": --update needs an output that records texkit:hash "
+                         "(.exr, .tif, level files); KTX2/DDS files cannot"};
+    return make_container_texture(input, output, o, copts, exec);
+}
+
+Result<MakeTextureReport> make_tiled_texture(const std::string& input,
+                                             const std::string& output,
+                                             const MakeTextureOptions& o,
+                                             const Executor& exec,
+                                             const ProgressCallback& progress);
+}  // namespace
 
 Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
                                               const std::string& output,
                                               const MakeTextureOptions& o,
                                               const Executor& exec,
                                               const ProgressCallback& progress) {
+    if (container_kind_for_path(output)) return make_container_job(input, output, o, exec);
+    if (!o.container_format.empty())
+        return Error{ErrorCode::InvalidArgument,
+                     "--format applies to .ktx2 and .dds outputs only"};
+    return make_tiled_texture(input, output, o, exec, progress);
+}
+
+namespace {
+Result<MakeTextureReport> make_tiled_texture(const std::string& input,
+                                             const std::string& output,
+                                             const MakeTextureOptions& o,
+                                             const Executor& exec,
+                                             const ProgressCallback& progress) {
     const auto t_start = std::chrono::steady_clock::now();
     if (Status s = check_output_path(
             o.levels_as_files ? level_file_name(output, 0) : output, input);
@@ -256,6 +317,7 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
     report.input_colorspace = p.in_cs;
     report.output_colorspace = p.out_cs;
     report.type = p.type;
+    report.warnings = p.warnings;
     report.alpha_channel = p.alpha;
     report.output_premultiplied = p.out_premult;
     for (int l = 0; l < p.levels; ++l) report.levels.push_back(mip_level_size(W, H, l));
@@ -263,7 +325,7 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
         report.warnings.push_back(input + " has " + std::to_string(info.subimages) +
                                   " subimages; only the first is used");
 
-    auto hash = hash_file_and_key(input, p.key);
+    auto hash = hash_file(input, p.key);
     if (!hash) return hash.error();
     report.hash = hash.value();
 
@@ -293,16 +355,14 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
         (p.in_cs == p.out_cs || o.mip.normal_map) && (p.in_premult == p.out_premult);
 
     // Metadata every output file carries.
-    std::vector<std::pair<std::string, std::string>> attrs = {
-        {"wrapmodes", std::string(to_oiio_name(o.mip.wrap_s)) + "," +
-                          std::string(to_oiio_name(o.mip.wrap_t))},
-        {"oiio:ColorSpace", oiio_colorspace_name(p.out_cs)},
-        {"Software", std::string("texkit ") + TEXKIT_VERSION_STRING},
-        {"texkit:filter", std::string(to_string(o.mip.filter))},
-        {"texkit:hash", report.hash},
-        {"texkit:colorspace", p.out_cs},
-    };
-    if (o.mip.normal_map) attrs.emplace_back("texkit:normalmap", "1");
+    OutputTags tags;
+    tags.colorspace = p.out_cs;
+    tags.filter = std::string(to_string(o.mip.filter));
+    tags.hash = report.hash;
+    tags.wrapmodes = std::string(to_oiio_name(o.mip.wrap_s)) + "," +
+                     std::string(to_oiio_name(o.mip.wrap_t));
+    tags.normal_map = o.mip.normal_map;
+    const auto attrs = output_attributes(tags);
 
     const bool coverage_on = o.mip.alpha_coverage_cutoff > 0.f && p.alpha >= 0;
     size_t coverage_above = 0;
@@ -328,6 +388,7 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
         wo.alpha_channel = p.alpha;
         wo.alpha_premultiplied = p.out_premult;
         wo.attributes = attrs;
+        wo.threads = exec.threads();
         if (stream_all) {
             auto w = StreamingMipWriter::create(output, W, H, C, wo);
             if (!w) return w.error();
@@ -406,6 +467,11 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
     };
     Image lin(W, std::min(strip, H), C);
     NonFiniteStats nonfinite;
+    // Level 0 of float input into an 8/16-bit output: values outside [0, 1] are clipped
+    // by the writer; counted so the report can say how many (coarser levels only
+    // average them, and filter ringing there is not the input's range).
+    const bool count_clip = is_integer_type(p.type) && info.is_float;
+    size_t clipped = 0;
     std::future<Status> pending = read_strip(0, 0);
     for (int y0 = 0, slot = 0; y0 < H; y0 += strip, slot ^= 1) {
         const int y1 = std::min(H, y0 + strip);
@@ -450,6 +516,7 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
             encode_level(enc.view(), from_linear.value(), o.mip.normal_map, p.alpha, exec);
             out0 = enc.cview();
         }
+        if (count_clip) clipped += count_clipped(out0);
         if (stream_writer) {
             if (Status s = stream_writer->write_rows(0, y0, out0); !s) return s;
             if (!stream_status.ok()) return stream_status;
@@ -464,18 +531,16 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
             return Error{ErrorCode::Cancelled, "cancelled"};
     }
     if (nonfinite.count && o.nan == NanPolicy::Refuse)
-        return Error{ErrorCode::NonFiniteData,
-                     input + ": " + std::to_string(nonfinite.count) +
-                         " non-finite values (NaN/Inf), the first at x=" +
-                         std::to_string(nonfinite.first_x) +
-                         " y=" + std::to_string(nonfinite.first_y) + " channel " +
-                         std::to_string(nonfinite.first_channel) +
-                         "; use --nan black or --nan neighbors to repair them"};
+        return nonfinite_error(input, nonfinite);
+    if (clipped)
+        report.warnings.push_back(std::to_string(clipped) +
+                                  " values of level 0 are outside [0, 1] and were clipped "
+                                  "to fit " +
+                                  std::string(to_string(p.type)) +
+                                  " (write .exr or --type half|float to keep them)");
     report.nonfinite_repaired = nonfinite.count;
     if (nonfinite.count)
-        report.warnings.push_back("repaired " + std::to_string(nonfinite.count) +
-                                  " non-finite values (" + std::string(to_string(o.nan)) +
-                                  ")");
+        report.warnings.push_back(nonfinite_repaired_warning(nonfinite.count, o.nan));
 
     if (!p.mipfile) {
         WriteOptions wo;
@@ -542,5 +607,7 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
     return report;
 }
+
+}  // namespace
 
 }  // namespace texkit

@@ -1,13 +1,15 @@
 // File pipelines of `texgen normal` and `texgen ao` (texkit/normal/normalmap.h,
-// texkit/normal/ambient_occlusion.h): read as data, validate, bake, encode, write atomically.
+// texkit/normal/ambient_occlusion.h): read as data, validate, bake, encode, write
+// atomically.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 
+#include "core/util.h"
+#include "texkit/jobs/input.h"
 #include "texkit/normal/ambient_occlusion.h"
 #include "texkit/normal/normalmap.h"
-#include "core/util.h"
 
 namespace texkit {
 namespace {
@@ -32,25 +34,31 @@ std::string format_double(double v) {
     return buf;
 }
 
-// Reads `input` (as stored, no colour conversion), applies the NaN policy.
+// Reads `input` as data (no colour conversion, alpha left as stored) through the one
+// input path (texkit/jobs/input.h), applying the NaN policy.
 Result<Image> read_checked(const std::string& input, const ReadLimits& limits,
                            NanPolicy nan, const Executor& exec, ImageInfo* info,
                            size_t* repaired) {
-    auto img = read_image(input, info, limits);
-    if (!img) return img.error();
-    const NonFiniteStats s = find_nonfinite(img->cview(), exec);
-    if (s.count) {
-        if (nan == NanPolicy::Refuse)
-            return Error{ErrorCode::NonFiniteData,
-                         input + ": " + std::to_string(s.count) +
-                             " non-finite values (NaN/Inf), the first at x=" +
-                             std::to_string(s.first_x) + " y=" + std::to_string(s.first_y) +
-                             " channel " + std::to_string(s.first_channel) +
-                             "; use --nan black or --nan neighbors to repair them"};
-        repair_nonfinite(img->view(), nan, exec);
-    }
-    *repaired = s.count;
-    return img;
+    InputOptions io;
+    io.colorspace = "data";
+    io.nan = nan;
+    io.limits = limits;
+    io.premultiply = false;
+    auto p = prepare_input(input, io, exec);
+    if (!p) return p.status();
+    *info = p->info;
+    *repaired = p->nonfinite_repaired;
+    return std::move(p->image);
+}
+
+// The tags of a data output (texkit/jobs/input.h) before the job's own.
+std::vector<std::pair<std::string, std::string>> data_tags(
+    std::vector<std::pair<std::string, std::string>> own) {
+    OutputTags t;
+    t.colorspace = "data";
+    auto a = output_attributes(t);
+    a.insert(a.end(), own.begin(), own.end());
+    return a;
 }
 
 std::string channel_used(HeightChannel requested, const ImageInfo& info) {
@@ -115,9 +123,8 @@ Result<NormalMapFileReport> make_normal_map_file(const std::string& input,
     auto in = read_checked(input, o.limits, o.nan, exec, &info, &report.nonfinite_repaired);
     if (!in) return in.error();
     if (report.nonfinite_repaired)
-        report.warnings.push_back("repaired " + std::to_string(report.nonfinite_repaired) +
-                                  " non-finite values (" + std::string(to_string(o.nan)) +
-                                  ")");
+        report.warnings.push_back(
+            nonfinite_repaired_warning(report.nonfinite_repaired, o.nan));
     report.width = in->width();
     report.height = in->height();
 
@@ -204,10 +211,9 @@ Result<NormalMapFileReport> make_normal_map_file(const std::string& input,
 
     std::string layout = o.two_channel ? "xy" : "xyz";
     if (variance) layout += "," + std::string(to_string(o.mip.variance));
-    std::vector<std::pair<std::string, std::string>> attrs = {
+    auto attrs = data_tags({
         {"texkit:normal_convention", std::string(to_string(o.normal.convention))},
         {"texkit:normal_encoding", "0.5n+0.5"},
-        {"oiio:ColorSpace", "Raw"},  // data: never colour-converted by readers
         {"texkit:normal_channels", layout},
         {"texkit:wrap", std::string(to_string(o.normal.wrap))},
         {"ImageDescription",
@@ -224,7 +230,7 @@ Result<NormalMapFileReport> make_normal_map_file(const std::string& input,
                   : ", re-encoded from a " + std::string(to_string(o.input_convention)) +
                         " normal map") +
              ", wrap " + std::string(to_string(o.normal.wrap))},
-    };
+    });
     if (o.source == NormalSource::Height) {
         attrs.push_back({"texkit:normal_kernel", std::string(to_string(o.normal.kernel))});
         attrs.push_back({"texkit:height_scale", format_double(o.normal.height_scale)});
@@ -300,9 +306,8 @@ Result<AmbientOcclusionFileReport> make_ambient_occlusion_file(
     auto in = read_checked(input, o.limits, o.nan, exec, &info, &report.nonfinite_repaired);
     if (!in) return in.error();
     if (report.nonfinite_repaired)
-        report.warnings.push_back("repaired " + std::to_string(report.nonfinite_repaired) +
-                                  " non-finite values (" + std::string(to_string(o.nan)) +
-                                  ")");
+        report.warnings.push_back(
+            nonfinite_repaired_warning(report.nonfinite_repaired, o.nan));
     report.width = in->width();
     report.height = in->height();
     auto h = extract_height(in->cview(), o.channel, info.alpha_channel, input, exec);
@@ -324,9 +329,8 @@ Result<AmbientOcclusionFileReport> make_ambient_occlusion_file(
     wo.type = report.type;
     wo.compression = o.compression;
     wo.channel_names = {"Y"};
-    wo.attributes = {
+    wo.attributes = data_tags({
         {"texkit:ao_directions", std::to_string(o.ao.directions)},
-        {"oiio:ColorSpace", "Raw"},  // data: linear occlusion factor
         {"texkit:ao_radius", format_double(o.ao.radius)},
         {"texkit:ao_steps", std::to_string(steps)},
         {"texkit:height_scale", format_double(o.ao.height_scale)},
@@ -337,7 +341,7 @@ Result<AmbientOcclusionFileReport> make_ambient_occlusion_file(
              format_double(o.ao.radius) + " texels, " + std::to_string(steps) +
              " steps, height scale " + format_double(o.ao.height_scale) + ", wrap " +
              std::string(to_string(o.ao.wrap))},
-    };
+    });
     if (Status s = write_image(output, ao->cview(), wo); !s) return s;
     report.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     return report;

@@ -151,6 +151,9 @@ struct TextureWriteOptions {
     int alpha_channel = -1;
     bool alpha_premultiplied = true;  // OpenEXR stores premultiplied colour
     std::vector<std::pair<std::string, std::string>> attributes;
+    // OpenEXR compression threads (StreamingMipWriter), the Executor rule: <= 0 one per
+    // core, 1 none. Jobs pass their Executor's count (--threads).
+    int threads = 1;
 };
 class TiledTextureWriter {
 public:

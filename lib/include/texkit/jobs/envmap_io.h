@@ -69,6 +69,8 @@ struct EnvConvertJob {
     EnvProjection to = EnvProjection::Cube;
     std::optional<EnvLayout> layout;  // default: faces for cube, else the projection
     int size = 0;                     // 0: auto_env_size (cube: face size, latlong: width)
+    bool size_pow2 = false;           // with size 0: auto_env_size rounded to the nearest
+                                      // power of two (texconv --face-size auto-pow2)
     EnvConvertOptions convert;
     std::string colorspace;  // of the input; "" = the file's (default_colorspace)
     NanPolicy nan = NanPolicy::Refuse;

@@ -37,6 +37,10 @@ struct MakeTextureOptions {
     bool update = false;           // skip when OUT carries the same texkit:hash
     int alpha_channel = -2;        // -2: from the file, -1: no alpha, else the index
     ReadLimits limits;
+    // .ktx2/.dds outputs only (texkit/io/containers.h): the block format by name
+    // ("" = chosen from the input) and the DDS header style (auto|dx10|legacy).
+    std::string container_format;
+    std::string dds_header = "auto";
 };
 
 struct MakeTextureReport {
@@ -54,6 +58,9 @@ struct MakeTextureReport {
     std::vector<std::string> warnings;
 };
 
+// The output's extension chooses the writer: .ktx2/.dds go to make_container_texture
+// (texkit/io/containers.h; --update is refused there: those files cannot record
+// texkit:hash), every other format to the tiled (or --levels-as-files) path above.
 // Errors: those of ImageReader::open and the writers, NonFiniteData (NaN/Inf found
 // with NanPolicy::Refuse: the message gives the count and the first position),
 // InvalidArgument (bad options), Cancelled.

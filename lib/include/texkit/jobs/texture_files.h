@@ -30,7 +30,8 @@ struct RipmapWriteOptions {
     int tile = 64;
     std::vector<std::string> channel_names;  // default R,G,B,A / Y,A / Y / channelN
     std::vector<std::pair<std::string, std::string>> attributes;  // extra string metadata
-    int threads = 0;  // OpenEXR compression threads (0: none)
+    int threads = 1;  // OpenEXR compression threads, the Executor rule: <= 0 one per
+                      // core, 1 none (the jobs pass their Executor's count)
 };
 // Errors: InvalidArgument (empty rip-map, bad type/compression), OutputError.
 Status write_ripmap_exr(const std::string& path, const Ripmap& ripmap,
@@ -43,7 +44,7 @@ struct SatWriteOptions {
     std::string compression = "zip";
     std::vector<std::string> channel_names;
     std::vector<std::pair<std::string, std::string>> attributes;
-    int threads = 0;
+    int threads = 1;  // as RipmapWriteOptions::threads
 };
 Status write_sat_exr(const std::string& path, const SummedAreaTable& sat,
                      const SatWriteOptions& options = {});

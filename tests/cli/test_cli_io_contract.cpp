@@ -1,0 +1,331 @@
+// The input/output contract of every tool (docs/conventions.md, "Colour, tags and
+// metadata"; issue 15): every level a file declares is present, values in OpenEXR and
+// HDR are linear, the colour tag says what the values are, --update works for TIFF,
+// and truncated input is refused. Each test here failed on the build before the fix
+// (the same commands run against the pre-change tools).
+#include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "test_util.h"
+#include "texkit/core/color.h"
+#include "texkit/io/io.h"
+
+namespace fs = std::filesystem;
+using namespace texkit_test;
+namespace OIIO = OIIO_NAMESPACE;
+
+namespace {
+const std::string kTexgen = TEXGEN_EXE;
+const std::string kTexconv = TEXCONV_EXE;
+const std::string kSample =
+    std::string(TEXKIT_SOURCE_DIR) + "/samples/checker_gradient.png";
+
+RunResult texgen(const std::string& args) {
+    return run(quote(kTexgen) + " " + args);
+}
+RunResult texconv(const std::string& args) {
+    return run(quote(kTexconv) + " " + args);
+}
+
+// Every mip level the file declares, read through OIIO; false if one fails to read.
+bool every_declared_level_reads(const std::string& path, int* declared) {
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) return false;
+    *declared = 0;
+    while (in->seek_subimage(0, *declared)) ++*declared;
+    for (int l = 0; l < *declared; ++l) {
+        const OIIO::ImageSpec s = in->spec(0, l);
+        std::vector<float> px(size_t(s.width) * s.height * s.nchannels);
+        if (!in->read_image(0, l, 0, s.nchannels, OIIO::TypeDesc::FLOAT, px.data()))
+            return false;
+    }
+    return true;
+}
+
+std::string oiio_attribute(const std::string& path, const std::string& name) {
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) return "<unreadable>";
+    return in->spec().get_string_attribute(name);
+}
+
+texkit::ImageInfo texkit_info(const std::string& path) {
+    auto r = texkit::ImageReader::open(path);
+    EXPECT_TRUE(r) << path;
+    return r ? r.value()->info() : texkit::ImageInfo{};
+}
+
+// A constant 8-bit sRGB image written by OIIO (uint8 code `code` in R, G, B).
+void write_constant_png(const std::string& path, int w, int h, int code) {
+    texkit::Image img(w, h, 3);
+    for (size_t i = 0; i < img.size(); ++i) img.data()[i] = float(code) / 255.f;
+    texkit::WriteOptions o;
+    o.type = texkit::PixelType::UInt8;
+    ASSERT_TRUE(texkit::write_image(path, img.cview(), o).ok()) << path;
+}
+
+double mean_of(const std::string& path, int channel) {
+    auto img = texkit::read_image(path);
+    EXPECT_TRUE(img) << path;
+    return img ? image_mean(img->cview(), channel) : -1;
+}
+}  // namespace
+
+// Defect 1: `--max-levels 3 -o X.exr` wrote an OpenEXR declaring 10 levels and holding
+// 3 (exit 0). A mip-mapped OpenEXR holds the whole chain: a shorter one is a usage error;
+// TIFF holds exactly the levels asked for; the default chain reads at every level.
+TEST(IoContract, EveryDeclaredLevelIsPresentAndMaxLevelsOnExrIsRefused) {
+    TempDir d;
+    const std::string exr = d.file("m3.exr");
+    auto r = texgen("mipmap " + quote(kSample) + " -o " + exr + " --max-levels 3");
+    EXPECT_EQ(r.exit_code, 2) << r.err << r.out;
+    EXPECT_EQ(count_lines(r.err), 1u) << r.err;
+    EXPECT_NE(r.err.find("whole chain"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(exr));
+
+    const std::string tif = d.file("m3.tif");
+    r = texgen("mipmap " + quote(kSample) + " -o " + tif + " --max-levels 3 -q");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    int declared = 0;
+    EXPECT_TRUE(every_declared_level_reads(tif, &declared));
+    EXPECT_EQ(declared, 3);
+
+    const std::string full = d.file("full.exr");
+    ASSERT_EQ(texgen("mipmap " + quote(kSample) + " -o " + full + " -q").exit_code, 0);
+    EXPECT_TRUE(every_declared_level_reads(full, &declared));
+    EXPECT_EQ(declared, 10);  // 1000x750 -> 1x1
+
+    r = texgen("mipmap " + quote(kSample) + " -o " + d.file("neg.tif") +
+               " --max-levels -3");
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_FALSE(fs::exists(d.file("neg.tif")));
+}
+
+// Defect 2: texconv wrote sRGB-encoded values into an EXR tagged Linear (8-bit sRGB in).
+// EXR and HDR hold linear light: a constant sRGB code 128 becomes 0.2158 there.
+TEST(IoContract, TexconvWritesLinearValuesIntoExrAndHdr) {
+    TempDir d;
+    const std::string sky = d.file("sky.png");
+    write_constant_png(sky, 64, 32, 128);
+    const double linear = texkit::srgb_to_linear(128.0 / 255.0);  // 0.2158
+    auto r = texconv(sky + " --to cube -o " + d.file("cube.exr"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const std::string face = d.file("cube_pz.exr");
+    EXPECT_NEAR(mean_of(face, 0), linear, 0.002);
+    EXPECT_EQ(oiio_attribute(face, "oiio:ColorSpace"), "Linear");
+    EXPECT_EQ(oiio_attribute(face, "texkit:colorspace"), "linear");
+    r = texconv(sky + " --to latlong -o " + d.file("sky.hdr"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NEAR(mean_of(d.file("sky.hdr"), 0), linear, 0.004);
+    // PNG output keeps the input's encoding: the code comes back.
+    r = texconv(sky + " --to cube -o " + d.file("cube.png"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NEAR(mean_of(d.file("cube_pz.png"), 0), 128.0 / 255.0, 0.003);
+}
+
+// Defect 3: the colour tag must say what the values are. sRGB into EXR is refused (OIIO
+// reads every EXR as linear); linear 8-bit TIFF says so (in its ImageDescription, the
+// only place a TIFF keeps it); EXR normal maps are tagged Raw (data), not Linear.
+TEST(IoContract, ColourTagsSayWhatTheValuesAre) {
+    TempDir d;
+    auto r = texgen("mipmap " + quote(kSample) + " --output-colorspace srgb -o " +
+                    d.file("s.exr"));
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_FALSE(fs::exists(d.file("s.exr")));
+
+    const std::string tif = d.file("lin.tif");
+    r = texgen("mipmap " + quote(kSample) + " --output-colorspace linear -o " + tif +
+               " -q");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(oiio_attribute(tif, "ImageDescription").find("oiio:ColorSpace=Linear"),
+              std::string::npos);
+    const texkit::ImageInfo ti = texkit_info(tif);
+    EXPECT_EQ(ti.attribute("texkit:colorspace"), "linear");
+    EXPECT_EQ(texkit::default_colorspace(ti), "linear");
+
+    const std::string nrm = d.file("n.exr");
+    r = texgen("mipmap " + quote(kSample) + " --normal-map -o " + nrm + " -q");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(oiio_attribute(nrm, "oiio:ColorSpace"), "Raw");
+    EXPECT_EQ(oiio_attribute(nrm, "texkit:colorspace"), "data");
+    EXPECT_EQ(texkit::default_colorspace(texkit_info(nrm)), "data");
+}
+
+// Defect 4: TIFF outputs carried no texkit:* attribute, so --update never skipped one.
+TEST(IoContract, UpdateSkipsAnUpToDateTiff) {
+    TempDir d;
+    const std::string tif = d.file("u.tif");
+    ASSERT_EQ(texgen("mipmap " + quote(kSample) + " -o " + tif + " -q").exit_code, 0);
+    EXPECT_FALSE(texkit_info(tif).attribute("texkit:hash").empty());
+    const auto t0 = fs::last_write_time(tif);
+    auto r = texgen("mipmap " + quote(kSample) + " -o " + tif + " --update --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("up-to-date"), std::string::npos) << r.out;
+    EXPECT_EQ(fs::last_write_time(tif), t0);
+    r = texgen("mipmap " + quote(kSample) + " -o " + tif +
+               " --update --json --filter kaiser");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("\"status\": \"ok\""), std::string::npos) << r.out;
+}
+
+// Defect 5: a JPEG cut after its header decoded "successfully" into grey (exit 0).
+TEST(IoContract, TruncatedJpegIsExitThreeWithOneLine) {
+    TempDir d;
+    const std::string jpg = d.file("full.jpg");
+    {
+        auto img = random_image(512, 256, 3, 7);  // 2:1, a lat-long for texconv
+        texkit::WriteOptions o;
+        o.type = texkit::PixelType::UInt8;
+        ASSERT_TRUE(texkit::write_image(jpg, img.cview(), o).ok());
+    }
+    std::ifstream f(jpg, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(f)), {});
+    ASSERT_GT(bytes.size(), 4000u);
+    const std::string cut = d.file("cut.jpg");
+    std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+    for (const std::string& cmd :
+         {"mipmap " + cut + " -o " + d.file("o.exr"),
+          "ripmap " + cut + " -o " + d.file("r.exr"),
+          "normal " + cut + " --channel r -o " + d.file("n.png")}) {
+        const auto r = texgen(cmd);
+        EXPECT_EQ(r.exit_code, 3) << cmd << ": " << r.err;
+        EXPECT_EQ(count_lines(r.err), 1u) << r.err;
+        EXPECT_NE(r.err.find("cut.jpg"), std::string::npos) << r.err;
+    }
+    const auto r = texconv(cut + " --to cube -o " + d.file("c.exr"));
+    EXPECT_EQ(r.exit_code, 3) << r.err;
+    EXPECT_FALSE(fs::exists(d.file("c_px.exr")));
+}
+
+// Usage errors: exit 2, one line naming the unknown word and the closest existing one;
+// with --json, exactly one JSON object on stdout as for every other outcome.
+TEST(IoContract, UsageErrorsNameTheTypoAndPrintOneJsonObject) {
+    TempDir d;
+    auto r = texgen("mipmop " + quote(kSample) + " -o " + d.file("x.exr"));
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("unknown subcommand 'mipmop'; did you mean 'mipmap'?"),
+              std::string::npos)
+        << r.err;
+    r = texgen("mipmap " + quote(kSample) + " -o " + d.file("x.exr") + " --filtr box");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_EQ(count_lines(r.err), 1u) << r.err;
+    EXPECT_NE(r.err.find("unknown option '--filtr'; did you mean '--filter'?"),
+              std::string::npos)
+        << r.err;
+    for (const std::string& cmd :
+         {quote(kTexgen) + " mipmap " + quote(kSample) + " -o x.exr --filtr box --json",
+          quote(kTexgen) + " mipmop --json", quote(kTexgen) + " normal --json",
+          quote(kTexconv) + " --json --bogus 1",
+          quote(kTexconv) + " " + quote(kSample) + " -o " + d.file("c.exr") +
+              " --to cube --json --face-size -4"}) {
+        r = run(cmd);
+        EXPECT_EQ(r.exit_code, 2) << cmd << ": " << r.err;
+        const auto j = nlohmann::json::parse(r.out, nullptr, false);
+        ASSERT_FALSE(j.is_discarded())
+            << cmd << ": stdout is not one JSON object: " << r.out;
+        EXPECT_EQ(j.value("status", ""), "error") << cmd;
+        EXPECT_EQ(j.value("code", ""), "invalid-argument") << cmd;
+    }
+    // An unknown output extension is a usage error too.
+    r = texgen("mipmap " + quote(kSample) + " -o " + d.file("x.unknownext"));
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+}
+
+// Defect 8: --type auto kept float input as float in texgen mipmap but texconv wrote
+// half; --type half into a TIFF stored float while --json said "half".
+TEST(IoContract, TheReportedTypeIsTheStoredType) {
+    TempDir d;
+    const std::string sky = d.file("sky.exr");
+    {
+        auto img = random_image(64, 32, 3, 3);
+        texkit::WriteOptions o;
+        o.type = texkit::PixelType::Float;
+        ASSERT_TRUE(texkit::write_image(sky, img.cview(), o).ok());
+    }
+    ASSERT_EQ(texconv(sky + " --to cube -o " + d.file("c.exr") + " -q").exit_code, 0);
+    EXPECT_EQ(texkit_info(d.file("c_px.exr")).type, texkit::PixelType::Float);
+
+    const std::string tif = d.file("h.tif");
+    auto r = texgen("mipmap " + quote(kSample) + " -o " + tif + " --type half --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j.value("type", ""), std::string(texkit::to_string(texkit_info(tif).type)));
+    EXPECT_EQ(j.value("type", ""), "float");
+    EXPECT_NE(r.err.find("warning"), std::string::npos) << r.err;
+}
+
+// Defect 9: HDR into an 8-bit output clipped silently; now a warning with the count.
+TEST(IoContract, HdrIntoEightBitWarnsWithTheClippedCount) {
+    TempDir d;
+    const std::string hdr = d.file("hot.exr");
+    texkit::Image img(8, 8, 3);
+    for (size_t i = 0; i < img.size(); ++i) img.data()[i] = 0.5f;
+    for (int c = 0; c < 3; ++c) img.at(2, 3, c) = 4.f;  // 3 values over 1
+    texkit::WriteOptions o;
+    o.type = texkit::PixelType::Float;
+    ASSERT_TRUE(texkit::write_image(hdr, img.cview(), o).ok());
+    auto r = texgen("mipmap " + hdr + " -o " + d.file("o.tif") + " --type uint8 --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    ASSERT_TRUE(j.contains("warnings"));
+    bool found = false;
+    for (const auto& w : j["warnings"])
+        found |= w.get<std::string>().find("3 values of level 0 are outside [0, 1]") !=
+                 std::string::npos;
+    EXPECT_TRUE(found) << r.out;
+    r = texgen("mipmap " + hdr + " -o " + d.file("o.exr") + " --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.out.find("clipped"), std::string::npos) << r.out;
+}
+
+// Defect 10: the cube-face writer staged faces in its own ".texconv-tmp-PID-*" files,
+// outside the interrupt registry. Now every face goes through AtomicFile: an
+// interrupted run leaves no temporary of either kind.
+TEST(IoContract, InterruptedCubeFaceWriteLeavesNoTemporary) {
+    TempDir d;
+    const std::string sky = d.file("big.exr");
+    {
+        auto img = random_image(4096, 2048, 3, 5);
+        texkit::WriteOptions o;
+        o.type = texkit::PixelType::Half;
+        o.compression = "none";
+        ASSERT_TRUE(texkit::write_image(sky, img.cview(), o).ok());
+    }
+    auto temporaries = [&] {
+        size_t n = 0;
+        for (auto& e : fs::directory_iterator(d.path())) {
+            const std::string f = e.path().filename().string();
+            n += f.find(".texkit-tmp") != std::string::npos ||
+                 f.find(".texconv-tmp") != std::string::npos;
+        }
+        return n;
+    };
+    const pid_t pid = spawn_quiet({kTexconv, sky, "--to", "cube", "--face-size", "1024",
+                                   "--mipmap", "-o", d.file("c.tif"), "--threads", "1"});
+    ASSERT_GT(pid, 0);
+    // Wait until one face is staged whole and the next is being written (two
+    // temporaries), then interrupt.
+    bool seen = false;
+    int status = 0;
+    for (int i = 0; i < 120000 && !seen; ++i) {
+        if (waitpid(pid, &status, WNOHANG) == pid) break;
+        seen = temporaries() >= 2;
+        if (!seen) usleep(1000);
+    }
+    if (seen) kill(pid, SIGINT);
+    if (seen) waitpid(pid, &status, 0);
+    if (!seen) GTEST_SKIP() << "texconv finished before a temporary was seen";
+    EXPECT_TRUE(WIFSIGNALED(status)) << status;
+    EXPECT_EQ(temporaries(), 0u);
+    for (int f = 0; f < 6; ++f) {
+        static const char* kFace[] = {"px", "nx", "py", "ny", "pz", "nz"};
+        EXPECT_FALSE(fs::exists(d.file(std::string("c_") + kFace[f] + ".tif")));
+    }
+}
