@@ -35,8 +35,8 @@ struct Args {
 
 // One line on stderr, and with --json one JSON object on stdout (report_error).
 int usage_error(const std::string& msg) {
-    return texkit_cli::report_error(kProg,
-                                    {texkit::ErrorCode::InvalidArgument, msg + " (see --help)"});
+    return texkit_cli::report_error(
+        kProg, {texkit::ErrorCode::InvalidArgument, msg + " (see --help)"});
 }
 
 // "auto" -> 0; a positive integer -> itself; anything else -> -1.
@@ -129,7 +129,8 @@ int run(const Args& a) {
     job.size = job.size_pow2 ? 0 : parse_size(size_opt);
     if (job.size < 0)
         return usage_error(std::string(size_name) +
-                           ": expected a positive integer, auto or auto-pow2, got '" + size_opt + "'");
+                           ": expected a positive integer, auto or auto-pow2, got '" +
+                           size_opt + "'");
     if (job.to == EnvProjection::LatLong && job.size % 2 != 0)
         return usage_error("--width must be even (lat-long maps are 2:1), got " + size_opt);
     if (a.up == "y" || a.up == "Y")
@@ -234,8 +235,10 @@ int main(int argc, char** argv) {
     app.add_option("--dds-header", a.dds_header,
                    "DDS header: auto (legacy for rgba8/rg8/r8, DX10 otherwise), dx10 or "
                    "legacy (docs/containers.md)");
-    app.add_option("--face-size", a.face_size, "Cube face size N, auto (from the input's resolution) or auto-pow2 (that, "
-                   "rounded to the nearest power of two)");
+    app.add_option(
+        "--face-size", a.face_size,
+        "Cube face size N, auto (from the input's resolution) or auto-pow2 (that, "
+        "rounded to the nearest power of two)");
     app.add_option("--width", a.width, "Lat-long width (height = width/2), or auto");
     app.add_option("--size", a.size,
                    "Side of a light-probe/mirror-ball/octahedral output, or auto");
