@@ -294,6 +294,124 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
 }
 
 namespace {
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The report's fields known from the plan, before any pixel is read.
+MakeTextureReport start_report(const Plan& p, const std::string& input) {
+    MakeTextureReport report;
+    report.input_colorspace = p.in_cs;
+    report.output_colorspace = p.out_cs;
+    report.type = p.type;
+    report.warnings = p.warnings;
+    report.alpha_channel = p.alpha;
+    report.output_premultiplied = p.out_premult;
+    for (int l = 0; l < p.levels; ++l)
+        report.levels.push_back(mip_level_size(p.info.width, p.info.height, l));
+    if (p.info.subimages > 1)
+        report.warnings.push_back(input + " has " + std::to_string(p.info.subimages) +
+                                  " subimages; only the first is used");
+    return report;
+}
+
+// --update: the existing output records the same texkit:hash.
+bool up_to_date(const std::string& existing_output, const std::string& hash) {
+    if (!fs::exists(existing_output)) return false;
+    auto existing = ImageReader::open(existing_output);
+    return existing && existing.value()->info().attribute("texkit:hash") == hash;
+}
+
+using Attributes = std::vector<std::pair<std::string, std::string>>;
+
+// Options of one --levels-as-files level file.
+WriteOptions level_file_options(const Plan& p, const MakeTextureOptions& o,
+                                const Attributes& attrs) {
+    WriteOptions wo;
+    wo.type = p.type;
+    wo.compression = o.compression == "zip" ? "" : o.compression;
+    wo.channel_names = p.info.channel_names;
+    wo.alpha_channel = p.alpha;
+    wo.alpha_premultiplied = p.out_premult;
+    wo.attributes = attrs;
+    return wo;
+}
+
+// The writers of a one-file chain: the streaming OpenEXR writer (stream_all), or the
+// tiled writer that takes level 0 in strips and coarser levels whole.
+struct ChainWriters {
+    std::unique_ptr<TiledTextureWriter> tiled;
+    std::unique_ptr<StreamingMipWriter> stream;
+};
+Result<ChainWriters> open_chain_writers(const std::string& output, const Plan& p,
+                                        const MakeTextureOptions& o,
+                                        const Attributes& attrs, bool stream_all,
+                                        const Executor& exec) {
+    TextureWriteOptions wo;
+    wo.type = p.type;
+    wo.compression = o.compression;
+    wo.tile_width = o.tile_width;
+    wo.tile_height = o.tile_height;
+    wo.mipmapped = true;
+    wo.channel_names = p.info.channel_names;
+    wo.alpha_channel = p.alpha;
+    wo.alpha_premultiplied = p.out_premult;
+    wo.attributes = attrs;
+    wo.threads = exec.threads();
+    const int W = p.info.width, H = p.info.height, C = p.info.channels;
+    ChainWriters w;
+    if (stream_all) {
+        auto s = StreamingMipWriter::create(output, W, H, C, wo);
+        if (!s) return s.error();
+        w.stream = std::move(s.value());
+    } else {
+        auto t = TiledTextureWriter::create(output, W, H, C, wo);
+        if (!t) return t.error();
+        w.tiled = std::move(t.value());
+    }
+    return w;
+}
+
+// Levels 1.. in memory (not streamed): level 1 from the strip downsampler, each next
+// one resampled from the previous, put in storage form, encoded and appended to the
+// tiled writer or written as level files. Progress runs from 0.7 to 1.
+Status write_coarse_levels(detail::StreamingDownsampler& down, const Plan& p,
+                           const MakeTextureOptions& o, const MipmapOptions& fin,
+                           double coverage_target, const ColorConverter& from_linear,
+                           TiledTextureWriter* writer, const std::string& output,
+                           const Attributes& attrs, MakeTextureReport& report,
+                           const Executor& exec, const ProgressCallback& progress) {
+    const int W = p.info.width, H = p.info.height, C = p.info.channels;
+    Image filtered;
+    for (int l = 1; l < p.levels; ++l) {
+        const LevelSize sz = mip_level_size(W, H, l);
+        if (l == 1) {
+            filtered = down.take();
+        } else {
+            Image next(sz.width, sz.height, C);
+            resample(filtered.cview(), next.view(), o.mip.filter, o.mip.wrap_s,
+                     o.mip.wrap_t, exec);
+            filtered = std::move(next);
+        }
+        Image stored(sz.width, sz.height, C);
+        finish_level(filtered.cview(), stored.view(), fin, coverage_target, exec);
+        encode_level(stored.view(), from_linear, o.mip.normal_map, p.alpha, exec);
+        if (writer) {
+            if (Status s = writer->append_level(stored.cview()); !s) return s;
+        } else {
+            const std::string name = level_file_name(output, l);
+            if (Status s =
+                    write_image(name, stored.cview(), level_file_options(p, o, attrs));
+                !s)
+                return s;
+            report.outputs.push_back(name);
+        }
+        if (progress && !progress(0.7f + 0.3f * float(l) / float(p.levels)))
+            return Error{ErrorCode::Cancelled, "cancelled"};
+    }
+    return {};
+}
+
 Result<MakeTextureReport> make_tiled_texture(const std::string& input,
                                              const std::string& output,
                                              const MakeTextureOptions& o,
@@ -313,33 +431,17 @@ Result<MakeTextureReport> make_tiled_texture(const std::string& input,
     const ImageInfo& info = p.info;
     const int W = info.width, H = info.height, C = info.channels;
 
-    MakeTextureReport report;
-    report.input_colorspace = p.in_cs;
-    report.output_colorspace = p.out_cs;
-    report.type = p.type;
-    report.warnings = p.warnings;
-    report.alpha_channel = p.alpha;
-    report.output_premultiplied = p.out_premult;
-    for (int l = 0; l < p.levels; ++l) report.levels.push_back(mip_level_size(W, H, l));
-    if (info.subimages > 1)
-        report.warnings.push_back(input + " has " + std::to_string(info.subimages) +
-                                  " subimages; only the first is used");
-
+    MakeTextureReport report = start_report(p, input);
     auto hash = hash_file(input, p.key);
     if (!hash) return hash.error();
     report.hash = hash.value();
 
     const std::string first_out = p.mipfile ? output : level_file_name(output, 0);
-    if (o.update && fs::exists(first_out)) {
-        auto existing = ImageReader::open(first_out);
-        if (existing && existing.value()->info().attribute("texkit:hash") == report.hash) {
-            report.skipped = true;
-            report.outputs.push_back(first_out);
-            report.seconds =
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start)
-                    .count();
-            return report;
-        }
+    if (o.update && up_to_date(first_out, report.hash)) {
+        report.skipped = true;
+        report.outputs.push_back(first_out);
+        report.seconds = seconds_since(t_start);
+        return report;
     }
 
     auto to_linear = ColorConverter::create(p.in_cs, "linear");
@@ -378,26 +480,10 @@ Result<MakeTextureReport> make_tiled_texture(const std::string& input,
     std::unique_ptr<StreamingMipWriter> stream_writer;
     Image level0_copy;  // only with --levels-as-files (no streaming writer for those)
     if (p.mipfile) {
-        TextureWriteOptions wo;
-        wo.type = p.type;
-        wo.compression = o.compression;
-        wo.tile_width = o.tile_width;
-        wo.tile_height = o.tile_height;
-        wo.mipmapped = true;
-        wo.channel_names = info.channel_names;
-        wo.alpha_channel = p.alpha;
-        wo.alpha_premultiplied = p.out_premult;
-        wo.attributes = attrs;
-        wo.threads = exec.threads();
-        if (stream_all) {
-            auto w = StreamingMipWriter::create(output, W, H, C, wo);
-            if (!w) return w.error();
-            stream_writer = std::move(w.value());
-        } else {
-            auto w = TiledTextureWriter::create(output, W, H, C, wo);
-            if (!w) return w.error();
-            writer = std::move(w.value());
-        }
+        auto w = open_chain_writers(output, p, o, attrs, stream_all, exec);
+        if (!w) return w.error();
+        writer = std::move(w->tiled);
+        stream_writer = std::move(w->stream);
     } else {
         auto img = Image::create(W, H, C);
         if (!img) return img.error();
@@ -543,51 +629,21 @@ Result<MakeTextureReport> make_tiled_texture(const std::string& input,
         report.warnings.push_back(nonfinite_repaired_warning(nonfinite.count, o.nan));
 
     if (!p.mipfile) {
-        WriteOptions wo;
-        wo.type = p.type;
-        wo.compression = o.compression == "zip" ? "" : o.compression;
-        wo.channel_names = info.channel_names;
-        wo.alpha_channel = p.alpha;
-        wo.alpha_premultiplied = p.out_premult;
-        wo.attributes = attrs;
-        if (Status s = write_image(first_out, level0_copy.cview(), wo); !s) return s;
+        if (Status s = write_image(first_out, level0_copy.cview(),
+                                   level_file_options(p, o, attrs));
+            !s)
+            return s;
         report.outputs.push_back(first_out);
         level0_copy = Image();
     }
-
-    // Levels 1..: filtered (premultiplied, linear) chain in memory.
-    const double coverage_target =
-        coverage_on ? double(coverage_above) / double(size_t(W) * size_t(H)) : -1.0;
-    Image filtered;
-    for (int l = 1; l < p.levels && !stream_all; ++l) {
-        const LevelSize sz = mip_level_size(W, H, l);
-        if (l == 1) {
-            filtered = down->take();
-        } else {
-            Image next(sz.width, sz.height, C);
-            resample(filtered.cview(), next.view(), o.mip.filter, o.mip.wrap_s,
-                     o.mip.wrap_t, exec);
-            filtered = std::move(next);
-        }
-        Image stored(sz.width, sz.height, C);
-        finish_level(filtered.cview(), stored.view(), fin, coverage_target, exec);
-        encode_level(stored.view(), from_linear.value(), o.mip.normal_map, p.alpha, exec);
-        if (writer) {
-            if (Status s = writer->append_level(stored.cview()); !s) return s;
-        } else {
-            WriteOptions wo;
-            wo.type = p.type;
-            wo.compression = o.compression == "zip" ? "" : o.compression;
-            wo.channel_names = info.channel_names;
-            wo.alpha_channel = p.alpha;
-            wo.alpha_premultiplied = p.out_premult;
-            wo.attributes = attrs;
-            const std::string name = level_file_name(output, l);
-            if (Status s = write_image(name, stored.cview(), wo); !s) return s;
-            report.outputs.push_back(name);
-        }
-        if (progress && !progress(0.7f + 0.3f * float(l) / float(p.levels)))
-            return Error{ErrorCode::Cancelled, "cancelled"};
+    if (!stream_all && down) {
+        const double coverage_target =
+            coverage_on ? double(coverage_above) / double(size_t(W) * size_t(H)) : -1.0;
+        if (Status s =
+                write_coarse_levels(*down, p, o, fin, coverage_target, from_linear.value(),
+                                    writer.get(), output, attrs, report, exec, progress);
+            !s)
+            return s;
     }
     if (stream_writer) {
         if (!stream_status.ok()) return stream_status;
@@ -603,8 +659,7 @@ Result<MakeTextureReport> make_tiled_texture(const std::string& input,
         report.outputs.push_back(output);
     }
     if (progress) progress(1.f);
-    report.seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    report.seconds = seconds_since(t_start);
     return report;
 }
 
