@@ -329,3 +329,50 @@ TEST(IoContract, InterruptedCubeFaceWriteLeavesNoTemporary) {
         EXPECT_FALSE(fs::exists(d.file(std::string("c_") + kFace[f] + ".tif")));
     }
 }
+
+// Defect 6, texbench: chart and plan errors printed nothing on stdout with --json.
+TEST(IoContract, TexbenchErrorsAreOneJsonObject) {
+    TempDir d;
+    for (const std::string sub : {"chart", "plan"}) {
+        const std::string extra = sub == "chart" ? " -o " + d.file("chart") : "";
+        const auto r = run(quote(TEXBENCH_EXE) + " " + sub + " " + d.file("missing.json") +
+                           extra + " --json");
+        EXPECT_EQ(r.exit_code, 3) << sub << ": " << r.err;
+        const auto j = nlohmann::json::parse(r.out, nullptr, false);
+        ASSERT_FALSE(j.is_discarded()) << sub << ": " << r.out;
+        EXPECT_EQ(j.value("status", ""), "error") << sub;
+    }
+}
+
+// The input's own metadata (copyright, author, date, description) is carried over, as
+// maketx does; a description's texkit tag lines are not (they describe the input).
+TEST(IoContract, InputMetadataIsCarriedOver) {
+    TempDir d;
+    const std::string in = d.file("in.tif");
+    {
+        auto img = random_image(16, 8, 3, 2);
+        texkit::WriteOptions o;
+        o.type = texkit::PixelType::UInt8;
+        o.attributes = {{"Copyright", "(c) 2026 texkit tests"},
+                        {"Artist", "someone"},
+                        {"DateTime", "2026:12:16 12:00:00"},
+                        {"ImageDescription", "a scanned brick wall"}};
+        ASSERT_TRUE(texkit::write_image(in, img.cview(), o).ok());
+    }
+    for (const std::string out : {d.file("o.exr"), d.file("o.tif")}) {
+        ASSERT_EQ(texgen("mipmap " + in + " -o " + out + " -q").exit_code, 0) << out;
+        const texkit::ImageInfo info = texkit_info(out);
+        EXPECT_EQ(info.attribute("Copyright"), "(c) 2026 texkit tests") << out;
+        EXPECT_EQ(info.attribute("Artist"), "someone") << out;
+        EXPECT_EQ(info.attribute("DateTime"), "2026:12:16 12:00:00") << out;
+        EXPECT_EQ(info.attribute("ImageDescription").rfind("a scanned brick wall", 0), 0u)
+            << out;
+    }
+    // A texkit TIFF as input: its hash line does not become the output's.
+    const std::string again = d.file("again.tif");
+    ASSERT_EQ(texgen("mipmap " + d.file("o.tif") + " -o " + again + " -q").exit_code, 0);
+    const std::string desc = oiio_attribute(again, "ImageDescription");
+    EXPECT_EQ(desc.find("texkit:hash="), desc.rfind("texkit:hash=")) << desc;
+    EXPECT_NE(texkit_info(again).attribute("texkit:hash"),
+              texkit_info(d.file("o.tif")).attribute("texkit:hash"));
+}

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "common/cli.h"
+#include "common/scripting.h"
 #include "common/subcommand.h"
 #include "engine/bench_chart.h"
 
@@ -71,7 +72,7 @@ std::function<int()> setup_chart(CLI::App& sub) {
     sub.add_option("--reference-spp", a->reference_spp,
                    "Sub-rays per pixel of the supersampled reference (>= 512)")
         ->check(CLI::Range(512, 65536));
-    sub.add_flag("--json", a->json, "Print every figure as JSON on stdout");
+    texkit_cli::add_json_flag(sub, &a->json);  // errors too: one JSON object
     sub.add_flag("-q,--quiet", a->quiet, "No progress bar, no summary line");
     texkit_cli::add_threads_option(sub, &a->threads);
     return [a] { return run_chart_cmd(*a); };

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/cli.h"
+#include "common/scripting.h"
 #include "common/subcommand.h"
 #include "engine/scene.h"
 #include "engine/scene_plan.h"
@@ -150,7 +151,7 @@ std::function<int()> setup_plan(CLI::App& sub) {
         ->check(CLI::Range(1, 16384));
     sub.add_option("--height", a->height, "Override the scene's output height")
         ->check(CLI::Range(1, 16384));
-    sub.add_flag("--json", a->json, "Print a JSON report on stdout");
+    texkit_cli::add_json_flag(sub, &a->json);  // errors too: one JSON object
     sub.add_flag("-q,--quiet", a->quiet, "No progress bar");
     texkit_cli::add_threads_option(sub, &a->threads);
     return [a] { return run_plan(*a); };

@@ -135,7 +135,12 @@ void fill_info(const OIIO::ImageSpec& spec, const std::string& path, const char*
                 info.colorspace_tag = v;
             continue;
         }
-        if (info.attribute(k).empty()) info.attributes.emplace_back(k, v);
+        auto same = [&k](const auto& a) { return a.first == k; };
+        auto at = std::find_if(info.attributes.begin(), info.attributes.end(), same);
+        if (at == info.attributes.end())
+            info.attributes.emplace_back(k, v);
+        else
+            at->second = v;  // the last line wins
     }
 }
 

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <functional>
 #include <future>
+#include <sstream>
 
 #include "core/util.h"
 #include "mip/mip_stream.h"
@@ -315,6 +316,22 @@ MakeTextureReport start_report(const Plan& p, const std::string& input) {
     return report;
 }
 
+// The input's own metadata a user expects to keep (maketx keeps these too): author,
+// copyright, date and description. A description's texkit tag lines (a TIFF written by
+// texkit, docs/conventions.md) are the input's, not the output's, and are dropped.
+void carry_input_metadata(const ImageInfo& info,
+                          std::vector<std::pair<std::string, std::string>>& attrs) {
+    for (const char* key : {"Artist", "Copyright", "DateTime", "DocumentName"}) {
+        const std::string v = info.attribute(key);
+        if (!v.empty()) attrs.emplace_back(key, v);
+    }
+    std::string description, line;
+    for (std::istringstream in(info.attribute("ImageDescription")); std::getline(in, line);)
+        if (line.rfind("texkit:", 0) != 0 && line.rfind("oiio:ColorSpace=", 0) != 0)
+            description += (description.empty() ? "" : "\n") + line;
+    if (!description.empty()) attrs.emplace_back("ImageDescription", description);
+}
+
 // --update: the existing output records the same texkit:hash.
 bool up_to_date(const std::string& existing_output, const std::string& hash) {
     if (!fs::exists(existing_output)) return false;
@@ -464,7 +481,8 @@ Result<MakeTextureReport> make_tiled_texture(const std::string& input,
     tags.wrapmodes = std::string(to_oiio_name(o.mip.wrap_s)) + "," +
                      std::string(to_oiio_name(o.mip.wrap_t));
     tags.normal_map = o.mip.normal_map;
-    const auto attrs = output_attributes(tags);
+    auto attrs = output_attributes(tags);
+    carry_input_metadata(info, attrs);
 
     const bool coverage_on = o.mip.alpha_coverage_cutoff > 0.f && p.alpha >= 0;
     size_t coverage_above = 0;
