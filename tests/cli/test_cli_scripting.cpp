@@ -76,7 +76,8 @@ TEST(CliScripting, VerboseGoesToStderrAndJsonStaysOneObject) {
     EXPECT_NE(r.err.find("texgen mipmap: verbose: option --filter = tent"),
               std::string::npos)
         << r.err;
-    EXPECT_EQ(r.err.find("option --wrap "), std::string::npos) << "unset, no default";
+    // Every option in effect, those without a default too (issue 15).
+    EXPECT_NE(r.err.find("option --wrap = (none)"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("option --nan = refuse (default)"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("texgen mipmap: verbose: exit 0 after"), std::string::npos);
     // The sizes chosen and the library's timing.

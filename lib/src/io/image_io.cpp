@@ -226,6 +226,7 @@ public:
         while (in->seek_subimage(s, levels)) ++levels;
         m_info.miplevels = std::max(1, levels);
         in->seek_subimage(s, m);
+        (void)in->geterror();  // as in open(): not an error of the file
         return {};
     }
 
@@ -584,6 +585,7 @@ Result<std::unique_ptr<ImageReader>> ImageReader::open(const std::string& path,
     while (in->seek_subimage(0, levels)) ++levels;
     r->m_info.miplevels = std::max(1, levels);
     in->seek_subimage(0, 0);
+    (void)in->geterror();  // the probing seeks past the last level leave an error behind
     r->m_spec = in->spec();
     r->in = std::move(in);
     return std::unique_ptr<ImageReader>(std::move(r));
