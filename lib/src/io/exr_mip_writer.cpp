@@ -17,6 +17,7 @@
 #include <OpenEXR/openexr.h>
 
 #include <algorithm>
+#include <mutex>
 #include <cstring>
 #include <numeric>
 #include <thread>
@@ -32,6 +33,15 @@
 namespace texkit {
 namespace {
 
+// A level with fewer rows written than it declares is an internal error: publishing it
+// would give readers a file whose missing tiles fail or read as garbage.
+Status check_level_complete(const std::string& path, int level, int rows, int height) {
+    if (rows == height) return {};
+    return {ErrorCode::Internal, path + ": level " + std::to_string(level) + " has " +
+                                     std::to_string(rows) + " of " + std::to_string(height) +
+                                     " rows; the file would declare a level it does not hold"};
+}
+
 class ImfStreamingMipWriter final : public StreamingMipWriter {
 public:
     std::unique_ptr<AtomicFile> file;
@@ -41,6 +51,7 @@ public:
     int channels = 0;
     bool half_channels = true;
     std::vector<Imath::half> halfbuf;
+    std::vector<int> rows_written;  // per level: commit refuses a level left incomplete
 
     int levels() const override { return out->numLevels(); }
 
@@ -77,13 +88,21 @@ public:
             const int tx1 = (rows.width + tw - 1) / tw - 1;
             const int ty = y0 / th;
             out->writeTiles(0, tx1, ty, ty, level);
+            rows_written[size_t(level)] += rows.height;
         } catch (const std::exception& e) {
             return {ErrorCode::OutputError, path + ": write failed: " + e.what()};
         }
         return {};
     }
 
+    // The file declares every level of its chain (MIPMAP_LEVELS) or one (ONE_LEVEL):
+    // each must be whole before the file is published.
     Status commit() override {
+        for (int l = 0; l < out->numLevels(); ++l)
+            if (Status s = check_level_complete(path, l, rows_written[size_t(l)],
+                                                out->levelHeight(l));
+                !s)
+                return s;
         try {
             out.reset();  // closes the file, writing the tile offset table
         } catch (const std::exception& e) {
@@ -117,6 +136,7 @@ public:
         m_channels = int(names.size());
         m_tw = opt.tile_width;
         m_th = opt.tile_height;
+        m_height = height;
         // A chunk stores channels in name order: m_order[k] is the k-th stored channel.
         m_order.resize(names.size());
         std::iota(m_order.begin(), m_order.end(), 0);
@@ -145,11 +165,12 @@ public:
                                        EXR_PERCEPTUALLY_LOGARITHMIC, 1, 1) == 0;
         if (ok && opt.mipmapped)
             ok = exr_attr_set_string(m_ctx, 0, "textureformat", "Plain Texture") == 0;
+        // oiio:ColorSpace too: OIIO reads it back from the header ("Raw" for data).
         for (const auto& [k, v] : opt.attributes)
-            if (ok && k != "oiio:ColorSpace")
-                ok = exr_attr_set_string(m_ctx, 0, k.c_str(), v.c_str()) == 0;
+            if (ok) ok = exr_attr_set_string(m_ctx, 0, k.c_str(), v.c_str()) == 0;
         ok = ok && exr_write_header(m_ctx) == 0 &&
              exr_get_tile_levels(m_ctx, 0, &m_levels, nullptr) == 0;
+        m_rows_written.assign(size_t(std::max(m_levels, 0)), 0);
         if (!ok) return {ErrorCode::OutputError, path + ": cannot create: " + m_error};
         return {};
     }
@@ -173,10 +194,16 @@ public:
                                      b.size()) != EXR_ERR_SUCCESS)
                 return {ErrorCode::OutputError, m_path + ": write failed: " + m_error};
         }
+        m_rows_written[size_t(level)] += rows.height;
         return {};
     }
 
     Status commit() override {
+        for (int l = 0; l < m_levels; ++l)
+            if (Status s = check_level_complete(m_path, l, m_rows_written[size_t(l)],
+                                                std::max(1, m_height >> l));
+                !s)
+                return s;
         const exr_result_t rv = exr_finish(&m_ctx);  // writes the chunk offset table
         m_ctx = nullptr;
         if (rv != EXR_ERR_SUCCESS)
@@ -223,7 +250,8 @@ private:
     exr_context_t m_ctx = nullptr;
     std::string m_path, m_error;
     bool m_half = true, m_zip = true;
-    int m_channels = 0, m_tw = 64, m_th = 64, m_levels = 1;
+    int m_channels = 0, m_tw = 64, m_th = 64, m_levels = 1, m_height = 0;
+    std::vector<int> m_rows_written;  // per level: commit refuses a level left incomplete
     std::vector<int> m_order;
     std::vector<std::vector<uint8_t>> m_packed;  // per tile of the current tile row
 };
@@ -255,6 +283,16 @@ bool detail::streaming_mips_supported(const std::string& path,
 
 // The public interface stays OpenEXR only, compressing on one thread (texkit/io/io.h);
 // make_texture uses detail::create_streaming_mip_writer for TIFF and parallel codecs.
+int detail::exr_threads(int threads) {
+    const int n =
+        threads <= 0 ? int(std::max(1u, std::thread::hardware_concurrency())) : threads;
+    if (n <= 1) return 0;
+    static std::mutex m;  // setGlobalThreadCount is not safe against itself
+    std::lock_guard<std::mutex> lock(m);
+    if (Imf::globalThreadCount() < n) Imf::setGlobalThreadCount(n);
+    return n;
+}
+
 bool supports_streaming_mips(const std::string& path) {
     return detail::ends_with_ci(path, ".exr");
 }
@@ -318,15 +356,14 @@ Result<std::unique_ptr<StreamingMipWriter>> detail::create_streaming_mip_writer(
         for (const auto& n : w->names) header.channels().insert(n, Imf::Channel(pt));
         if (opt.mipmapped)
             header.insert("textureformat", Imf::StringAttribute("Plain Texture"));
-        for (const auto& [k, v] : opt.attributes)
-            if (k != "oiio:ColorSpace") header.insert(k, Imf::StringAttribute(v));
+        // oiio:ColorSpace too: OIIO reads it back from the header ("Raw" for data).
+        for (const auto& [k, v] : opt.attributes) header.insert(k, Imf::StringAttribute(v));
         w->file = std::make_unique<AtomicFile>(path);
-        // OpenEXR compresses the tiles of one writeTiles call on its own thread pool.
-        if (Imf::globalThreadCount() == 0)
-            Imf::setGlobalThreadCount(
-                int(std::max(1u, std::thread::hardware_concurrency())));
-        w->out = std::make_unique<Imf::TiledOutputFile>(w->file->temp_path().c_str(),
-                                                        header, Imf::globalThreadCount());
+        // OpenEXR compresses the tiles of one writeTiles call on its own thread pool,
+        // as many threads as the job's Executor has (opt.threads).
+        w->out = std::make_unique<Imf::TiledOutputFile>(
+            w->file->temp_path().c_str(), header, detail::exr_threads(opt.threads));
+        w->rows_written.assign(size_t(w->out->numLevels()), 0);
     } catch (const std::exception& e) {
         return Error{ErrorCode::OutputError, path + ": cannot create: " + e.what()};
     }

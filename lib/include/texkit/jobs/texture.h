@@ -37,6 +37,18 @@ struct MakeTextureOptions {
     bool update = false;           // skip when OUT carries the same texkit:hash
     int alpha_channel = -2;        // -2: from the file, -1: no alpha, else the index
     ReadLimits limits;
+    // .ktx2/.dds outputs only (texkit/io/containers.h): the block format by name
+    // ("" = chosen from the input) and the DDS header style (auto|dx10|legacy).
+    // ("auto" = the fewest bits per texel meeting min_psnr / max_angle_deg), and the DDS
+    // header style (auto|dx10|legacy). Block formats: encoder effort (fast|normal|max),
+    // KTX2 Zstandard level (0 = none), per-level error measurement (level_errors).
+    std::string container_format;
+    std::string dds_header = "auto";
+    std::string effort = "normal";
+    int zstd_level = 0;
+    bool measure_error = false;
+    double min_psnr = 0;       // dB, container_format "auto" for colour/grey
+    double max_angle_deg = 0;  // degrees, container_format "auto" for normal maps
 };
 
 struct MakeTextureReport {
@@ -61,6 +73,9 @@ struct MakeTextureReport {
     std::vector<LevelQuality> level_errors;
 };
 
+// The output's extension chooses the writer: .ktx2/.dds go to make_container_texture
+// (texkit/io/containers.h; --update is refused there: those files cannot record
+// texkit:hash), every other format to the tiled (or --levels-as-files) path above.
 // Errors: those of ImageReader::open and the writers, NonFiniteData (NaN/Inf found
 // with NanPolicy::Refuse: the message gives the count and the first position),
 // InvalidArgument (bad options), Cancelled.
