@@ -45,6 +45,7 @@ target_link_libraries(texbench_engine PUBLIC texkit::texkit
   PRIVATE nlohmann_json::nlohmann_json PkgConfig::CAIRO)
 
 add_library(texgen_commands OBJECT
+  texgen/batch_runners.cpp
   texgen/cmd_ao.cpp
   texgen/cmd_batch.cpp
   texgen/cmd_mipmap.cpp

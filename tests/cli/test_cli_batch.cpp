@@ -239,6 +239,70 @@ TEST(BatchCli, ShardsAsSeparateProcessesDoEveryJobExactlyOnce) {
     EXPECT_EQ(parse_json(again.out)["up_to_date"], kJobs);
 }
 
+TEST(BatchCli, InProcessAndIsolatedJobsWriteTheSameBytes) {
+    const int kJobs = 5;
+    TempDir in_process, isolated;
+    make_project(in_process, kJobs);
+    make_project(isolated, kJobs);
+    auto a =
+        run(quote(kTexgen) + " batch " + quote(in_process.file("m.json")) + " -q -j 2");
+    ASSERT_EQ(a.exit_code, 0) << a.err;
+    auto b = run(quote(kTexgen) + " batch " + quote(isolated.file("m.json")) +
+                 " -q -j 2 --isolate");
+    ASSERT_EQ(b.exit_code, 0) << b.err;
+    for (int k = 0; k < kJobs; ++k) {
+        const std::string name =
+            "out/t" + std::to_string(k) + (k % 4 == 3 ? ".png" : ".exr");
+        ASSERT_TRUE(fs::exists(in_process.file(name))) << name;
+        EXPECT_EQ(slurp(in_process.file(name)), slurp(isolated.file(name))) << name;
+    }
+    // A failing job gives the same one-line error either way (its tool's own line).
+    spit(in_process.file("in/t1.png"), "not a png");
+    spit(isolated.file("in/t1.png"), "not a png");
+    auto fa =
+        run(quote(kTexgen) + " batch " + quote(in_process.file("m.json")) + " --json");
+    auto fb = run(quote(kTexgen) + " batch " + quote(isolated.file("m.json")) +
+                  " --json --isolate");
+    EXPECT_EQ(fa.exit_code, 3) << fa.err;
+    EXPECT_EQ(fb.exit_code, 3) << fb.err;
+    const json ja = parse_json(fa.out)["jobs"][1], jb = parse_json(fb.out)["jobs"][1];
+    EXPECT_EQ(ja["exit_code"], 3);
+    EXPECT_NE(ja["error"].get<std::string>().find("texgen mipmap: error: "),
+              std::string::npos)
+        << ja["error"];
+    EXPECT_EQ(ja["error"].get<std::string>().substr(0, 22),
+              jb["error"].get<std::string>().substr(0, 22));
+    EXPECT_EQ(texkit_test::count_lines(fa.err), 1u) << fa.err;
+}
+
+TEST(BatchCli, ShardAutoReadsTheJobArrayEnvironment) {
+    const int kJobs = 6;
+    TempDir dir;
+    make_project(dir, kJobs);
+    std::vector<json> summaries;
+    // A Slurm array --array=1-3 (1-based task ids): tasks 1, 2, 3 are shards 0, 1, 2.
+    for (int task = 1; task <= 3; ++task) {
+        const std::string env = "env SLURM_ARRAY_TASK_ID=" + std::to_string(task) +
+                                " SLURM_ARRAY_TASK_MIN=1 SLURM_ARRAY_TASK_COUNT=3 ";
+        auto r = run(env + quote(kTexgen) + " batch " + quote(dir.file("m.json")) +
+                     " --shard auto --json");
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        summaries.push_back(parse_json(r.out));
+        EXPECT_EQ(summaries.back()["shard"], std::to_string(task - 1) + "/3");
+    }
+    expect_exactly_once(dir, kJobs, summaries);
+    // Kubernetes: the index from JOB_COMPLETION_INDEX, the count on the command line.
+    auto k = run("env JOB_COMPLETION_INDEX=1 " + quote(kTexgen) + " batch " +
+                 quote(dir.file("m.json")) + " --shard auto/2 --dry-run --json");
+    ASSERT_EQ(k.exit_code, 0) << k.err;
+    EXPECT_EQ(parse_json(k.out)["shard"], "1/2");
+    auto none = run("env -u SLURM_ARRAY_TASK_ID -u JOB_COMPLETION_INDEX " + quote(kTexgen) +
+                    " batch " + quote(dir.file("m.json")) + " --shard auto");
+    EXPECT_EQ(none.exit_code, 2);
+    EXPECT_EQ(texkit_test::count_lines(none.err), 1u) << none.err;
+    EXPECT_NE(none.err.find("--shard"), std::string::npos) << none.err;
+}
+
 // The build folder holding the texgen under test: <build>/tools/texgen.
 fs::path build_dir() {
     return fs::path(kTexgen).parent_path().parent_path();

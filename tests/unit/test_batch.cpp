@@ -1,5 +1,5 @@
-// texkit/jobs/batch.h: manifest parsing, option rendering, sharding invariants, content-hash
-// up-to-date checks and run_batch with an in-process fake runner.
+// texkit/jobs/batch.h: manifest parsing, option rendering, sharding invariants,
+// content-hash up-to-date checks and run_batch with an in-process fake runner.
 #include <atomic>
 #include <filesystem>
 #include <fstream>
@@ -385,8 +385,8 @@ TEST(BatchRun, SkipsUpToDateAndRedoesExactlyWhatChanged) {
     ASSERT_TRUE(m.ok()) << m.error().message;
     FakeRunner fake;
     texkit::BatchOptions opt;
-    opt.jobs = 3;
-    auto r1 = texkit::run_batch(m.value(), opt, fake.runner());
+    const texkit::Executor exec(3);  // jobs at once
+    auto r1 = texkit::run_batch(m.value(), opt, fake.runner(), exec);
     ASSERT_TRUE(r1.ok());
     EXPECT_TRUE(r1->ok());
     EXPECT_EQ(r1->ran, 6u);
@@ -398,7 +398,7 @@ TEST(BatchRun, SkipsUpToDateAndRedoesExactlyWhatChanged) {
     // Output directories are created; stamps sit beside the outputs.
     EXPECT_TRUE(fs::exists(tmp.file("out/.j0.exr.texkit-batch")));
 
-    auto r2 = texkit::run_batch(m.value(), opt, fake.runner());
+    auto r2 = texkit::run_batch(m.value(), opt, fake.runner(), exec);
     ASSERT_TRUE(r2.ok());
     EXPECT_EQ(r2->up_to_date, 6u);
     EXPECT_EQ(r2->ran, 0u);
@@ -408,7 +408,7 @@ TEST(BatchRun, SkipsUpToDateAndRedoesExactlyWhatChanged) {
     write_file(tmp.file("in/j2.png"), "pixels2 changed");
     // An output edited by hand is redone too.
     write_file(tmp.file("out/j4.exr"), "tampered");
-    auto r3 = texkit::run_batch(m.value(), opt, fake.runner());
+    auto r3 = texkit::run_batch(m.value(), opt, fake.runner(), exec);
     ASSERT_TRUE(r3.ok());
     EXPECT_EQ(r3->ran, 2u);
     EXPECT_EQ(r3->up_to_date, 4u);
@@ -428,13 +428,13 @@ TEST(BatchRun, SkipsUpToDateAndRedoesExactlyWhatChanged) {
              "options": {"threads": 7}}]})",
         ManifestFormat::Json, tmp.path().string());
     ASSERT_TRUE(m2.ok());
-    auto r4 = texkit::run_batch(m2.value(), opt, fake.runner());
+    auto r4 = texkit::run_batch(m2.value(), opt, fake.runner(), exec);
     ASSERT_TRUE(r4.ok());
     EXPECT_EQ(r4->jobs[0].status, JobStatus::Ok);        // filter changed
     EXPECT_EQ(r4->jobs[1].status, JobStatus::UpToDate);  // threads do not change bytes
 
     opt.force = true;
-    auto r5 = texkit::run_batch(m.value(), opt, fake.runner());
+    auto r5 = texkit::run_batch(m.value(), opt, fake.runner(), exec);
     ASSERT_TRUE(r5.ok());
     EXPECT_EQ(r5->ran, 6u);
 }
@@ -450,8 +450,8 @@ TEST(BatchRun, FailuresStopOrKeepGoingAndAreReported) {
     ASSERT_TRUE(m.ok());
     FakeRunner fake;
     fake.fail_ids = {"j1"};
-    texkit::BatchOptions opt;  // jobs = 1: manifest order
-    auto r = texkit::run_batch(m.value(), opt, fake.runner());
+    texkit::BatchOptions opt;
+    auto r = texkit::run_batch(m.value(), opt, fake.runner(), texkit::Executor(1));
     ASSERT_TRUE(r.ok());
     EXPECT_FALSE(r->ok());
     EXPECT_EQ(r->jobs[0].status, JobStatus::Ok);
@@ -462,8 +462,7 @@ TEST(BatchRun, FailuresStopOrKeepGoingAndAreReported) {
     EXPECT_FALSE(fs::exists(texkit::stamp_path(m->jobs[1])));
 
     opt.keep_going = true;
-    opt.jobs = 2;
-    auto k = texkit::run_batch(m.value(), opt, fake.runner());
+    auto k = texkit::run_batch(m.value(), opt, fake.runner(), texkit::Executor(2));
     ASSERT_TRUE(k.ok());
     EXPECT_EQ(k->failed, 2u);
     EXPECT_EQ(k->jobs[0].status, JobStatus::UpToDate);
@@ -495,15 +494,16 @@ TEST(BatchRun, DryRunRunsNothing) {
     ASSERT_TRUE(m.ok());
     FakeRunner fake;
     texkit::BatchOptions opt;
+    const texkit::Executor exec(2);
     opt.dry_run = true;
     opt.shard = {1, 2};
-    auto r = texkit::run_batch(m.value(), opt, fake.runner());
+    auto r = texkit::run_batch(m.value(), opt, fake.runner(), exec);
     ASSERT_TRUE(r.ok());
     EXPECT_EQ(r->jobs.size(), texkit::jobs_in_shard(m.value(), {1, 2}).size());
     for (const auto& j : r->jobs) EXPECT_EQ(j.status, JobStatus::Planned);
     EXPECT_TRUE(fake.calls.empty());
     opt.shard = {2, 2};
-    EXPECT_FALSE(texkit::run_batch(m.value(), opt, fake.runner()).ok());
+    EXPECT_FALSE(texkit::run_batch(m.value(), opt, fake.runner(), exec).ok());
 }
 
 TEST(BatchRun, MissingDeclaredOutputFailsTheJob) {
@@ -518,10 +518,91 @@ TEST(BatchRun, MissingDeclaredOutputFailsTheJob) {
         write_file(job.output, "data");
         return texkit::JobOutcome{0, {}};
     };
-    auto r = texkit::run_batch(m.value(), {}, writes_one);
+    auto r = texkit::run_batch(m.value(), {}, writes_one, texkit::Executor(1));
     ASSERT_TRUE(r.ok());
     EXPECT_EQ(r->jobs[0].status, JobStatus::Failed);
     EXPECT_NE(r->jobs[0].error.find("a.extra"), std::string::npos);
+}
+
+TEST(BatchRun, RunJobHashesRunsStampsAndThenIsUpToDate) {
+    TempDir tmp;
+    write_file(tmp.file("a.png"), "pixels");
+    auto m = texkit::parse_manifest(
+        R"({"jobs": [{"command": "mipmap", "input": "a.png", "output": "sub/a.exr"}]})",
+        ManifestFormat::Json, tmp.path().string());
+    ASSERT_TRUE(m.ok());
+    FakeRunner fake;
+    const BatchJob& job = m->jobs[0];
+    auto r = texkit::run_job(job, {}, fake.runner());
+    EXPECT_EQ(r.status, JobStatus::Ok) << r.error;
+    EXPECT_EQ(r.hash, texkit::job_hash(job).value());
+    EXPECT_EQ(read_file(tmp.file("sub/a.exr")), "pixels");  // its folder was created
+    EXPECT_EQ(texkit::run_job(job, {}, fake.runner()).status, JobStatus::UpToDate);
+    texkit::BatchOptions force;
+    force.force = true;
+    EXPECT_EQ(texkit::run_job(job, force, fake.runner()).status, JobStatus::Ok);
+    EXPECT_EQ(fake.calls["sub/a.exr"], 2);
+    fs::remove(tmp.file("a.png"));
+    auto missing = texkit::run_job(job, force, fake.runner());
+    EXPECT_EQ(missing.status, JobStatus::Failed);
+    EXPECT_EQ(missing.exit_code, 3);
+    EXPECT_EQ(fake.calls["sub/a.exr"], 2);  // not run
+}
+
+// An environment made of a map (resolve_shard reads nothing else).
+texkit::EnvLookup env_of(std::map<std::string, std::string> vars) {
+    return [vars = std::move(vars)](const char* name) -> const char* {
+        auto it = vars.find(name);
+        return it == vars.end() ? nullptr : it->second.c_str();
+    };
+}
+
+TEST(BatchShard, AutoReadsSlurmArraysOfAnyBaseAndStep) {
+    using Env = std::map<std::string, std::string>;
+    auto shard = [](const Env& e, const char* text = "auto") {
+        auto s = texkit::resolve_shard(text, env_of(e));
+        return s ? std::to_string(s->index) + "/" + std::to_string(s->count)
+                 : "error: " + s.error().message;
+    };
+    // --array=0-7, task 3; --array=1-8, task 4 (the same fourth task); --array=0-14:2.
+    EXPECT_EQ(shard({{"SLURM_ARRAY_TASK_ID", "3"},
+                     {"SLURM_ARRAY_TASK_COUNT", "8"},
+                     {"SLURM_ARRAY_TASK_MIN", "0"}}),
+              "3/8");
+    EXPECT_EQ(shard({{"SLURM_ARRAY_TASK_ID", "4"},
+                     {"SLURM_ARRAY_TASK_COUNT", "8"},
+                     {"SLURM_ARRAY_TASK_MIN", "1"}}),
+              "3/8");
+    EXPECT_EQ(shard({{"SLURM_ARRAY_TASK_ID", "6"},
+                     {"SLURM_ARRAY_TASK_COUNT", "8"},
+                     {"SLURM_ARRAY_TASK_MIN", "0"},
+                     {"SLURM_ARRAY_TASK_STEP", "2"}}),
+              "3/8");
+    EXPECT_EQ(
+        shard({{"SLURM_ARRAY_TASK_ID", "2"}, {"SLURM_ARRAY_TASK_COUNT", "4"}}, "auto/4"),
+        "2/4");
+    // A count that disagrees, an array with gaps (--array=1,5,9), garbage: errors.
+    EXPECT_NE(
+        shard({{"SLURM_ARRAY_TASK_ID", "2"}, {"SLURM_ARRAY_TASK_COUNT", "4"}}, "auto/5")
+            .find("error: "),
+        std::string::npos);
+    EXPECT_NE(shard({{"SLURM_ARRAY_TASK_ID", "9"},
+                     {"SLURM_ARRAY_TASK_COUNT", "3"},
+                     {"SLURM_ARRAY_TASK_MIN", "1"}})
+                  .find("0 <= I < N"),
+              std::string::npos);
+    EXPECT_NE(shard({{"SLURM_ARRAY_TASK_ID", "x"}, {"SLURM_ARRAY_TASK_COUNT", "3"}})
+                  .find("not integers"),
+              std::string::npos);
+    // Kubernetes Indexed Jobs: the index from the environment, the count given.
+    EXPECT_EQ(shard({{"JOB_COMPLETION_INDEX", "5"}}, "auto/6"), "5/6");
+    EXPECT_NE(shard({{"JOB_COMPLETION_INDEX", "5"}}).find("auto/N"), std::string::npos);
+    EXPECT_NE(shard({{"JOB_COMPLETION_INDEX", "6"}}, "auto/6").find("0 <= I < N"),
+              std::string::npos);
+    EXPECT_NE(shard({}).find("neither"), std::string::npos);
+    EXPECT_NE(shard({}, "auto/x").find("auto/N"), std::string::npos);
+    // Explicit I/N ignores the environment.
+    EXPECT_EQ(shard({{"JOB_COMPLETION_INDEX", "5"}}, "1/3"), "1/3");
 }
 
 }  // namespace

@@ -16,10 +16,35 @@
 namespace texkit_cli {
 namespace {
 FILE* g_diag = nullptr;
-}
+thread_local FILE* t_capture = nullptr;  // capture_diag's buffer on this thread
+}  // namespace
 
 FILE* diag() {
+    if (t_capture) return t_capture;
     return g_diag ? g_diag : stderr;
+}
+
+int capture_diag(const std::function<int()>& fn, std::string* text) {
+    char* buf = nullptr;
+    size_t len = 0;
+    FILE* f = ::open_memstream(&buf, &len);
+    if (!f) return fn();
+    FILE* const outer = t_capture;
+    t_capture = f;
+    struct Restore {
+        FILE* f;
+        FILE* outer;
+        char** buf;
+        size_t* len;
+        std::string* text;
+        ~Restore() {
+            t_capture = outer;
+            std::fclose(f);  // sets *buf / *len
+            text->assign(*buf ? *buf : "", *len);
+            std::free(*buf);
+        }
+    } restore{f, outer, &buf, &len, text};
+    return fn();
 }
 
 void silence_library_stderr() {
@@ -88,7 +113,7 @@ int handle_parse_error(CLI::App& app, const CLI::ParseError& e, const std::strin
     std::string what = e.what();
     for (char& c : what)
         if (c == '\n') c = ' ';
-    std::fprintf(stderr, "%s: error: %s (see --help)\n", prog.c_str(), what.c_str());
+    std::fprintf(diag(), "%s: error: %s (see --help)\n", prog.c_str(), what.c_str());
     return kExitUsage;
 }
 
@@ -97,6 +122,10 @@ int run_guarded(const std::string& prog, const std::function<int()>& fn) {
     // signal (texkit/io/interrupt.h); the data segment is capped at --max-memory.
     texkit::install_interrupt_cleanup();
     apply_memory_cap();
+    return run_catching(prog, fn);
+}
+
+int run_catching(const std::string& prog, const std::function<int()>& fn) {
     try {
         return fn();
     } catch (const std::bad_alloc&) {

@@ -18,9 +18,9 @@
 
 #include "texkit/core/exec.h"
 #include "texkit/core/filter.h"
-#include "texkit/mip/mipmap.h"
 #include "texkit/core/result.h"
 #include "texkit/core/wrap.h"
+#include "texkit/mip/mipmap.h"
 
 namespace texkit_cli {
 
@@ -43,6 +43,10 @@ FILE* diag();
 // add lines to the tool's one-line errors; texkit's messages keep going to the
 // original stderr through diag(). Set TEXKIT_LIBRARY_STDERR=1 to keep them.
 void silence_library_stderr();
+// Runs fn with this thread's diag() lines collected into *text instead of printed
+// (other threads are unaffected): how texgen batch keeps the error line of a job it
+// runs in-process. Returns fn's result.
+int capture_diag(const std::function<int()>& fn, std::string* text);
 
 // Prints "PROG: error: MESSAGE" on stderr (one line) and returns the exit code.
 int report_error(const std::string& prog, const texkit::Status& status);
@@ -55,7 +59,10 @@ void set_formatter(CLI::App& app);
 int handle_parse_error(CLI::App& app, const CLI::ParseError& e, const std::string& prog);
 // Runs fn, turning an escaped exception into an internal-error line (exit 70) or
 // std::bad_alloc into a resource-limit line (exit 6).
+// Before fn, installs the interrupt cleanup and the memory cap of --max-memory.
 int run_guarded(const std::string& prog, const std::function<int()>& fn);
+// run_guarded without the process-wide set-up (for a job run inside another command).
+int run_catching(const std::string& prog, const std::function<int()>& fn);
 
 // A progress bar on stderr, drawn only when stderr is a terminal and the job has run
 // for more than half a second. update() is cheap and thread-compatible (call it from

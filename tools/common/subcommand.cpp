@@ -23,18 +23,21 @@ const std::vector<SubcommandDef>& registered_subcommands() {
     return registry();
 }
 
-int run_subcommand_tool(const std::string& tool, const std::string& description, int argc,
-                        char** argv, const std::vector<std::string>& examples) {
-    CLI::App app{description};
+namespace {
+
+using Runners = std::vector<std::pair<CLI::App*, std::function<int()>>>;
+
+// Adds every registered subcommand (sorted by order) to `app`, with -v/--verbose and
+// its examples footer; returns each one's run function.
+Runners add_subcommands(CLI::App& app, const std::string& tool) {
     app.set_version_flag("--version", version_string(tool));
     app.require_subcommand(1);
     app.fallthrough(false);
     set_formatter(app);
-
     auto defs = registry();
     std::stable_sort(defs.begin(), defs.end(),
                      [](const auto& a, const auto& b) { return a.order < b.order; });
-    std::vector<std::pair<CLI::App*, std::function<int()>>> runners;
+    Runners runners;
     for (auto& d : defs) {
         CLI::App* sub = app.add_subcommand(d.name, d.description);
         set_formatter(*sub);
@@ -46,6 +49,15 @@ int run_subcommand_tool(const std::string& tool, const std::string& description,
             if (!own.empty()) sub->footer(own + "\n" + sub->get_footer());
         }
     }
+    return runners;
+}
+
+}  // namespace
+
+int run_subcommand_tool(const std::string& tool, const std::string& description, int argc,
+                        char** argv, const std::vector<std::string>& examples) {
+    CLI::App app{description};
+    Runners runners = add_subcommands(app, tool);
     if (!examples.empty()) set_examples(app, examples);
     if (maybe_print_help_markdown(app, tool, argc, argv)) return kExitOk;
     try {
@@ -66,6 +78,24 @@ int run_subcommand_tool(const std::string& tool, const std::string& description,
         return code;
     }
     return kExitUsage;
+}
+
+int run_subcommand_in_process(const std::string& tool, const std::vector<std::string>& args,
+                              std::string* diag_text) {
+    return capture_diag(
+        [&] {
+            CLI::App app{tool};
+            Runners runners = add_subcommands(app, tool);
+            try {
+                app.parse(std::vector<std::string>(args.rbegin(), args.rend()));
+            } catch (const CLI::ParseError& e) {
+                return handle_parse_error(app, e, tool);
+            }
+            for (auto& [sub, run] : runners)
+                if (sub->parsed()) return run_catching(tool + " " + sub->get_name(), run);
+            return kExitUsage;
+        },
+        diag_text);
 }
 
 }  // namespace texkit_cli

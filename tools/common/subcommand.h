@@ -37,4 +37,15 @@ const std::vector<SubcommandDef>& registered_subcommands();
 int run_subcommand_tool(const std::string& tool, const std::string& description, int argc,
                         char** argv, const std::vector<std::string>& examples = {});
 
+// Runs one registered subcommand in this process as `TOOL ARGS...` would from a shell
+// (args[0] is the subcommand name), with its diag() lines (errors, warnings, --verbose)
+// collected into *diag_text. Unlike run_subcommand_tool it installs no signal handler
+// and sets no memory cap (the caller's run_guarded did) and leaves stderr alone; the
+// subcommand still prints its result on stdout unless args say -q. Each call builds
+// its own CLI11 app, so calls on several threads at once are as safe as the
+// subcommands themselves (texgen's are: their state is per call, texgen batch runs
+// them so). Returns the exit code.
+int run_subcommand_in_process(const std::string& tool, const std::vector<std::string>& args,
+                              std::string* diag_text);
+
 }  // namespace texkit_cli

@@ -1,7 +1,9 @@
-// texgen batch MANIFEST: runs a manifest's jobs (any texgen subcommand or texconv) as
-// child processes, skipping up-to-date ones, optionally one shard of N
-// (texkit/jobs/batch.h, docs/pipeline.md).
+// texgen batch MANIFEST: runs a manifest's jobs (any texgen subcommand or texconv),
+// skipping up-to-date ones, optionally one shard of N (texkit/jobs/batch.h,
+// docs/pipeline.md). texgen jobs run in this process unless --isolate
+// (batch_runners.h).
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -9,10 +11,11 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "batch_runners.h"
 #include "common/cli.h"
 #include "subcommand.h"
-#include "texkit/jobs/batch.h"
 #include "texkit/io/io.h"
+#include "texkit/jobs/batch.h"
 
 namespace {
 
@@ -27,6 +30,7 @@ struct BatchArgs {
     std::string summary;
     std::string texconv;
     bool keep_going = false, force = false, dry_run = false, json = false, quiet = false;
+    bool isolate = false;
 };
 
 // The tools' documented exit codes pass through; anything else is internal.
@@ -57,6 +61,52 @@ texkit::Status write_summary(const std::string& path, const std::string& text) {
     return file.commit();
 }
 
+// The runner config: threads per job (default cores / jobs at once), this texgen and
+// the texconv beside it (or --texconv).
+texgen::RunnerConfig runner_config(const BatchArgs& a) {
+    const int cores = int(std::max(1u, std::thread::hardware_concurrency()));
+    texgen::RunnerConfig c;
+    c.threads_per_job =
+        a.threads > 0 ? a.threads
+                      : std::max(1, cores / std::max(1, a.jobs == 0 ? cores : a.jobs));
+    std::error_code ec;
+    const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+    c.texgen_exe = self.string();
+    c.texconv_exe =
+        !a.texconv.empty() ? a.texconv : (self.parent_path() / "texconv").string();
+    return c;
+}
+
+void print_report(const texkit::BatchReport& r) {
+    for (const auto& j : r.jobs) {
+        if (j.status == texkit::JobStatus::Failed)
+            std::printf("%-10s %s: %s\n", "failed", j.id.c_str(), j.error.c_str());
+        else
+            std::printf("%-10s %s (%.2f s)\n",
+                        std::string(texkit::to_string(j.status)).c_str(), j.id.c_str(),
+                        j.seconds);
+    }
+    std::printf(
+        "%zu ran, %zu up to date, %zu failed, %zu not run; shard %d/%d holds %zu of "
+        "%zu jobs (%.2f s)\n",
+        r.ran, r.up_to_date, r.failed, r.not_run, r.shard.index, r.shard.count,
+        r.jobs.size(), r.manifest_jobs, r.seconds);
+}
+
+// 0 when every job succeeded; else one line naming the first failed job, and its
+// tool's exit code.
+int report_exit_code(const std::string& prog, const texkit::BatchReport& r) {
+    if (r.ok()) return texkit_cli::kExitOk;
+    for (const auto& j : r.jobs)
+        if (j.status == texkit::JobStatus::Failed) {
+            std::fprintf(texkit_cli::diag(),
+                         "%s: error: %zu of %zu jobs failed; first: %s: %s\n", prog.c_str(),
+                         r.failed, r.jobs.size(), j.id.c_str(), j.error.c_str());
+            return batch_exit_code(j.exit_code);
+        }
+    return texkit_cli::kExitInternal;
+}
+
 int run_batch_cmd(const BatchArgs& a) {
     const std::string prog = "texgen batch";
     auto fail = [&](const texkit::Status& s) {
@@ -70,8 +120,10 @@ int run_batch_cmd(const BatchArgs& a) {
         return texkit_cli::report_error(prog, s);
     };
     using texkit::ErrorCode;
-    auto shard = texkit::parse_shard(a.shard);
-    if (!shard) return fail(shard.status());
+    auto shard =
+        texkit::resolve_shard(a.shard, [](const char* n) { return std::getenv(n); });
+    if (!shard)
+        return fail({ErrorCode::InvalidArgument, "--shard: " + shard.error().message});
     auto mode = texkit::parse_shard_mode(a.shard_mode);
     if (!mode)
         return fail({ErrorCode::InvalidArgument,
@@ -83,56 +135,25 @@ int run_batch_cmd(const BatchArgs& a) {
     texkit::BatchOptions opt;
     opt.shard = shard.value();
     opt.shard_mode = *mode;
-    opt.jobs = a.jobs;
     opt.keep_going = a.keep_going;
     opt.force = a.force;
     opt.dry_run = a.dry_run;
-    const int cores = int(std::max(1u, std::thread::hardware_concurrency()));
-    const int per_job =
-        a.threads > 0 ? a.threads
-                      : std::max(1, cores / std::max(1, a.jobs == 0 ? cores : a.jobs));
-
-    // Jobs run this very binary (every subcommand, exactly as from a shell) and the
-    // texconv installed beside it.
-    std::error_code ec;
-    const fs::path self = fs::read_symlink("/proc/self/exe", ec);
-    const std::string texconv =
-        !a.texconv.empty() ? a.texconv : (self.parent_path() / "texconv").string();
-    auto launcher = texkit::process_launcher(self.string(), texconv, per_job);
-
-    auto report = texkit::run_batch(manifest.value(), opt, *launcher);
+    const texgen::RunnerConfig config = runner_config(a);
+    const texkit::JobRunner runner =
+        a.isolate ? texgen::isolated_runner(config) : texgen::in_process_runner(config);
+    auto report =
+        texkit::run_batch(manifest.value(), opt, runner, texkit::Executor(a.jobs));
     if (!report) return fail(report.status());
     const auto& r = report.value();
     const std::string json_text = texkit::batch_report_json(r);
     if (!a.summary.empty())
         if (auto s = write_summary(a.summary, json_text); !s) return fail(s);
-    if (a.json) {
+    if (a.json)
         std::cout << json_text << "\n";
-    } else if (!a.quiet) {
-        for (const auto& j : r.jobs) {
-            if (j.status == texkit::JobStatus::Failed)
-                std::printf("%-10s %s: %s\n", "failed", j.id.c_str(), j.error.c_str());
-            else
-                std::printf("%-10s %s (%.2f s)\n",
-                            std::string(texkit::to_string(j.status)).c_str(), j.id.c_str(),
-                            j.seconds);
-        }
-        std::printf(
-            "%zu ran, %zu up to date, %zu failed, %zu not run; shard %d/%d holds %zu of "
-            "%zu jobs (%.2f s)\n",
-            r.ran, r.up_to_date, r.failed, r.not_run, r.shard.index, r.shard.count,
-            r.jobs.size(), r.manifest_jobs, r.seconds);
-    }
+    else if (!a.quiet)
+        print_report(r);
     std::fflush(stdout);
-    if (r.ok()) return texkit_cli::kExitOk;
-    for (const auto& j : r.jobs)
-        if (j.status == texkit::JobStatus::Failed) {
-            std::fprintf(texkit_cli::diag(),
-                         "%s: error: %zu of %zu jobs failed; first: %s: %s\n", prog.c_str(),
-                         r.failed, r.jobs.size(), j.id.c_str(), j.error.c_str());
-            return batch_exit_code(j.exit_code);
-        }
-    return texkit_cli::kExitInternal;
+    return report_exit_code(prog, r);
 }
 
 std::function<int()> setup_batch(CLI::App& sub) {
@@ -141,13 +162,16 @@ std::function<int()> setup_batch(CLI::App& sub) {
                    "Manifest (.json, or .toml): jobs and shared defaults; relative paths "
                    "are relative to the manifest's folder (docs/pipeline.md)")
         ->required();
-    sub.add_option("-j,--jobs", a->jobs, "Jobs run at once (0: one per core)");
+    sub.add_option("-j,--jobs", a->jobs,
+                   "Jobs run at once (0: one per core; at most one per core)");
     sub.add_option("--threads", a->threads,
                    "Threads per job (default: cores / --jobs, at least 1); outputs are "
                    "identical for any value");
     sub.add_option("--shard", a->shard,
                    "Run only slice I of N (0-based), e.g. --shard $SLURM_ARRAY_TASK_ID/8: "
-                   "the N slices are disjoint, stable and together hold every job once");
+                   "the N slices are disjoint, stable and together hold every job once. "
+                   "auto: I and N of this Slurm array task; auto/N: of a Kubernetes "
+                   "Indexed Job (JOB_COMPLETION_INDEX) with N completions");
     sub.add_option("--shard-mode", a->shard_mode,
                    "hash: by XXH3 of the job id (stable when jobs are added; default) or "
                    "index: by position mod N (balanced)");
@@ -156,6 +180,9 @@ std::function<int()> setup_batch(CLI::App& sub) {
     sub.add_flag("--force", a->force, "Run every job even if it is up to date");
     sub.add_flag("-n,--dry-run", a->dry_run, "Only report what would run");
     sub.add_option("--summary", a->summary, "Also write the JSON summary to this file");
+    sub.add_flag("--isolate", a->isolate,
+                 "Run every job as a child process (a crash stays in its job) instead of "
+                 "in this process; slower by the tools' start-up per job");
     sub.add_option("--texconv", a->texconv,
                    "texconv to run (default: the one beside texgen)");
     sub.add_flag("--json", a->json, "Print the JSON summary on stdout");

@@ -1,20 +1,17 @@
-// Batch manifests, planning, up-to-date stamps, sharding and the child-process runner
-// described in texkit/jobs/batch.h.
+// Batch manifests, planning, up-to-date stamps, sharding and running jobs on an
+// Executor, described in texkit/jobs/batch.h. No process is spawned here: how a job
+// runs is the caller's JobRunner (texgen batch: tools/texgen/batch_runners.h).
 #include "texkit/jobs/batch.h"
 
-#include <fcntl.h>
-#include <poll.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 #include <xxhash.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
-#include <cstring>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -22,7 +19,6 @@
 #include <optional>
 #include <set>
 #include <sstream>
-#include <thread>
 
 #include "texkit/io/io.h"
 #include "texkit/jobs/texture.h"
@@ -46,8 +42,6 @@
 #else
 #define TEXKIT_HAVE_TOML 0
 #endif
-
-extern char** environ;
 
 namespace texkit {
 namespace {
@@ -416,14 +410,6 @@ Result<std::string> file_hash(const std::string& path) {
     return hex64(h);
 }
 
-std::string last_line(const std::string& text) {
-    size_t end = text.size();
-    while (end > 0 && (text[end - 1] == '\n' || text[end - 1] == '\r')) --end;
-    const size_t begin = text.rfind('\n', end == 0 ? 0 : end - 1);
-    return text.substr(begin == std::string::npos ? 0 : begin + 1,
-                       end - (begin == std::string::npos ? 0 : begin + 1));
-}
-
 }  // namespace
 
 std::string_view to_string(BatchTool tool) {
@@ -663,6 +649,78 @@ Result<Shard> parse_shard(std::string_view text) {
     return Shard{i, n};
 }
 
+namespace {
+
+// A whole decimal integer (optionally negative), else nullopt.
+std::optional<long long> env_integer(const EnvLookup& env, const char* name) {
+    const char* v = env(name);
+    if (!v || !*v) return std::nullopt;
+    char* end = nullptr;
+    errno = 0;
+    const long long n = std::strtoll(v, &end, 10);
+    if (errno != 0 || *end != '\0') return std::nullopt;
+    return n;
+}
+
+Result<Shard> shard_in_range(long long index, long long count, const std::string& from) {
+    if (count < 1 || count > (1 << 30) || index < 0 || index >= count)
+        return Error{ErrorCode::InvalidArgument,
+                     "shard auto: " + from + " gives index " + std::to_string(index) +
+                         " of " + std::to_string(count) + " (need 0 <= I < N)"};
+    return Shard{int(index), int(count)};
+}
+
+}  // namespace
+
+Result<Shard> resolve_shard(std::string_view text, const EnvLookup& env) {
+    if (text != "auto" && text.substr(0, 5) != "auto/") return parse_shard(text);
+    std::optional<long long> given;
+    if (text.size() > 5) {
+        auto n = parse_shard("0" + std::string(text.substr(4)));
+        if (!n)
+            return Error{ErrorCode::InvalidArgument,
+                         "bad shard '" + std::string(text) + "' (auto or auto/N)"};
+        given = n->count;
+    }
+    if (const char* id = env("SLURM_ARRAY_TASK_ID"); id && *id) {
+        const auto task = env_integer(env, "SLURM_ARRAY_TASK_ID");
+        const auto min = env("SLURM_ARRAY_TASK_MIN")
+                             ? env_integer(env, "SLURM_ARRAY_TASK_MIN")
+                             : std::optional<long long>(0);
+        const auto step = env("SLURM_ARRAY_TASK_STEP")
+                              ? env_integer(env, "SLURM_ARRAY_TASK_STEP")
+                              : std::optional<long long>(1);
+        const auto count = env_integer(env, "SLURM_ARRAY_TASK_COUNT");
+        if (!task || !min || !step || *step < 1 || (!count && !given))
+            return Error{ErrorCode::InvalidArgument,
+                         "shard auto: SLURM_ARRAY_TASK_ID/_MIN/_STEP/_COUNT are not "
+                         "integers (or _COUNT is unset)"};
+        if (given && count && *given != *count)
+            return Error{ErrorCode::InvalidArgument,
+                         "shard auto/" + std::to_string(*given) +
+                             ": SLURM_ARRAY_TASK_COUNT is " + std::to_string(*count)};
+        if ((*task - *min) % *step != 0)
+            return Error{ErrorCode::InvalidArgument,
+                         "shard auto: SLURM_ARRAY_TASK_ID is not MIN + k * STEP"};
+        return shard_in_range((*task - *min) / *step, given ? *given : *count,
+                              "SLURM_ARRAY_TASK_ID");
+    }
+    if (const char* k = env("JOB_COMPLETION_INDEX"); k && *k) {
+        const auto index = env_integer(env, "JOB_COMPLETION_INDEX");
+        if (!index)
+            return Error{ErrorCode::InvalidArgument,
+                         "shard auto: JOB_COMPLETION_INDEX is not an integer"};
+        if (!given)
+            return Error{ErrorCode::InvalidArgument,
+                         "shard auto: Kubernetes gives JOB_COMPLETION_INDEX but not the "
+                         "count; use auto/N with N = the Job's completions"};
+        return shard_in_range(*index, *given, "JOB_COMPLETION_INDEX");
+    }
+    return Error{ErrorCode::InvalidArgument,
+                 "shard auto: neither SLURM_ARRAY_TASK_ID (Slurm job array) nor "
+                 "JOB_COMPLETION_INDEX (Kubernetes Indexed Job) is set"};
+}
+
 int shard_of(const BatchJob& job, size_t position, int count, ShardMode mode) {
     if (count <= 1) return 0;
     if (mode == ShardMode::Index) return int(position % size_t(count));
@@ -747,164 +805,52 @@ Status write_stamp(const BatchJob& job, const std::string& hash) {
     return file.commit();
 }
 
-namespace {
-
-class ProcessLauncher final : public JobLauncher {
-public:
-    ProcessLauncher(std::string texgen, std::string texconv, int threads)
-        : m_texgen(std::move(texgen)), m_texconv(std::move(texconv)), m_threads(threads) {}
-    ~ProcessLauncher() override {
-        // Not normally reached with children running (run_batch waits for all); if it
-        // is, do not leave zombies or open pipes behind.
-        for (auto& c : m_children) {
-            ::close(c.fd);
-            int st = 0;
-            ::waitpid(c.pid, &st, 0);
-        }
-    }
-
-    bool start(size_t slot, const BatchJob& job, JobOutcome* failed) override {
-        const std::string& exe = job.tool == BatchTool::Texconv ? m_texconv : m_texgen;
-        std::error_code ec;
-        if (exe.empty() || !fs::exists(exe, ec)) {
-            failed->error = "cannot run " + std::string(to_string(job.tool)) + ": '" + exe +
-                            "' not found";
-            return false;
-        }
-        std::vector<std::string> args{exe};
-        for (auto& a : job_arguments(job)) args.push_back(std::move(a));
-        args.push_back("-q");
-        bool has_threads = false;
-        for (const auto& a : job.args) has_threads = has_threads || a == "--threads";
-        if (m_threads > 0 && !has_threads) {
-            args.push_back("--threads");
-            args.push_back(std::to_string(m_threads));
-        }
-        std::vector<char*> argv;
-        for (auto& a : args) argv.push_back(a.data());
-        argv.push_back(nullptr);
-
-        // O_CLOEXEC: later children must not inherit this pipe, or its end-of-file
-        // would wait for them too. dup2 onto fd 2 clears the flag in the child.
-        int fds[2];
-        if (::pipe2(fds, O_CLOEXEC) != 0) {
-            failed->error = std::string("cannot create a pipe: ") + std::strerror(errno);
-            return false;
-        }
-        posix_spawn_file_actions_t fa;
-        posix_spawn_file_actions_init(&fa);
-        posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-        posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
-        posix_spawn_file_actions_adddup2(&fa, fds[1], 2);
-        pid_t pid = -1;
-        const int rc = ::posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
-        posix_spawn_file_actions_destroy(&fa);
-        ::close(fds[1]);
-        if (rc != 0) {
-            ::close(fds[0]);
-            failed->error = "cannot start " + exe + ": " + std::strerror(rc);
-            return false;
-        }
-        m_children.push_back({slot, pid, fds[0], {}, exe});
-        return true;
-    }
-
-    std::pair<size_t, JobOutcome> wait_any() override {
-        // Read every child's stderr until one reaches end-of-file (it has exited or
-        // closed stderr), then reap that child.
-        for (;;) {
-            std::vector<pollfd> pfd;
-            for (const auto& c : m_children) pfd.push_back({c.fd, POLLIN, 0});
-            if (pfd.empty()) return {0, JobOutcome{-1, "internal: no job running"}};
-            if (::poll(pfd.data(), pfd.size(), -1) < 0) {
-                if (errno == EINTR) continue;
-                return finish(0, std::string("poll failed: ") + std::strerror(errno));
-            }
-            for (size_t i = 0; i < pfd.size(); ++i) {
-                if (!(pfd[i].revents & (POLLIN | POLLHUP | POLLERR))) continue;
-                char buf[4096];
-                const ssize_t n = ::read(m_children[i].fd, buf, sizeof buf);
-                if (n > 0) {
-                    if (m_children[i].err.size() < (1u << 16))
-                        m_children[i].err.append(buf, size_t(n));
-                    continue;
-                }
-                if (n < 0 && errno == EINTR) continue;
-                return finish(i, {});
-            }
-        }
-    }
-
-private:
-    struct Child {
-        size_t slot;
-        pid_t pid;
-        int fd;
-        std::string err;
-        std::string exe;
-    };
-
-    std::pair<size_t, JobOutcome> finish(size_t i, const std::string& why) {
-        Child c = std::move(m_children[i]);
-        m_children.erase(m_children.begin() + std::ptrdiff_t(i));
-        ::close(c.fd);
-        int status = 0;
-        while (::waitpid(c.pid, &status, 0) < 0 && errno == EINTR) {
-        }
-        JobOutcome out;
-        out.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-        if (out.exit_code != 0) {
-            out.error = !why.empty() ? why : last_line(c.err);
-            if (out.error.empty())
-                out.error = c.exe + " exited with status " + std::to_string(out.exit_code);
-        }
-        return {c.slot, out};
-    }
-
-    std::string m_texgen, m_texconv;
-    int m_threads;
-    std::vector<Child> m_children;
-};
-
-class InlineLauncher final : public JobLauncher {
-public:
-    explicit InlineLauncher(JobRunner runner) : m_runner(std::move(runner)) {}
-    bool start(size_t slot, const BatchJob& job, JobOutcome*) override {
-        m_done.emplace_back(slot, m_runner(job));
-        return true;
-    }
-    std::pair<size_t, JobOutcome> wait_any() override {
-        if (m_done.empty()) return {0, JobOutcome{-1, "internal: no job running"}};
-        auto r = std::move(m_done.front());
-        m_done.erase(m_done.begin());
+JobResult run_job(const BatchJob& job, const BatchOptions& options,
+                  const JobRunner& runner) {
+    using clock = std::chrono::steady_clock;
+    const auto t0 = clock::now();
+    JobResult r;
+    r.id = job.id;
+    r.outputs = job.outputs;
+    auto done = [&](JobStatus s) {
+        r.status = s;
+        r.seconds = std::chrono::duration<double>(clock::now() - t0).count();
         return r;
+    };
+    auto h = job_hash(job);
+    if (!h) {
+        r.error = h.error().message;
+        r.exit_code = 3;  // what the tools themselves return for a missing input
+        return done(JobStatus::Failed);
     }
-
-private:
-    JobRunner m_runner;
-    std::vector<std::pair<size_t, JobOutcome>> m_done;
-};
-
-}  // namespace
-
-std::unique_ptr<JobLauncher> process_launcher(std::string texgen_exe,
-                                              std::string texconv_exe,
-                                              int threads_per_job) {
-    return std::make_unique<ProcessLauncher>(std::move(texgen_exe), std::move(texconv_exe),
-                                             threads_per_job);
-}
-
-std::unique_ptr<JobLauncher> inline_launcher(JobRunner runner) {
-    return std::make_unique<InlineLauncher>(std::move(runner));
+    r.hash = h.value();
+    if (!options.force && job_up_to_date(job, r.hash)) return done(JobStatus::UpToDate);
+    if (options.dry_run) return done(JobStatus::Planned);
+    for (const auto& o : job.outputs) {
+        std::error_code ec;
+        const fs::path dir = fs::path(o).parent_path();
+        if (!dir.empty()) fs::create_directories(dir, ec);
+    }
+    const JobOutcome out = runner(job);
+    r.exit_code = out.exit_code;
+    if (out.exit_code != 0) {
+        r.error = out.error;
+        return done(JobStatus::Failed);
+    }
+    if (auto s = write_stamp(job, r.hash); !s) {
+        r.error = s.message();
+        r.exit_code = 5;  // the tools' exit code for output errors
+        return done(JobStatus::Failed);
+    }
+    return done(JobStatus::Ok);
 }
 
 Result<BatchReport> run_batch(const BatchManifest& manifest, const BatchOptions& options,
-                              JobLauncher& launcher) {
+                              const JobRunner& runner, const Executor& exec) {
     if (options.shard.count < 1 || options.shard.index < 0 ||
         options.shard.index >= options.shard.count)
         return Error{ErrorCode::InvalidArgument, "bad shard: need 0 <= I < N"};
-    using clock = std::chrono::steady_clock;
-    const auto t0 = clock::now();
+    const auto t0 = std::chrono::steady_clock::now();
     BatchReport report;
     report.shard = options.shard;
     report.shard_mode = options.shard_mode;
@@ -912,90 +858,27 @@ Result<BatchReport> run_batch(const BatchManifest& manifest, const BatchOptions&
     const std::vector<size_t> idx =
         jobs_in_shard(manifest, options.shard, options.shard_mode);
     report.jobs.resize(idx.size());
-    std::vector<clock::time_point> started(idx.size());
-    const size_t max_running =
-        size_t(options.jobs > 0 ? options.jobs
-                                : std::max(1u, std::thread::hardware_concurrency()));
-    bool failed = false;
 
-    auto finish = [&](size_t k, JobStatus s) {
-        JobResult& r = report.jobs[k];
-        r.status = s;
-        r.seconds = std::chrono::duration<double>(clock::now() - started[k]).count();
-        if (s == JobStatus::Failed) failed = true;
-    };
-    auto ended = [&](size_t k, const JobOutcome& out) {
-        JobResult& r = report.jobs[k];
-        r.exit_code = out.exit_code;
-        if (out.exit_code != 0) {
-            r.error = out.error;
-            return finish(k, JobStatus::Failed);
+    // One worker per executor thread; each takes the next job in manifest order until
+    // none is left, so jobs start in manifest order whatever the scheduling. After a
+    // failure (without keep_going) the jobs not yet taken are NotRun.
+    std::atomic<size_t> next{0};
+    std::atomic<bool> failed{false};
+    const size_t workers = std::min(idx.size(), size_t(std::max(1, exec.threads())));
+    exec.parallel_for(0, workers, 1, [&](size_t, size_t) {
+        for (size_t k; (k = next.fetch_add(1)) < idx.size();) {
+            const BatchJob& job = manifest.jobs[idx[k]];
+            JobResult& r = report.jobs[k];
+            if (failed.load() && !options.keep_going) {
+                r.id = job.id;
+                r.outputs = job.outputs;
+                r.status = JobStatus::NotRun;
+                continue;
+            }
+            r = run_job(job, options, runner);
+            if (r.status == JobStatus::Failed) failed = true;
         }
-        if (auto s = write_stamp(manifest.jobs[idx[k]], r.hash); !s) {
-            r.error = s.message();
-            r.exit_code = 5;  // the tools' exit code for output errors
-            return finish(k, JobStatus::Failed);
-        }
-        finish(k, JobStatus::Ok);
-    };
-
-    size_t running = 0;
-    for (size_t k = 0; k < idx.size(); ++k) {
-        const BatchJob& job = manifest.jobs[idx[k]];
-        JobResult& r = report.jobs[k];
-        r.id = job.id;
-        r.outputs = job.outputs;
-        started[k] = clock::now();
-        if (failed && !options.keep_going) {
-            finish(k, JobStatus::NotRun);
-            continue;
-        }
-        auto h = job_hash(job);
-        if (!h) {
-            r.error = h.error().message;
-            r.exit_code = 3;  // what the tool itself returns for a missing input
-            finish(k, JobStatus::Failed);
-            continue;
-        }
-        r.hash = h.value();
-        if (!options.force && job_up_to_date(job, r.hash)) {
-            finish(k, JobStatus::UpToDate);
-            continue;
-        }
-        if (options.dry_run) {
-            finish(k, JobStatus::Planned);
-            continue;
-        }
-        for (const auto& o : job.outputs) {
-            std::error_code ec;
-            const fs::path dir = fs::path(o).parent_path();
-            if (!dir.empty()) fs::create_directories(dir, ec);
-        }
-        // Keep at most max_running jobs going; handle those that end meanwhile.
-        while (running >= max_running) {
-            auto [slot, out] = launcher.wait_any();
-            --running;
-            ended(slot, out);
-        }
-        if (failed && !options.keep_going) {
-            finish(k, JobStatus::NotRun);
-            continue;
-        }
-        started[k] = clock::now();
-        JobOutcome not_started;
-        if (!launcher.start(k, job, &not_started)) {
-            r.exit_code = not_started.exit_code;
-            r.error = not_started.error;
-            finish(k, JobStatus::Failed);
-            continue;
-        }
-        ++running;
-    }
-    while (running > 0) {
-        auto [slot, out] = launcher.wait_any();
-        --running;
-        ended(slot, out);
-    }
+    });
 
     for (const auto& r : report.jobs) {
         report.ran += r.status == JobStatus::Ok;
@@ -1003,14 +886,9 @@ Result<BatchReport> run_batch(const BatchManifest& manifest, const BatchOptions&
         report.failed += r.status == JobStatus::Failed;
         report.not_run += r.status == JobStatus::NotRun;
     }
-    report.seconds = std::chrono::duration<double>(clock::now() - t0).count();
+    report.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return report;
-}
-
-Result<BatchReport> run_batch(const BatchManifest& manifest, const BatchOptions& options,
-                              const JobRunner& runner) {
-    auto launcher = inline_launcher(runner);
-    return run_batch(manifest, options, *launcher);
 }
 
 std::string batch_report_json(const BatchReport& report, int indent) {

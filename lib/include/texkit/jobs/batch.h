@@ -21,20 +21,20 @@
 // but it reshuffles on edits. Either way the N shards are disjoint and together hold
 // every job exactly once.
 //
-// Concurrency: jobs are child processes, so run_batch uses no threads: one loop starts up
-// to `jobs` children and waits for whichever ends first (JobLauncher). Parsing, planning
-// and hashing are pure functions, safe to call from any thread.
+// Running: the caller says how a job runs (a JobRunner: in the calling process, or as a
+// child process: texgen batch does both, tools/texgen/batch_runners.h); run_batch runs
+// up to Executor::threads() jobs at once on the Executor. Parsing, planning and hashing
+// are pure functions, safe to call from any thread.
 #pragma once
 
 #include <cstdint>
 #include <functional>
-#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
-#include <utility>
 #include <vector>
 
+#include "texkit/core/exec.h"
 #include "texkit/core/result.h"
 
 namespace texkit {
@@ -94,6 +94,18 @@ std::optional<ShardMode> parse_shard_mode(std::string_view name);
 // Parses "I/N" with 0 <= I < N (0-based like Slurm array and Kubernetes completion
 // indices). InvalidArgument otherwise.
 Result<Shard> parse_shard(std::string_view text);
+// Looks up an environment variable: its value, or nullptr when unset (std::getenv).
+using EnvLookup = std::function<const char*(const char*)>;
+// This task's shard of a cluster job array. `text` is "I/N" (parse_shard), "auto", or
+// "auto/N". auto reads, in this order:
+// - Slurm: index (SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN) / SLURM_ARRAY_TASK_STEP
+//   (MIN defaults to 0, STEP to 1), so --array=0-7, 1-8 and 0-14:2 all give 0..7; count
+//   SLURM_ARRAY_TASK_COUNT, or N when given (they must then agree);
+// - Kubernetes Indexed Jobs: index JOB_COMPLETION_INDEX; count N, which is required
+//   (Kubernetes does not export the completion count: give auto/$COMPLETIONS).
+// InvalidArgument when neither is set, a value is not an integer, or the index is not
+// in 0..count-1 (e.g. a Slurm array with gaps, --array=1,5,9). Pure: reads only `env`.
+Result<Shard> resolve_shard(std::string_view text, const EnvLookup& env);
 // The shard (0..count-1) of the job at `position` in the manifest.
 int shard_of(const BatchJob& job, size_t position, int count, ShardMode mode);
 // Indices of the manifest's jobs in `shard`, in manifest order.
@@ -111,35 +123,19 @@ bool job_up_to_date(const BatchJob& job, const std::string& hash);
 // output is missing (the tool did not write what the job says it writes).
 Status write_stamp(const BatchJob& job, const std::string& hash);
 
-// What running one job produced. exit_code is the tool's exit status (128 + signal when
-// killed, -1 when it could not be started).
+// What running one job produced. exit_code is the tool's exit status (0 = success; for
+// a child process 128 + signal when killed, -1 when it could not be started).
 struct JobOutcome {
     int exit_code = -1;
-    std::string error;  // the tool's last line on stderr, or why it could not start
+    std::string error;  // the tool's last error line, or why it could not start
 };
-// Runs one job to completion in the calling process (tests, embedding).
+// Runs one job to completion and returns how it went. run_batch calls it from up to
+// Executor::threads() threads at once, each call with a different job, so it must be
+// safe to call concurrently. It must write job.outputs (run_batch has created their
+// folders) and should write them atomically. The library holds no runner of its own:
+// what a job's command and arguments mean is the caller's (texgen batch maps them onto
+// its subcommands in-process, or runs them as child processes with --isolate).
 using JobRunner = std::function<JobOutcome(const BatchJob& job)>;
-
-// Starts jobs and reports them as they end. run_batch calls start() and wait_any() from
-// one thread, with at most BatchOptions::jobs jobs started and not yet reported.
-class JobLauncher {
-public:
-    virtual ~JobLauncher() = default;
-    // Starts `job` under the caller's `slot` number. Returns false, with *failed filled
-    // in, when the job could not be started (it is then not reported by wait_any).
-    virtual bool start(size_t slot, const BatchJob& job, JobOutcome* failed) = 0;
-    // Blocks until a started job ends; returns its slot and outcome.
-    virtual std::pair<size_t, JobOutcome> wait_any() = 0;
-};
-
-// Runs each job as a child process: texgen_exe for texgen jobs, texconv_exe for texconv
-// jobs, with job_arguments() plus "-q" and, unless the job sets --threads itself,
-// "--threads threads_per_job" (0 leaves the tool's default). stdin and stdout are
-// /dev/null; stderr is captured (the last line becomes the error).
-std::unique_ptr<JobLauncher> process_launcher(std::string texgen_exe,
-                                              std::string texconv_exe, int threads_per_job);
-// Runs each job with `runner` inside start(): one at a time.
-std::unique_ptr<JobLauncher> inline_launcher(JobRunner runner);
 
 enum class JobStatus {
     Ok,        // ran and succeeded, stamp written
@@ -153,7 +149,6 @@ std::string_view to_string(JobStatus status);  // "ok", "up-to-date", "failed", 
 struct BatchOptions {
     Shard shard;
     ShardMode shard_mode = ShardMode::Hash;
-    int jobs = 1;             // jobs running at once (<= 0: one per core)
     bool keep_going = false;  // run the remaining jobs after a failure
     bool force = false;       // ignore stamps, run every job of the shard
     bool dry_run = false;     // hash and check only; report Planned / UpToDate
@@ -179,16 +174,23 @@ struct BatchReport {
     bool ok() const { return failed == 0; }
 };
 
-// Runs the shard's jobs: hash, skip up-to-date ones, run the rest with `runner`
-// (options.jobs at a time, started in manifest order), write stamps for the ones that
-// succeed. A job's failure is recorded in its JobResult, never returned as an error;
-// without keep_going the jobs not yet started when a job fails are NotRun. Creates the
-// outputs' folders. Errors: InvalidArgument (bad shard).
+// Runs one job: hashes it (job_hash), reports UpToDate if its stamp matches (unless
+// force), Planned under dry_run, otherwise creates its outputs' folders, calls `runner`
+// and writes the stamp when it succeeds. Failures (inputs that cannot be hashed: exit
+// code 3; the runner's failure; a declared output not written: exit code 5) are in the
+// result, status Failed. Never NotRun. Thread-safe for distinct jobs.
+JobResult run_job(const BatchJob& job, const BatchOptions& options,
+                  const JobRunner& runner);
+
+// Runs the shard's jobs with run_job, exec.threads() at a time, started in manifest
+// order (Executor(1) runs them one after the other on the calling thread). A job's
+// failure is recorded in its JobResult, never returned as an error; without keep_going
+// the jobs not yet started when a job fails are NotRun (with one job at a time: exactly
+// those after it). Which jobs run, and so the outputs, do not depend on the thread
+// count; only which are NotRun after a failure does. Errors: InvalidArgument (bad
+// shard).
 Result<BatchReport> run_batch(const BatchManifest& manifest, const BatchOptions& options,
-                              JobLauncher& launcher);
-// The same with inline_launcher(runner).
-Result<BatchReport> run_batch(const BatchManifest& manifest, const BatchOptions& options,
-                              const JobRunner& runner);
+                              const JobRunner& runner, const Executor& exec);
 
 // The report as a JSON object (docs/pipeline.md, "Summary").
 std::string batch_report_json(const BatchReport& report, int indent = 2);

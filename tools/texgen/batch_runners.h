@@ -1,0 +1,36 @@
+// How texgen batch runs one manifest job (texkit::JobRunner, texkit/jobs/batch.h).
+//
+// Both runners give a job the arguments a shell user would type: job_arguments(job),
+// then "-q" and, unless the job sets --threads itself, "--threads threads_per_job"
+// (0 leaves the tool's default). The manifest's options are texgen's own flags, so each
+// subcommand's flag -> options mapping is the one that runs (docs/pipeline.md, "How a
+// job runs"), and a job's output bytes are the same either way.
+#pragma once
+
+#include <string>
+
+#include "texkit/jobs/batch.h"
+
+namespace texgen {
+
+struct RunnerConfig {
+    std::string texgen_exe;   // this texgen (for --isolate)
+    std::string texconv_exe;  // the texconv that texconv jobs run
+    int threads_per_job = 0;
+};
+
+// texgen jobs run in this process: the registered subcommand, parsed and run on the
+// calling thread (common/subcommand.h, run_subcommand_in_process); its error line is
+// the outcome's error. --json and -v/--verbose are dropped from the job's arguments
+// (they only change what a tool prints, and batch prints its own summary). texconv jobs
+// are child processes (texconv is its own program), as in isolated_runner. Requires
+// silence_library_stderr() to have run (libraries' stderr chatter is dropped).
+texkit::JobRunner in_process_runner(RunnerConfig config);
+
+// Every job is a child process (posix_spawn) of texgen_exe or texconv_exe: a crash or
+// a leak stays in the job, at the cost of the tool's start-up per job. stdin and stdout
+// are /dev/null; stderr is read, and its last line is the outcome's error. Exit code
+// 128 + signal when the child was killed, -1 when it could not be started.
+texkit::JobRunner isolated_runner(RunnerConfig config);
+
+}  // namespace texgen
