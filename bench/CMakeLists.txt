@@ -7,9 +7,10 @@ set(_bench_cmds)
 foreach(src ${_bench_sources})
   get_filename_component(_name ${src} NAME_WE)
   add_executable(${_name} EXCLUDE_FROM_ALL ${src})
-  target_include_directories(${_name} PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)
   target_compile_options(${_name} PRIVATE ${TEXKIT_WARNINGS})
-  target_link_libraries(${_name} PRIVATE texkit::texkit benchmark::benchmark)
+  # texkit_private: benchmarks time private kernels too (lib/src headers), which
+  # libtexkit.so does not export.
+  target_link_libraries(${_name} PRIVATE texkit_private benchmark::benchmark)
   list(APPEND _bench_cmds COMMAND ${_name})
   list(APPEND _bench_targets ${_name})
 endforeach()

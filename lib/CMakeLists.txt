@@ -37,30 +37,49 @@ set(TEXKIT_SOURCES
   src/jobs/container_texture.cpp
   src/jobs/make_texture.cpp
   src/jobs/normalmap_file.cpp)
-add_library(texkit SHARED ${TEXKIT_SOURCES})
+# The sources compile once, into texkit_objects; libtexkit.so is made of them and
+# exports only the public API (hidden visibility by default, texkit/core/export.h).
+# Tests of private parts (lib/src headers) link texkit_private instead: a static
+# library of the same objects, in which hidden symbols link like any other.
+set(TEXKIT_PRIVATE_DEPS OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util
+  OpenEXR::OpenEXR Imath::Imath OpenColorIO::OpenColorIO TBB::tbb glm::glm
+  nlohmann_json::nlohmann_json ${XXHASH_LIBRARY})
+add_library(texkit_objects OBJECT ${TEXKIT_SOURCES})
+set_target_properties(texkit_objects PROPERTIES
+  POSITION_INDEPENDENT_CODE ON
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON)
+configure_file(include/texkit/version.h.in
+  ${CMAKE_CURRENT_BINARY_DIR}/include/texkit/version.h @ONLY)
+target_include_directories(texkit_objects
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_BINARY_DIR}/include
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${XXHASH_INCLUDE_DIR})
+target_compile_options(texkit_objects PRIVATE ${TEXKIT_WARNINGS})
+target_link_libraries(texkit_objects PRIVATE ${TEXKIT_PRIVATE_DEPS})
+
+add_library(texkit SHARED $<TARGET_OBJECTS:texkit_objects>)
 add_library(texkit::texkit ALIAS texkit)
 set_target_properties(texkit PROPERTIES
   VERSION ${PROJECT_VERSION}
-  SOVERSION ${PROJECT_VERSION_MAJOR}
-  CXX_VISIBILITY_PRESET default)
-configure_file(include/texkit/version.h.in
-  ${CMAKE_CURRENT_BINARY_DIR}/include/texkit/version.h @ONLY)
+  SOVERSION ${PROJECT_VERSION_MAJOR})
 target_include_directories(texkit
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
          $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
-         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${XXHASH_INCLUDE_DIR})
-target_compile_options(texkit PRIVATE ${TEXKIT_WARNINGS})
-target_link_libraries(texkit
-  PRIVATE OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util
-          OpenEXR::OpenEXR Imath::Imath OpenColorIO::OpenColorIO
-          TBB::tbb glm::glm nlohmann_json::nlohmann_json ${XXHASH_LIBRARY})
+         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(texkit PRIVATE ${TEXKIT_PRIVATE_DEPS})
+
+add_library(texkit_private STATIC EXCLUDE_FROM_ALL $<TARGET_OBJECTS:texkit_objects>)
+target_include_directories(texkit_private
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_BINARY_DIR}/include
+         ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(texkit_private PUBLIC ${TEXKIT_PRIVATE_DEPS})
 # A sanitizer build of libtexkit needs the sanitizer runtime in every program that
 # links it: the exported target says so, so an installed instrumented texkit (the
 # CMake asset-step test in scripts/sanitize.sh) links in a consumer built with the same
 # compiler.
 if(TEXKIT_SANITIZE)
   target_link_options(texkit INTERFACE -fsanitize=address,undefined)
+  target_link_options(texkit_private INTERFACE -fsanitize=address,undefined)
 endif()
 
 install(TARGETS texkit EXPORT texkitTargets

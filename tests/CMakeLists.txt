@@ -26,8 +26,7 @@ endforeach()
 # is only used with the flags it was made with.)
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/test_pch_stub.cpp "int main() { return 0; }\n")
 add_executable(texkit_test_pch ${CMAKE_CURRENT_BINARY_DIR}/test_pch_stub.cpp)
-target_include_directories(texkit_test_pch PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
-  ${PROJECT_SOURCE_DIR}/lib/src)
+target_include_directories(texkit_test_pch PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(texkit_test_pch PRIVATE ${TEXKIT_WARNINGS})
 target_compile_definitions(texkit_test_pch PRIVATE ${_tool_defs})
 target_link_libraries(texkit_test_pch PRIVATE texkit::texkit GTest::gtest
@@ -41,6 +40,14 @@ target_precompile_headers(texkit_test_pch PRIVATE <gtest/gtest.h> <nlohmann/json
 # and 11 s under ASan, read by 12 tests). A failure still names the TEST in the output.
 set(TEXKIT_ONE_PROCESS_TESTS test_stability)
 
+# Tests of private parts of the library (lib/src headers) link texkit_private, the
+# static library of libtexkit's objects (lib/CMakeLists.txt), since libtexkit.so exports
+# only the public API; every other test sees only the public headers.
+set(TEXKIT_PRIVATE_TESTS test_mipmap)
+
+# Tests of the CLIs' shared text syntaxes (tools/common) link texkit_cli.
+set(TEXKIT_CLI_SYNTAX_TESTS test_noise_ramp)
+
 # Tests of texbench's engine (tools/texbench/engine) link it; no other test does.
 set(TEXKIT_ENGINE_TESTS test_image_metrics test_method_auto test_scene test_scene_plan test_stability test_cli_texbench_chart)
 
@@ -48,12 +55,19 @@ function(texkit_add_tests dir label)
   foreach(_name ${ARGN})
     set(_exe ${label}_${_name})
     add_executable(${_exe} ${dir}/${_name}.cpp)
-    target_include_directories(${_exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
-      ${PROJECT_SOURCE_DIR}/lib/src)
+    target_include_directories(${_exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_compile_options(${_exe} PRIVATE ${TEXKIT_WARNINGS})
     target_compile_definitions(${_exe} PRIVATE ${_tool_defs})
-    target_link_libraries(${_exe} PRIVATE texkit::texkit GTest::gtest GTest::gtest_main
+    if(_name IN_LIST TEXKIT_PRIVATE_TESTS)
+      target_link_libraries(${_exe} PRIVATE texkit_private)
+    else()
+      target_link_libraries(${_exe} PRIVATE texkit::texkit)
+    endif()
+    target_link_libraries(${_exe} PRIVATE GTest::gtest GTest::gtest_main
       OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util nlohmann_json::nlohmann_json)
+    if(_name IN_LIST TEXKIT_CLI_SYNTAX_TESTS)
+      target_link_libraries(${_exe} PRIVATE texkit_cli)
+    endif()
     if(_name IN_LIST TEXKIT_ENGINE_TESTS)
       target_link_libraries(${_exe} PRIVATE texbench_engine)
     endif()
@@ -84,6 +98,7 @@ texkit_add_tests(unit unit
   test_method_auto
   test_mipmap
   test_noise
+  test_noise_ramp
   test_normalmap
   test_ripmap
   test_sampler

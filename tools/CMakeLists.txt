@@ -15,6 +15,7 @@ add_library(texkit_cli STATIC
   common/cli.cpp
   common/height_scale.cpp
   common/limits.cpp
+  common/noise_ramp.cpp
   common/sample_query.cpp
   common/scripting.cpp
   common/subcommand.cpp)

@@ -1,6 +1,6 @@
 // Prints the texkit version and the hash texgen mipmap records for one texture: a
 // consumer of the installed library, built next to its texture steps.
-#include <texkit/texture.h>
+#include <texkit/texkit.h>
 
 #include <cstdio>
 

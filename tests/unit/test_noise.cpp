@@ -1,6 +1,6 @@
-// texkit/noise/noise.h: reference values, analytic truths (lattice zeros, period 256, dyadic
-// points), tiling, the octave band limit, precision far from the origin, and the grid
-// kernel against the scalar reference.
+// texkit/noise/noise.h: reference values, analytic truths (lattice zeros, period 256,
+// dyadic points), tiling, the octave band limit, precision far from the origin, and the
+// grid kernel against the scalar reference.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -518,24 +518,12 @@ TEST(NoiseOutput, RemapStaysInUnitRangeAndDitherKeepsTheMean) {
 }
 
 TEST(NoiseOutput, Ramps) {
-    auto r = parse_ramp("0:#000000,0.5:#ff8000,1:#ffffff");
-    ASSERT_TRUE(r.ok());
-    ASSERT_EQ(r.value().size(), 3u);
-    EXPECT_FLOAT_EQ(r.value()[1].rgb[0], 1.f);
-    EXPECT_FLOAT_EQ(r.value()[1].rgb[1], 128.f / 255);
-    EXPECT_TRUE(parse_ramp("terrain").ok());
-    EXPECT_TRUE(parse_ramp("#000000,#ffffff").ok());
-    EXPECT_FALSE(parse_ramp("0:#000000").ok());
-    EXPECT_FALSE(parse_ramp("0:#00000g,1:#ffffff").ok());
-    EXPECT_FALSE(parse_ramp("0.7:#000000,0.2:#ffffff").ok());
-    EXPECT_FALSE(parse_ramp("x:#000000,1:#ffffff").ok());
-
     // A ramp maps remapped value v linearly between its stops.
     NoiseOptions o;
     o.width = 16, o.height = 16;
     const NoisePlan plan = plan_or_die(o);
     NoiseOutputOptions out;
-    out.ramp = parse_ramp("0:#000000,0.5:#ff0000,1:#ffffff").value();
+    out.ramp = {{0.0, {0, 0, 0}}, {0.5, {1, 0, 0}}, {1.0, {1, 1, 1}}};
     Image raw(3, 1, 1), rgb(3, 1, 3);
     raw.at(0, 0, 0) = float(plan.raw_min);                               // v = 0
     raw.at(1, 0, 0) = float(0.5 * (plan.raw_min + plan.raw_max));        // v = 0.5

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "common/cli.h"
+#include "common/noise_ramp.h"
 #include "common/scripting.h"
 #include "subcommand.h"
 #include "texkit/io/io.h"
@@ -240,7 +241,7 @@ int run_noise(const NoiseArgs& a) {
         if (a.raw)
             return texkit_cli::report_error(prog,
                                             usage("--ramp and --raw exclude each other"));
-        auto ramp = texkit::parse_ramp(a.ramp);
+        auto ramp = texkit_cli::parse_ramp(a.ramp);
         if (!ramp) return texkit_cli::report_error(prog, ramp.status());
         out_opts.ramp = ramp.value();
     }

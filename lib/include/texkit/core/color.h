@@ -18,9 +18,11 @@
 #include <vector>
 
 #include "texkit/core/exec.h"
+#include "texkit/core/export.h"
 #include "texkit/core/image.h"
 #include "texkit/core/result.h"
 
+TEXKIT_PUBLIC_BEGIN
 namespace texkit {
 
 // Lower-case canonical name for the built-in spaces ("sRGB" -> "srgb",
@@ -70,3 +72,4 @@ private:
 int color_channel_count(int channels, int alpha_channel);
 
 }  // namespace texkit
+TEXKIT_PUBLIC_END

@@ -13,6 +13,9 @@
 #include <memory>
 #include <vector>
 
+#include "texkit/core/export.h"
+
+TEXKIT_PUBLIC_BEGIN
 namespace texkit {
 
 class Executor {
@@ -63,3 +66,4 @@ private:
 };
 
 }  // namespace texkit
+TEXKIT_PUBLIC_END

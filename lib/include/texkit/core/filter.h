@@ -1,4 +1,5 @@
-// texkit/core/filter.h: 1-D reconstruction/antialiasing kernels and the separable resampler.
+// texkit/core/filter.h: 1-D reconstruction/antialiasing kernels and the separable
+// resampler.
 //
 // Kernels are defined in units of the output texel spacing; when resampling by a
 // factor s = in/out > 1 (minifying) the kernel is stretched by s in input texels.
@@ -13,9 +14,11 @@
 #include <vector>
 
 #include "texkit/core/exec.h"
+#include "texkit/core/export.h"
 #include "texkit/core/image.h"
 #include "texkit/core/wrap.h"
 
+TEXKIT_PUBLIC_BEGIN
 namespace texkit {
 
 enum class FilterKind { Box, Tent, Mitchell, CatmullRom, BSpline, Lanczos3, Kaiser };
@@ -55,3 +58,4 @@ void weighted_row_sum(const float* const* rows, const float* weights, int taps, 
                       size_t length);
 
 }  // namespace texkit
+TEXKIT_PUBLIC_END

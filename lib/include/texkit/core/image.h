@@ -17,8 +17,10 @@
 #include <memory>
 #include <type_traits>
 
+#include "texkit/core/export.h"
 #include "texkit/core/result.h"
 
+TEXKIT_PUBLIC_BEGIN
 namespace texkit {
 
 template <class T>
@@ -117,3 +119,4 @@ private:
 inline constexpr int kMaxImageDimension = 1 << 24;
 
 }  // namespace texkit
+TEXKIT_PUBLIC_END

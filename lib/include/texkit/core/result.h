@@ -11,6 +11,9 @@
 #include <utility>
 #include <variant>
 
+#include "texkit/core/export.h"
+
+TEXKIT_PUBLIC_BEGIN
 namespace texkit {
 
 enum class ErrorCode {
@@ -75,3 +78,4 @@ private:
 };
 
 }  // namespace texkit
+TEXKIT_PUBLIC_END

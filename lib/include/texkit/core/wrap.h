@@ -8,6 +8,9 @@
 #include <optional>
 #include <string_view>
 
+#include "texkit/core/export.h"
+
+TEXKIT_PUBLIC_BEGIN
 namespace texkit {
 
 enum class WrapMode { Black, Clamp, Repeat, Mirror };
@@ -38,3 +41,4 @@ inline int wrap_index(int i, int n, WrapMode mode) {
 }
 
 }  // namespace texkit
+TEXKIT_PUBLIC_END

@@ -40,9 +40,11 @@
 #include <vector>
 
 #include "texkit/core/exec.h"
+#include "texkit/core/export.h"
 #include "texkit/core/image.h"
 #include "texkit/core/result.h"
 
+TEXKIT_PUBLIC_BEGIN
 namespace texkit {
 
 struct Dir3 {
@@ -277,3 +279,4 @@ EnvConversionReport env_conversion_report(const EnvImage& input, EnvProjection t
 void env_plane_size(EnvProjection p, int size, int* width, int* height);
 
 }  // namespace texkit
+TEXKIT_PUBLIC_END

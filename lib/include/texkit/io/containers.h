@@ -30,13 +30,15 @@
 #include <string_view>
 #include <vector>
 
-#include "texkit/envmap/envmap.h"
 #include "texkit/core/exec.h"
+#include "texkit/core/export.h"
 #include "texkit/core/image.h"
-#include "texkit/io/io.h"
 #include "texkit/core/result.h"
+#include "texkit/envmap/envmap.h"
+#include "texkit/io/io.h"
 #include "texkit/jobs/texture.h"
 
+TEXKIT_PUBLIC_BEGIN
 namespace texkit {
 
 enum class ContainerFormat { RGBA8, RGBA8_SRGB, RG8, R8, RGBA16F, RGBA32F };
@@ -143,3 +145,4 @@ Status write_cube_container(const std::string& path, const EnvImage& linear_prem
                             const CubeContainerOptions& options, const Executor& exec);
 
 }  // namespace texkit
+TEXKIT_PUBLIC_END

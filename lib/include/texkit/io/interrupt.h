@@ -21,6 +21,9 @@
 
 #include <cstddef>
 
+#include "texkit/core/export.h"
+
+TEXKIT_PUBLIC_BEGIN
 namespace texkit {
 
 inline constexpr size_t kMaxPendingTempFiles = 64;
@@ -51,3 +54,4 @@ int interrupt_signal() noexcept;
 bool install_interrupt_cleanup() noexcept;
 
 }  // namespace texkit
+TEXKIT_PUBLIC_END

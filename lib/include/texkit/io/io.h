@@ -15,9 +15,11 @@
 #include <utility>
 #include <vector>
 
+#include "texkit/core/export.h"
 #include "texkit/core/image.h"
 #include "texkit/core/result.h"
 
+TEXKIT_PUBLIC_BEGIN
 namespace texkit {
 
 enum class PixelType { Auto, UInt8, UInt16, Half, Float };
@@ -188,3 +190,4 @@ public:
 bool supports_streaming_mips(const std::string& path);
 
 }  // namespace texkit
+TEXKIT_PUBLIC_END

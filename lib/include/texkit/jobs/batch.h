@@ -22,7 +22,7 @@
 // every job exactly once.
 //
 // Running: the caller says how a job runs (a JobRunner: in the calling process, or as a
-// child process: texgen batch does both, tools/texgen/batch_runners.h); run_batch runs
+// child process: texgen batch does both); run_batch runs
 // up to Executor::threads() jobs at once on the Executor. Parsing, planning and hashing
 // are pure functions, safe to call from any thread.
 #pragma once
@@ -35,8 +35,10 @@
 #include <vector>
 
 #include "texkit/core/exec.h"
+#include "texkit/core/export.h"
 #include "texkit/core/result.h"
 
+TEXKIT_PUBLIC_BEGIN
 namespace texkit {
 
 enum class BatchTool { Texgen, Texconv };
@@ -196,3 +198,4 @@ Result<BatchReport> run_batch(const BatchManifest& manifest, const BatchOptions&
 std::string batch_report_json(const BatchReport& report, int indent = 2);
 
 }  // namespace texkit
+TEXKIT_PUBLIC_END

@@ -18,13 +18,15 @@
 #include <string>
 #include <vector>
 
-#include "texkit/io/containers.h"
-#include "texkit/envmap/envmap.h"
 #include "texkit/core/exec.h"
+#include "texkit/core/export.h"
+#include "texkit/core/result.h"
+#include "texkit/envmap/envmap.h"
+#include "texkit/io/containers.h"
 #include "texkit/io/io.h"
 #include "texkit/mip/mipmap.h"
-#include "texkit/core/result.h"
 
+TEXKIT_PUBLIC_BEGIN
 namespace texkit {
 
 // The file of one face for the `faces` layout (see above).
@@ -93,3 +95,4 @@ struct EnvJobResult {
 Result<EnvJobResult> run_env_conversion(const EnvConvertJob& job, const Executor& exec);
 
 }  // namespace texkit
+TEXKIT_PUBLIC_END

@@ -16,10 +16,12 @@
 #include <vector>
 
 #include "texkit/core/exec.h"
+#include "texkit/core/export.h"
+#include "texkit/core/result.h"
 #include "texkit/io/io.h"
 #include "texkit/mip/mipmap.h"
-#include "texkit/core/result.h"
 
+TEXKIT_PUBLIC_BEGIN
 namespace texkit {
 
 // Return false to cancel (the job then fails with ErrorCode::Cancelled).
@@ -72,3 +74,4 @@ Result<std::string> texture_hash(const std::string& input, const std::string& ou
 std::string level_file_name(const std::string& output, int level);
 
 }  // namespace texkit
+TEXKIT_PUBLIC_END

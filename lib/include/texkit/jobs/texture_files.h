@@ -15,12 +15,14 @@
 #include <string>
 #include <vector>
 
-#include "texkit/io/io.h"
+#include "texkit/core/export.h"
 #include "texkit/core/result.h"
+#include "texkit/io/io.h"
 #include "texkit/mip/ripmap.h"
-#include "texkit/sample/sampler.h"
 #include "texkit/mip/sat.h"
+#include "texkit/sample/sampler.h"
 
+TEXKIT_PUBLIC_BEGIN
 namespace texkit {
 
 struct RipmapWriteOptions {
@@ -124,3 +126,4 @@ Result<SamplerTexture> load_sampler_texture(const std::string& path,
                                             ImageInfo* info = nullptr);
 
 }  // namespace texkit
+TEXKIT_PUBLIC_END

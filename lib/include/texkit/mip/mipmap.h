@@ -13,11 +13,13 @@
 #include <vector>
 
 #include "texkit/core/exec.h"
+#include "texkit/core/export.h"
 #include "texkit/core/filter.h"
 #include "texkit/core/image.h"
 #include "texkit/core/result.h"
 #include "texkit/core/wrap.h"
 
+TEXKIT_PUBLIC_BEGIN
 namespace texkit {
 
 struct LevelSize {
@@ -73,3 +75,4 @@ double alpha_coverage(ConstImageView image, int alpha_channel, float cutoff,
                       float scale = 1.f);
 
 }  // namespace texkit
+TEXKIT_PUBLIC_END

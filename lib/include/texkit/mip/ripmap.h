@@ -1,12 +1,13 @@
-// texkit/mip/ripmap.h: rip-maps (anisotropic mip maps, Larson & Shah / OpenEXR RIPMAP_LEVELS).
+// texkit/mip/ripmap.h: rip-maps (anisotropic mip maps, Larson & Shah / OpenEXR
+// RIPMAP_LEVELS).
 //
 // Level (i, j) of a W x H image is max(1, floor(W / 2^i)) x max(1, floor(H / 2^j)), for
 // i < levels_x = floor(log2 W) + 1 and j < levels_y = floor(log2 H) + 1: every
 // combination of horizontal and vertical halvings. Level (i+1, j) is filtered from
 // (i, j) horizontally only and (i, j+1) from (i, j) vertically only, with the separable
-// kernels of texkit/core/filter.h and the same options as a mip chain (texkit/mip/mipmap.h):
-// filter, wrap per axis, premultiplied alpha, alpha coverage, normal renormalisation.
-// The diagonal (i, i) is therefore a mip chain.
+// kernels of texkit/core/filter.h and the same options as a mip chain
+// (texkit/mip/mipmap.h): filter, wrap per axis, premultiplied alpha, alpha coverage, normal
+// renormalisation. The diagonal (i, i) is therefore a mip chain.
 //
 // A full rip-map stores about 4x the texels of level 0 (a mip chain 4/3x). With
 // max_aniso = N only the levels with |i - j| <= floor(log2 N) are built ("in the band"),
@@ -18,10 +19,12 @@
 #include <vector>
 
 #include "texkit/core/exec.h"
+#include "texkit/core/export.h"
 #include "texkit/core/image.h"
-#include "texkit/mip/mipmap.h"
 #include "texkit/core/result.h"
+#include "texkit/mip/mipmap.h"
 
+TEXKIT_PUBLIC_BEGIN
 namespace texkit {
 
 struct RipmapOptions {
@@ -97,3 +100,4 @@ private:
 };
 
 }  // namespace texkit
+TEXKIT_PUBLIC_END

@@ -27,9 +27,11 @@
 #include <vector>
 
 #include "texkit/core/exec.h"
+#include "texkit/core/export.h"
 #include "texkit/core/image.h"
 #include "texkit/core/result.h"
 
+TEXKIT_PUBLIC_BEGIN
 namespace texkit {
 
 class SummedAreaTable {
@@ -113,3 +115,4 @@ private:
 };
 
 }  // namespace texkit
+TEXKIT_PUBLIC_END

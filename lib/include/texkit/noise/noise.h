@@ -1,5 +1,5 @@
-// texkit/noise/noise.h: Perlin's improved gradient noise (2002), fractal sums of it, exactly
-// periodic variants, and fast batched evaluation over texel grids (docs/noise.md).
+// texkit/noise/noise.h: Perlin's improved gradient noise (2002), fractal sums of it,
+// exactly periodic variants, and fast batched evaluation over texel grids (docs/noise.md).
 //
 // Conventions
 // - Noise space: the lattice has one cell per unit; noise is 0 at every integer point.
@@ -48,9 +48,11 @@
 #include <vector>
 
 #include "texkit/core/exec.h"
+#include "texkit/core/export.h"
 #include "texkit/core/image.h"
 #include "texkit/core/result.h"
 
+TEXKIT_PUBLIC_BEGIN
 namespace texkit {
 
 // Upper bound of |perlin_noise| for the reference permutation (its maximum is
@@ -164,9 +166,7 @@ struct RampStop {
     double position = 0;
     std::array<float, 3> rgb{};
 };
-// Parses "0:#000000,0.5:#ff8000,1:#ffffff" (or named presets "grey", "terrain",
-// "fire"). Colours are written as given (hex values / 255, no colour conversion).
-Result<std::vector<RampStop>> parse_ramp(std::string_view text);
+// (texgen parses its --ramp text into these stops.)
 
 struct NoiseOutputOptions {
     bool raw = false;            // keep raw values (no remap, no ramp, no dither)
@@ -190,3 +190,4 @@ void finish_noise_image(const NoisePlan& plan, const NoiseOutputOptions& output,
                         ConstImageView raw, ImageView out, int slice, int first_row = 0);
 
 }  // namespace texkit
+TEXKIT_PUBLIC_END

@@ -16,13 +16,15 @@
 #include <vector>
 
 #include "texkit/core/exec.h"
+#include "texkit/core/export.h"
 #include "texkit/core/image.h"
+#include "texkit/core/result.h"
+#include "texkit/core/wrap.h"
 #include "texkit/io/io.h"
 #include "texkit/mip/mipmap.h"
 #include "texkit/normal/normalmap.h"
-#include "texkit/core/result.h"
-#include "texkit/core/wrap.h"
 
+TEXKIT_PUBLIC_BEGIN
 namespace texkit {
 
 struct AmbientOcclusionOptions {
@@ -77,3 +79,4 @@ Result<AmbientOcclusionFileReport> make_ambient_occlusion_file(
     const AmbientOcclusionFileOptions& options, const Executor& exec);
 
 }  // namespace texkit
+TEXKIT_PUBLIC_END

@@ -1,5 +1,5 @@
-// texkit/normal/normalmap.h: tangent-space normal maps from height maps, their encodings and
-// conventions, normal-map mip chains with a variance channel, and re-encoding.
+// texkit/normal/normalmap.h: tangent-space normal maps from height maps, their encodings
+// and conventions, normal-map mip chains with a variance channel, and re-encoding.
 //
 // Conventions (REFERENCE.md section 1, docs/normalmap.md):
 // - Heights are data: no colour conversion. A height value v (as stored, integer files
@@ -27,13 +27,15 @@
 #include <vector>
 
 #include "texkit/core/exec.h"
+#include "texkit/core/export.h"
 #include "texkit/core/filter.h"
 #include "texkit/core/image.h"
-#include "texkit/io/io.h"
-#include "texkit/mip/mipmap.h"
 #include "texkit/core/result.h"
 #include "texkit/core/wrap.h"
+#include "texkit/io/io.h"
+#include "texkit/mip/mipmap.h"
 
+TEXKIT_PUBLIC_BEGIN
 namespace texkit {
 
 // Derivative stencils (weights in docs/normalmap.md). Each is exact on a plane.
@@ -206,3 +208,4 @@ Result<NormalMapFileReport> make_normal_map_file(const std::string& input,
                                                  const Executor& exec);
 
 }  // namespace texkit
+TEXKIT_PUBLIC_END

@@ -6,9 +6,11 @@
 // Non-finite coordinates read texel (0, 0) (documented, never NaN output).
 #pragma once
 
+#include "texkit/core/export.h"
 #include "texkit/core/image.h"
 #include "texkit/core/wrap.h"
 
+TEXKIT_PUBLIC_BEGIN
 namespace texkit {
 
 void nearest_lookup(ConstImageView image, double x, double y, WrapMode wrap_s,
@@ -17,3 +19,4 @@ void bilinear_lookup(ConstImageView image, double x, double y, WrapMode wrap_s,
                      WrapMode wrap_t, float* out);
 
 }  // namespace texkit
+TEXKIT_PUBLIC_END

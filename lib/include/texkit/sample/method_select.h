@@ -1,5 +1,5 @@
-// texkit/sample/method_select.h: the measured error/cost model of the sampling methods and the
-// per-footprint choice behind SampleMethod::Auto ("no more model than the footprint
+// texkit/sample/method_select.h: the measured error/cost model of the sampling methods and
+// the per-footprint choice behind SampleMethod::Auto ("no more model than the footprint
 // needs").
 //
 // A footprint is described by its two axes in level-0 texels, as the sampler computes
@@ -12,8 +12,8 @@
 // method_select.cpp from a sweep on a broadband texture (a sum of sinusoids with equal
 // energy per octave from a 2.5-texel wavelength up to the texture size, standard
 // deviation 0.15 around 0.5, whose box averages are known in closed form; see
-// tools/texbench/engine/stability.h, measure_error_model). Errors are therefore in the value units of
-// a full-contrast texture spanning about [0, 1]; a low-contrast texture has
+// tools/texbench/engine/stability.h, measure_error_model). Errors are therefore in the
+// value units of a full-contrast texture spanning about [0, 1]; a low-contrast texture has
 // proportionally smaller errors, so the choice is conservative for it.
 //
 // Cost is texels read (the counter Sampler::sample returns): bilinear 4, bicubic 16,
@@ -27,6 +27,9 @@
 
 #include <cstdint>
 
+#include "texkit/core/export.h"
+
+TEXKIT_PUBLIC_BEGIN
 namespace texkit {
 
 enum class SampleMethod;  // texkit/sample/sampler.h
@@ -75,3 +78,4 @@ double model_texels(SampleMethod method, double major, double minor, int probes 
                     float max_aniso = 16);
 
 }  // namespace texkit
+TEXKIT_PUBLIC_END

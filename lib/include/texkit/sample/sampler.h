@@ -23,14 +23,16 @@
 #include <vector>
 
 #include "texkit/core/exec.h"
+#include "texkit/core/export.h"
 #include "texkit/core/image.h"
-#include "texkit/sample/method_select.h"
-#include "texkit/mip/mipmap.h"
 #include "texkit/core/result.h"
+#include "texkit/core/wrap.h"
+#include "texkit/mip/mipmap.h"
 #include "texkit/mip/ripmap.h"
 #include "texkit/mip/sat.h"
-#include "texkit/core/wrap.h"
+#include "texkit/sample/method_select.h"
 
+TEXKIT_PUBLIC_BEGIN
 namespace texkit {
 
 // Texels read per sample in brackets (N = supersample count, P = probe count).
@@ -155,3 +157,4 @@ private:
 };
 
 }  // namespace texkit
+TEXKIT_PUBLIC_END
