@@ -44,7 +44,7 @@ set(TEXKIT_ONE_PROCESS_TESTS test_stability test_scene_auto)
 # Tests of private parts of the library (lib/src headers) link texkit_private, the
 # static library of libtexkit's objects (lib/CMakeLists.txt), since libtexkit.so exports
 # only the public API; every other test sees only the public headers.
-set(TEXKIT_PRIVATE_TESTS test_mipmap)
+set(TEXKIT_PRIVATE_TESTS test_bc6h test_bc7 test_mipmap)
 
 # Tests of the CLIs' shared text syntaxes (tools/common) link texkit_cli.
 set(TEXKIT_CLI_SYNTAX_TESTS test_noise_ramp)
