@@ -3,8 +3,12 @@
 # OpenColorIO; src/jobs/ holds the file-to-file jobs (read, call a family, write).
 # The tools' own engines (texbench's charts, scenes and sweeps) live in tools/, not here.
 set(TEXKIT_SOURCES
+  src/compress/bc1.cpp
+  src/compress/bc4.cpp
   src/compress/bc6h.cpp
   src/compress/bc7.cpp
+  src/compress/encode_image.cpp
+  src/compress/level_error.cpp
   src/core/color.cpp
   src/core/exec.cpp
   src/core/filter.cpp
@@ -27,6 +31,7 @@ set(TEXKIT_SOURCES
   src/noise/noise_grid.cpp
   src/noise/noise_output.cpp
   src/io/container_formats.cpp
+  src/io/deflate.cpp
   src/io/dds_writer.cpp
   src/io/envmap_io.cpp
   src/io/exr_mip_writer.cpp
@@ -34,7 +39,9 @@ set(TEXKIT_SOURCES
   src/io/interrupt.cpp
   src/io/ktx2_writer.cpp
   src/io/ocio_color.cpp
+  src/io/png_reader.cpp
   src/io/texture_files.cpp
+  src/io/tiff_tile_writer.cpp
   src/jobs/batch.cpp
   src/jobs/container_texture.cpp
   src/jobs/make_texture.cpp
@@ -44,8 +51,9 @@ set(TEXKIT_SOURCES
 # Tests of private parts (lib/src headers) link texkit_private instead: a static
 # library of the same objects, in which hidden symbols link like any other.
 set(TEXKIT_PRIVATE_DEPS OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util
-  OpenEXR::OpenEXR Imath::Imath OpenColorIO::OpenColorIO TBB::tbb glm::glm
-  nlohmann_json::nlohmann_json ${XXHASH_LIBRARY})
+  OpenEXR::OpenEXR OpenEXR::OpenEXRCore Imath::Imath OpenColorIO::OpenColorIO TBB::tbb
+  glm::glm nlohmann_json::nlohmann_json ${XXHASH_LIBRARY} ${ZSTD_LIBRARY}
+  PkgConfig::LIBDEFLATE PkgConfig::LIBTIFF PkgConfig::LIBSPNG)
 add_library(texkit_objects OBJECT ${TEXKIT_SOURCES})
 set_target_properties(texkit_objects PROPERTIES
   POSITION_INDEPENDENT_CODE ON
@@ -55,7 +63,7 @@ configure_file(include/texkit/version.h.in
   ${CMAKE_CURRENT_BINARY_DIR}/include/texkit/version.h @ONLY)
 target_include_directories(texkit_objects
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_BINARY_DIR}/include
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${XXHASH_INCLUDE_DIR})
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${XXHASH_INCLUDE_DIR} ${ZSTD_INCLUDE_DIR})
 target_compile_options(texkit_objects PRIVATE ${TEXKIT_WARNINGS})
 target_link_libraries(texkit_objects PRIVATE ${TEXKIT_PRIVATE_DEPS})
 

@@ -7,6 +7,8 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config git
   libopenimageio-dev openimageio-tools
   libopenexr-dev libimath-dev libopencolorio-dev
+  # The codec stage: parallel deflate, raw TIFF tile writes, PNG decode (lib/src/io/).
+  libdeflate-dev libtiff-dev libspng-dev
   libglm-dev libcli11-dev libfmt-dev libtbb-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libxxhash-dev libtomlplusplus-dev
   clang-format
@@ -16,6 +18,9 @@ PACKAGES=(
   libjpeg-dev
   # texbench's report page is checked in a real browser (headless).
   chromium fonts-dejavu-core
+  # Block-compressed containers: KTX2 Zstandard supercompression, ASTC through ARM's
+  # encoder; the interop tests decode with astcenc and NVTT's nvdecompress.
+  libzstd-dev libastcenc-dev astcenc libnvtt-bin
   # texbench chart draws its chart (SVG and PNG) with cairo.
   libcairo2-dev
   # The batch runner's integration test starts a one-node Slurm on localhost.
@@ -23,7 +28,7 @@ PACKAGES=(
 )
 # Only for the cross-tool comparisons in bench/ (not needed to build or test):
 # `scripts/install-deps.sh --bench` adds them.
-BENCH_PACKAGES=(libvips-tools libnoise-dev python3-noise time)
+BENCH_PACKAGES=(libvips-tools libnoise-dev python3-noise time openexr libtiff-tools)
 if [ "${1:-}" = "--bench" ]; then PACKAGES+=("${BENCH_PACKAGES[@]}"); fi
 
 missing=()

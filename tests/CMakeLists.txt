@@ -91,7 +91,10 @@ texkit_add_tests(unit unit
   test_batch
   test_bc6h
   test_bc7
+  test_codec
   test_color
+  test_compress
+  test_compress_containers
   test_containers
   test_core
   test_envmap
@@ -110,9 +113,12 @@ texkit_add_tests(unit unit
   test_scene_auto
   test_scene_plan
   test_stability)
+# The block-format container test decompresses KTX2 Zstandard levels itself.
+target_link_libraries(unit_test_compress_containers PRIVATE ${ZSTD_LIBRARY})
 texkit_add_tests(cli cli
   test_cli_badinput_catalogue
   test_cli_batch
+  test_cli_compress
   test_cli_containers
   test_cli_diskfull
   test_cli_interrupt
@@ -125,3 +131,7 @@ texkit_add_tests(cli cli
   test_cli_texbench_stability
   test_cli_texconv
   test_cli_texsample)
+# ktx-parse (npm), the independent KTX2 reader of the block-format test, is installed
+# into the build tree on first use (the test skips when npm cannot fetch it).
+target_compile_definitions(cli_test_cli_compress PRIVATE
+  TEXKIT_NPM_DIR="${CMAKE_BINARY_DIR}/npm")
