@@ -27,9 +27,11 @@
 #include <vector>
 
 #include "texkit/core/exec.h"
+#include "texkit/core/export.h"
 #include "texkit/core/image.h"
 #include "texkit/core/result.h"
 
+TEXKIT_PUBLIC_BEGIN
 namespace texkit::compress {
 
 // Encoder effort: Fast for previews, Normal the default, Max the most exhaustive
@@ -82,3 +84,4 @@ LevelError measure_level_error(ConstImageView reference, ConstImageView decoded,
                                BlockFormat format, bool normal_map, const Executor& exec);
 
 }  // namespace texkit::compress
+TEXKIT_PUBLIC_END
