@@ -49,12 +49,14 @@
 
 #include "texkit/compress/compress.h"
 #include "texkit/core/exec.h"
+#include "texkit/core/export.h"
 #include "texkit/core/image.h"
 #include "texkit/core/result.h"
 #include "texkit/envmap/envmap.h"
 #include "texkit/io/io.h"
 #include "texkit/jobs/texture.h"
 
+TEXKIT_PUBLIC_BEGIN
 namespace texkit {
 
 // Values keep their order of introduction (the first six are the uncompressed formats
@@ -222,3 +224,4 @@ Status write_cube_container(const std::string& path, const EnvImage& linear_prem
                             const CubeContainerOptions& options, const Executor& exec);
 
 }  // namespace texkit
+TEXKIT_PUBLIC_END

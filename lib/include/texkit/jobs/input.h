@@ -12,10 +12,12 @@
 #include <vector>
 
 #include "texkit/core/exec.h"
+#include "texkit/core/export.h"
 #include "texkit/core/result.h"
 #include "texkit/io/io.h"
 #include "texkit/mip/mipmap.h"
 
+TEXKIT_PUBLIC_BEGIN
 namespace texkit {
 
 // How a job reads its input.
@@ -95,3 +97,4 @@ struct OutputTags {
 std::vector<std::pair<std::string, std::string>> output_attributes(const OutputTags& tags);
 
 }  // namespace texkit
+TEXKIT_PUBLIC_END
