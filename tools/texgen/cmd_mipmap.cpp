@@ -173,7 +173,7 @@ int run_mipmap(const MipmapArgs& a) {
                 }
                 errs.push_back(le);
             }
-            j["effort"] = std::string(texkit::compress::to_string(copts.effort));
+            j["effort"] = std::string(a.effort);
             j["level_errors"] = errs;
         }
         std::cout << j.dump(2) << "\n";
