@@ -19,6 +19,7 @@ set(TEXKIT_SOURCES
   src/sample/sampler.cpp
   src/envmap/envmap_layout.cpp
   src/envmap/envmap_resample.cpp
+  src/envmap/prefilter.cpp
   src/normal/ambient_occlusion.cpp
   src/normal/normalmap.cpp
   src/noise/noise.cpp
@@ -35,6 +36,7 @@ set(TEXKIT_SOURCES
   src/io/texture_files.cpp
   src/jobs/batch.cpp
   src/jobs/container_texture.cpp
+  src/jobs/envmap_prefilter.cpp
   src/jobs/make_texture.cpp
   src/jobs/normalmap_file.cpp)
 add_library(texkit SHARED ${TEXKIT_SOURCES})

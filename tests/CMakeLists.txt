@@ -78,6 +78,7 @@ texkit_add_tests(unit unit
   test_containers
   test_core
   test_envmap
+  test_prefilter
   test_filter
   test_image_metrics
   test_io

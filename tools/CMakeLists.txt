@@ -47,6 +47,7 @@ target_link_libraries(texbench_engine PUBLIC texkit::texkit
 add_library(texgen_commands OBJECT
   texgen/cmd_ao.cpp
   texgen/cmd_batch.cpp
+  texgen/cmd_brdf_lut.cpp
   texgen/cmd_mipmap.cpp
   texgen/cmd_noise.cpp
   texgen/cmd_normal.cpp

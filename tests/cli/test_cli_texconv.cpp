@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -395,4 +396,158 @@ TEST_F(TexconvTest, BadInput) {
     // No temporaries left behind.
     for (const auto& e : fs::directory_iterator(dir))
         EXPECT_EQ(e.path().filename().string().find(".texconv-tmp"), std::string::npos);
+}
+
+// --prefilter: outputs for each kind, their headers and a white-furnace value check.
+namespace {
+uint32_t le32(const std::string& b, size_t at) {
+    uint32_t v = 0;
+    for (int i = 3; i >= 0; --i) v = (v << 8) | uint8_t(b[at + size_t(i)]);
+    return v;
+}
+uint64_t le64(const std::string& b, size_t at) {
+    return uint64_t(le32(b, at)) | (uint64_t(le32(b, at + 4)) << 32);
+}
+}  // namespace
+
+TEST_F(TexconvTest, PrefilterRadianceKtx2) {
+    write_latlong(p("white.exr"), 64, [](Dir3) { return 1.0; });  // channels 1, 2, 0
+    CmdResult r =
+        texconv(p("white.exr") + " --prefilter radiance --face-size 16 --levels 4 " +
+                "--format rgba32f -o " + p("env.ktx2") + " --json");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    ASSERT_EQ(j["roughness"].size(), 4u);
+    EXPECT_DOUBLE_EQ(j["roughness"][0].get<double>(), 0.0);
+    EXPECT_NEAR(j["roughness"][1].get<double>(), 1.0 / 3, 1e-12);
+    EXPECT_DOUBLE_EQ(j["roughness"][3].get<double>(), 1.0);
+    const std::string b = slurp(p("env.ktx2"));
+    ASSERT_GT(b.size(), 200u);
+    EXPECT_EQ(le32(b, 12), 109u);  // VK_FORMAT_R32G32B32A32_SFLOAT
+    EXPECT_EQ(le32(b, 20), 16u);   // pixelWidth
+    EXPECT_EQ(le32(b, 36), 6u);    // faceCount
+    EXPECT_EQ(le32(b, 40), 4u);    // levelCount: 16, 8, 4, 2
+    for (size_t l = 0; l < 4; ++l) {
+        const uint64_t n = 16 >> l, off = le64(b, 80 + 24 * l), len = le64(b, 88 + 24 * l);
+        ASSERT_EQ(len, 6 * n * n * 16) << "level " << l;
+        ASSERT_LE(off + len, b.size());
+        // White furnace: every texel of every level is (1, 2, 0, 1).
+        for (uint64_t t = 0; t < 6 * n * n; ++t) {
+            float px[4];
+            std::memcpy(px, b.data() + off + 16 * t, 16);
+            ASSERT_NEAR(px[0], 1.f, 1e-5f) << "level " << l;
+            ASSERT_NEAR(px[1], 2.f, 2e-5f) << "level " << l;
+            ASSERT_NEAR(px[3], 1.f, 0.f);
+        }
+    }
+}
+
+TEST_F(TexconvTest, PrefilterRadianceDdsReadsInOiio) {
+    write_latlong(p("sky.exr"), 128, smooth);
+    CmdResult r = texconv(p("sky.exr") + " --prefilter radiance --face-size 32 " +
+                          "--roughness-map filament -o " + p("env.dds") + " --json");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    ASSERT_EQ(j["levels"].get<int>(), 4);  // default: down to faces of 4
+    const double r1 = j["roughness"][1].get<double>();
+    EXPECT_NEAR(3 * r1 * (2 - r1), 1.0, 1e-9);  // Filament: lod = (L-1) r (2 - r)
+    auto in = OIIO::ImageInput::open(p("env.dds"));
+    ASSERT_TRUE(in) << OIIO::geterror();
+    EXPECT_EQ(in->spec().width, 32);
+    EXPECT_EQ(in->spec().height, 6 * 32);
+    EXPECT_EQ(in->spec().get_string_attribute("textureformat"), "CubeFace Environment");
+    int levels = 1;
+    while (in->seek_subimage(0, levels)) ++levels;
+    EXPECT_EQ(levels, 4);
+    // The roughest level is smooth and near the map's mean (0.5 + 0.2/3 for R).
+    ASSERT_TRUE(in->seek_subimage(0, 3));
+    const int w = in->spec().width, h = in->spec().height, c = in->spec().nchannels;
+    std::vector<float> px(size_t(w) * h * c);
+    ASSERT_TRUE(in->read_image(0, 3, 0, c, OIIO::TypeDesc::FLOAT, px.data()));
+    for (size_t t = 0; t < size_t(w) * h; ++t) {
+        EXPECT_GT(px[t * c], 0.2f);
+        EXPECT_LT(px[t * c], 0.9f);
+    }
+}
+
+TEST_F(TexconvTest, PrefilterIrradianceAndSh9) {
+    const Dir3 d = texkit::normalize({0.2, 0.9, -0.3});
+    write_latlong(p("lin.exr"), 128,
+                  [&](Dir3 w) { return 0.6 + 0.3 * (w.x * d.x + w.y * d.y + w.z * d.z); });
+    CmdResult r = texconv(p("lin.exr") + " --prefilter irradiance --face-size 8 -o " +
+                          p("irr.exr") + " --json");
+    ASSERT_EQ(r.code, 0) << r.err;
+    for (int f = 0; f < 6; ++f) {
+        const Pixels px = read_px(face_name(p("irr"), f));
+        ASSERT_EQ(px.w, 8);
+        for (int y = 0; y < 8; ++y)
+            for (int x = 0; x < 8; ++x) {
+                const Dir3 n = texkit::cube_direction(f, (x + 0.5) / 8, (y + 0.5) / 8);
+                const double want = 0.6 + 0.2 * (n.x * d.x + n.y * d.y + n.z * d.z);
+                ASSERT_NEAR(px.at(x, y, 0), want, 2e-3) << f;  // half float output
+            }
+    }
+    r = texconv(p("lin.exr") + " --prefilter irradiance -o " + p("irr.ktx2"));
+    ASSERT_EQ(r.code, 0) << r.err;
+    const std::string b = slurp(p("irr.ktx2"));
+    EXPECT_EQ(le32(b, 12), 97u);  // rgba16f by default
+    EXPECT_EQ(le32(b, 36), 6u);
+    EXPECT_EQ(le32(b, 40), 1u);
+    r = texconv(p("lin.exr") + " --prefilter sh9 -o " + p("sh.json"));
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto j = nlohmann::json::parse(slurp(p("sh.json")));
+    ASSERT_EQ(j["coefficients"].size(), 9u);
+    // c_00 = 0.6 * 2 sqrt(pi); c_1m = 0.3 * sqrt(4 pi / 3) * (d.y, d.z, d.x).
+    const double k1 = 0.3 * std::sqrt(4 * M_PI / 3);
+    EXPECT_NEAR(j["coefficients"][0][0].get<double>(), 0.6 * 2 * std::sqrt(M_PI), 1e-3);
+    EXPECT_NEAR(j["coefficients"][1][0].get<double>(), k1 * d.y, 1e-3);
+    EXPECT_NEAR(j["coefficients"][2][0].get<double>(), k1 * d.z, 1e-3);
+    EXPECT_NEAR(j["coefficients"][3][0].get<double>(), k1 * d.x, 1e-3);
+    EXPECT_NEAR(j["coefficients"][3][1].get<double>(), 2 * k1 * d.x, 2e-3);
+    for (int i = 4; i < 9; ++i) EXPECT_NEAR(j["coefficients"][i][0].get<double>(), 0, 1e-3);
+}
+
+TEST_F(TexconvTest, PrefilterBadInput) {
+    write_latlong(p("sky.exr"), 32, smooth);
+    const std::string in = p("sky.exr") + " ";
+    // Radiance needs a container; a mip chain cannot go to one EXR.
+    CmdResult r = texconv(in + "--prefilter radiance -o " + p("r.exr"));
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(texconv(in + "--prefilter specular -o " + p("r.ktx2")).code, 2);
+    EXPECT_EQ(texconv(in + "--prefilter radiance --format rgba8 -o " + p("r.ktx2")).code,
+              2);
+    EXPECT_EQ(
+        texconv(in + "--prefilter radiance --roughness-map cmft -o " + p("r.ktx2")).code,
+        2);
+    EXPECT_EQ(texconv(in + "--prefilter sh9 -o " + p("sh.exr")).code, 2);
+    EXPECT_EQ(texconv(in + "--prefilter irradiance -o " + p("irr.png")).code, 2);
+    r = texconv(in + "--prefilter radiance --face-size 8 --levels 9 -o " + p("r.ktx2"));
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_NE(r.err.find("levels"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(p("r.ktx2")));
+    EXPECT_FALSE(fs::exists(p("r.exr")));
+    EXPECT_EQ(texconv(in + "-o " + p("x.exr")).code, 2);  // neither --to nor --prefilter
+}
+
+TEST_F(TexconvTest, BrdfLut) {
+    const std::string out = p("dfg.exr"), so = p("stdout.txt"), se = p("stderr.txt");
+    int st = std::system(
+        (std::string(TEXGEN_EXE) + " brdf-lut --size 16 -o " + out + " >" + so + " 2>" + se)
+            .c_str());
+    ASSERT_EQ(WEXITSTATUS(st), 0) << slurp(se);
+    const Pixels px = read_px(out);
+    ASSERT_EQ(px.w, 16);
+    ASSERT_EQ(px.h, 16);
+    ASSERT_EQ(px.c, 2);
+    // Smooth surface seen head-on (last column, first row): scale ~1, bias ~0.
+    EXPECT_GT(px.at(15, 0, 0), 0.95f);
+    EXPECT_LT(px.at(15, 0, 1), 0.01f);
+    for (int y = 0; y < 16; ++y)
+        for (int x = 0; x < 16; ++x) EXPECT_LE(px.at(x, y, 0) + px.at(x, y, 1), 1.001f);
+    st = std::system(
+        (std::string(TEXGEN_EXE) + " brdf-lut -o " + p("dfg.png") + " >" + so + " 2>" + se)
+            .c_str());
+    EXPECT_EQ(WEXITSTATUS(st), 2);
+    EXPECT_FALSE(fs::exists(p("dfg.png")));
 }

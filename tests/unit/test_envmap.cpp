@@ -626,3 +626,41 @@ TEST(EnvConvert, BadArguments) {
     EnvImage empty;
     EXPECT_FALSE(convert_env(empty, EnvProjection::Cube, 4, {}, exec).ok());
 }
+
+// A lat-long image made with Blender's own mapping (intern/cycles
+// direction_to_equirectangular: u = -atan2(y, x) / (2 pi) + 0.5, v = atan2(z, hypot(x,
+// y)) / pi + 0.5, v = 0 at the bottom row; Blender is Z-up) is texkit's lat-long rotated
+// by 90 degrees: `--rotate 90` alone, not `--up z` (docs/envmap.md).
+TEST(EnvOrientation, BlenderLatLongNeedsRotateOnly) {
+    const int W = 256, H = 128;
+    const Fn f = [](Dir3 d) { return 0.5 + 0.3 * d.x + 0.15 * d.y - 0.2 * d.z * d.x; };
+    EnvImage blender;
+    blender.projection = EnvProjection::LatLong;
+    Image img(W, H, 1);
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+            const double u = (x + 0.5) / W, v = 1 - (y + 0.5) / H;
+            const double phi = (0.5 - u) * 2 * kPi, elev = (v - 0.5) * kPi;
+            const Dir3 b = {std::cos(elev) * std::cos(phi), std::cos(elev) * std::sin(phi),
+                            std::sin(elev)};
+            img.at(x, y, 0) = float(f({b.x, b.z, -b.y}));  // Blender (x, y, z) -> Y-up
+        }
+    blender.planes.push_back(std::move(img));
+    auto worst_error = [&](EnvOrientation o) {
+        EnvConvertOptions opt;
+        opt.orientation = o;
+        auto cube = convert_env(blender, EnvProjection::Cube, 32, opt, Executor(2));
+        EXPECT_TRUE(cube);
+        double worst = 0;
+        for (int face = 0; face < 6; ++face)
+            for (int j = 0; j < 32; ++j)
+                for (int i = 0; i < 32; ++i) {
+                    const Dir3 d = cube_direction(face, (i + 0.5) / 32, (j + 0.5) / 32);
+                    worst =
+                        std::max(worst, std::fabs(cube->planes[face].at(i, j, 0) - f(d)));
+                }
+        return worst;
+    };
+    EXPECT_LT(worst_error({UpAxis::Y, false, 90}), 5e-3);
+    EXPECT_GT(worst_error({UpAxis::Z, false, 90}), 0.1);  // the old doc example
+}

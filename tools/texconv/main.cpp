@@ -9,8 +9,9 @@
 #include "common/limits.h"
 #include "common/scripting.h"
 #include "texkit/envmap/envmap.h"
-#include "texkit/jobs/envmap_io.h"
 #include "texkit/io/io.h"
+#include "texkit/jobs/envmap_io.h"
+#include "texkit/jobs/envmap_prefilter.h"
 #include "texkit/mip/mipmap.h"
 
 namespace {
@@ -30,6 +31,9 @@ struct Args {
     std::string format, dds_header = "auto";  // .ktx2/.dds cube outputs
     int threads = 0;
     int min_samples = 2, max_aniso = 45;
+    // --prefilter radiance|irradiance|sh9 (texkit/jobs/envmap_prefilter.h)
+    std::string prefilter, roughness_map = "linear";
+    int levels = 0, samples = 0;
     texkit::ReadLimits limits;  // --max-pixels / --max-memory (common/limits.h)
 };
 
@@ -73,19 +77,31 @@ void print_stats(const char* label, const texkit::EnvMapStats& s,
         s.max_texel_solid_angle, s.distortion);
 }
 
-int run(const Args& a) {
+// --up/--flip/--rotate into the orientation; 0 or the usage-error exit code.
+int parse_orientation(const Args& a, texkit::EnvOrientation* o) {
+    if (a.up == "y" || a.up == "Y")
+        o->up = texkit::UpAxis::Y;
+    else if (a.up == "z" || a.up == "Z")
+        o->up = texkit::UpAxis::Z;
+    else
+        return usage_error("--up: expected y or z, got '" + a.up + "'");
+    o->flip = a.flip;
+    o->rotate_degrees = a.rotate;
+    return 0;
+}
+
+// --to, --from-layout, --layout, --format and --dds-header into the job; 0 or the
+// usage-error exit code.
+int parse_layouts(const Args& a, texkit::EnvConvertJob* job) {
     using namespace texkit;
-    EnvConvertJob job;
-    job.input = a.input;
-    job.output = a.output;
     const auto to = parse_env_projection(a.to);
     if (!to)
         return usage_error("--to: unknown projection '" + a.to +
                            "' (cube, latlong, lightprobe, mirrorball, octahedral)");
-    job.to = *to;
+    job->to = *to;
     if (!a.from_layout.empty()) {
-        job.from_layout = parse_env_layout(a.from_layout);
-        if (!job.from_layout)
+        job->from_layout = parse_env_layout(a.from_layout);
+        if (!job->from_layout)
             return usage_error("--from-layout: unknown layout '" + a.from_layout + "' (" +
                                env_layout_names() + ")");
     }
@@ -98,69 +114,75 @@ int run(const Args& a) {
     if (!container && a.layout == "cube")
         return usage_error("--layout cube needs a .ktx2 or .dds output");
     if (!a.format.empty()) {
-        job.container.format = parse_container_format(a.format);
-        if (!job.container.format)
+        job->container.format = parse_container_format(a.format);
+        if (!job->container.format)
             return usage_error("--format: unknown format '" + a.format + "' (" +
                                container_format_names() + ")");
         if (!container) return usage_error("--format applies to .ktx2/.dds outputs only");
     }
     if (auto h = parse_dds_header(a.dds_header))
-        job.container.dds_header = *h;
+        job->container.dds_header = *h;
     else
         return usage_error("--dds-header: expected auto, dx10 or legacy, got '" +
                            a.dds_header + "'");
     if (!a.layout.empty() && !container) {
-        job.layout = parse_env_layout(a.layout);
-        if (!job.layout)
+        job->layout = parse_env_layout(a.layout);
+        if (!job->layout)
             return usage_error("--layout: unknown layout '" + a.layout + "' (" +
                                env_layout_names() + ")");
-        if (projection_of(*job.layout) != job.to)
+        if (projection_of(*job->layout) != job->to)
             return usage_error("--layout " + a.layout + " does not hold a " + a.to +
                                " map");
     }
-    const std::string& size_opt = job.to == EnvProjection::Cube      ? a.face_size
-                                  : job.to == EnvProjection::LatLong ? a.width
-                                                                     : a.size;
-    const char* size_name = job.to == EnvProjection::Cube      ? "--face-size"
-                            : job.to == EnvProjection::LatLong ? "--width"
-                                                               : "--size";
-    job.size = parse_size(size_opt);
-    if (job.size < 0)
-        return usage_error(std::string(size_name) +
+    return 0;
+}
+
+const char* size_flag(texkit::EnvProjection to) {
+    return to == texkit::EnvProjection::Cube      ? "--face-size"
+           : to == texkit::EnvProjection::LatLong ? "--width"
+                                                  : "--size";
+}
+
+// The remaining flags into the conversion job; 0 or the usage-error exit code.
+int parse_conversion(const Args& a, texkit::EnvConvertJob* job) {
+    using namespace texkit;
+    if (int rc = parse_layouts(a, job)) return rc;
+    const std::string& size_opt = job->to == EnvProjection::Cube      ? a.face_size
+                                  : job->to == EnvProjection::LatLong ? a.width
+                                                                      : a.size;
+    job->size = parse_size(size_opt);
+    if (job->size < 0)
+        return usage_error(std::string(size_flag(job->to)) +
                            ": expected a positive integer or auto, got '" + size_opt + "'");
-    if (job.to == EnvProjection::LatLong && job.size % 2 != 0)
+    if (job->to == EnvProjection::LatLong && job->size % 2 != 0)
         return usage_error("--width must be even (lat-long maps are 2:1), got " + size_opt);
-    if (a.up == "y" || a.up == "Y")
-        job.convert.orientation.up = UpAxis::Y;
-    else if (a.up == "z" || a.up == "Z")
-        job.convert.orientation.up = UpAxis::Z;
-    else
-        return usage_error("--up: expected y or z, got '" + a.up + "'");
-    job.convert.orientation.flip = a.flip;
-    job.convert.orientation.rotate_degrees = a.rotate;
-    job.convert.min_samples = a.min_samples;
-    job.convert.max_aniso = a.max_aniso;
-    job.colorspace = a.colorspace;
+    if (int rc = parse_orientation(a, &job->convert.orientation)) return rc;
+    job->convert.min_samples = a.min_samples;
+    job->convert.max_aniso = a.max_aniso;
+    job->colorspace = a.colorspace;
     const auto nan = parse_nan_policy(a.nan);
     if (!nan)
         return usage_error("--nan: expected refuse, black or neighbors, got '" + a.nan +
                            "'");
-    job.nan = *nan;
+    job->nan = *nan;
     const auto type = parse_pixel_type(a.type);
     if (!type) return usage_error("--type: unknown pixel type '" + a.type + "'");
-    job.type = *type;
-    job.compression = a.compression;
-    job.mipmap = a.mipmap;
-    job.limits = a.limits;
-    job.dry_run = a.output.empty();
-    job.report = a.report || a.json;
-    if (job.dry_run && !a.report && !a.json)
+    job->type = *type;
+    job->compression = a.compression;
+    job->mipmap = a.mipmap;
+    job->limits = a.limits;
+    job->dry_run = a.output.empty();
+    job->report = a.report || a.json;
+    if (job->dry_run && !a.report && !a.json)
         return usage_error("no output: give -o OUT (or --report to only report)");
+    return 0;
+}
 
-    Executor exec(a.threads);
-    auto res = run_env_conversion(job, exec);
-    if (!res) return texkit_cli::report_error(kProg, res.status());
-    const EnvJobResult& r = res.value();
+void print_conversion(const Args& a, const texkit::EnvConvertJob& job,
+                      const texkit::EnvJobResult& r) {
+    using namespace texkit;
+    const bool container = container_kind_for_path(a.output).has_value();
+    const char* size_name = size_flag(job.to);
     texkit_cli::verbose_line(kProg, "input " + std::string(to_string(r.input.layout)) +
                                         " " + std::to_string(r.input.info.width) + "x" +
                                         std::to_string(r.input.info.height) + " -> " +
@@ -196,7 +218,124 @@ int run(const Args& a) {
             container ? "cube" : std::string(to_string(r.layout)).c_str(), size_name,
             r.size, r.outputs.size() == 6 ? " and 5 more faces" : "");
     }
+}
+
+int run_conversion(const Args& a) {
+    texkit::EnvConvertJob job;
+    if (int rc = parse_conversion(a, &job)) return rc;
+    texkit::Executor exec(a.threads);
+    auto res = texkit::run_env_conversion(job, exec);
+    if (!res) return texkit_cli::report_error(kProg, res.status());
+    print_conversion(a, job, res.value());
     return texkit_cli::kExitOk;
+}
+
+// --prefilter: the flags into texkit::EnvPrefilterJob; 0 or the usage-error exit code.
+int parse_prefilter(const Args& a, texkit::EnvPrefilterJob* job) {
+    using namespace texkit;
+    const auto kind = parse_prefilter_kind(a.prefilter);
+    if (!kind)
+        return usage_error("--prefilter: expected radiance, irradiance or sh9, got '" +
+                           a.prefilter + "'");
+    job->kind = *kind;
+    if (!a.to.empty() && a.to != "cube")
+        return usage_error("--prefilter makes cube maps (or SH); --to " + a.to +
+                           " does not apply");
+    if (a.output.empty()) return usage_error("--prefilter needs -o OUT");
+    job->input = a.input;
+    job->output = a.output;
+    if (!a.from_layout.empty()) {
+        job->from_layout = parse_env_layout(a.from_layout);
+        if (!job->from_layout)
+            return usage_error("--from-layout: unknown layout '" + a.from_layout + "' (" +
+                               env_layout_names() + ")");
+    }
+    if (!a.layout.empty() && a.layout != "cube") {
+        job->layout = parse_env_layout(a.layout);
+        if (!job->layout)
+            return usage_error("--layout: unknown layout '" + a.layout + "' (" +
+                               env_layout_names() + ")");
+    }
+    if (!a.format.empty()) {
+        job->format = parse_container_format(a.format);
+        if (!job->format)
+            return usage_error("--format: expected rgba16f or rgba32f, got '" + a.format +
+                               "'");
+    }
+    if (auto h = parse_dds_header(a.dds_header))
+        job->dds_header = *h;
+    else
+        return usage_error("--dds-header: expected auto, dx10 or legacy, got '" +
+                           a.dds_header + "'");
+    const int size = parse_size(a.face_size);
+    if (size < 0)
+        return usage_error("--face-size: expected a positive integer or auto, got '" +
+                           a.face_size + "'");
+    job->radiance.face_size = size;
+    if (size > 0) job->irradiance.face_size = size;
+    if (a.levels < 0) return usage_error("--levels: expected a positive integer");
+    job->radiance.levels = a.levels;
+    if (a.samples < 0) return usage_error("--samples: expected a positive integer");
+    job->radiance.samples = a.samples;
+    const auto rm = parse_roughness_map(a.roughness_map);
+    if (!rm)
+        return usage_error("--roughness-map: expected linear or filament, got '" +
+                           a.roughness_map + "'");
+    job->radiance.roughness_map = *rm;
+    if (int rc = parse_orientation(a, &job->orientation)) return rc;
+    job->colorspace = a.colorspace;
+    const auto nan = parse_nan_policy(a.nan);
+    if (!nan)
+        return usage_error("--nan: expected refuse, black or neighbors, got '" + a.nan +
+                           "'");
+    job->nan = *nan;
+    job->limits = a.limits;
+    return 0;
+}
+
+int run_prefilter(const Args& a) {
+    texkit::EnvPrefilterJob job;
+    if (int rc = parse_prefilter(a, &job)) return rc;
+    texkit::Executor exec(a.threads);
+    auto res = texkit::run_env_prefilter(job, exec);
+    if (!res) return texkit_cli::report_error(kProg, res.status());
+    const texkit::EnvPrefilterResult& r = res.value();
+    if (a.json) {
+        nlohmann::json j = {{"prefilter", a.prefilter},
+                            {"input", r.input.paths},
+                            {"outputs", r.outputs},
+                            {"nonfinite_repaired", r.nonfinite_repaired}};
+        if (job.kind != texkit::PrefilterKind::Sh9) j["face_size"] = r.face_size;
+        if (job.kind == texkit::PrefilterKind::Radiance) {
+            j["levels"] = r.roughness.size();
+            j["roughness"] = r.roughness;
+            j["roughness_map"] = a.roughness_map;
+            j["samples"] = r.samples;
+        }
+        if (job.kind == texkit::PrefilterKind::Sh9) {
+            nlohmann::json c = nlohmann::json::array();
+            for (const auto& k : r.sh.coefficients) c.push_back({k[0], k[1], k[2]});
+            j["coefficients"] = c;
+        }
+        std::printf("%s\n", j.dump(2).c_str());
+    } else if (!a.quiet) {
+        std::printf("%s: wrote %s (%s", kProg,
+                    r.outputs.size() == 6 ? (r.outputs[0] + " and 5 more faces").c_str()
+                                          : a.output.c_str(),
+                    a.prefilter.c_str());
+        if (job.kind != texkit::PrefilterKind::Sh9)
+            std::printf(", face size %d", r.face_size);
+        if (job.kind == texkit::PrefilterKind::Radiance)
+            std::printf(", %zu levels", r.roughness.size());
+        std::printf(")\n");
+    }
+    return texkit_cli::kExitOk;
+}
+
+int run(const Args& a) {
+    if (!a.prefilter.empty()) return run_prefilter(a);
+    if (a.to.empty()) return usage_error("--to is required (or --prefilter)");
+    return run_conversion(a);
 }
 
 }  // namespace
@@ -216,8 +355,19 @@ int main(int argc, char** argv) {
                    "Output file (faces layout: NAME.EXT -> NAME_px.EXT ..., or a {face} "
                    "pattern)");
     app.add_option("--to", a.to,
-                   "Output projection: cube, latlong, lightprobe, mirrorball, octahedral")
-        ->required();
+                   "Output projection: cube, latlong, lightprobe, mirrorball, octahedral "
+                   "(required unless --prefilter)");
+    app.add_option("--prefilter", a.prefilter,
+                   "Prefiltered lighting instead of a conversion: radiance (GGX mip chain, "
+                   ".ktx2/.dds), irradiance (E/pi cube) or sh9 (.json)");
+    app.add_option("--levels", a.levels,
+                   "--prefilter radiance: mip levels (default: down to faces of 4)");
+    app.add_option("--roughness-map", a.roughness_map,
+                   "--prefilter radiance: level -> roughness, linear (r = i/(L-1)) or "
+                   "filament (cmgen's)");
+    app.add_option("--samples", a.samples,
+                   "--prefilter radiance: GGX samples per texel for every level (default: "
+                   "per level, from the lobe width)");
     app.add_option(
         "--from-layout", a.from_layout,
         "Input layout when its shape does not say: " + texkit::env_layout_names());
@@ -267,7 +417,10 @@ int main(int argc, char** argv) {
         app,
         {"texconv sky.exr --to cube --layout cross-h -o sky_cross.exr",
          "texconv sky.exr --to cube --face-size 512 --mipmap -o sky.ktx2 --format rgba16f",
-         "texconv sky_px.exr --to latlong --width 2048 -o sky_latlong.exr --json"});
+         "texconv sky_px.exr --to latlong --width 2048 -o sky_latlong.exr --json",
+         "texconv sky.exr --prefilter radiance --face-size 256 -o sky_radiance.ktx2",
+         "texconv sky.exr --prefilter irradiance -o sky_irradiance.ktx2",
+         "texconv sky.exr --prefilter sh9 -o sky_sh.json"});
     if (texkit_cli::maybe_print_help_markdown(app, kProg, argc, argv)) return 0;
     try {
         app.parse(argc, argv);

@@ -561,8 +561,10 @@ Status check_output_path(const std::string& output, const std::string& input) {
         return output_error(output, "existing file is not writable");
     if (!input.empty() && fs::exists(out, ec) && fs::equivalent(out, fs::path(input), ec))
         return output_error(output, "output is the same file as the input");
-    // KTX2 and DDS are written by texkit itself (texkit/io/containers.h), not by OIIO.
-    if (detail::ends_with_ci(output, ".ktx2") || detail::ends_with_ci(output, ".dds"))
+    // KTX2 and DDS are written by texkit itself (texkit/io/containers.h), not by OIIO;
+    // so are JSON outputs (SH9 coefficients, texkit/jobs/envmap_prefilter.h).
+    if (detail::ends_with_ci(output, ".ktx2") || detail::ends_with_ci(output, ".dds") ||
+        detail::ends_with_ci(output, ".json"))
         return {};
     auto probe = OIIO::ImageOutput::create(output);
     if (!probe) return output_error(output, "unknown output format (by extension)");

@@ -164,7 +164,27 @@ Status write_cube_container(const std::string& path, const EnvImage& cube,
         return {ErrorCode::InvalidArgument,
                 path + ": KTX2/DDS output holds cube maps only (use --to cube)"};
     if (Status s = cube.validate(); !s) return s;
-    const int C = cube.channels();
+    // levels[l].planes[f]: level 0 is a copy of the input (it is encoded in place).
+    std::vector<EnvImage> levels(1);
+    levels[0].projection = EnvProjection::Cube;
+    for (const Image& p : cube.planes)
+        levels[0].planes.push_back(Image::copy_of(p.cview()));
+    if (o.mipmap) {
+        auto chain = build_cube_mip_chain(cube, exec);
+        if (!chain) return chain.status();
+        for (EnvImage& e : chain.value()) levels.push_back(std::move(e));
+    }
+    return write_cube_container(path, std::move(levels), o, exec);
+}
+
+Status write_cube_container(const std::string& path, std::vector<EnvImage> levels,
+                            const CubeContainerOptions& o, const Executor& exec) {
+    if (levels.empty() || levels[0].projection != EnvProjection::Cube)
+        return {ErrorCode::InvalidArgument,
+                path + ": KTX2/DDS output holds cube maps only (use --to cube)"};
+    for (const EnvImage& e : levels)
+        if (Status s = e.validate(); !s) return s;
+    const int C = levels[0].channels();
     const ContainerFormat format =
         o.container.format
             ? *o.container.format
@@ -177,16 +197,6 @@ Status write_cube_container(const std::string& path, const EnvImage& cube,
         auto b = ColorConverter::create("linear", stored_colorspace(format, o.colorspace));
         if (!b) return b.status();
         from_linear = std::move(b.value());
-    }
-    // levels[l].planes[f]: level 0 is a copy of the input (it is encoded in place).
-    std::vector<EnvImage> levels(1);
-    levels[0].projection = EnvProjection::Cube;
-    for (const Image& p : cube.planes)
-        levels[0].planes.push_back(Image::copy_of(p.cview()));
-    if (o.mipmap) {
-        auto chain = build_cube_mip_chain(cube, exec);
-        if (!chain) return chain.status();
-        for (EnvImage& e : chain.value()) levels.push_back(std::move(e));
     }
     const int color = color_channel_count(C, o.alpha_channel);
     ContainerImage ci;

@@ -141,5 +141,10 @@ struct CubeContainerOptions {
 };
 Status write_cube_container(const std::string& path, const EnvImage& linear_premultiplied,
                             const CubeContainerOptions& options, const Executor& exec);
+// The same for a mip chain the caller made (levels[0] is level 0; the levels must
+// follow the floor rule; options.mipmap is ignored), e.g. a prefiltered radiance chain
+// (texkit/envmap/prefilter.h). The levels are encoded in place.
+Status write_cube_container(const std::string& path, std::vector<EnvImage> levels,
+                            const CubeContainerOptions& options, const Executor& exec);
 
 }  // namespace texkit

@@ -1,0 +1,417 @@
+// Prefiltered lighting against truth: white furnace, roughness 0 = the source, the
+// closed-form irradiance of a linear map, brute-force GGX integration, SH round trips
+// and the DFG table against direct quadrature (texkit/envmap/prefilter.h).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <functional>
+#include <random>
+
+#include "texkit/envmap/prefilter.h"
+
+using namespace texkit;
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+using Fn = std::function<double(Dir3)>;
+
+double dot3(Dir3 a, Dir3 b) {
+    return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+Dir3 cross3(Dir3 a, Dir3 b) {
+    return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+
+// A lat-long map of w x w/2 with f at texel centres in every channel c scaled by (1+c).
+EnvImage latlong_of(int w, const Fn& f, int channels = 1) {
+    EnvImage e;
+    e.projection = EnvProjection::LatLong;
+    Image img(w, w / 2, channels);
+    for (int y = 0; y < w / 2; ++y)
+        for (int x = 0; x < w; ++x) {
+            const double v = f(latlong_direction((x + 0.5) / w, (y + 0.5) / (w / 2)));
+            for (int c = 0; c < channels; ++c) img.at(x, y, c) = float(v * (1 + c));
+        }
+    e.planes.push_back(std::move(img));
+    return e;
+}
+
+// Gauss-Legendre nodes and weights on [a, b] (Newton on P_n).
+void gauss_legendre(int n, double a, double b, std::vector<double>* x,
+                    std::vector<double>* w) {
+    for (int i = 0; i < n; ++i) {
+        double z = std::cos(kPi * (i + 0.75) / (n + 0.5)), dp = 0;
+        for (int it = 0; it < 100; ++it) {
+            double p0 = 1, p1 = z;
+            for (int k = 2; k <= n; ++k) {
+                const double p2 = ((2 * k - 1) * z * p1 - (k - 1) * p0) / k;
+                p0 = p1;
+                p1 = p2;
+            }
+            dp = n * (z * p1 - p0) / (z * z - 1);
+            const double dz = p1 / dp;
+            z -= dz;
+            if (std::fabs(dz) < 1e-15) break;
+        }
+        x->push_back(a + (b - a) * (z + 1) / 2);
+        w->push_back((b - a) / ((1 - z * z) * dp * dp));
+    }
+}
+
+// Composite Gauss-Legendre over [0, hi] split at the given breakpoints.
+void theta_rule(std::vector<double> breaks, double hi, std::vector<double>* x,
+                std::vector<double>* w) {
+    double lo = 0;
+    breaks.push_back(hi);
+    for (double b : breaks) {
+        b = std::min(b, hi);
+        if (b <= lo) continue;
+        gauss_legendre(40, lo, b, x, w);
+        lo = b;
+    }
+}
+
+double ggx_d(double noh, double alpha) {
+    const double a2 = alpha * alpha, f = noh * noh * (a2 - 1) + 1;
+    return a2 / (kPi * f * f);
+}
+
+// integral L(l) D(h) (R.l) dl / integral D(h) (R.l) dl over the hemisphere about R,
+// by quadrature in the polar angle theta of l about R (n.h = cos(theta/2)) and phi.
+double brute_radiance(const Fn& f, Dir3 R, double alpha) {
+    const Dir3 up = std::fabs(R.y) < 0.9 ? Dir3{0, 1, 0} : Dir3{1, 0, 0};
+    Dir3 t = normalize(cross3(up, R));
+    const Dir3 b = cross3(R, t);
+    std::vector<double> th, tw;
+    theta_rule({2 * alpha, 6 * alpha, 20 * alpha}, kPi / 2, &th, &tw);
+    const int nphi = 256;
+    double num = 0, den = 0;
+    for (size_t i = 0; i < th.size(); ++i) {
+        const double st = std::sin(th[i]), ct = std::cos(th[i]);
+        const double w = tw[i] * ggx_d(std::cos(th[i] / 2), alpha) * ct * st;
+        for (int j = 0; j < nphi; ++j) {
+            const double phi = 2 * kPi * (j + 0.5) / nphi;
+            const Dir3 l = {st * std::cos(phi) * t.x + st * std::sin(phi) * b.x + ct * R.x,
+                            st * std::cos(phi) * t.y + st * std::sin(phi) * b.y + ct * R.y,
+                            st * std::cos(phi) * t.z + st * std::sin(phi) * b.z + ct * R.z};
+            num += w * f(l);
+            den += w;
+        }
+    }
+    return num / den;
+}
+
+// A smooth map with a bright lobe about 13 degrees wide.
+double test_sky(Dir3 d) {
+    const Dir3 c = normalize({0.3, 0.5, 0.8});
+    return 0.6 + 0.3 * d.x + 0.2 * d.y + 1.5 * std::exp((dot3(d, c) - 1) / 0.05);
+}
+
+}  // namespace
+
+TEST(Prefilter, RoughnessMaps) {
+    EXPECT_EQ(level_roughness(RoughnessMap::Linear, 0, 5), 0.0);
+    EXPECT_DOUBLE_EQ(level_roughness(RoughnessMap::Linear, 2, 5), 0.5);
+    EXPECT_DOUBLE_EQ(level_roughness(RoughnessMap::Linear, 4, 5), 1.0);
+    // Filament: the shader's lod = (L - 1) r (2 - r) recovers the level.
+    for (int i = 0; i < 7; ++i) {
+        const double r = level_roughness(RoughnessMap::Filament, i, 7);
+        EXPECT_NEAR(6 * r * (2 - r), i, 1e-12);
+    }
+    EXPECT_EQ(parse_roughness_map("filament"), RoughnessMap::Filament);
+    EXPECT_FALSE(parse_roughness_map("cmft"));
+}
+
+TEST(Prefilter, WhiteFurnaceRadiance) {
+    const EnvImage white = latlong_of(
+        128, [](Dir3) { return 1.0; }, 3);
+    RadianceOptions o;
+    o.face_size = 32;
+    o.levels = 6;
+    Executor exec(2);
+    auto r = prefilter_radiance(white, o, exec);
+    ASSERT_TRUE(r) << r.error().message;
+    ASSERT_EQ(r->levels.size(), 6u);
+    for (size_t l = 0; l < r->levels.size(); ++l) {
+        EXPECT_EQ(r->levels[l].planes[0].width(), std::max(1, 32 >> l));
+        for (const Image& p : r->levels[l].planes)
+            for (int y = 0; y < p.height(); ++y)
+                for (int x = 0; x < p.width(); ++x)
+                    for (int c = 0; c < 3; ++c)
+                        ASSERT_NEAR(p.at(x, y, c), 1.0 + c, 2e-6 * (1 + c))
+                            << "level " << l;
+    }
+}
+
+TEST(Prefilter, WhiteFurnaceIrradiance) {
+    const EnvImage white = latlong_of(128, [](Dir3) { return 1.0; });
+    auto irr = prefilter_irradiance(white, {16, 32}, Executor(2));
+    ASSERT_TRUE(irr) << irr.error().message;
+    for (const Image& p : irr->planes)
+        for (int y = 0; y < 16; ++y)
+            for (int x = 0; x < 16; ++x) ASSERT_NEAR(p.at(x, y, 0), 1.0, 1e-6);
+}
+
+TEST(Prefilter, RoughnessZeroIsTheSource) {
+    const EnvImage sky = latlong_of(256, test_sky, 2);
+    RadianceOptions o;
+    o.face_size = 48;
+    o.levels = 3;
+    Executor exec(2);
+    auto r = prefilter_radiance(sky, o, exec);
+    ASSERT_TRUE(r) << r.error().message;
+    EXPECT_EQ(r->roughness[0], 0.0);
+    auto src = convert_env(sky, EnvProjection::Cube, 48, {}, exec);
+    ASSERT_TRUE(src);
+    for (int f = 0; f < 6; ++f)
+        for (int y = 0; y < 48; ++y)
+            for (int x = 0; x < 48; ++x) {
+                for (int c = 0; c < 2; ++c)
+                    ASSERT_EQ(r->levels[0].planes[f].at(x, y, c),
+                              src->planes[f].at(x, y, c));
+                // ... which is the function itself up to the texel average.
+                const Dir3 d = cube_direction(f, (x + 0.5) / 48, (y + 0.5) / 48);
+                ASSERT_NEAR(r->levels[0].planes[f].at(x, y, 0), test_sky(d), 2e-2);
+            }
+}
+
+// E/pi of L = a + b (w.d) is a + (2/3) b (n.d).
+TEST(Prefilter, IrradianceOfALinearMapIsExact) {
+    const Dir3 d = normalize({0.4, -0.7, 0.2});
+    const double a = 0.8, b = 0.6;
+    const EnvImage lin = latlong_of(256, [&](Dir3 w) { return a + b * dot3(w, d); });
+    auto irr = prefilter_irradiance(lin, {}, Executor(2));
+    ASSERT_TRUE(irr) << irr.error().message;
+    double worst = 0;
+    const int n = irr->planes[0].width();
+    for (int f = 0; f < 6; ++f)
+        for (int y = 0; y < n; ++y)
+            for (int x = 0; x < n; ++x) {
+                const Dir3 nd = cube_direction(f, (x + 0.5) / n, (y + 0.5) / n);
+                const double want = a + (2.0 / 3.0) * b * dot3(nd, d);
+                worst = std::max(worst, std::fabs(irr->planes[f].at(x, y, 0) - want));
+            }
+    EXPECT_LT(worst, 5e-4);
+}
+
+// Each level against brute-force quadrature of the defining integral at a few hundred
+// texel centres: RMS relative error below 1%.
+TEST(Prefilter, RadianceMatchesBruteForce) {
+    const EnvImage sky = latlong_of(512, test_sky);
+    RadianceOptions o;
+    o.face_size = 64;
+    o.levels = 6;
+    auto r = prefilter_radiance(sky, o, Executor(2));
+    ASSERT_TRUE(r) << r.error().message;
+    std::mt19937 rng(7);
+    for (size_t l = 1; l < r->levels.size(); ++l) {
+        const int n = r->levels[l].planes[0].width();
+        const double alpha = r->roughness[l] * r->roughness[l];
+        double se = 0;
+        const int count = 200;
+        for (int k = 0; k < count; ++k) {
+            const int f = int(rng() % 6), x = int(rng() % unsigned(n)),
+                      y = int(rng() % unsigned(n));
+            const Dir3 R = cube_direction(f, (x + 0.5) / n, (y + 0.5) / n);
+            const double want = brute_radiance(test_sky, R, alpha);
+            const double e = (r->levels[l].planes[f].at(x, y, 0) - want) / want;
+            se += e * e;
+        }
+        const double rms = std::sqrt(se / count);
+        EXPECT_LT(rms, 0.01) << "level " << l << " roughness " << r->roughness[l]
+                             << " samples " << r->samples[l];
+        std::printf("level %zu r %.3f K %d: RMS relative error %.2e\n", l, r->roughness[l],
+                    r->samples[l], rms);
+    }
+}
+
+TEST(Prefilter, RadianceIsIndependentOfThreadCount) {
+    const EnvImage sky = latlong_of(128, test_sky, 3);
+    RadianceOptions o;
+    o.face_size = 16;
+    auto a = prefilter_radiance(sky, o, Executor(1));
+    auto b = prefilter_radiance(sky, o, Executor(2));
+    ASSERT_TRUE(a && b);
+    ASSERT_EQ(a->levels.size(), b->levels.size());
+    for (size_t l = 0; l < a->levels.size(); ++l)
+        for (int f = 0; f < 6; ++f)
+            ASSERT_EQ(0, std::memcmp(a->levels[l].planes[f].cview().data,
+                                     b->levels[l].planes[f].cview().data,
+                                     a->levels[l].planes[f].size() * sizeof(float)));
+}
+
+TEST(Prefilter, LevelsAreChecked) {
+    const EnvImage sky = latlong_of(64, test_sky);
+    RadianceOptions o;
+    o.face_size = 8;
+    o.levels = 5;  // 8, 4, 2, 1: at most 4
+    auto r = prefilter_radiance(sky, o, Executor(1));
+    ASSERT_FALSE(r);
+    EXPECT_EQ(r.error().code, ErrorCode::InvalidArgument);
+    o.levels = 0;  // default: down to faces of 4
+    auto d = prefilter_radiance(sky, o, Executor(1));
+    ASSERT_TRUE(d);
+    EXPECT_EQ(d->levels.size(), 2u);
+}
+
+TEST(Prefilter, Sh9RoundTrip) {
+    const double c[9] = {1.2, -0.4, 0.3, 0.5, 0.2, -0.15, 0.1, 0.25, -0.3};
+    const EnvImage e = latlong_of(512, [&](Dir3 d) {
+        const auto y = sh9_basis(d);
+        double v = 0;
+        for (int i = 0; i < 9; ++i) v += c[i] * y[size_t(i)];
+        return v;
+    });
+    auto sh = project_sh9(e, Executor(2));
+    ASSERT_TRUE(sh) << sh.error().message;
+    EXPECT_EQ(sh->channels, 1);
+    for (int i = 0; i < 9; ++i)
+        EXPECT_NEAR(sh->coefficients[size_t(i)][0], c[i], 1e-3) << i;
+    // A white environment: c_00 = 4 pi Y_00 = 2 sqrt(pi), the rest 0; E = pi.
+    auto w = project_sh9(latlong_of(128, [](Dir3) { return 1.0; }), Executor(1));
+    ASSERT_TRUE(w);
+    EXPECT_NEAR(w->coefficients[0][0], 2 * std::sqrt(kPi), 1e-5);
+    EXPECT_NEAR(kShIrradianceBand[0] * w->coefficients[0][0] * sh9_basis({0, 1, 0})[0], kPi,
+                1e-5);
+    for (int i = 1; i < 9; ++i) EXPECT_NEAR(w->coefficients[size_t(i)][0], 0.0, 1e-6);
+}
+
+// SH irradiance (Ramamoorthi-Hanrahan factors) agrees with the brute-force irradiance
+// cube on a map that is itself band-limited to l <= 2.
+TEST(Prefilter, Sh9IrradianceMatchesTheCube) {
+    const Fn f = [](Dir3 d) { return 1.0 + 0.5 * d.x - 0.3 * d.y * d.z + 0.2 * d.y * d.y; };
+    const EnvImage e = latlong_of(256, f);
+    Executor exec(2);
+    auto sh = project_sh9(e, exec);
+    auto irr = prefilter_irradiance(e, {16, 64}, exec);
+    ASSERT_TRUE(sh && irr);
+    for (int face = 0; face < 6; ++face)
+        for (int y = 0; y < 16; y += 3)
+            for (int x = 0; x < 16; x += 3) {
+                const Dir3 n = cube_direction(face, (x + 0.5) / 16, (y + 0.5) / 16);
+                const auto yb = sh9_basis(n);
+                double e_sh = 0;
+                for (int i = 0; i < 9; ++i) {
+                    const int band = i == 0 ? 0 : i < 4 ? 1 : 2;
+                    e_sh += kShIrradianceBand[size_t(band)] *
+                            sh->coefficients[size_t(i)][0] * yb[size_t(i)];
+                }
+                EXPECT_NEAR(irr->planes[face].at(x, y, 0), e_sh / kPi, 1e-3);
+            }
+}
+
+namespace {
+// The DFG integrals by quadrature over the half vector h (theta_h split at multiples of
+// alpha, 512 phi): integral over l of f (n.l) = integral over h of f (n.l) 4 (v.h).
+void brute_dfg(double nov, double r, bool correlated, double* scale, double* bias) {
+    const double alpha = r * r;
+    const Dir3 v = {std::sqrt(1 - nov * nov), 0, nov};
+    std::vector<double> th, tw;
+    theta_rule({alpha, 4 * alpha, 16 * alpha}, kPi / 2, &th, &tw);
+    const int nphi = 512;
+    double a = 0, b = 0;
+    for (size_t i = 0; i < th.size(); ++i) {
+        const double st = std::sin(th[i]), ct = std::cos(th[i]);
+        for (int j = 0; j < nphi; ++j) {
+            const double phi = 2 * kPi * (j + 0.5) / nphi;
+            const Dir3 h = {st * std::cos(phi), st * std::sin(phi), ct};
+            const double voh = dot3(v, h);
+            if (voh <= 0) continue;
+            const Dir3 l = {2 * voh * h.x - v.x, 2 * voh * h.y - v.y, 2 * voh * h.z - v.z};
+            const double nol = l.z;
+            if (nol <= 0) continue;
+            double vis;
+            if (correlated) {
+                const double a2 = alpha * alpha;
+                vis = 0.5 / (nol * std::sqrt(nov * nov * (1 - a2) + a2) +
+                             nov * std::sqrt(nol * nol * (1 - a2) + a2));
+            } else {
+                const double k = alpha / 2;
+                vis = (nov / (nov * (1 - k) + k)) * (nol / (nol * (1 - k) + k)) /
+                      (4 * nol * nov);
+            }
+            const double g =
+                ggx_d(ct, alpha) * vis * nol * 4 * voh * st * tw[i] * (2 * kPi / nphi);
+            const double fc = std::pow(1 - voh, 5);
+            a += (1 - fc) * g;
+            b += fc * g;
+        }
+    }
+    *scale = a;
+    *bias = b;
+}
+}  // namespace
+
+TEST(Prefilter, BrdfLutMatchesQuadrature) {
+    for (bool correlated : {false, true}) {
+        BrdfLutOptions o;
+        o.size = 16;
+        o.height_correlated = correlated;
+        auto lut = brdf_lut(o, Executor(2));
+        ASSERT_TRUE(lut) << lut.error().message;
+        ASSERT_EQ(lut->channels(), 2);
+        double worst = 0;
+        for (int y = 0; y < 16; ++y)
+            for (int x = 0; x < 16; ++x) {
+                double s, b;
+                brute_dfg((x + 0.5) / 16, (y + 0.5) / 16, correlated, &s, &b);
+                worst = std::max({worst, std::fabs(lut->at(x, y, 0) - s),
+                                  std::fabs(lut->at(x, y, 1) - b)});
+            }
+        EXPECT_LT(worst, 2e-3) << (correlated ? "height-correlated" : "Schlick-GGX");
+        std::printf("DFG (%s): max error %.2e\n", correlated ? "correlated" : "schlick",
+                    worst);
+    }
+}
+
+TEST(Prefilter, BrdfLutRejectsBadSizes) {
+    BrdfLutOptions o;
+    o.size = 0;
+    auto lut = brdf_lut(o, Executor(1));
+    ASSERT_FALSE(lut);
+    EXPECT_EQ(lut.error().code, ErrorCode::InvalidArgument);
+}
+
+TEST(Prefilter, DISABLED_Explore) {
+    const EnvImage sky = latlong_of(512, test_sky);
+    for (int K : {64, 256, 1024}) {
+        RadianceOptions o;
+        o.face_size = 64;
+        o.levels = 6;
+        o.samples = K;
+        if (std::getenv("NOFIS")) o.filtered = false;
+        auto r = prefilter_radiance(sky, o, Executor(2));
+        std::mt19937 rng(7);
+        for (size_t l = 1; l < r->levels.size(); ++l) {
+            const int n = r->levels[l].planes[0].width();
+            const double alpha = r->roughness[l] * r->roughness[l];
+            double se = 0;
+            const int count = 100;
+            for (int k = 0; k < count; ++k) {
+                const int f = int(rng() % 6), x = int(rng() % unsigned(n)),
+                          y = int(rng() % unsigned(n));
+                const Dir3 R = cube_direction(f, (x + 0.5) / n, (y + 0.5) / n);
+                const double want = brute_radiance(test_sky, R, alpha);
+                const double e = (r->levels[l].planes[f].at(x, y, 0) - want) / want;
+                se += e * e;
+            }
+            std::printf("K %d level %zu r %.3f: RMS %.2e\n", K, l, r->roughness[l],
+                        std::sqrt(se / count));
+        }
+    }
+    BrdfLutOptions o;
+    o.size = 16;
+    auto lut = brdf_lut(o, Executor(2));
+    for (int y = 0; y < 16; ++y)
+        for (int x = 0; x < 16; ++x) {
+            double s, b;
+            brute_dfg((x + 0.5) / 16, (y + 0.5) / 16, false, &s, &b);
+            const double e =
+                std::max(std::fabs(lut->at(x, y, 0) - s), std::fabs(lut->at(x, y, 1) - b));
+            if (e > 2e-3)
+                std::printf("lut x %d y %d: %.4f %.4f vs %.4f %.4f\n", x, y,
+                            lut->at(x, y, 0), lut->at(x, y, 1), s, b);
+        }
+}
