@@ -442,7 +442,10 @@ TEST_F(TexconvTest, PrefilterRadianceKtx2) {
     }
 }
 
-TEST_F(TexconvTest, PrefilterRadianceDdsReadsInOiio) {
+// OpenImageIO 2.4 (Debian 12) reads no float DDS at all (legacy FourCC 113/116 or DX10:
+// "Unsupported compression type"), so the DDS header is checked field by field here
+// and the KTX2 test above checks the texel values.
+TEST_F(TexconvTest, PrefilterRadianceDds) {
     write_latlong(p("sky.exr"), 128, smooth);
     CmdResult r = texconv(p("sky.exr") + " --prefilter radiance --face-size 32 " +
                           "--roughness-map filament -o " + p("env.dds") + " --json");
@@ -451,23 +454,16 @@ TEST_F(TexconvTest, PrefilterRadianceDdsReadsInOiio) {
     ASSERT_EQ(j["levels"].get<int>(), 4);  // default: down to faces of 4
     const double r1 = j["roughness"][1].get<double>();
     EXPECT_NEAR(3 * r1 * (2 - r1), 1.0, 1e-9);  // Filament: lod = (L-1) r (2 - r)
-    auto in = OIIO::ImageInput::open(p("env.dds"));
-    ASSERT_TRUE(in) << OIIO::geterror();
-    EXPECT_EQ(in->spec().width, 32);
-    EXPECT_EQ(in->spec().height, 6 * 32);
-    EXPECT_EQ(in->spec().get_string_attribute("textureformat"), "CubeFace Environment");
-    int levels = 1;
-    while (in->seek_subimage(0, levels)) ++levels;
-    EXPECT_EQ(levels, 4);
-    // The roughest level is smooth and near the map's mean (0.5 + 0.2/3 for R).
-    ASSERT_TRUE(in->seek_subimage(0, 3));
-    const int w = in->spec().width, h = in->spec().height, c = in->spec().nchannels;
-    std::vector<float> px(size_t(w) * h * c);
-    ASSERT_TRUE(in->read_image(0, 3, 0, c, OIIO::TypeDesc::FLOAT, px.data()));
-    for (size_t t = 0; t < size_t(w) * h; ++t) {
-        EXPECT_GT(px[t * c], 0.2f);
-        EXPECT_LT(px[t * c], 0.9f);
-    }
+    const std::string b = slurp(p("env.dds"));
+    ASSERT_EQ(b.substr(0, 4), "DDS ");
+    EXPECT_EQ(le32(b, 12), 32u);          // height
+    EXPECT_EQ(le32(b, 16), 32u);          // width
+    EXPECT_EQ(le32(b, 28), 4u);           // mipMapCount
+    EXPECT_EQ(le32(b, 112), 0xFE00u);     // DDSCAPS2_CUBEMAP | all six faces
+    EXPECT_EQ(le32(b, 84), 0x30315844u);  // FourCC "DX10"
+    EXPECT_EQ(le32(b, 128), 10u);         // DXGI_FORMAT_R16G16B16A16_FLOAT
+    // Header (4 + 124 + 20 bytes), then per face the levels 32, 16, 8, 4 in rgba16f.
+    EXPECT_EQ(b.size(), size_t(148 + 6 * (32 * 32 + 16 * 16 + 8 * 8 + 4 * 4) * 8));
 }
 
 TEST_F(TexconvTest, PrefilterIrradianceAndSh9) {

@@ -303,25 +303,29 @@ TEST(Prefilter, Sh9IrradianceMatchesTheCube) {
 }
 
 namespace {
-// The DFG integrals by quadrature over the half vector h (theta_h split at multiples of
-// alpha, 512 phi): integral over l of f (n.l) = integral over h of f (n.l) 4 (v.h).
+// The DFG integrals by quadrature over the half vector h: composite Gauss-Legendre in
+// theta_h (split at multiples of alpha) and Gauss-Legendre in phi_h over the arc where
+// v.h > 0 and n.l > 0 (cos phi_h > c_min): integral over l of f (n.l) = integral over h
+// of f (n.l) 4 (v.h) dh, dh = sin theta_h dtheta_h dphi_h.
 void brute_dfg(double nov, double r, bool correlated, double* scale, double* bias) {
     const double alpha = r * r;
-    const Dir3 v = {std::sqrt(1 - nov * nov), 0, nov};
+    const double sv = std::sqrt(1 - nov * nov), cv = nov;
+    const Dir3 v = {sv, 0, cv};
     std::vector<double> th, tw;
     theta_rule({alpha, 4 * alpha, 16 * alpha}, kPi / 2, &th, &tw);
-    const int nphi = 512;
     double a = 0, b = 0;
     for (size_t i = 0; i < th.size(); ++i) {
         const double st = std::sin(th[i]), ct = std::cos(th[i]);
-        for (int j = 0; j < nphi; ++j) {
-            const double phi = 2 * kPi * (j + 0.5) / nphi;
-            const Dir3 h = {st * std::cos(phi), st * std::sin(phi), ct};
+        const double cmin =
+            std::max(cv * (1 - 2 * ct * ct) / (2 * sv * st * ct), -cv * ct / (sv * st));
+        if (cmin >= 1) continue;
+        std::vector<double> ph, pw;
+        gauss_legendre(48, 0, std::acos(std::max(-1.0, cmin)), &ph, &pw);
+        for (size_t j = 0; j < ph.size(); ++j) {
+            const Dir3 h = {st * std::cos(ph[j]), st * std::sin(ph[j]), ct};
             const double voh = dot3(v, h);
-            if (voh <= 0) continue;
-            const Dir3 l = {2 * voh * h.x - v.x, 2 * voh * h.y - v.y, 2 * voh * h.z - v.z};
-            const double nol = l.z;
-            if (nol <= 0) continue;
+            const double nol = 2 * voh * ct - cv;
+            if (voh <= 0 || nol <= 0) continue;
             double vis;
             if (correlated) {
                 const double a2 = alpha * alpha;
@@ -332,8 +336,9 @@ void brute_dfg(double nov, double r, bool correlated, double* scale, double* bia
                 vis = (nov / (nov * (1 - k) + k)) * (nol / (nol * (1 - k) + k)) /
                       (4 * nol * nov);
             }
+            // Both halves of the symmetric arc: factor 2.
             const double g =
-                ggx_d(ct, alpha) * vis * nol * 4 * voh * st * tw[i] * (2 * kPi / nphi);
+                ggx_d(ct, alpha) * vis * nol * 4 * voh * st * tw[i] * pw[j] * 2;
             const double fc = std::pow(1 - voh, 5);
             a += (1 - fc) * g;
             b += fc * g;

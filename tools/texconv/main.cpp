@@ -146,6 +146,8 @@ const char* size_flag(texkit::EnvProjection to) {
 // The remaining flags into the conversion job; 0 or the usage-error exit code.
 int parse_conversion(const Args& a, texkit::EnvConvertJob* job) {
     using namespace texkit;
+    job->input = a.input;
+    job->output = a.output;
     if (int rc = parse_layouts(a, job)) return rc;
     const std::string& size_opt = job->to == EnvProjection::Cube      ? a.face_size
                                   : job->to == EnvProjection::LatLong ? a.width

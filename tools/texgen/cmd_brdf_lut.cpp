@@ -12,7 +12,7 @@ namespace {
 
 struct BrdfLutArgs {
     std::string output;
-    int size = 128, samples = 1024;
+    int size = 128, samples = 4096;
     bool multiscatter = false, json = false, quiet = false;
     int threads = 0;
 };
@@ -48,7 +48,7 @@ std::function<int()> setup_brdf_lut(CLI::App& sub) {
         ->required();
     sub.add_option("--size", a->size, "Table size N (N x N)");
     sub.add_option("--samples", a->samples,
-                   "GGX importance samples per texel (Hammersley)");
+                   "GGX samples per texel (midpoints of a square grid of the GGX-warped domain)");
     sub.add_flag("--multiscatter", a->multiscatter,
                  "Filament's height-correlated Smith visibility (R + G is then the "
                  "single-scattering albedo for energy compensation) instead of Karis's "

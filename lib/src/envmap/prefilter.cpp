@@ -198,10 +198,14 @@ std::vector<LobeSample> lobe_samples(double alpha, int K, int n0, bool filtered)
     return s;
 }
 
-int level_samples(const RadianceOptions& o, double alpha, int n) {
+// Samples per texel from the error model measured against brute-force integration
+// (tests/unit/test_prefilter.cpp, RadianceMatchesBruteForce): the RMS relative error
+// falls as about K^-0.85 and grows with roughness (wider lobes see more of the map per
+// sample footprint); K = 192 (1 + 7 r^2), rounded up to a power of two, keeps it near
+// 0.5% at every roughness (256 samples at r = 0.2, 2048 at r = 1).
+int level_samples(const RadianceOptions& o, double r) {
     if (o.samples > 0) return o.samples;
-    const double out_texel = 4 * kPi / (6.0 * n * n);
-    const double need = o.sample_factor * 4 * kPi * alpha * alpha / out_texel;
+    const double need = o.sample_factor * 192 * (1 + 7 * r * r);
     int K = 32;
     while (K < 4096 && K < need) K *= 2;
     return K;
@@ -277,7 +281,7 @@ Result<RadianceCube> prefilter_radiance(const EnvImage& input, const RadianceOpt
         const double r = level_roughness(o.roughness_map, i, L);
         // alpha = r^2, kept above 1e-4 so that D stays finite.
         const double alpha = std::max(1e-4, r * r);
-        const int K = level_samples(o, alpha, n);
+        const int K = level_samples(o, r);
         const auto samples = lobe_samples(alpha, K, N, o.filtered);
         auto lvl = filter_level(pyramid.value(), n, samples, exec);
         if (!lvl) return lvl.error();
@@ -422,40 +426,70 @@ inline double vis_height_correlated(double nov, double nol, double alpha) {
 }
 }  // namespace
 
+// The DFG integrals at (n.v, alpha) by the midpoint rule on an m x m grid: m GGX-warped
+// rows u1 (theta_h, pdf D(h)(n.h)) and, in each, m azimuths over only the arc of phi_h
+// where v.h > 0 and n.l > 0 (cos phi_h > c_min, solved in closed form below), so the
+// integrand has no cut inside the grid and the rule converges quickly even at grazing
+// n.v. Both integrals are symmetric in phi_h: the arc [0, phi_max] counts twice.
+void dfg_texel(double nov, double alpha, int m, bool correlated, double* scale,
+               double* bias) {
+    const double sv = std::sqrt(std::max(0.0, 1 - nov * nov)), cv = nov;
+    const Dir3 v = {sv, 0, cv};
+    double a = 0, b = 0;
+    for (int i = 0; i < m; ++i) {
+        const Dir3 h0 = ggx_half((i + 0.5) / m, 0, alpha);  // phi = 0
+        const double st = h0.x, ct = h0.z;
+        // n.l = 2 (v.h) ct - cv > 0 and v.h = sv st cos(phi) + cv ct > 0.
+        double cmin = -1;
+        if (sv * st > 0) {
+            cmin =
+                std::max(cv * (1 - 2 * ct * ct) / (2 * sv * st * ct), -cv * ct / (sv * st));
+        } else if (2 * cv * ct * ct - cv <= 0) {
+            continue;
+        }
+        if (cmin >= 1) continue;
+        const double phimax = std::acos(std::max(-1.0, cmin));
+        double ra = 0, rb = 0;
+        for (int j = 0; j < m; ++j) {
+            const double phi = phimax * (j + 0.5) / m;
+            const Dir3 h = {st * std::cos(phi), st * std::sin(phi), ct};
+            const double voh = dot(v, h);
+            const double nol = 2 * voh * ct - cv;
+            if (nol <= 0 || voh <= 0) continue;  // rounding at the arc's end
+            const double vis = correlated ? vis_height_correlated(nov, nol, alpha)
+                                          : vis_schlick(nov, nol, alpha);
+            // f (n.l) / pdf(l) with pdf(l) = D (n.h) / (4 v.h); F = 1.
+            const double g = vis * 4 * voh * nol / ct;
+            const double fc = std::pow(1 - voh, 5);
+            ra += (1 - fc) * g;
+            rb += fc * g;
+        }
+        // The arc is the fraction phimax / pi of the full circle of u2.
+        a += ra * phimax / (kPi * m);
+        b += rb * phimax / (kPi * m);
+    }
+    *scale = a / m;
+    *bias = b / m;
+}
+
 Result<Image> brdf_lut(const BrdfLutOptions& o, const Executor& exec) {
     if (o.size < 1 || o.size > 4096 || o.samples < 1)
         return Error{ErrorCode::InvalidArgument,
                      "brdf-lut: size must be 1..4096 and samples >= 1"};
     auto img = Image::create(o.size, o.size, 2);
     if (!img) return img.error();
-    const int N = o.size, K = o.samples;
+    const int N = o.size;
+    const int m = std::max(1, int(std::lround(std::sqrt(double(o.samples)))));
     ImageView out = img->view();
     exec.parallel_for(0, size_t(N), 1, [&](size_t y0, size_t y1) {
         for (size_t y = y0; y < y1; ++y) {
-            const double r = (double(y) + 0.5) / N, alpha = r * r;
+            const double r = (double(y) + 0.5) / N;
             for (int x = 0; x < N; ++x) {
-                const double nov = (x + 0.5) / N;
-                const Dir3 v = {std::sqrt(1 - nov * nov), 0, nov};
-                double a = 0, b = 0;
-                for (int k = 0; k < K; ++k) {
-                    double u1, u2;
-                    hammersley(uint32_t(k), uint32_t(K), &u1, &u2);
-                    const Dir3 h = ggx_half(u1, u2, alpha);
-                    const double voh = dot(v, h);
-                    const Dir3 l = sub(scale(h, 2 * voh), v);
-                    if (l.z <= 0 || voh <= 0) continue;
-                    const double vis = o.height_correlated
-                                           ? vis_height_correlated(nov, l.z, alpha)
-                                           : vis_schlick(nov, l.z, alpha);
-                    // f (n.l) / pdf(l) with pdf(l) = D (n.h) / (4 v.h); F = 1.
-                    const double g = vis * 4 * voh * l.z / h.z;
-                    const double fc = std::pow(1 - voh, 5);
-                    a += (1 - fc) * g;
-                    b += fc * g;
-                }
+                double a, b;
+                dfg_texel((x + 0.5) / N, r * r, m, o.height_correlated, &a, &b);
                 float* p = out.pixel(x, int(y));
-                p[0] = float(a / K);
-                p[1] = float(b / K);
+                p[0] = float(a);
+                p[1] = float(b);
             }
         }
     });

@@ -35,11 +35,11 @@ struct RadianceOptions {
     int face_size = 0;  // of level 0; 0: auto_env_size(input, Cube), at most 512
     int levels = 0;     // 0: down to faces of 4 (log2(face_size) - 1 levels, at least 1)
     RoughnessMap roughness_map = RoughnessMap::Linear;
-    // Samples per output texel: 0 picks, per level, the smallest power of two (>= 32,
-    // <= 4096) for which the filtered-importance-sampling footprint at the lobe's peak
-    // is no larger than one output texel: K >= sample_factor * 4 pi alpha^2 / omega_out
-    // (omega_out = the mean output texel solid angle 4 pi / (6 n^2)). A positive value
-    // fixes K for every level (benchmarks, tests).
+    // Samples per output texel: 0 picks, per level, the smallest power of two
+    // >= sample_factor * 192 (1 + 7 r^2) (at most 4096), from the error model measured
+    // against brute force (RMS ~ K^-0.85, larger at high roughness): about 0.5% RMS
+    // relative error at every level on the test map. A positive value fixes K for every
+    // level (benchmarks, tests).
     int samples = 0;
     double sample_factor = 1.0;
     // Filtered importance sampling (Krivanek & Colbert 2008): each sample reads the
@@ -113,12 +113,13 @@ Result<Sh9> project_sh9(const EnvImage& input, const Executor& exec, int face_si
 // choice); with height_correlated, Filament's height-correlated Smith
 // V = 0.5 / (n.l sqrt(n.v^2 (1 - a2) + a2) + n.v sqrt(n.l^2 (1 - a2) + a2)), a2 = alpha^2
 // (for multiple-scattering energy compensation, R + G is the single-scattering albedo).
+// Integrated by the midpoint rule on a sqrt(samples)^2 grid of the GGX-warped square.
 // Column x at n.v = (x + 0.5) / size, row y (0 = the first row of the image/file) at
 // r = (y + 0.5) / size. Two channels (R, G). Cost: size^2 x samples GGX samples.
 struct BrdfLutOptions {
     int size = 128;
     bool height_correlated = false;
-    int samples = 1024;  // Hammersley samples per texel
+    int samples = 4096;  // per texel: the midpoints of a sqrt(samples)^2 grid
 };
 Result<Image> brdf_lut(const BrdfLutOptions& options, const Executor& exec);
 
