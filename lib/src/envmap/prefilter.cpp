@@ -426,27 +426,30 @@ inline double vis_height_correlated(double nov, double nol, double alpha) {
 }
 }  // namespace
 
-// The DFG integrals at (n.v, alpha) by the midpoint rule on an m x m grid: m GGX-warped
-// rows u1 (theta_h, pdf D(h)(n.h)) and, in each, m azimuths over only the arc of phi_h
-// where v.h > 0 and n.l > 0 (cos phi_h > c_min, solved in closed form below), so the
-// integrand has no cut inside the grid and the rule converges quickly even at grazing
-// n.v. Both integrals are symmetric in phi_h: the arc [0, phi_max] counts twice.
+// The DFG integrals at (n.v, alpha), integral over h of f (n.l) 4 (v.h) dh, by the
+// midpoint rule on an m x m grid: m rows in t with theta_h = atan(alpha tan(pi t / 2))
+// (dense where D is, and smooth at both ends: the plain GGX warp has a 1 / cos theta_h
+// singularity at the horizon that the midpoint rule misses), and in each row m azimuths
+// over only the arc of phi_h where v.h > 0 and n.l > 0 (cos phi_h > c_min, solved in
+// closed form), so the integrand has no cut inside the grid. Symmetric in phi_h: the
+// arc [0, phi_max] counts twice.
 void dfg_texel(double nov, double alpha, int m, bool correlated, double* scale,
                double* bias) {
     const double sv = std::sqrt(std::max(0.0, 1 - nov * nov)), cv = nov;
     const Dir3 v = {sv, 0, cv};
     double a = 0, b = 0;
     for (int i = 0; i < m; ++i) {
-        const Dir3 h0 = ggx_half((i + 0.5) / m, 0, alpha);  // phi = 0
-        const double st = h0.x, ct = h0.z;
+        const double T = std::tan(kPi / 2 * (i + 0.5) / m);
+        const double th = std::atan(alpha * T);
+        const double dth = alpha * (kPi / 2) * (1 + T * T) / (1 + alpha * alpha * T * T);
+        const double st = std::sin(th), ct = std::cos(th);
         // n.l = 2 (v.h) ct - cv > 0 and v.h = sv st cos(phi) + cv ct > 0.
         double cmin = -1;
-        if (sv * st > 0) {
+        if (sv * st > 0)
             cmin =
                 std::max(cv * (1 - 2 * ct * ct) / (2 * sv * st * ct), -cv * ct / (sv * st));
-        } else if (2 * cv * ct * ct - cv <= 0) {
+        else if (2 * cv * ct * ct - cv <= 0)
             continue;
-        }
         if (cmin >= 1) continue;
         const double phimax = std::acos(std::max(-1.0, cmin));
         double ra = 0, rb = 0;
@@ -458,18 +461,18 @@ void dfg_texel(double nov, double alpha, int m, bool correlated, double* scale,
             if (nol <= 0 || voh <= 0) continue;  // rounding at the arc's end
             const double vis = correlated ? vis_height_correlated(nov, nol, alpha)
                                           : vis_schlick(nov, nol, alpha);
-            // f (n.l) / pdf(l) with pdf(l) = D (n.h) / (4 v.h); F = 1.
-            const double g = vis * 4 * voh * nol / ct;
+            const double g = vis * nol * 4 * voh;  // f (n.l) 4 (v.h) / D, with F = 1
             const double fc = std::pow(1 - voh, 5);
             ra += (1 - fc) * g;
             rb += fc * g;
         }
-        // The arc is the fraction phimax / pi of the full circle of u2.
-        a += ra * phimax / (kPi * m);
-        b += rb * phimax / (kPi * m);
+        // D sin(theta) dtheta/dt / m, times the arc 2 phi_max over its m points.
+        const double w = ggx_d(ct, alpha) * st * dth / m * (2 * phimax / m);
+        a += ra * w;
+        b += rb * w;
     }
-    *scale = a / m;
-    *bias = b / m;
+    *scale = a;
+    *bias = b;
 }
 
 Result<Image> brdf_lut(const BrdfLutOptions& o, const Executor& exec) {

@@ -113,13 +113,12 @@ Result<Sh9> project_sh9(const EnvImage& input, const Executor& exec, int face_si
 // choice); with height_correlated, Filament's height-correlated Smith
 // V = 0.5 / (n.l sqrt(n.v^2 (1 - a2) + a2) + n.v sqrt(n.l^2 (1 - a2) + a2)), a2 = alpha^2
 // (for multiple-scattering energy compensation, R + G is the single-scattering albedo).
-// Integrated by the midpoint rule on a sqrt(samples)^2 grid of the GGX-warped square.
 // Column x at n.v = (x + 0.5) / size, row y (0 = the first row of the image/file) at
 // r = (y + 0.5) / size. Two channels (R, G). Cost: size^2 x samples GGX samples.
 struct BrdfLutOptions {
     int size = 128;
     bool height_correlated = false;
-    int samples = 4096;  // per texel: the midpoints of a sqrt(samples)^2 grid
+    int samples = 16384;  // per texel: a sqrt(samples)^2 midpoint grid (prefilter.cpp)
 };
 Result<Image> brdf_lut(const BrdfLutOptions& options, const Executor& exec);
 
