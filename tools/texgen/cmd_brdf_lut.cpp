@@ -47,9 +47,9 @@ std::function<int()> setup_brdf_lut(CLI::App& sub) {
            "x at n.v = (x+0.5)/N, row y (0 = first row) at roughness (y+0.5)/N")
         ->required();
     sub.add_option("--size", a->size, "Table size N (N x N)");
-    sub.add_option(
-        "--samples", a->samples,
-        "GGX samples per texel (midpoints of a square grid of the GGX-warped domain)");
+    sub.add_option("--samples", a->samples,
+                   "Samples per texel: the midpoints of a sqrt(N) x sqrt(N) grid over the "
+                   "half vector");
     sub.add_flag("--multiscatter", a->multiscatter,
                  "Filament's height-correlated Smith visibility (R + G is then the "
                  "single-scattering albedo for energy compensation) instead of Karis's "

@@ -462,7 +462,7 @@ void dfg_texel(double nov, double alpha, int m, bool correlated, double* scale,
             const double vis = correlated ? vis_height_correlated(nov, nol, alpha)
                                           : vis_schlick(nov, nol, alpha);
             const double g = vis * nol * 4 * voh;  // f (n.l) 4 (v.h) / D, with F = 1
-            const double fc = std::pow(1 - voh, 5);
+            const double q = 1 - voh, fc = q * q * q * q * q;  // (1 - v.h)^5
             ra += (1 - fc) * g;
             rb += fc * g;
         }
