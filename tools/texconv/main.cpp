@@ -128,13 +128,13 @@ int parse_layouts(const Args& a, texkit::EnvConvertJob* job) {
         return usage_error("--dds-header: expected auto, dx10 or legacy, got '" +
                            a.dds_header + "'");
     if (auto e = texkit::compress::parse_effort(a.effort))
-        job.container.effort = *e;
+        job->container.effort = *e;
     else
         return usage_error("--effort: expected fast, normal or max, got '" + a.effort +
                            "'");
     if (a.zstd != 0 && container_kind_for_path(a.output) != ContainerKind::KTX2)
         return usage_error("--zstd applies to .ktx2 outputs only");
-    job.container.zstd_level = a.zstd;
+    job->container.zstd_level = a.zstd;
     if (!a.layout.empty() && !container) {
         job->layout = parse_env_layout(a.layout);
         if (!job->layout)
