@@ -25,6 +25,7 @@ set(TEXKIT_SOURCES
   src/sample/sampler.cpp
   src/envmap/envmap_layout.cpp
   src/envmap/envmap_resample.cpp
+  src/envmap/prefilter.cpp
   src/normal/ambient_occlusion.cpp
   src/normal/normalmap.cpp
   src/noise/noise.cpp
@@ -46,6 +47,7 @@ set(TEXKIT_SOURCES
   src/jobs/container_texture.cpp
   src/jobs/env_conversion.cpp
   src/jobs/input.cpp
+  src/jobs/envmap_prefilter.cpp
   src/jobs/make_texture.cpp
   src/jobs/normalmap_file.cpp
   src/jobs/texture_files.cpp)

@@ -49,6 +49,7 @@ add_library(texgen_commands OBJECT
   texgen/batch_runners.cpp
   texgen/cmd_ao.cpp
   texgen/cmd_batch.cpp
+  texgen/cmd_brdf_lut.cpp
   texgen/cmd_mipmap.cpp
   texgen/cmd_noise.cpp
   texgen/cmd_normal.cpp

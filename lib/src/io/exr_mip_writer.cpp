@@ -17,8 +17,8 @@
 #include <OpenEXR/openexr.h>
 
 #include <algorithm>
-#include <mutex>
 #include <cstring>
+#include <mutex>
 #include <numeric>
 #include <thread>
 #include <vector>
@@ -37,9 +37,10 @@ namespace {
 // would give readers a file whose missing tiles fail or read as garbage.
 Status check_level_complete(const std::string& path, int level, int rows, int height) {
     if (rows == height) return {};
-    return {ErrorCode::Internal, path + ": level " + std::to_string(level) + " has " +
-                                     std::to_string(rows) + " of " + std::to_string(height) +
-                                     " rows; the file would declare a level it does not hold"};
+    return {ErrorCode::Internal,
+            path + ": level " + std::to_string(level) + " has " + std::to_string(rows) +
+                " of " + std::to_string(height) +
+                " rows; the file would declare a level it does not hold"};
 }
 
 class ImfStreamingMipWriter final : public StreamingMipWriter {
