@@ -15,6 +15,7 @@ add_library(texkit_cli STATIC
   common/cli.cpp
   common/height_scale.cpp
   common/limits.cpp
+  common/noise_ramp.cpp
   common/sample_query.cpp
   common/scripting.cpp
   common/subcommand.cpp)
@@ -45,8 +46,10 @@ target_link_libraries(texbench_engine PUBLIC texkit::texkit
   PRIVATE nlohmann_json::nlohmann_json PkgConfig::CAIRO)
 
 add_library(texgen_commands OBJECT
+  texgen/batch_runners.cpp
   texgen/cmd_ao.cpp
   texgen/cmd_batch.cpp
+  texgen/cmd_brdf_lut.cpp
   texgen/cmd_mipmap.cpp
   texgen/cmd_noise.cpp
   texgen/cmd_normal.cpp

@@ -4,6 +4,7 @@
 
 #include "texkit/core/color.h"
 #include "texkit/io/containers.h"
+#include "texkit/jobs/input.h"
 #include "texkit/mip/mipmap.h"
 
 namespace texkit {
@@ -125,19 +126,15 @@ Result<MakeTextureReport> make_container_texture(const std::string& input,
     Image level0 = std::move(read.value());
     const int C = level0.channels();
 
-    if (o.alpha_channel >= C)
-        return Error{ErrorCode::InvalidArgument,
-                     "alpha channel " + std::to_string(o.alpha_channel) + " but " + input +
-                         " has " + std::to_string(C) + " channels"};
-    const int alpha = o.alpha_channel == -2 ? info.alpha_channel : o.alpha_channel;
-    const bool in_premult = alpha >= 0 && info.alpha_premultiplied;
-    if (o.mip.normal_map && C < 3)
-        return Error{ErrorCode::UnsupportedInput,
-                     input + ": --normal-map needs 3 or more channels, the file has " +
-                         std::to_string(C)};
-    const std::string in_cs = o.mip.normal_map       ? "data"
-                              : o.colorspace.empty() ? default_colorspace(info)
-                                                     : canonical_colorspace(o.colorspace);
+    InputOptions io;
+    io.colorspace = o.colorspace;
+    io.alpha_channel = o.alpha_channel;
+    io.normal_map = o.mip.normal_map;
+    auto decided = decide_input(info, io);
+    if (!decided) return decided.error();
+    const int alpha = decided->alpha_channel;
+    const bool in_premult = decided->premultiplied;
+    const std::string in_cs = decided->colorspace;
     const PixelType type = o.type == PixelType::Auto ? info.type : o.type;
     if (container.auto_format &&
         (o.mip.normal_map ? !(container.max_angle_deg > 0) : !(container.min_psnr > 0)))
@@ -170,21 +167,11 @@ Result<MakeTextureReport> make_container_texture(const std::string& input,
         report.warnings.push_back(input + " has " + std::to_string(info.subimages) +
                                   " subimages; only the first is used");
 
-    // NaN / Inf policy.
-    const NonFiniteStats nf = find_nonfinite(level0.cview(), exec);
-    if (nf.count && o.nan == NanPolicy::Refuse)
-        return Error{ErrorCode::NonFiniteData,
-                     input + ": " + std::to_string(nf.count) +
-                         " non-finite values (NaN/Inf), the first at x=" +
-                         std::to_string(nf.first_x) + " y=" + std::to_string(nf.first_y) +
-                         " channel " + std::to_string(nf.first_channel) +
-                         "; use --nan black or --nan neighbors to repair them"};
-    if (nf.count) {
-        repair_nonfinite(level0.view(), o.nan, exec);
-        report.nonfinite_repaired = nf.count;
-        report.warnings.push_back("repaired " + std::to_string(nf.count) +
-                                  " non-finite values");
-    }
+    auto nan = apply_nan_policy(level0.view(), o.nan, input, exec);
+    if (!nan) return nan.error();
+    report.nonfinite_repaired = nan.value();
+    if (nan.value())
+        report.warnings.push_back(nonfinite_repaired_warning(nan.value(), o.nan));
 
     // Decode to what the filters work on: linear light, or unit normals (2v - 1).
     const int color = o.mip.normal_map ? 3 : color_channel_count(C, alpha);
@@ -260,7 +247,27 @@ Status write_cube_container(const std::string& path, const EnvImage& cube,
         return {ErrorCode::InvalidArgument,
                 path + ": KTX2/DDS output holds cube maps only (use --to cube)"};
     if (Status s = cube.validate(); !s) return s;
-    const int C = cube.channels();
+    // levels[l].planes[f]: level 0 is a copy of the input (it is encoded in place).
+    std::vector<EnvImage> levels(1);
+    levels[0].projection = EnvProjection::Cube;
+    for (const Image& p : cube.planes)
+        levels[0].planes.push_back(Image::copy_of(p.cview()));
+    if (o.mipmap) {
+        auto chain = build_cube_mip_chain(cube, exec);
+        if (!chain) return chain.status();
+        for (EnvImage& e : chain.value()) levels.push_back(std::move(e));
+    }
+    return write_cube_container(path, std::move(levels), o, exec);
+}
+
+Status write_cube_container(const std::string& path, std::vector<EnvImage> levels,
+                            const CubeContainerOptions& o, const Executor& exec) {
+    if (levels.empty() || levels[0].projection != EnvProjection::Cube)
+        return {ErrorCode::InvalidArgument,
+                path + ": KTX2/DDS output holds cube maps only (use --to cube)"};
+    for (const EnvImage& e : levels)
+        if (Status s = e.validate(); !s) return s;
+    const int C = levels[0].channels();
     const ContainerFormat format =
         o.container.format
             ? *o.container.format
@@ -273,16 +280,6 @@ Status write_cube_container(const std::string& path, const EnvImage& cube,
         auto b = ColorConverter::create("linear", stored_colorspace(format, o.colorspace));
         if (!b) return b.status();
         from_linear = std::move(b.value());
-    }
-    // levels[l].planes[f]: level 0 is a copy of the input (it is encoded in place).
-    std::vector<EnvImage> levels(1);
-    levels[0].projection = EnvProjection::Cube;
-    for (const Image& p : cube.planes)
-        levels[0].planes.push_back(Image::copy_of(p.cview()));
-    if (o.mipmap) {
-        auto chain = build_cube_mip_chain(cube, exec);
-        if (!chain) return chain.status();
-        for (EnvImage& e : chain.value()) levels.push_back(std::move(e));
     }
     const int color = color_channel_count(C, o.alpha_channel);
     ContainerImage ci;

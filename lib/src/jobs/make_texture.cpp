@@ -1,6 +1,4 @@
 // make_mipmap_texture: the streaming file pipeline described in texkit/jobs/texture.h.
-#include <xxhash.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -9,11 +7,16 @@
 #include <fstream>
 #include <functional>
 #include <future>
+#include <sstream>
 
-#include "mip/mip_stream.h"
-#include "texkit/core/color.h"
-#include "texkit/jobs/texture.h"
 #include "core/util.h"
+#include "io/streaming_writer.h"
+#include "mip/mip_stream.h"
+#include "texkit/compress/compress.h"
+#include "texkit/core/color.h"
+#include "texkit/io/containers.h"
+#include "texkit/jobs/input.h"
+#include "texkit/jobs/texture.h"
 #include "texkit/version.h"
 
 namespace texkit {
@@ -21,23 +24,29 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string hex64(uint64_t v) {
-    char buf[17];
-    std::snprintf(buf, sizeof buf, "%016llx", (unsigned long long)v);
-    return buf;
-}
-
 bool is_exr_path(const std::string& p) {
     return detail::ends_with_ci(p, ".exr");
 }
 
-// OIIO's names for the spaces texkit writes into oiio:ColorSpace.
-std::string oiio_colorspace_name(const std::string& cs) {
-    if (cs == "srgb") return "sRGB";
-    if (cs == "linear") return "Linear";
-    if (cs == "data") return "Raw";
-    if (cs.rfind("gamma", 0) == 0) return "Gamma" + cs.substr(5);
-    return cs;
+bool is_tiff_path(const std::string& p) {
+    return detail::ends_with_ci(p, ".tif") || detail::ends_with_ci(p, ".tiff") ||
+           detail::ends_with_ci(p, ".tx");
+}
+
+bool is_integer_type(PixelType t) {
+    return t == PixelType::UInt8 || t == PixelType::UInt16;
+}
+
+// Values an integer output clips (outside [0, 1]), counted per value. HDR input into
+// an 8/16-bit output loses them silently otherwise (docs/mipmap.md: a warning).
+size_t count_clipped(ConstImageView v) {
+    size_t n = 0;
+    for (int y = 0; y < v.height; ++y) {
+        const float* r = v.row(y);
+        for (size_t i = 0; i < size_t(v.width) * size_t(v.channels); ++i)
+            n += !(r[i] >= 0.f && r[i] <= 1.f);
+    }
+    return n;
 }
 
 // The canonical text of every option that changes the output bytes.
@@ -61,26 +70,10 @@ std::string options_key(const MakeTextureOptions& o, const std::string& in_cs,
     return k;
 }
 
-Result<std::string> hash_file_and_key(const std::string& path, const std::string& key) {
-    std::ifstream f(path, std::ios::binary);
-    if (!f) return Error{ErrorCode::InputUnreadable, path + ": cannot open for hashing"};
-    XXH3_state_t* st = XXH3_createState();
-    XXH3_64bits_reset(st);
-    std::vector<char> buf(1 << 20);
-    while (f) {
-        f.read(buf.data(), std::streamsize(buf.size()));
-        const auto got = f.gcount();
-        if (got > 0) XXH3_64bits_update(st, buf.data(), size_t(got));
-    }
-    XXH3_64bits_update(st, key.data(), key.size());
-    const uint64_t h = XXH3_64bits_digest(st);
-    XXH3_freeState(st);
-    return hex64(h);
-}
-
 // Everything decided from the input's header and the options.
 struct Plan {
     ImageInfo info;
+    std::vector<std::string> warnings;
     std::string in_cs, out_cs;
     int alpha = -1;
     bool in_premult = false, out_premult = false;
@@ -94,27 +87,31 @@ Result<Plan> make_plan(const ImageInfo& info, const std::string& output,
                        const MakeTextureOptions& o) {
     Plan p;
     p.info = info;
-    if (o.alpha_channel >= info.channels)
-        return Error{ErrorCode::InvalidArgument,
-                     "alpha channel " + std::to_string(o.alpha_channel) + " but " +
-                         info.path + " has " + std::to_string(info.channels) + " channels"};
-    p.alpha = o.alpha_channel == -2 ? info.alpha_channel : o.alpha_channel;
-    p.in_premult = p.alpha >= 0 && info.alpha_premultiplied;
+    InputOptions io;
+    io.colorspace = o.colorspace;
+    io.alpha_channel = o.alpha_channel;
+    io.normal_map = o.mip.normal_map;
+    auto decided = decide_input(info, io);
+    if (!decided) return decided.error();
+    p.alpha = decided->alpha_channel;
+    p.in_premult = decided->premultiplied;
+    p.in_cs = decided->colorspace;
     if (o.mip.normal_map) {
-        if (info.channels < 3)
-            return Error{ErrorCode::UnsupportedInput,
-                         info.path +
-                             ": --normal-map needs 3 or more channels, the file has " +
-                             std::to_string(info.channels)};
-        p.in_cs = p.out_cs = "data";
+        p.out_cs = "data";
     } else {
-        p.in_cs = o.colorspace.empty() ? default_colorspace(info)
-                                       : canonical_colorspace(o.colorspace);
-        // OpenEXR holds linear light by convention (OIIO tags every EXR it reads as
-        // linear), so EXR output defaults to linear; other formats keep the input's space.
-        const std::string natural = is_exr_path(output) ? "linear" : p.in_cs;
-        p.out_cs = o.output_colorspace.empty() ? natural
-                                               : canonical_colorspace(o.output_colorspace);
+        // OpenEXR holds linear light by definition (OIIO tags every EXR it reads as
+        // linear and cannot store another space there), so EXR output is linear; other
+        // formats keep the input's space unless asked.
+        const std::string asked =
+            o.output_colorspace.empty() ? "" : canonical_colorspace(o.output_colorspace);
+        if (is_linear_format(output) && !asked.empty() && asked != "linear" &&
+            !is_data_colorspace(asked))
+            return Error{ErrorCode::InvalidArgument,
+                         output + ": OpenEXR holds linear values only, not " + asked +
+                             "; write a .tif (or .png with --levels-as-files) for " +
+                             asked + " output"};
+        const std::string natural = is_linear_format(output) ? "linear" : p.in_cs;
+        p.out_cs = asked.empty() ? natural : asked;
     }
     p.type = o.type == PixelType::Auto ? info.type : o.type;
     if (is_exr_path(output) && (p.type == PixelType::UInt8 || p.type == PixelType::UInt16))
@@ -123,6 +120,12 @@ Result<Plan> make_plan(const ImageInfo& info, const std::string& output,
         return Error{ErrorCode::InvalidArgument,
                      output + ": OpenEXR stores half, float or uint32, not " +
                          std::string(to_string(p.type))};
+    // OIIO's TIFF writer stores half as 32-bit float: report (and hash) what is stored.
+    if (p.type == PixelType::Half && is_tiff_path(output)) {
+        if (o.type == PixelType::Half)
+            p.warnings.push_back(output + ": TIFF cannot hold half; writing float");
+        p.type = PixelType::Float;
+    }
     // OpenEXR colour is premultiplied by definition; other formats keep the input's form.
     p.out_premult = p.alpha >= 0 && (is_exr_path(output) || p.in_premult);
     p.mipfile = !o.levels_as_files;
@@ -132,6 +135,20 @@ Result<Plan> make_plan(const ImageInfo& info, const std::string& output,
                          ": this format cannot hold a mip chain; use .exr or .tif, or "
                          "--levels-as-files for one file per level"};
     p.levels = mip_level_count(info.width, info.height);
+    if (o.mip.max_levels < 0)
+        return Error{ErrorCode::InvalidArgument,
+                     "--max-levels must be 0 (the whole chain) or more, not " +
+                         std::to_string(o.mip.max_levels)};
+    if (o.mip.max_levels > 0 && o.mip.max_levels < p.levels && p.mipfile &&
+        is_exr_path(output))
+        // OpenEXR's MIPMAP_LEVELS mode declares every level down to 1x1; a shorter
+        // chain would be a file whose last levels are missing.
+        return Error{ErrorCode::InvalidArgument,
+                     output + ": a mip-mapped OpenEXR holds the whole chain (" +
+                         std::to_string(p.levels) + " levels for " +
+                         std::to_string(info.width) + "x" + std::to_string(info.height) +
+                         "), not " + std::to_string(o.mip.max_levels) +
+                         "; use .tif or --levels-as-files for a shorter chain"};
     if (o.mip.max_levels > 0) p.levels = std::min(p.levels, o.mip.max_levels);
     if (o.tile_width < 1 || o.tile_height < 1 || o.tile_width > 8192 ||
         o.tile_height > 8192)
@@ -230,14 +247,196 @@ Result<std::string> texture_hash(const std::string& input, const std::string& ou
     if (!reader) return reader.error();
     auto plan = make_plan(reader.value()->info(), output, o);
     if (!plan) return plan.error();
-    return hash_file_and_key(input, plan->key);
+    return hash_file(input, plan->key);
 }
+
+namespace {
+// KTX2/DDS: the options by name, then the in-memory container job.
+Result<MakeTextureReport> make_container_job(const std::string& input,
+                                             const std::string& output,
+                                             const MakeTextureOptions& o,
+                                             const Executor& exec) {
+    ContainerTextureOptions copts;
+    copts.auto_format = o.container_format == "auto";
+    copts.min_psnr = o.min_psnr;
+    copts.max_angle_deg = o.max_angle_deg;
+    copts.zstd_level = o.zstd_level;
+    copts.measure_error = o.measure_error;
+    const auto effort = compress::parse_effort(o.effort);
+    if (!effort)
+        return Error{ErrorCode::InvalidArgument,
+                     "unknown effort '" + o.effort + "' (fast|normal|max)"};
+    copts.effort = *effort;
+    if (o.zstd_level != 0 && container_kind_for_path(output) != ContainerKind::KTX2)
+        return Error{ErrorCode::InvalidArgument,
+                     output + ": Zstandard supercompression applies to .ktx2 outputs only"};
+    if (!o.container_format.empty() && !copts.auto_format) {
+        copts.format = parse_container_format(o.container_format);
+        if (!copts.format)
+            return Error{ErrorCode::InvalidArgument, "unknown --format '" +
+                                                         o.container_format + "' (" +
+                                                         container_format_names() + ")"};
+    }
+    const auto header = parse_dds_header(o.dds_header);
+    if (!header)
+        return Error{ErrorCode::InvalidArgument,
+                     "unknown --dds-header '" + o.dds_header + "' (auto|dx10|legacy)"};
+    copts.dds_header = *header;
+    if (o.update)
+        return Error{ErrorCode::InvalidArgument,
+                     output +
+                         ": --update needs an output that records texkit:hash "
+                         "(.exr, .tif, level files); KTX2/DDS files cannot"};
+    return make_container_texture(input, output, o, copts, exec);
+}
+
+Result<MakeTextureReport> make_tiled_texture(const std::string& input,
+                                             const std::string& output,
+                                             const MakeTextureOptions& o,
+                                             const Executor& exec,
+                                             const ProgressCallback& progress);
+}  // namespace
 
 Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
                                               const std::string& output,
                                               const MakeTextureOptions& o,
                                               const Executor& exec,
                                               const ProgressCallback& progress) {
+    if (container_kind_for_path(output)) return make_container_job(input, output, o, exec);
+    if (!o.container_format.empty())
+        return Error{ErrorCode::InvalidArgument,
+                     "--format applies to .ktx2 and .dds outputs only"};
+    return make_tiled_texture(input, output, o, exec, progress);
+}
+
+namespace {
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The report's fields known from the plan, before any pixel is read.
+MakeTextureReport start_report(const Plan& p, const std::string& input) {
+    MakeTextureReport report;
+    report.input_colorspace = p.in_cs;
+    report.output_colorspace = p.out_cs;
+    report.type = p.type;
+    report.warnings = p.warnings;
+    report.alpha_channel = p.alpha;
+    report.output_premultiplied = p.out_premult;
+    for (int l = 0; l < p.levels; ++l)
+        report.levels.push_back(mip_level_size(p.info.width, p.info.height, l));
+    if (p.info.subimages > 1)
+        report.warnings.push_back(input + " has " + std::to_string(p.info.subimages) +
+                                  " subimages; only the first is used");
+    return report;
+}
+
+// The input's own metadata a user expects to keep (maketx keeps these too): author,
+// copyright, date and description. A description's texkit tag lines (a TIFF written by
+// texkit, docs/conventions.md) are the input's, not the output's, and are dropped.
+void carry_input_metadata(const ImageInfo& info,
+                          std::vector<std::pair<std::string, std::string>>& attrs) {
+    for (const char* key : {"Artist", "Copyright", "DateTime", "DocumentName"}) {
+        const std::string v = info.attribute(key);
+        if (!v.empty()) attrs.emplace_back(key, v);
+    }
+    std::string description, line;
+    for (std::istringstream in(info.attribute("ImageDescription")); std::getline(in, line);)
+        if (line.rfind("texkit:", 0) != 0 && line.rfind("oiio:ColorSpace=", 0) != 0)
+            description += (description.empty() ? "" : "\n") + line;
+    if (!description.empty()) attrs.emplace_back("ImageDescription", description);
+}
+
+// --update: the existing output records the same texkit:hash.
+bool up_to_date(const std::string& existing_output, const std::string& hash) {
+    if (!fs::exists(existing_output)) return false;
+    auto existing = ImageReader::open(existing_output);
+    return existing && existing.value()->info().attribute("texkit:hash") == hash;
+}
+
+using Attributes = std::vector<std::pair<std::string, std::string>>;
+
+// Options of one --levels-as-files level file.
+WriteOptions level_file_options(const Plan& p, const MakeTextureOptions& o,
+                                const Attributes& attrs) {
+    WriteOptions wo;
+    wo.type = p.type;
+    wo.compression = o.compression == "zip" ? "" : o.compression;
+    wo.channel_names = p.info.channel_names;
+    wo.alpha_channel = p.alpha;
+    wo.alpha_premultiplied = p.out_premult;
+    wo.attributes = attrs;
+    return wo;
+}
+
+// The writers of a one-file chain: the streaming OpenEXR writer (stream_all), or the
+// tiled writer that takes level 0 in strips and coarser levels whole.
+struct ChainWriters {
+    std::unique_ptr<TiledTextureWriter> tiled;
+    std::unique_ptr<StreamingMipWriter> stream;
+};
+Result<ChainWriters> open_chain_writers(const std::string& output, const Plan& p,
+                                        const TextureWriteOptions& wo, bool stream_all,
+                                        const Executor& exec) {
+    const int W = p.info.width, H = p.info.height, C = p.info.channels;
+    ChainWriters w;
+    if (stream_all) {
+        auto s = detail::create_streaming_mip_writer(output, W, H, C, wo, exec);
+        if (!s) return s.error();
+        w.stream = std::move(s.value());
+    } else {
+        auto t = TiledTextureWriter::create(output, W, H, C, wo);
+        if (!t) return t.error();
+        w.tiled = std::move(t.value());
+    }
+    return w;
+}
+
+// Levels 1.. in memory (not streamed): level 1 from the strip downsampler, each next
+// one resampled from the previous, put in storage form, encoded and appended to the
+// tiled writer or written as level files. Progress runs from 0.7 to 1.
+Status write_coarse_levels(detail::StreamingDownsampler& down, const Plan& p,
+                           const MakeTextureOptions& o, const MipmapOptions& fin,
+                           double coverage_target, const ColorConverter& from_linear,
+                           TiledTextureWriter* writer, const std::string& output,
+                           const Attributes& attrs, MakeTextureReport& report,
+                           const Executor& exec, const ProgressCallback& progress) {
+    const int W = p.info.width, H = p.info.height, C = p.info.channels;
+    Image filtered;
+    for (int l = 1; l < p.levels; ++l) {
+        const LevelSize sz = mip_level_size(W, H, l);
+        if (l == 1) {
+            filtered = down.take();
+        } else {
+            Image next(sz.width, sz.height, C);
+            resample(filtered.cview(), next.view(), o.mip.filter, o.mip.wrap_s,
+                     o.mip.wrap_t, exec);
+            filtered = std::move(next);
+        }
+        Image stored(sz.width, sz.height, C);
+        finish_level(filtered.cview(), stored.view(), fin, coverage_target, exec);
+        encode_level(stored.view(), from_linear, o.mip.normal_map, p.alpha, exec);
+        if (writer) {
+            if (Status s = writer->append_level(stored.cview()); !s) return s;
+        } else {
+            const std::string name = level_file_name(output, l);
+            if (Status s =
+                    write_image(name, stored.cview(), level_file_options(p, o, attrs));
+                !s)
+                return s;
+            report.outputs.push_back(name);
+        }
+        if (progress && !progress(0.7f + 0.3f * float(l) / float(p.levels)))
+            return Error{ErrorCode::Cancelled, "cancelled"};
+    }
+    return {};
+}
+
+Result<MakeTextureReport> make_tiled_texture(const std::string& input,
+                                             const std::string& output,
+                                             const MakeTextureOptions& o,
+                                             const Executor& exec,
+                                             const ProgressCallback& progress) {
     const auto t_start = std::chrono::steady_clock::now();
     if (Status s = check_output_path(
             o.levels_as_files ? level_file_name(output, 0) : output, input);
@@ -252,32 +451,17 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
     const ImageInfo& info = p.info;
     const int W = info.width, H = info.height, C = info.channels;
 
-    MakeTextureReport report;
-    report.input_colorspace = p.in_cs;
-    report.output_colorspace = p.out_cs;
-    report.type = p.type;
-    report.alpha_channel = p.alpha;
-    report.output_premultiplied = p.out_premult;
-    for (int l = 0; l < p.levels; ++l) report.levels.push_back(mip_level_size(W, H, l));
-    if (info.subimages > 1)
-        report.warnings.push_back(input + " has " + std::to_string(info.subimages) +
-                                  " subimages; only the first is used");
-
-    auto hash = hash_file_and_key(input, p.key);
+    MakeTextureReport report = start_report(p, input);
+    auto hash = hash_file(input, p.key);
     if (!hash) return hash.error();
     report.hash = hash.value();
 
     const std::string first_out = p.mipfile ? output : level_file_name(output, 0);
-    if (o.update && fs::exists(first_out)) {
-        auto existing = ImageReader::open(first_out);
-        if (existing && existing.value()->info().attribute("texkit:hash") == report.hash) {
-            report.skipped = true;
-            report.outputs.push_back(first_out);
-            report.seconds =
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start)
-                    .count();
-            return report;
-        }
+    if (o.update && up_to_date(first_out, report.hash)) {
+        report.skipped = true;
+        report.outputs.push_back(first_out);
+        report.seconds = seconds_since(t_start);
+        return report;
     }
 
     auto to_linear = ColorConverter::create(p.in_cs, "linear");
@@ -293,22 +477,34 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
         (p.in_cs == p.out_cs || o.mip.normal_map) && (p.in_premult == p.out_premult);
 
     // Metadata every output file carries.
-    std::vector<std::pair<std::string, std::string>> attrs = {
-        {"wrapmodes", std::string(to_oiio_name(o.mip.wrap_s)) + "," +
-                          std::string(to_oiio_name(o.mip.wrap_t))},
-        {"oiio:ColorSpace", oiio_colorspace_name(p.out_cs)},
-        {"Software", std::string("texkit ") + TEXKIT_VERSION_STRING},
-        {"texkit:filter", std::string(to_string(o.mip.filter))},
-        {"texkit:hash", report.hash},
-        {"texkit:colorspace", p.out_cs},
-    };
-    if (o.mip.normal_map) attrs.emplace_back("texkit:normalmap", "1");
+    OutputTags tags;
+    tags.colorspace = p.out_cs;
+    tags.filter = std::string(to_string(o.mip.filter));
+    tags.hash = report.hash;
+    tags.wrapmodes = std::string(to_oiio_name(o.mip.wrap_s)) + "," +
+                     std::string(to_oiio_name(o.mip.wrap_t));
+    tags.normal_map = o.mip.normal_map;
+    auto attrs = output_attributes(tags);
+    carry_input_metadata(info, attrs);
 
     const bool coverage_on = o.mip.alpha_coverage_cutoff > 0.f && p.alpha >= 0;
     size_t coverage_above = 0;
+    TextureWriteOptions wo;
+    wo.type = p.type;
+    wo.compression = o.compression;
+    wo.tile_width = o.tile_width;
+    wo.tile_height = o.tile_height;
+    wo.mipmapped = true;
+    wo.channel_names = info.channel_names;
+    wo.alpha_channel = p.alpha;
+    wo.alpha_premultiplied = p.out_premult;
+    wo.attributes = attrs;
+    wo.threads = exec.threads();
     // Every level streamed when the output takes tiles of any level in any order
-    // (OpenEXR) and no level needs a whole-level pass (coverage scaling does).
-    const bool stream_all = p.mipfile && supports_streaming_mips(output) && !coverage_on;
+    // (OpenEXR, zip/none TIFF) and no level needs a whole-level pass (coverage
+    // scaling does).
+    const bool stream_all =
+        p.mipfile && detail::streaming_mips_supported(output, wo) && !coverage_on;
 
     MipmapOptions fin = o.mip;  // storage form of levels 1..
     fin.alpha_channel = p.alpha;
@@ -318,25 +514,10 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
     std::unique_ptr<StreamingMipWriter> stream_writer;
     Image level0_copy;  // only with --levels-as-files (no streaming writer for those)
     if (p.mipfile) {
-        TextureWriteOptions wo;
-        wo.type = p.type;
-        wo.compression = o.compression;
-        wo.tile_width = o.tile_width;
-        wo.tile_height = o.tile_height;
-        wo.mipmapped = true;
-        wo.channel_names = info.channel_names;
-        wo.alpha_channel = p.alpha;
-        wo.alpha_premultiplied = p.out_premult;
-        wo.attributes = attrs;
-        if (stream_all) {
-            auto w = StreamingMipWriter::create(output, W, H, C, wo);
-            if (!w) return w.error();
-            stream_writer = std::move(w.value());
-        } else {
-            auto w = TiledTextureWriter::create(output, W, H, C, wo);
-            if (!w) return w.error();
-            writer = std::move(w.value());
-        }
+        auto w = open_chain_writers(output, p, wo, stream_all, exec);
+        if (!w) return w.error();
+        writer = std::move(w->tiled);
+        stream_writer = std::move(w->stream);
     } else {
         auto img = Image::create(W, H, C);
         if (!img) return img.error();
@@ -406,6 +587,11 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
     };
     Image lin(W, std::min(strip, H), C);
     NonFiniteStats nonfinite;
+    // Level 0 of float input into an 8/16-bit output: values outside [0, 1] are clipped
+    // by the writer; counted so the report can say how many (coarser levels only
+    // average them, and filter ringing there is not the input's range).
+    const bool count_clip = is_integer_type(p.type) && info.is_float;
+    size_t clipped = 0;
     std::future<Status> pending = read_strip(0, 0);
     for (int y0 = 0, slot = 0; y0 < H; y0 += strip, slot ^= 1) {
         const int y1 = std::min(H, y0 + strip);
@@ -450,6 +636,7 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
             encode_level(enc.view(), from_linear.value(), o.mip.normal_map, p.alpha, exec);
             out0 = enc.cview();
         }
+        if (count_clip) clipped += count_clipped(out0);
         if (stream_writer) {
             if (Status s = stream_writer->write_rows(0, y0, out0); !s) return s;
             if (!stream_status.ok()) return stream_status;
@@ -464,65 +651,33 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
             return Error{ErrorCode::Cancelled, "cancelled"};
     }
     if (nonfinite.count && o.nan == NanPolicy::Refuse)
-        return Error{ErrorCode::NonFiniteData,
-                     input + ": " + std::to_string(nonfinite.count) +
-                         " non-finite values (NaN/Inf), the first at x=" +
-                         std::to_string(nonfinite.first_x) +
-                         " y=" + std::to_string(nonfinite.first_y) + " channel " +
-                         std::to_string(nonfinite.first_channel) +
-                         "; use --nan black or --nan neighbors to repair them"};
+        return nonfinite_error(input, nonfinite);
+    if (clipped)
+        report.warnings.push_back(std::to_string(clipped) +
+                                  " values of level 0 are outside [0, 1] and were clipped "
+                                  "to fit " +
+                                  std::string(to_string(p.type)) +
+                                  " (write .exr or --type half|float to keep them)");
     report.nonfinite_repaired = nonfinite.count;
     if (nonfinite.count)
-        report.warnings.push_back("repaired " + std::to_string(nonfinite.count) +
-                                  " non-finite values (" + std::string(to_string(o.nan)) +
-                                  ")");
+        report.warnings.push_back(nonfinite_repaired_warning(nonfinite.count, o.nan));
 
     if (!p.mipfile) {
-        WriteOptions wo;
-        wo.type = p.type;
-        wo.compression = o.compression == "zip" ? "" : o.compression;
-        wo.channel_names = info.channel_names;
-        wo.alpha_channel = p.alpha;
-        wo.alpha_premultiplied = p.out_premult;
-        wo.attributes = attrs;
-        if (Status s = write_image(first_out, level0_copy.cview(), wo); !s) return s;
+        if (Status s = write_image(first_out, level0_copy.cview(),
+                                   level_file_options(p, o, attrs));
+            !s)
+            return s;
         report.outputs.push_back(first_out);
         level0_copy = Image();
     }
-
-    // Levels 1..: filtered (premultiplied, linear) chain in memory.
-    const double coverage_target =
-        coverage_on ? double(coverage_above) / double(size_t(W) * size_t(H)) : -1.0;
-    Image filtered;
-    for (int l = 1; l < p.levels && !stream_all; ++l) {
-        const LevelSize sz = mip_level_size(W, H, l);
-        if (l == 1) {
-            filtered = down->take();
-        } else {
-            Image next(sz.width, sz.height, C);
-            resample(filtered.cview(), next.view(), o.mip.filter, o.mip.wrap_s,
-                     o.mip.wrap_t, exec);
-            filtered = std::move(next);
-        }
-        Image stored(sz.width, sz.height, C);
-        finish_level(filtered.cview(), stored.view(), fin, coverage_target, exec);
-        encode_level(stored.view(), from_linear.value(), o.mip.normal_map, p.alpha, exec);
-        if (writer) {
-            if (Status s = writer->append_level(stored.cview()); !s) return s;
-        } else {
-            WriteOptions wo;
-            wo.type = p.type;
-            wo.compression = o.compression == "zip" ? "" : o.compression;
-            wo.channel_names = info.channel_names;
-            wo.alpha_channel = p.alpha;
-            wo.alpha_premultiplied = p.out_premult;
-            wo.attributes = attrs;
-            const std::string name = level_file_name(output, l);
-            if (Status s = write_image(name, stored.cview(), wo); !s) return s;
-            report.outputs.push_back(name);
-        }
-        if (progress && !progress(0.7f + 0.3f * float(l) / float(p.levels)))
-            return Error{ErrorCode::Cancelled, "cancelled"};
+    if (!stream_all && down) {
+        const double coverage_target =
+            coverage_on ? double(coverage_above) / double(size_t(W) * size_t(H)) : -1.0;
+        if (Status s =
+                write_coarse_levels(*down, p, o, fin, coverage_target, from_linear.value(),
+                                    writer.get(), output, attrs, report, exec, progress);
+            !s)
+            return s;
     }
     if (stream_writer) {
         if (!stream_status.ok()) return stream_status;
@@ -538,9 +693,10 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
         report.outputs.push_back(output);
     }
     if (progress) progress(1.f);
-    report.seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    report.seconds = seconds_since(t_start);
     return report;
 }
+
+}  // namespace
 
 }  // namespace texkit

@@ -54,12 +54,14 @@
 
 #include "texkit/compress/compress.h"
 #include "texkit/core/exec.h"
+#include "texkit/core/export.h"
 #include "texkit/core/image.h"
 #include "texkit/core/result.h"
 #include "texkit/envmap/envmap.h"
 #include "texkit/io/io.h"
 #include "texkit/jobs/texture.h"
 
+TEXKIT_PUBLIC_BEGIN
 namespace texkit {
 
 // Values keep their order of introduction (the first six are the uncompressed formats
@@ -269,5 +271,11 @@ struct CubeContainerOptions {
 };
 Status write_cube_container(const std::string& path, const EnvImage& linear_premultiplied,
                             const CubeContainerOptions& options, const Executor& exec);
+// The same for a mip chain the caller made (levels[0] is level 0; the levels must
+// follow the floor rule; options.mipmap is ignored), e.g. a prefiltered radiance chain
+// (texkit/envmap/prefilter.h). The levels are encoded in place.
+Status write_cube_container(const std::string& path, std::vector<EnvImage> levels,
+                            const CubeContainerOptions& options, const Executor& exec);
 
 }  // namespace texkit
+TEXKIT_PUBLIC_END

@@ -15,9 +15,11 @@
 #include <utility>
 #include <vector>
 
+#include "texkit/core/export.h"
 #include "texkit/core/image.h"
 #include "texkit/core/result.h"
 
+TEXKIT_PUBLIC_BEGIN
 namespace texkit {
 
 enum class PixelType { Auto, UInt8, UInt16, Half, Float };
@@ -151,6 +153,9 @@ struct TextureWriteOptions {
     int alpha_channel = -1;
     bool alpha_premultiplied = true;  // OpenEXR stores premultiplied colour
     std::vector<std::pair<std::string, std::string>> attributes;
+    // OpenEXR compression threads (StreamingMipWriter), the Executor rule: <= 0 one per
+    // core, 1 none. Jobs pass their Executor's count (--threads).
+    int threads = 1;
 };
 class TiledTextureWriter {
 public:
@@ -188,3 +193,4 @@ public:
 bool supports_streaming_mips(const std::string& path);
 
 }  // namespace texkit
+TEXKIT_PUBLIC_END

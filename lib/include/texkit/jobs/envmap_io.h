@@ -18,13 +18,15 @@
 #include <string>
 #include <vector>
 
-#include "texkit/io/containers.h"
-#include "texkit/envmap/envmap.h"
 #include "texkit/core/exec.h"
+#include "texkit/core/export.h"
+#include "texkit/core/result.h"
+#include "texkit/envmap/envmap.h"
+#include "texkit/io/containers.h"
 #include "texkit/io/io.h"
 #include "texkit/mip/mipmap.h"
-#include "texkit/core/result.h"
 
+TEXKIT_PUBLIC_BEGIN
 namespace texkit {
 
 // The file of one face for the `faces` layout (see above).
@@ -69,6 +71,8 @@ struct EnvConvertJob {
     EnvProjection to = EnvProjection::Cube;
     std::optional<EnvLayout> layout;  // default: faces for cube, else the projection
     int size = 0;                     // 0: auto_env_size (cube: face size, latlong: width)
+    bool size_pow2 = false;           // with size 0: auto_env_size rounded to the nearest
+                                      // power of two (texconv --face-size auto-pow2)
     EnvConvertOptions convert;
     std::string colorspace;  // of the input; "" = the file's (default_colorspace)
     NanPolicy nan = NanPolicy::Refuse;
@@ -93,3 +97,4 @@ struct EnvJobResult {
 Result<EnvJobResult> run_env_conversion(const EnvConvertJob& job, const Executor& exec);
 
 }  // namespace texkit
+TEXKIT_PUBLIC_END

@@ -15,12 +15,14 @@
 #include <string>
 #include <vector>
 
-#include "texkit/io/io.h"
+#include "texkit/core/export.h"
 #include "texkit/core/result.h"
+#include "texkit/io/io.h"
 #include "texkit/mip/ripmap.h"
-#include "texkit/sample/sampler.h"
 #include "texkit/mip/sat.h"
+#include "texkit/sample/sampler.h"
 
+TEXKIT_PUBLIC_BEGIN
 namespace texkit {
 
 struct RipmapWriteOptions {
@@ -30,7 +32,8 @@ struct RipmapWriteOptions {
     int tile = 64;
     std::vector<std::string> channel_names;  // default R,G,B,A / Y,A / Y / channelN
     std::vector<std::pair<std::string, std::string>> attributes;  // extra string metadata
-    int threads = 0;  // OpenEXR compression threads (0: none)
+    int threads = 1;  // OpenEXR compression threads, the Executor rule: <= 0 one per
+                      // core, 1 none (the jobs pass their Executor's count)
 };
 // Errors: InvalidArgument (empty rip-map, bad type/compression), OutputError.
 Status write_ripmap_exr(const std::string& path, const Ripmap& ripmap,
@@ -43,7 +46,7 @@ struct SatWriteOptions {
     std::string compression = "zip";
     std::vector<std::string> channel_names;
     std::vector<std::pair<std::string, std::string>> attributes;
-    int threads = 0;
+    int threads = 1;  // as RipmapWriteOptions::threads
 };
 Status write_sat_exr(const std::string& path, const SummedAreaTable& sat,
                      const SatWriteOptions& options = {});
@@ -124,3 +127,4 @@ Result<SamplerTexture> load_sampler_texture(const std::string& path,
                                             ImageInfo* info = nullptr);
 
 }  // namespace texkit
+TEXKIT_PUBLIC_END

@@ -35,6 +35,9 @@
 #include <cstdint>
 #include <memory>
 
+#include "texkit/core/export.h"
+
+TEXKIT_PUBLIC_BEGIN
 namespace texkit {
 
 enum class SampleMethod;  // texkit/sample/sampler.h
@@ -92,3 +95,4 @@ double model_texels(SampleMethod method, double major, double minor, int probes 
                     float max_aniso = 16);
 
 }  // namespace texkit
+TEXKIT_PUBLIC_END
