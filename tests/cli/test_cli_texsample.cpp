@@ -250,7 +250,7 @@ TEST_F(TexsampleCli, TexgenBadInputNeverClobbers) {
     auto n =
         texgen("sat " + quote(tmp.file("nan.exr")) + " -o " + quote(tmp.file("s.exr")));
     EXPECT_EQ(n.exit_code, 4);
-    EXPECT_NE(n.err.find("(2, 5)"), std::string::npos) << n.err;
+    EXPECT_NE(n.err.find("x=2 y=5"), std::string::npos) << n.err;
     EXPECT_FALSE(std::filesystem::exists(tmp.file("s.exr")));
     EXPECT_EQ(texgen("sat " + quote(tmp.file("nan.exr")) + " -o " +
                      quote(tmp.file("s.exr")) + " --nan black")

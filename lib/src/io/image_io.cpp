@@ -136,7 +136,8 @@ void fill_info(const OIIO::ImageSpec& spec, const std::string& path, const char*
                 info.colorspace_tag = v;
             continue;
         }
-        auto same = [&k](const auto& a) { return a.first == k; };
+        const std::string& key = k;  // clang 14 cannot capture a structured binding
+        auto same = [&key](const auto& a) { return a.first == key; };
         auto at = std::find_if(info.attributes.begin(), info.attributes.end(), same);
         if (at == info.attributes.end())
             info.attributes.emplace_back(k, v);
