@@ -109,12 +109,13 @@ TEST(DiskFull, SmallTmpfsGivesExitFiveAndKeepsThePreviousOutput) {
 }
 
 TEST(DiskFull, DevFullIsRefusedWithoutReplacingTheDevice) {
-    // /dev/full has no image extension: refused before any work, and the device is
-    // never renamed over.
+    // /dev/full has no image extension: refused before any work as a usage error (an
+    // unknown output extension is exit 2, docs/cli.md), and the device is never renamed
+    // over.
     struct stat st {};
     if (stat("/dev/full", &st) != 0) GTEST_SKIP() << "no /dev/full";
     const auto r = run(quote(TEXGEN_EXE) + " mipmap " + quote(kSample) + " -o /dev/full");
-    EXPECT_EQ(r.exit_code, 5) << r.err;
+    EXPECT_EQ(r.exit_code, 2) << r.err;
     EXPECT_EQ(count_lines(r.err), 1u) << r.err;
     struct stat after {};
     ASSERT_EQ(stat("/dev/full", &after), 0);
