@@ -120,8 +120,9 @@ TEST(IO, FailedWriteLeavesNoFileAndDoesNotClobber) {
     EXPECT_EQ(write_image(d.file("nodir/a.exr"), img.cview()).code(),
               ErrorCode::OutputError);
     EXPECT_EQ(write_image(d.path().string(), img.cview()).code(), ErrorCode::OutputError);
+    // An extension no writer knows is a usage error (exit 2), not an output failure.
     EXPECT_EQ(write_image(d.file("a.unknownext"), img.cview()).code(),
-              ErrorCode::OutputError);
+              ErrorCode::InvalidArgument);
     // Existing file kept when the write fails part-way (16 channels into PNG).
     { std::ofstream(d.file("keep.png")) << "old"; }
     Image wide(2, 2, 16);

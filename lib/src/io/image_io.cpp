@@ -20,6 +20,7 @@
 #include "core/util.h"
 #include "io/exr_util.h"
 #include "io/png_reader.h"
+#include "io/tiff_tile_writer.h"
 #include "texkit/core/color.h"
 #include "texkit/io/interrupt.h"
 #include "texkit/io/io.h"
@@ -83,10 +84,12 @@ bool is_described_tag(std::string_view key) {
 
 void describe_tags(OIIO::ImageSpec& spec, const std::string& path) {
     if (!keeps_tags_in_description(path)) return;
-    std::string d = spec.get_string_attribute("ImageDescription");
+    std::vector<std::pair<std::string, std::string>> tags;
     for (const auto& p : spec.extra_attribs)
         if (p.type() == OIIO::TypeDesc::STRING && is_described_tag(p.name().string()))
-            d += (d.empty() ? "" : "\n") + p.name().string() + "=" + p.get_string();
+            tags.emplace_back(p.name().string(), p.get_string());
+    const std::string d = detail::tiff_description_with_tags(
+        spec.get_string_attribute("ImageDescription"), tags);
     if (!d.empty()) spec.attribute("ImageDescription", d);
 }
 

@@ -171,10 +171,20 @@ bool TiffMipWriter::set_tags(int level) {
     for (const auto& [k, v] : m_opt.attributes)
         if (k == "DateTime") datetime = v;
     ok = ok && TIFFSetField(m_tif, TIFFTAG_DATETIME, datetime.c_str());
+    std::string description;
+    for (const auto& [k, v] : m_opt.attributes)
+        if (k == "ImageDescription") description = v;
+    description = tiff_description_with_tags(description, m_opt.attributes);
+    if (ok && !description.empty())
+        ok = TIFFSetField(m_tif, TIFFTAG_IMAGEDESCRIPTION, description.c_str());
     for (const auto& [k, v] : m_opt.attributes) {
         if (!ok) break;
         if (k == "Software") ok = TIFFSetField(m_tif, TIFFTAG_SOFTWARE, v.c_str());
         if (k == "wrapmodes") ok = TIFFSetField(m_tif, TIFFTAG_PIXAR_WRAPMODES, v.c_str());
+        // Carried-over input metadata (the tags OIIO's TIFF writer maps the same way).
+        if (k == "Artist") ok = TIFFSetField(m_tif, TIFFTAG_ARTIST, v.c_str());
+        if (k == "Copyright") ok = TIFFSetField(m_tif, TIFFTAG_COPYRIGHT, v.c_str());
+        if (k == "DocumentName") ok = TIFFSetField(m_tif, TIFFTAG_DOCUMENTNAME, v.c_str());
     }
     if (ok && m_opt.mipmapped)
         ok = TIFFSetField(m_tif, TIFFTAG_PIXAR_TEXTUREFORMAT, "Plain Texture");
@@ -302,6 +312,14 @@ Result<std::unique_ptr<StreamingMipWriter>> create_tiff_mip_writer(
     auto w = std::make_unique<TiffMipWriter>(exec);
     if (Status s = w->open(path, width, height, channels, options); !s) return s;
     return std::unique_ptr<StreamingMipWriter>(std::move(w));
+}
+
+std::string tiff_description_with_tags(
+    std::string description, const std::vector<std::pair<std::string, std::string>>& tags) {
+    for (const auto& [k, v] : tags)
+        if (k == "oiio:ColorSpace" || k.rfind("texkit:", 0) == 0)
+            description += (description.empty() ? "" : "\n") + k + "=" + v;
+    return description;
 }
 
 }  // namespace texkit::detail
