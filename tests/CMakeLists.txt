@@ -80,8 +80,16 @@ function(texkit_add_tests dir label)
       add_test(NAME ${label}.${_name} COMMAND ${_exe})
       set_tests_properties(${label}.${_name} PROPERTIES LABELS ${label})
     else()
+      set(_props LABELS ${label})
+      if(_name STREQUAL "test_codec")
+        # A truncated PNG makes OIIO's libpng error path leak a string (inside Debian's
+        # OIIO): LSan needs the full unwinder to see the OIIO frames that fuzz/lsan.supp
+        # suppresses (as the image fuzz targets do, fuzz/run_fuzz.sh).
+        list(APPEND _props ENVIRONMENT_MODIFICATION
+          "ASAN_OPTIONS=string_append::fast_unwind_on_malloc=0")
+      endif()
       gtest_discover_tests(${_exe} TEST_PREFIX "${label}." DISCOVERY_TIMEOUT 60
-        PROPERTIES LABELS ${label})
+        PROPERTIES ${_props})
     endif()
   endforeach()
 endfunction()

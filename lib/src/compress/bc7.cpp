@@ -235,7 +235,8 @@ int quantize(float v, int p, int bits, int& q) {
     static const auto tables = [] {
         std::array<std::array<std::array<uint8_t, 256>, 3>, 9> t{};
         for (int b = 4; b <= 8; ++b)
-            for (int pp = -1; pp <= 1; ++pp)
+            for (int pp = -1; pp <= 1; ++pp) {
+                if (b == 8 && pp >= 0) continue;  // no mode has 8 bits and a p-bit
                 for (int target = 0; target < 256; ++target) {
                     int best = 0;
                     for (int c = 1; c < (1 << b); ++c)
@@ -244,6 +245,7 @@ int quantize(float v, int p, int bits, int& q) {
                             best = c;
                     t[b][pp + 1][target] = uint8_t(best);
                 }
+            }
         return t;
     }();
     q = tables[bits][p + 1][int(v + 0.5f)];
@@ -621,8 +623,9 @@ void try_partitioned(const int px[16][4], bool has_alpha, Effort effort, int pas
         for (int k = 0; k < pl.scan && best.err != 0; ++k) {
             // A fit above both the best so far and the last of a full list is dropped
             // unused, so it may stop early.
-            const long bound =
-                kept < refit ? LONG_MAX : std::max(best.err, top[refit - 1].err);
+            const long bound = refit == 0     ? best.err  // no refit list to fill
+                               : kept < refit ? LONG_MAX
+                                              : std::max(best.err, top[refit - 1].err);
             const Candidate c =
                 encode_joint(px, pl.mode, (*pl.order)[k], Effort::Fast, 0, bound);
             keep_best(best, c);
