@@ -81,7 +81,7 @@ function(texkit_add_tests dir label)
       set_tests_properties(${label}.${_name} PROPERTIES LABELS ${label})
     else()
       set(_props LABELS ${label})
-      if(_name STREQUAL "test_codec")
+      if(_name STREQUAL "test_codec" OR _name STREQUAL "test_io")
         # A truncated PNG makes OIIO's libpng error path leak a string (inside Debian's
         # OIIO): LSan needs the full unwinder to see the OIIO frames that fuzz/lsan.supp
         # suppresses (as the image fuzz targets do, fuzz/run_fuzz.sh).
