@@ -135,7 +135,9 @@ TEST(TexbenchPlan, TextOutputAndErrors) {
                  " --width 64 --height 64 --methods trilinear,aniso,auto -q");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.out.find("texgen ripmap --max-aniso"), std::string::npos) << r.out;
-    EXPECT_NE(r.out.find("ship the texture at"), std::string::npos) << r.out;
+    // The plan ends with an actionable answer: a method and a texture size.
+    EXPECT_NE(r.out.find("answer: use "), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("with the texture at "), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("trilinear"), std::string::npos);
     r = run(kTexbench + " plan /nonexistent/scene.json");
     EXPECT_EQ(r.exit_code, 3);
