@@ -14,8 +14,8 @@
 #include <map>
 #include <memory>
 
-#include "texkit/envmap/envmap.h"
 #include "texkit/core/exec.h"
+#include "texkit/envmap/envmap.h"
 #include "texkit/sample/lookup.h"
 
 using namespace texkit;

@@ -1,9 +1,9 @@
-// Fuzzes scene parsing (texkit::parse_scene, tools/texbench/engine/scene.h, docs/methods.md) and what a
-// parsed scene drives in texbench: the exact ray differentials (trace_scene), rendering
-// with a pyramid method and EWA, and the analytic reference. A scene that parses is
-// shrunk to at most 8x8 output pixels and a 64-texel checkerboard so that each input
-// stays fast; image-file textures are not opened (parse_scene only resolves the path).
-// Invariants checked: the analytic reference of a hit pixel lies between the two
+// Fuzzes scene parsing (texkit::parse_scene, tools/texbench/engine/scene.h,
+// docs/methods.md) and what a parsed scene drives in texbench: the exact ray differentials
+// (trace_scene), rendering with a pyramid method and EWA, and the analytic reference. A
+// scene that parses is shrunk to at most 8x8 output pixels and a 64-texel checkerboard so
+// that each input stays fast; image-file textures are not opened (parse_scene only resolves
+// the path). Invariants checked: the analytic reference of a hit pixel lies between the two
 // checker colours, and rendering a finite texture gives finite pixels, whatever the
 // camera (grazing, degenerate, inside the sphere, at a pole).
 #include <algorithm>

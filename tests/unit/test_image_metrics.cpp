@@ -5,8 +5,8 @@
 #include <cmath>
 #include <random>
 
-#include "test_util.h"
 #include "engine/image_metrics.h"
+#include "test_util.h"
 
 using namespace texkit;
 using texkit_test::from_ascii;

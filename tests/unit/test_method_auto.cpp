@@ -1,16 +1,16 @@
-// SampleMethod::Auto and its measured error model (texkit/sample/method_select.h): Auto picks
-// trilinear on isotropic footprints, bilinear/bicubic when magnifying, probes or EWA on
-// anisotropic ones; its error tracks the tolerance; the model's tables reproduce when
+// SampleMethod::Auto and its measured error model (texkit/sample/method_select.h): Auto
+// picks trilinear on isotropic footprints, bilinear/bicubic when magnifying, probes or EWA
+// on anisotropic ones; its error tracks the tolerance; the model's tables reproduce when
 // re-measured with another seed.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
+#include "engine/stability.h"
 #include "test_util.h"
 #include "texkit/sample/method_select.h"
 #include "texkit/sample/sampler.h"
-#include "engine/stability.h"
 
 using namespace texkit;
 

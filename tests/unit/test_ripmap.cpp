@@ -9,10 +9,10 @@
 
 #include "test_util.h"
 #include "texkit/io/io.h"
+#include "texkit/jobs/texture_files.h"
 #include "texkit/mip/mipmap.h"
 #include "texkit/mip/ripmap.h"
 #include "texkit/mip/sat.h"
-#include "texkit/jobs/texture_files.h"
 
 using namespace texkit;
 using namespace texkit_test;

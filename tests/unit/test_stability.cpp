@@ -1,13 +1,13 @@
-// texbench stability's sweeps (tools/texbench/engine/stability.h): the documented behaviour of every
-// regime (docs/stability.md), asserted on the --quick run, plus the broadband texture's
-// exact box averages.
+// texbench stability's sweeps (tools/texbench/engine/stability.h): the documented behaviour
+// of every regime (docs/stability.md), asserted on the --quick run, plus the broadband
+// texture's exact box averages.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
+#include "engine/stability.h"
 #include "test_util.h"
 #include "texkit/sample/sampler.h"
-#include "engine/stability.h"
 
 using namespace texkit;
 

@@ -15,10 +15,10 @@
 
 #include "common/cli.h"
 #include "common/limits.h"
-#include "common/scripting.h"
 #include "common/sample_query.h"
-#include "texkit/sample/sampler.h"
+#include "common/scripting.h"
 #include "texkit/jobs/texture_files.h"
+#include "texkit/sample/sampler.h"
 
 namespace {
 

@@ -7,8 +7,8 @@
 #include <cstdlib>
 #include <string>
 
-#include "io/ocio_bridge.h"
 #include "core/util.h"
+#include "io/ocio_bridge.h"
 
 namespace texkit {
 

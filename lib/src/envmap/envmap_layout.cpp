@@ -1,14 +1,14 @@
 // Environment-map geometry: direction <-> texel maps of every projection, texel solid
 // angles, cube packing and layout detection. The conventions are those of
-// texkit/envmap/envmap.h (REFERENCE.md section 1); every formula below is commented with the
-// axis it moves.
+// texkit/envmap/envmap.h (REFERENCE.md section 1); every formula below is commented with
+// the axis it moves.
 #include <algorithm>
 #include <cmath>
 #include <string>
 
+#include "core/util.h"
 #include "envmap/envmap_pvt.h"
 #include "texkit/envmap/envmap.h"
-#include "core/util.h"
 
 namespace texkit {
 

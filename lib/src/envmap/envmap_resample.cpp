@@ -18,8 +18,8 @@
 
 #include "envmap/envmap_pvt.h"
 #include "texkit/envmap/envmap.h"
-#include "texkit/sample/lookup.h"
 #include "texkit/mip/mipmap.h"
+#include "texkit/sample/lookup.h"
 
 namespace texkit {
 namespace {

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <string>
 
-#include "texkit/core/color.h"
 #include "core/util.h"
+#include "texkit/core/color.h"
 
 namespace texkit {
 

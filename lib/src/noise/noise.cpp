@@ -1,5 +1,6 @@
-// Perlin's improved noise, its fractal sums and the periodic lattice (texkit/noise/noise.h).
-// The grid kernel is in noise_grid.cpp; ramps, remap and dithering in noise_output.cpp.
+// Perlin's improved noise, its fractal sums and the periodic lattice
+// (texkit/noise/noise.h). The grid kernel is in noise_grid.cpp; ramps, remap and dithering
+// in noise_output.cpp.
 #include "texkit/noise/noise.h"
 
 #include <algorithm>
@@ -8,8 +9,8 @@
 #include <limits>
 #include <string>
 
-#include "noise/noise_pvt.h"
 #include "core/util.h"
+#include "noise/noise_pvt.h"
 
 namespace texkit {
 

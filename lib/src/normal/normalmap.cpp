@@ -15,8 +15,8 @@
 #include <emmintrin.h>
 #endif
 
-#include "texkit/mip/mipmap.h"
 #include "core/util.h"
+#include "texkit/mip/mipmap.h"
 
 namespace texkit {
 

@@ -1,5 +1,5 @@
-// The sampling engine: one dispatch over every method (texkit/sample/sampler.h). All maths in
-// double for coordinates, float accumulation for texel values (texels are float32).
+// The sampling engine: one dispatch over every method (texkit/sample/sampler.h). All maths
+// in double for coordinates, float accumulation for texel values (texels are float32).
 #include "texkit/sample/sampler.h"
 
 #include <algorithm>

@@ -124,7 +124,8 @@ void mark_pareto_front(std::vector<ChartEntry>& entries);
 
 // Auto against the fixed configurations (every entry whose method is neither auto nor
 // supersample: supersampling is the reference's own estimator, not a candidate, as in
-// scene_plan.h) at one tolerance, from the chart's own figures (RMSE and texels per pixel; never time).
+// scene_plan.h) at one tolerance, from the chart's own figures (RMSE and texels per pixel;
+// never time).
 struct AutoFrontCheck {
     double tolerance = 0;
     const ChartEntry* auto_entry = nullptr;      // "auto:T" (null: not charted)

@@ -1,4 +1,5 @@
-// Error metrics: RMSE, PSNR, max error, SSIM and heat maps (tools/texbench/engine/image_metrics.h).
+// Error metrics: RMSE, PSNR, max error, SSIM and heat maps
+// (tools/texbench/engine/image_metrics.h).
 #include "engine/image_metrics.h"
 
 #include <algorithm>

@@ -1,5 +1,5 @@
-// tools/texbench/engine/image_metrics.h: error metrics between a rendered image and its reference,
-// over a mask of counted pixels (texbench: the hit pixels of a scene).
+// tools/texbench/engine/image_metrics.h: error metrics between a rendered image and its
+// reference, over a mask of counted pixels (texbench: the hit pixels of a scene).
 //
 // Conventions:
 // - Both images have the same size; the colour channels compared are the first

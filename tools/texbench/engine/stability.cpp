@@ -1,6 +1,6 @@
-// Regime sweeps of every sampling method (tools/texbench/engine/stability.h): where each method breaks
-// and how, measured against exact (closed-form) truths, plus the sweep that produced
-// Auto's error model (method_select.cpp).
+// Regime sweeps of every sampling method (tools/texbench/engine/stability.h): where each
+// method breaks and how, measured against exact (closed-form) truths, plus the sweep that
+// produced Auto's error model (method_select.cpp).
 #include "engine/stability.h"
 
 #include <algorithm>
@@ -12,9 +12,9 @@
 #include <memory>
 #include <random>
 
+#include "texkit/mip/sat.h"
 #include "texkit/sample/method_select.h"
 #include "texkit/sample/sampler.h"
-#include "texkit/mip/sat.h"
 
 namespace texkit {
 

@@ -1,5 +1,5 @@
-// tools/texbench/engine/stability.h: sweeps of every sampling method into the regimes where sampling
-// methods are known to fail (../shared REFERENCE.md section 2), the broadband test
+// tools/texbench/engine/stability.h: sweeps of every sampling method into the regimes where
+// sampling methods are known to fail (../shared REFERENCE.md section 2), the broadband test
 // texture with exact box averages they are measured on, and the sweep that produced
 // the error model of SampleMethod::Auto (texkit/sample/method_select.h).
 //
