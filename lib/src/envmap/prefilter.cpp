@@ -266,8 +266,9 @@ Result<RadianceCube> prefilter_radiance(const EnvImage& input, const RadianceOpt
     if (L <= 0) L = std::max(1, max_levels - 2);
     if (L > max_levels)
         return Error{ErrorCode::InvalidArgument,
-                     "--levels " + std::to_string(L) + ": a face of " + std::to_string(N) +
-                         " has at most " + std::to_string(max_levels) + " levels"};
+                     std::to_string(L) + " levels requested: a face of " +
+                         std::to_string(N) + " has at most " + std::to_string(max_levels) +
+                         " levels"};
     auto level0 = convert_env(input, EnvProjection::Cube, N, {}, exec);
     if (!level0) return level0.error();
     auto pyramid = CubePyramid::create(level0.value(), exec);

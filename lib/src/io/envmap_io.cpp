@@ -260,7 +260,7 @@ Result<EnvImage> read_env(const std::string& path, std::optional<EnvLayout> layo
     }
     if (layout && *layout == EnvLayout::Faces)
         return input_error(ErrorCode::UnsupportedInput, path,
-                           "--from-layout faces needs six face files (NAME_px.EXT ...)");
+                           "the faces layout needs six face files (NAME_px.EXT ...)");
 
     auto reader = ImageReader::open(path, limits);
     if (!reader) return reader.error();
@@ -336,7 +336,7 @@ Result<std::vector<std::string>> write_env(const std::string& path, const EnvIma
                          std::string(to_string(env.projection)) + " map"};
     if (options.mipmap && layout != EnvLayout::Faces)
         return Error{ErrorCode::InvalidArgument,
-                     "--mipmap is supported for the faces layout only"};
+                     "a mip-mapped output is supported for the faces layout only"};
     const bool latlong = env.projection == EnvProjection::LatLong;
     if (layout == EnvLayout::Faces) {
         std::vector<std::string> finals;

@@ -140,8 +140,9 @@ Result<MakeTextureReport> make_container_texture(const std::string& input,
         (o.mip.normal_map ? !(container.max_angle_deg > 0) : !(container.min_psnr > 0)))
         return Error{ErrorCode::InvalidArgument,
                      o.mip.normal_map
-                         ? "--format auto for a normal map needs --max-angle DEG"
-                         : "--format auto needs --min-psnr DB"};
+                         ? "the automatic format for a normal map needs a maximum angle "
+                           "(max_angle_deg)"
+                         : "the automatic format needs a minimum PSNR (min_psnr)"};
     // --format auto: every candidate has the transfer of the last (uncompressed) one,
     // which stands in until level 0 is encoded and the choice made.
     ContainerFormat format =
