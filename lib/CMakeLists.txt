@@ -40,7 +40,9 @@ set(TEXKIT_SOURCES
   src/io/image_io.cpp
   src/io/interrupt.cpp
   src/io/ktx2_writer.cpp
+  src/io/native_readers.cpp
   src/io/ocio_color.cpp
+  src/io/oiio_loader.cpp
   src/io/png_reader.cpp
   src/io/texture_files.cpp
   src/io/tiff_tile_writer.cpp
@@ -56,10 +58,10 @@ set(TEXKIT_SOURCES
 # exports only the public API (hidden visibility by default, texkit/core/export.h).
 # Tests of private parts (lib/src headers) link texkit_private instead: a static
 # library of the same objects, in which hidden symbols link like any other.
-set(TEXKIT_PRIVATE_DEPS OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util
-  OpenEXR::OpenEXR OpenEXR::OpenEXRCore Imath::Imath OpenColorIO::OpenColorIO TBB::tbb
+# OpenImageIO is not among them: it is linked by the module texkit_oiio only (below).
+set(TEXKIT_PRIVATE_DEPS OpenEXR::OpenEXR OpenEXR::OpenEXRCore Imath::Imath OpenColorIO::OpenColorIO TBB::tbb
   glm::glm nlohmann_json::nlohmann_json ${XXHASH_LIBRARY} ${ZSTD_LIBRARY} ${ASTCENC_LIBRARY}
-  PkgConfig::LIBDEFLATE PkgConfig::LIBTIFF PkgConfig::LIBSPNG)
+  PkgConfig::LIBDEFLATE PkgConfig::LIBTIFF PkgConfig::LIBSPNG ${CMAKE_DL_LIBS})
 add_library(texkit_objects OBJECT ${TEXKIT_SOURCES})
 set_target_properties(texkit_objects PROPERTIES
   POSITION_INDEPENDENT_CODE ON
@@ -73,6 +75,25 @@ target_include_directories(texkit_objects
   ${ASTCENC_INCLUDE_DIR})
 target_compile_options(texkit_objects PRIVATE ${TEXKIT_WARNINGS})
 target_link_libraries(texkit_objects PRIVATE ${TEXKIT_PRIVATE_DEPS})
+# The build tree's module, the loader's last resort (src/io/oiio_loader.h): programs
+# linking the static texkit_private have no libtexkit.so to find it next to.
+target_compile_definitions(texkit_objects PRIVATE
+  TEXKIT_OIIO_MODULE_BUILD_PATH="$<TARGET_FILE:texkit_oiio>")
+
+# texkit_oiio: every OpenImageIO call, in a module libtexkit dlopen()s on the first
+# file that needs OIIO (src/io/oiio_module.h). Debian's OIIO pulls ~260 shared
+# libraries (~0.3 s and ~130 MiB per process start); the common formats never load it.
+# It links OIIO and nothing of texkit (one header of plain data and abstract classes),
+# sits next to libtexkit.so in the build tree and in LIBDIR/texkit/ when installed.
+add_library(texkit_oiio MODULE src/io/oiio_module.cpp)
+target_include_directories(texkit_oiio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_options(texkit_oiio PRIVATE ${TEXKIT_WARNINGS})
+target_link_libraries(texkit_oiio PRIVATE OpenImageIO::OpenImageIO
+  OpenImageIO::OpenImageIO_Util)
+set_target_properties(texkit_oiio PROPERTIES
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
 add_library(texkit SHARED $<TARGET_OBJECTS:texkit_objects>)
 add_library(texkit::texkit ALIAS texkit)
@@ -84,12 +105,14 @@ target_include_directories(texkit
          $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(texkit PRIVATE ${TEXKIT_PRIVATE_DEPS})
+add_dependencies(texkit texkit_oiio)
 
 add_library(texkit_private STATIC EXCLUDE_FROM_ALL $<TARGET_OBJECTS:texkit_objects>)
 target_include_directories(texkit_private
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_BINARY_DIR}/include
          ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(texkit_private PUBLIC ${TEXKIT_PRIVATE_DEPS})
+add_dependencies(texkit_private texkit_oiio)
 # A sanitizer build of libtexkit needs the sanitizer runtime in every program that
 # links it: the exported target says so, so an installed instrumented texkit (the
 # CMake asset-step test in scripts/sanitize.sh) links in a consumer built with the same
@@ -104,6 +127,7 @@ install(TARGETS texkit EXPORT texkitTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS texkit_oiio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/texkit)
 install(DIRECTORY include/texkit DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
   FILES_MATCHING PATTERN "*.h")
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/texkit/version.h

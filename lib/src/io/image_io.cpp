@@ -1,7 +1,9 @@
-// All image file I/O, through OpenImageIO. Pixels cross this boundary as float (or as
-// the file's native integer type for pass-through); nothing of OIIO leaks into the
-// public headers.
-#include <OpenImageIO/imageio.h>
+// All image file I/O that goes through OpenImageIO, and the readers' and writers'
+// common checks. Every OIIO call itself is in the runtime-loaded module texkit_oiio
+// (io/oiio_module.h), loaded on the first file that needs it (io/oiio_loader.h);
+// PNG, JPEG and OpenEXR inputs are read natively (io/native_readers.h) and never load
+// it. Pixels cross this boundary as float (or as the file's native integer type for
+// pass-through); nothing of OIIO leaks into the public headers.
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -19,17 +21,22 @@
 
 #include "core/util.h"
 #include "io/exr_util.h"
+#include "io/image_io_detail.h"
+#include "io/oiio_loader.h"
 #include "io/png_reader.h"
 #include "io/tiff_tile_writer.h"
 #include "texkit/core/color.h"
 #include "texkit/io/interrupt.h"
 #include "texkit/io/io.h"
 
-namespace OIIO = OIIO_NAMESPACE;
 namespace fs = std::filesystem;
 
 namespace texkit {
 namespace {
+
+using oiio_module::Attribute;
+using oiio_module::BaseType;
+using OSpec = oiio_module::Spec;
 
 // OIIO error text, first line only, so CLI errors stay one line.
 std::string first_line(std::string s) {
@@ -40,32 +47,89 @@ std::string first_line(std::string s) {
 }
 
 std::string oiio_global_error() {
-    return first_line(OIIO::geterror());
+    oiio_module::Module* m = detail::oiio_module_or_null();
+    return m ? first_line(m->global_error()) : std::string();
 }
 
-OIIO::TypeDesc to_oiio(PixelType t) {
+BaseType to_oiio(PixelType t) {
     switch (t) {
-    case PixelType::UInt8: return OIIO::TypeDesc::UINT8;
-    case PixelType::UInt16: return OIIO::TypeDesc::UINT16;
-    case PixelType::Half: return OIIO::TypeDesc::HALF;
+    case PixelType::UInt8: return BaseType::UInt8;
+    case PixelType::UInt16: return BaseType::UInt16;
+    case PixelType::Half: return BaseType::Half;
     case PixelType::Float:
-    case PixelType::Auto: return OIIO::TypeDesc::FLOAT;
+    case PixelType::Auto: return BaseType::Float;
     }
-    return OIIO::TypeDesc::FLOAT;
+    return BaseType::Float;
 }
 
-PixelType from_oiio(OIIO::TypeDesc t, int* bits) {
-    switch (t.basetype) {
-    case OIIO::TypeDesc::UINT8:
-    case OIIO::TypeDesc::INT8: *bits = 8; return PixelType::UInt8;
-    case OIIO::TypeDesc::UINT16:
-    case OIIO::TypeDesc::INT16: *bits = 16; return PixelType::UInt16;
-    case OIIO::TypeDesc::HALF: *bits = 16; return PixelType::Half;
-    case OIIO::TypeDesc::UINT32:
-    case OIIO::TypeDesc::INT32:
-    case OIIO::TypeDesc::DOUBLE: *bits = 32; return PixelType::Float;
+size_t type_size(BaseType t) {
+    switch (t) {
+    case BaseType::UInt8:
+    case BaseType::Int8: return 1;
+    case BaseType::UInt16:
+    case BaseType::Int16:
+    case BaseType::Half: return 2;
+    case BaseType::Double: return 8;
+    default: return 4;
+    }
+}
+
+PixelType from_oiio(BaseType t, int* bits) {
+    switch (t) {
+    case BaseType::UInt8:
+    case BaseType::Int8: *bits = 8; return PixelType::UInt8;
+    case BaseType::UInt16:
+    case BaseType::Int16: *bits = 16; return PixelType::UInt16;
+    case BaseType::Half: *bits = 16; return PixelType::Half;
+    case BaseType::UInt32:
+    case BaseType::Int32:
+    case BaseType::Double: *bits = 32; return PixelType::Float;
     default: *bits = 32; return PixelType::Float;
     }
+}
+
+// ImageSpec::attribute() and get_*_attribute() on the plain spec: the last call for a
+// name is its value (OIIO replaces in place).
+void set_attr(OSpec& s, Attribute a) {
+    for (Attribute& b : s.attributes)
+        if (b.name == a.name) {
+            b = std::move(a);
+            return;
+        }
+    s.attributes.push_back(std::move(a));
+}
+void set_attr(OSpec& s, const std::string& name, const std::string& v) {
+    Attribute a;
+    a.name = name;
+    a.s = v;
+    set_attr(s, std::move(a));
+}
+void set_attr(OSpec& s, const std::string& name, int v) {
+    Attribute a;
+    a.kind = Attribute::Kind::Int;
+    a.name = name;
+    a.i = v;
+    set_attr(s, std::move(a));
+}
+void set_attr(OSpec& s, const std::string& name, float v) {
+    Attribute a;
+    a.kind = Attribute::Kind::Float;
+    a.name = name;
+    a.f = v;
+    set_attr(s, std::move(a));
+}
+const Attribute* find_attr(const OSpec& s, std::string_view name, Attribute::Kind kind) {
+    for (const Attribute& a : s.attributes)
+        if (a.name == name && a.kind == kind) return &a;
+    return nullptr;
+}
+std::string string_attr(const OSpec& s, std::string_view name, std::string dflt = {}) {
+    const Attribute* a = find_attr(s, name, Attribute::Kind::String);
+    return a ? a->s : dflt;
+}
+int int_attr(const OSpec& s, std::string_view name, int dflt) {
+    const Attribute* a = find_attr(s, name, Attribute::Kind::Int);
+    return a ? a->i : dflt;
 }
 
 // TIFF (as OIIO 2.4 writes it) keeps no string attribute of its own and, of the colour
@@ -82,15 +146,15 @@ bool is_described_tag(std::string_view key) {
     return key == "oiio:ColorSpace" || key.rfind("texkit:", 0) == 0;
 }
 
-void describe_tags(OIIO::ImageSpec& spec, const std::string& path) {
+void describe_tags(OSpec& spec, const std::string& path) {
     if (!keeps_tags_in_description(path)) return;
     std::vector<std::pair<std::string, std::string>> tags;
-    for (const auto& p : spec.extra_attribs)
-        if (p.type() == OIIO::TypeDesc::STRING && is_described_tag(p.name().string()))
-            tags.emplace_back(p.name().string(), p.get_string());
+    for (const Attribute& a : spec.attributes)
+        if (a.kind == Attribute::Kind::String && is_described_tag(a.name))
+            tags.emplace_back(a.name, a.s);
     const std::string d = detail::tiff_description_with_tags(
-        spec.get_string_attribute("ImageDescription"), tags);
-    if (!d.empty()) spec.attribute("ImageDescription", d);
+        string_attr(spec, "ImageDescription"), tags);
+    if (!d.empty()) set_attr(spec, "ImageDescription", d);
 }
 
 std::vector<std::pair<std::string, std::string>> parse_described_tags(
@@ -109,31 +173,32 @@ std::vector<std::pair<std::string, std::string>> parse_described_tags(
     return tags;
 }
 
-void fill_info(const OIIO::ImageSpec& spec, const std::string& path, const char* format,
-               ImageInfo& info) {
+}  // namespace
+
+void detail::fill_image_info(const oiio_module::Spec& spec, const std::string& path,
+                             const char* format, ImageInfo& info) {
     info.path = path;
     info.format = format;
     info.width = spec.width;
     info.height = spec.height;
     info.channels = spec.nchannels;
     info.type = from_oiio(spec.format, &info.bits_per_sample);
-    const int bps = spec.get_int_attribute("oiio:BitsPerSample", 0);
+    const int bps = int_attr(spec, "oiio:BitsPerSample", 0);
     if (bps > 0) info.bits_per_sample = bps;
-    info.is_float = spec.format.is_floating_point();
-    info.channel_names = spec.channelnames;
+    info.is_float = spec.format == BaseType::Half || spec.format == BaseType::Float ||
+                    spec.format == BaseType::Double;
+    info.channel_names = spec.channel_names;
     info.alpha_channel = spec.alpha_channel;
     info.alpha_premultiplied =
-        spec.alpha_channel >= 0 && !spec.get_int_attribute("oiio:UnassociatedAlpha", 0);
-    info.colorspace_tag = spec.get_string_attribute("oiio:ColorSpace", "");
+        spec.alpha_channel >= 0 && !int_attr(spec, "oiio:UnassociatedAlpha", 0);
+    info.colorspace_tag = string_attr(spec, "oiio:ColorSpace");
     info.tiled = spec.tile_width > 0;
     info.attributes.clear();
-    for (const auto& p : spec.extra_attribs)
-        if (p.type() == OIIO::TypeDesc::STRING)
-            info.attributes.emplace_back(p.name().string(), p.get_string());
+    for (const Attribute& a : spec.attributes)
+        if (a.kind == Attribute::Kind::String) info.attributes.emplace_back(a.name, a.s);
     // Tags a format cannot hold as attributes, kept in its ImageDescription (see
     // describe_tags): they fill in what the file's own attributes do not say.
-    for (const auto& [k, v] :
-         parse_described_tags(spec.get_string_attribute("ImageDescription"))) {
+    for (const auto& [k, v] : parse_described_tags(string_attr(spec, "ImageDescription"))) {
         if (k == "oiio:ColorSpace") {
             if (info.colorspace_tag.empty() || info.colorspace_tag == "sRGB")
                 info.colorspace_tag = v;
@@ -149,11 +214,13 @@ void fill_info(const OIIO::ImageSpec& spec, const std::string& path, const char*
     }
 }
 
+namespace {
+
 class OiioReader final : public ImageReader {
 public:
-    std::unique_ptr<OIIO::ImageInput> in;
+    std::unique_ptr<oiio_module::Input> in;
     ImageInfo m_info;
-    OIIO::ImageSpec m_spec;  // of the current subimage / mip level
+    OSpec m_spec;  // of the current subimage / mip level
     std::vector<char> m_tile_rows;
     int subimage = 0, miplevel = 0;
 
@@ -164,12 +231,12 @@ public:
             dst.channels != m_info.channels || dst.height < y1 - y0)
             return {ErrorCode::Internal, "read_rows: bad row range or destination"};
         if (y0 == y1) return {};
-        const OIIO::stride_t xs = OIIO::stride_t(dst.channels) * 4;
-        const OIIO::stride_t ys = OIIO::stride_t(dst.row_stride) * 4;
+        const int64_t xs = int64_t(dst.channels) * 4;
+        const int64_t ys = int64_t(dst.row_stride) * 4;
         if (m_spec.tile_width > 0)
-            return read_tiled_rows(y0, y1, OIIO::TypeDesc::FLOAT, dst.data, ys);
-        if (!in->read_scanlines(subimage, miplevel, m_spec.y + y0, m_spec.y + y1, 0, 0,
-                                m_info.channels, OIIO::TypeDesc::FLOAT, dst.data, xs, ys) ||
+            return read_tiled_rows(y0, y1, BaseType::Float, dst.data, ys);
+        if (!in->read_scanlines(subimage, miplevel, m_spec.y + y0, m_spec.y + y1,
+                                m_info.channels, BaseType::Float, dst.data, xs, ys) ||
             in->has_error())
             return read_error(y0, y1);
         return {};
@@ -181,16 +248,15 @@ public:
     // A read that "succeeds" with an error pending is a damaged file: libjpeg reports
     // a truncated JPEG only as a warning ("Premature end of JPEG file") and fills the
     // rest grey, which OIIO records as an error but does not fail the read for.
-    Status read_tiled_rows(int y0, int y1, OIIO::TypeDesc type, void* dst,
-                           OIIO::stride_t dst_ystride) {
+    Status read_tiled_rows(int y0, int y1, BaseType type, void* dst, int64_t dst_ystride) {
         const int th = m_spec.tile_height;
-        const size_t px = size_t(m_info.channels) * type.size();
+        const size_t px = size_t(m_info.channels) * type_size(type);
         const size_t row_bytes = size_t(m_spec.width) * px;
         for (int ty = (y0 / th) * th; ty < y1; ty += th) {
             const int te = std::min(m_spec.height, ty + th);
             m_tile_rows.resize(size_t(te - ty) * row_bytes);
             if (!in->read_tiles(subimage, miplevel, m_spec.x, m_spec.x + m_spec.width,
-                                m_spec.y + ty, m_spec.y + te, m_spec.z, m_spec.z + 1, 0,
+                                m_spec.y + ty, m_spec.y + te, m_spec.z, m_spec.z + 1,
                                 m_info.channels, type, m_tile_rows.data()) ||
                 in->has_error())
                 return read_error(y0, y1);
@@ -205,12 +271,13 @@ public:
         if (y0 < 0 || y1 > m_info.height || y0 > y1)
             return {ErrorCode::Internal, "read_rows_native: bad row range"};
         if (y0 == y1) return {};
-        const OIIO::TypeDesc t = to_oiio(type);
+        const BaseType t = to_oiio(type);
         if (m_spec.tile_width > 0)
             return read_tiled_rows(
-                y0, y1, t, dst, OIIO::stride_t(m_spec.width) * m_info.channels * t.size());
-        if (!in->read_scanlines(subimage, miplevel, m_spec.y + y0, m_spec.y + y1, 0, 0,
-                                m_info.channels, t, dst) ||
+                y0, y1, t, dst, int64_t(m_spec.width) * m_info.channels * type_size(t));
+        const int64_t xs = int64_t(m_info.channels) * int64_t(type_size(t));
+        if (!in->read_scanlines(subimage, miplevel, m_spec.y + y0, m_spec.y + y1,
+                                m_info.channels, t, dst, xs, xs * m_spec.width) ||
             in->has_error())
             return read_error(y0, y1);
         return {};
@@ -224,8 +291,8 @@ public:
         subimage = s;
         miplevel = m;
         const int subimages = m_info.subimages;
-        m_spec = in->spec(s, m);
-        fill_info(m_spec, m_info.path, in->format_name(), m_info);
+        m_spec = in->spec();
+        detail::fill_image_info(m_spec, m_info.path, in->format_name(), m_info);
         m_info.subimages = subimages;
         int levels = 0;
         while (in->seek_subimage(s, levels)) ++levels;
@@ -269,20 +336,23 @@ PixelType resolve_type(PixelType t, const std::string& path) {
     return PixelType::UInt8;
 }
 
-OIIO::ImageSpec make_spec(int w, int h, int channels, PixelType type,
-                          const std::string& path, const std::string& compression,
-                          const std::vector<std::string>& names, int alpha,
-                          bool alpha_premultiplied) {
-    OIIO::ImageSpec spec(w, h, channels, to_oiio(resolve_type(type, path)));
-    spec.channelnames =
+OSpec make_spec(int w, int h, int channels, PixelType type, const std::string& path,
+                const std::string& compression, const std::vector<std::string>& names,
+                int alpha, bool alpha_premultiplied) {
+    OSpec spec;
+    spec.width = w;
+    spec.height = h;
+    spec.nchannels = channels;
+    spec.format = to_oiio(resolve_type(type, path));
+    spec.channel_names =
         names.size() == size_t(channels) ? names : default_channel_names(channels, alpha);
     spec.alpha_channel = alpha;
-    if (alpha >= 0 && !alpha_premultiplied) spec.attribute("oiio:UnassociatedAlpha", 1);
+    if (alpha >= 0 && !alpha_premultiplied) set_attr(spec, "oiio:UnassociatedAlpha", 1);
     if (!compression.empty())
-        spec.attribute("compression", compression);
+        set_attr(spec, "compression", compression);
     else if (is_exr(path) || detail::ends_with_ci(path, ".tif") ||
              detail::ends_with_ci(path, ".tiff"))
-        spec.attribute("compression", "zip");
+        set_attr(spec, "compression", std::string("zip"));
     return spec;
 }
 
@@ -525,33 +595,8 @@ Status detail::check_declared_size(const std::string& path, const ReadLimits& li
     return {};
 }
 
-Result<std::unique_ptr<ImageReader>> ImageReader::open(const std::string& path,
-                                                       const ReadLimits& limits) {
-    if (Status s = check_input_path(path); !s) return s;
-    if (Status s = detail::check_declared_size(path, limits); !s) return s;
-
-    const SniffedFormat sniffed = sniff_image_format(path);
-    const std::string& format = sniffed.chosen();
-    if (format.empty())
-        return Error{ErrorCode::UnsupportedInput,
-                     path + ": not an image in a format texkit reads (" +
-                         readable_format_list() + ")"};
-    OIIO::ImageSpec config;
-    config.attribute("oiio:UnassociatedAlpha", 1);  // give us straight alpha as stored
-    // The plugin for `format` only: create() without opening does not fall back to
-    // other plugins, open() on the instance reports that plugin's own error.
-    auto in = OIIO::ImageInput::create(format, false, &config);
-    OIIO::ImageSpec opened;
-    if (!in || !in->open(path, opened, config)) {
-        std::string e = in ? in->geterror() : std::string();
-        if (e.empty()) e = oiio_global_error();
-        if (!sniffed.by_extension.empty() && sniffed.by_extension != format)
-            e = "it starts like a " + format + " file, not " + sniffed.by_extension +
-                (e.empty() ? "" : ": " + e);
-        return Error{ErrorCode::InputUnreadable,
-                     path + ": not a readable image" + (e.empty() ? "" : " (" + e + ")")};
-    }
-    const OIIO::ImageSpec& spec = in->spec();
+Status detail::check_spec_limits(const std::string& path, const oiio_module::Spec& spec,
+                                 const ReadLimits& limits) {
     if (spec.deep)
         return Error{ErrorCode::UnsupportedInput, path + ": deep images are not supported"};
     if (spec.width <= 0 || spec.height <= 0)
@@ -581,8 +626,32 @@ Result<std::unique_ptr<ImageReader>> ImageReader::open(const std::string& path,
                          std::to_string(spec.nchannels) + " needs " + kib(bytes) +
                          " KiB as float, over the limit of " + kib(limits.max_bytes) +
                          " KiB (--max-memory is twice that)"};
+    return {};
+}
+
+namespace {
+
+// Opens `path` through OpenImageIO (the module), with the plugin of `sniffed` only.
+Result<std::unique_ptr<ImageReader>> open_with_oiio(const std::string& path,
+                                                    const SniffedFormat& sniffed,
+                                                    const ReadLimits& limits) {
+    const std::string& format = sniffed.chosen();
+    auto module = detail::need_oiio_module(path, ErrorCode::InputUnreadable);
+    if (!module) return module.error();
+    std::string e;
+    auto in = module.value()->open_input(path, format, &e);
+    if (!in) {
+        e = first_line(e);
+        if (!sniffed.by_extension.empty() && sniffed.by_extension != format)
+            e = "it starts like a " + format + " file, not " + sniffed.by_extension +
+                (e.empty() ? "" : ": " + e);
+        return Error{ErrorCode::InputUnreadable,
+                     path + ": not a readable image" + (e.empty() ? "" : " (" + e + ")")};
+    }
+    const OSpec spec = in->spec();
+    if (Status s = detail::check_spec_limits(path, spec, limits); !s) return s;
     auto r = std::make_unique<OiioReader>();
-    fill_info(spec, path, in->format_name(), r->m_info);
+    detail::fill_image_info(spec, path, in->format_name(), r->m_info);
     int subimages = 0;
     while (in->seek_subimage(subimages, 0)) ++subimages;
     r->m_info.subimages = std::max(1, subimages);
@@ -591,11 +660,32 @@ Result<std::unique_ptr<ImageReader>> ImageReader::open(const std::string& path,
     r->m_info.miplevels = std::max(1, levels);
     in->seek_subimage(0, 0);
     (void)in->geterror();  // the probing seeks past the last level leave an error behind
-    r->m_spec = in->spec();
+    r->m_spec = spec;
     r->in = std::move(in);
     // Plain 8-bit PNG rows through libspng (io/png_reader.h); OIIO keeps the rest.
     if (format == "png") return detail::with_fast_png_rows(std::move(r));
     return std::unique_ptr<ImageReader>(std::move(r));
+}
+
+}  // namespace
+
+Result<std::unique_ptr<ImageReader>> ImageReader::open(const std::string& path,
+                                                       const ReadLimits& limits) {
+    if (Status s = check_input_path(path); !s) return s;
+    if (Status s = detail::check_declared_size(path, limits); !s) return s;
+
+    const SniffedFormat sniffed = sniff_image_format(path);
+    const std::string& format = sniffed.chosen();
+    if (format.empty())
+        return Error{ErrorCode::UnsupportedInput,
+                     path + ": not an image in a format texkit reads (" +
+                         readable_format_list() + ")"};
+    // The native readers first (io/native_readers.h); a null reader without an error
+    // means "a file of this format they do not cover": OIIO reads it then.
+    auto native = detail::open_native_reader(path, format, limits);
+    if (!native) return native.error();
+    if (native.value()) return std::move(native.value());
+    return open_with_oiio(path, sniffed, limits);
 }
 
 Result<Image> read_image(const std::string& path, ImageInfo* info, const ReadLimits& limits,
@@ -615,6 +705,56 @@ Result<Image> read_image(const std::string& path, ImageInfo* info, const ReadLim
 
 // ---------------------------------------------------------------------------------
 // Output
+
+// The formats OpenImageIO 2.4 (Debian 12) writes, by extension or plugin name (what
+// ImageOutput::create accepts: a file name without extension is taken as the
+// extension), with what its writer supports: answered from this table so that checking
+// an output path never loads the OIIO module. Taken from OIIO's own "extension_list"
+// and each writer's supports(); test_io's OutputFormatTable compares it with OIIO.
+namespace {
+constexpr detail::OutputFormat kOutputFormats[] = {
+    {"openexr", "exr sxr mxr", true, true, true},
+    {"tiff", "tif tiff tx env sm vsm", true, false, true},
+    {"jpeg", "jpg jpe jpeg jif jfif jfi", false, false, false},
+    {"bmp", "bmp", false, false, false},
+    {"dpx", "dpx", false, false, true},
+    {"fits", "fits", false, false, true},
+    {"gif", "gif", false, false, true},
+    {"heif", "heic heif heics avif", false, false, false},
+    {"hdr", "hdr rgbe", false, false, false},
+    {"ico", "ico", false, false, true},
+    {"iff", "iff z", true, false, false},
+    {"jpeg2000", "jp2 j2k", false, false, false},
+    {"null", "null nul", true, true, true},
+    {"png", "png", false, false, false},
+    {"pnm", "ppm pgm pbm pnm", false, false, false},
+    {"rla", "rla", false, false, false},
+    {"sgi", "sgi rgb rgba bw int inta", false, false, false},
+    {"targa", "tga tpic", false, false, false},
+    {"term", "term", true, false, false},
+    {"webp", "webp", true, false, false},
+    {"zfile", "zfile", false, false, false},
+};
+}  // namespace
+
+std::span<const detail::OutputFormat> detail::output_formats() {
+    return kOutputFormats;
+}
+
+const detail::OutputFormat* detail::output_format_of(const std::string& path) {
+    std::string ext = fs::path(path).extension().string();
+    ext = detail::lower(ext.empty() ? path : ext.substr(1));
+    for (const OutputFormat& f : kOutputFormats) {
+        if (ext == f.name) return &f;
+        std::string_view list(f.extensions);
+        while (!list.empty()) {
+            const size_t sp = list.find(' ');
+            if (list.substr(0, sp) == ext) return &f;
+            list = sp == std::string_view::npos ? std::string_view() : list.substr(sp + 1);
+        }
+    }
+    return nullptr;
+}
 
 Status check_output_path(const std::string& output, const std::string& input) {
     if (output.empty()) return {ErrorCode::InvalidArgument, "no output file given"};
@@ -636,8 +776,7 @@ Status check_output_path(const std::string& output, const std::string& input) {
     if (detail::ends_with_ci(output, ".ktx2") || detail::ends_with_ci(output, ".dds") ||
         detail::ends_with_ci(output, ".json"))
         return {};
-    auto probe = OIIO::ImageOutput::create(output);
-    if (!probe)
+    if (!detail::output_format_of(output))
         return {ErrorCode::InvalidArgument,
                 output + ": unknown output format (by extension)"};  // usage: exit 2
     return {};
@@ -683,43 +822,51 @@ Status AtomicFile::commit() {
 }
 
 namespace {
+// The OIIO writer of `path` (through the module), or OutputError.
+Result<std::unique_ptr<oiio_module::Output>> create_oiio_output(const std::string& path) {
+    auto module = detail::need_oiio_module(path, ErrorCode::OutputError);
+    if (!module) return module.error();
+    auto out = module.value()->create_output(path);
+    if (!out) return output_error(path, "unknown output format (by extension)");
+    return out;
+}
+
 Status write_views(const std::string& path, const std::vector<ConstImageView>& images,
                    const WriteOptions& opt) {
+    using Mode = oiio_module::Output::Mode;
     if (images.empty() || images[0].empty())
         return {ErrorCode::InvalidArgument, path + ": nothing to write (empty image)"};
     if (Status s = check_output_path(path); !s) return s;
     AtomicFile file(path);
-    auto out = OIIO::ImageOutput::create(path);
-    if (!out) return output_error(path, "unknown output format (by extension)");
+    auto created = create_oiio_output(path);
+    if (!created) return created.error();
+    auto& out = created.value();
     if (images.size() > 1 && !out->supports("multiimage"))
         return output_error(path, std::string("format '") + out->format_name() +
                                       "' cannot hold several subimages");
-    std::vector<OIIO::ImageSpec> specs;
+    std::vector<OSpec> specs;
     for (const auto& img : images) {
-        OIIO::ImageSpec spec =
+        OSpec spec =
             make_spec(img.width, img.height, img.channels, opt.type, path, opt.compression,
                       opt.channel_names, opt.alpha_channel, opt.alpha_premultiplied);
         if (opt.tile > 0 && out->supports("tiles"))
             spec.tile_width = spec.tile_height = opt.tile;
-        for (const auto& [k, v] : opt.attributes) spec.attribute(k, v);
-        for (const auto& [k, v] : opt.float_attributes) spec.attribute(k, v);
-        for (const auto& [k, v] : opt.int_attributes) spec.attribute(k, v);
+        for (const auto& [k, v] : opt.attributes) set_attr(spec, k, v);
+        for (const auto& [k, v] : opt.float_attributes) set_attr(spec, k, v);
+        for (const auto& [k, v] : opt.int_attributes) set_attr(spec, k, v);
         describe_tags(spec, path);
         specs.push_back(spec);
     }
-    const bool ok = images.size() > 1
-                        ? out->open(file.temp_path(), int(specs.size()), specs.data())
-                        : out->open(file.temp_path(), specs[0]);
-    if (!ok) return output_error(path, "cannot create: " + first_line(out->geterror()));
+    if (!out->open(file.temp_path(), specs, Mode::Create))
+        return output_error(path, "cannot create: " + first_line(out->geterror()));
     for (size_t i = 0; i < images.size(); ++i) {
         const auto& img = images[i];
-        if (i > 0 &&
-            !out->open(file.temp_path(), specs[i], OIIO::ImageOutput::AppendSubimage))
+        if (i > 0 && !out->open(file.temp_path(), {specs[i]}, Mode::AppendSubimage))
             return output_error(path,
                                 "cannot add subimage: " + first_line(out->geterror()));
-        const OIIO::stride_t xs = OIIO::stride_t(img.channels) * 4;
-        const OIIO::stride_t ys = OIIO::stride_t(img.row_stride) * 4;
-        if (!out->write_image(OIIO::TypeDesc::FLOAT, img.data, xs, ys))
+        const int64_t xs = int64_t(img.channels) * 4;
+        const int64_t ys = int64_t(img.row_stride) * 4;
+        if (!out->write_image(img.data, xs, ys))
             return output_error(path, "write failed: " + first_line(out->geterror()));
     }
     if (!out->close())
@@ -742,17 +889,16 @@ Status write_subimages(const std::string& path, const std::vector<ConstImageView
 // OpenEXR holds mip levels natively; TIFF holds them as successive subimages, which
 // OIIO reads back as mip levels of a "Plain Texture" (maketx's convention).
 bool format_supports_mipmaps(const std::string& path) {
-    auto out = OIIO::ImageOutput::create(path);
-    return out && out->supports("tiles") &&
-           (out->supports("mipmap") || out->supports("multiimage"));
+    const detail::OutputFormat* f = detail::output_format_of(path);
+    return f && f->tiles && (f->mipmap || f->multiimage);
 }
 
 namespace {
 class OiioTiledWriter final : public TiledTextureWriter {
 public:
-    std::unique_ptr<OIIO::ImageOutput> out;
+    std::unique_ptr<oiio_module::Output> out;
     std::unique_ptr<AtomicFile> file;
-    OIIO::ImageSpec spec;
+    OSpec spec;
     std::string path;
     int levels_written = 0;   // after level 0
     int levels_declared = 1;  // OpenEXR MIPMAP_LEVELS: the whole chain
@@ -761,26 +907,25 @@ public:
         const int y1 = y0 + rows.height;
         if (y0 % spec.tile_height != 0 || (y1 % spec.tile_height != 0 && y1 != spec.height))
             return {ErrorCode::Internal, "write_level0_rows: rows not tile-aligned"};
-        const OIIO::stride_t xs = OIIO::stride_t(rows.channels) * 4;
-        const OIIO::stride_t ys = OIIO::stride_t(rows.row_stride) * 4;
-        if (!out->write_tiles(0, spec.width, y0, y1, 0, 1, OIIO::TypeDesc::FLOAT, rows.data,
-                              xs, ys))
+        const int64_t xs = int64_t(rows.channels) * 4;
+        const int64_t ys = int64_t(rows.row_stride) * 4;
+        if (!out->write_tiles(0, spec.width, y0, y1, rows.data, xs, ys))
             return output_error(path, "write failed: " + first_line(out->geterror()));
         return {};
     }
 
     Status append_level(ConstImageView level) override {
-        OIIO::ImageSpec s = spec;
-        s.width = s.full_width = level.width;
-        s.height = s.full_height = level.height;
-        const auto mode = out->supports("mipmap") ? OIIO::ImageOutput::AppendMIPLevel
-                                                  : OIIO::ImageOutput::AppendSubimage;
-        if (!out->open(file->temp_path(), s, mode))
+        using Mode = oiio_module::Output::Mode;
+        OSpec s = spec;
+        s.width = level.width;  // (the module sets the full size to the same)
+        s.height = level.height;
+        const Mode mode = out->supports("mipmap") ? Mode::AppendMIPLevel : Mode::AppendSubimage;
+        if (!out->open(file->temp_path(), {s}, mode))
             return output_error(path,
                                 "cannot add mip level: " + first_line(out->geterror()));
-        const OIIO::stride_t xs = OIIO::stride_t(level.channels) * 4;
-        const OIIO::stride_t ys = OIIO::stride_t(level.row_stride) * 4;
-        if (!out->write_image(OIIO::TypeDesc::FLOAT, level.data, xs, ys))
+        const int64_t xs = int64_t(level.channels) * 4;
+        const int64_t ys = int64_t(level.row_stride) * 4;
+        if (!out->write_image(level.data, xs, ys))
             return output_error(path, "write failed: " + first_line(out->geterror()));
         ++levels_written;
         return {};
@@ -806,8 +951,9 @@ Result<std::unique_ptr<TiledTextureWriter>> TiledTextureWriter::create(
     if (Status s = check_output_path(path); !s) return s;
     auto w = std::make_unique<OiioTiledWriter>();
     w->path = path;
-    w->out = OIIO::ImageOutput::create(path);
-    if (!w->out) return output_error(path, "unknown output format (by extension)");
+    auto created = create_oiio_output(path);
+    if (!created) return created.error();
+    w->out = std::move(created.value());
     if (!w->out->supports("tiles"))
         return output_error(path, std::string("format '") + w->out->format_name() +
                                       "' cannot be tiled (use .exr or .tif)");
@@ -818,21 +964,20 @@ Result<std::unique_ptr<TiledTextureWriter>> TiledTextureWriter::create(
                         opt.channel_names, opt.alpha_channel, opt.alpha_premultiplied);
     w->spec.tile_width = opt.tile_width;
     w->spec.tile_height = opt.tile_height;
-    w->spec.tile_depth = 1;
     if (opt.mipmapped) {
-        w->spec.attribute("textureformat", "Plain Texture");
+        set_attr(w->spec, "textureformat", std::string("Plain Texture"));
         if (is_exr(path)) {
-            w->spec.attribute("openexr:roundingmode", 0);  // floor rule
+            set_attr(w->spec, "openexr:roundingmode", 0);  // floor rule
             // floor(log2(max(w, h))) + 1 levels, down to 1x1
             for (int m = std::max(width, height); m > 1; m /= 2) ++w->levels_declared;
         }
     } else if (is_exr(path)) {
-        w->spec.attribute("openexr:levelmode", 0);  // ONE_LEVEL
+        set_attr(w->spec, "openexr:levelmode", 0);  // ONE_LEVEL
     }
-    for (const auto& [k, v] : opt.attributes) w->spec.attribute(k, v);
+    for (const auto& [k, v] : opt.attributes) set_attr(w->spec, k, v);
     describe_tags(w->spec, path);
     w->file = std::make_unique<AtomicFile>(path);
-    if (!w->out->open(w->file->temp_path(), w->spec))
+    if (!w->out->open(w->file->temp_path(), {w->spec}, oiio_module::Output::Mode::Create))
         return output_error(path, "cannot create: " + first_line(w->out->geterror()));
     return std::unique_ptr<TiledTextureWriter>(std::move(w));
 }

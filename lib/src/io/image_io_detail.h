@@ -1,0 +1,42 @@
+// Private: what image_io.cpp shares with the native readers (native_readers.cpp) and
+// with the tests of private parts.
+#pragma once
+
+#include <memory>
+#include <span>
+#include <string>
+
+#include "io/oiio_module.h"
+#include "texkit/io/io.h"
+
+namespace texkit::detail {
+
+// ImageInfo from a spec as OIIO describes the file (oiio_module::Spec): the native
+// readers fill a Spec the way OIIO's plugin would and go through this same code, so
+// both paths describe a file alike (colour space, alpha, tags in ImageDescription).
+void fill_image_info(const oiio_module::Spec& spec, const std::string& path,
+                     const char* format, ImageInfo& info);
+
+// The ReadLimits and shape checks every reader applies to the header before decoding
+// (deep, volume, no pixels, channel count, pixel and float-byte limits).
+Status check_spec_limits(const std::string& path, const oiio_module::Spec& spec,
+                         const ReadLimits& limits);
+
+// A reader for `path` (of OIIO format name `format`, from the sniffed magic number)
+// that needs no OpenImageIO, or a null pointer when the native readers do not cover
+// this file (then OIIO reads it); an error when the file is damaged in a way the
+// native reader is sure of.
+Result<std::unique_ptr<ImageReader>> open_native_reader(const std::string& path,
+                                                        const std::string& format,
+                                                        const ReadLimits& limits);
+
+// The output formats OpenImageIO writes (see the table in image_io.cpp).
+struct OutputFormat {
+    const char* name;        // OIIO plugin name
+    const char* extensions;  // space-separated, lower case
+    bool tiles, mipmap, multiimage;
+};
+std::span<const OutputFormat> output_formats();
+const OutputFormat* output_format_of(const std::string& path);  // nullptr: unknown
+
+}  // namespace texkit::detail
