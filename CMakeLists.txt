@@ -53,11 +53,13 @@ foreach(_target OpenImageIO::OpenImageIO OpenColorIO::OpenColorIO)
   endforeach()
 endforeach()
 # The codec stage (lib/src/io/): libdeflate compresses EXR/TIFF tiles in parallel,
-# libtiff takes them as raw tiles, libspng decodes plain 8-bit PNGs (docs/performance.md).
+# libtiff takes them as raw tiles, libspng decodes PNGs and libjpeg-turbo JPEGs without
+# OpenImageIO (docs/performance.md, docs/io.md).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 pkg_check_modules(LIBTIFF REQUIRED IMPORTED_TARGET libtiff-4)
 pkg_check_modules(LIBSPNG REQUIRED IMPORTED_TARGET spng)
+pkg_check_modules(LIBTURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
 find_library(XXHASH_LIBRARY xxhash REQUIRED)
 # KTX2 Zstandard supercompression (Debian libzstd-dev).

@@ -39,6 +39,7 @@ set(TEXKIT_SOURCES
   src/io/exr_mip_writer.cpp
   src/io/image_io.cpp
   src/io/interrupt.cpp
+  src/io/jpeg_reader.cpp
   src/io/ktx2_writer.cpp
   src/io/native_readers.cpp
   src/io/ocio_color.cpp
@@ -61,7 +62,8 @@ set(TEXKIT_SOURCES
 # OpenImageIO is not among them: it is linked by the module texkit_oiio only (below).
 set(TEXKIT_PRIVATE_DEPS OpenEXR::OpenEXR OpenEXR::OpenEXRCore Imath::Imath OpenColorIO::OpenColorIO TBB::tbb
   glm::glm nlohmann_json::nlohmann_json ${XXHASH_LIBRARY} ${ZSTD_LIBRARY} ${ASTCENC_LIBRARY}
-  PkgConfig::LIBDEFLATE PkgConfig::LIBTIFF PkgConfig::LIBSPNG ${CMAKE_DL_LIBS})
+  PkgConfig::LIBDEFLATE PkgConfig::LIBTIFF PkgConfig::LIBSPNG PkgConfig::LIBTURBOJPEG
+  ${CMAKE_DL_LIBS})
 add_library(texkit_objects OBJECT ${TEXKIT_SOURCES})
 set_target_properties(texkit_objects PROPERTIES
   POSITION_INDEPENDENT_CODE ON

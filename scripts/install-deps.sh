@@ -7,8 +7,9 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config git
   libopenimageio-dev openimageio-tools
   libopenexr-dev libimath-dev libopencolorio-dev
-  # The codec stage: parallel deflate, raw TIFF tile writes, PNG decode (lib/src/io/).
-  libdeflate-dev libtiff-dev libspng-dev
+  # The codec stage: parallel deflate, raw TIFF tile writes, PNG and JPEG decode
+  # without OpenImageIO (lib/src/io/).
+  libdeflate-dev libtiff-dev libspng-dev libturbojpeg0-dev
   libglm-dev libcli11-dev libfmt-dev libtbb-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libxxhash-dev libtomlplusplus-dev
   clang-format

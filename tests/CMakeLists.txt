@@ -44,7 +44,8 @@ set(TEXKIT_ONE_PROCESS_TESTS test_stability test_scene_auto)
 # Tests of private parts of the library (lib/src headers) link texkit_private, the
 # static library of libtexkit's objects (lib/CMakeLists.txt), since libtexkit.so exports
 # only the public API; every other test sees only the public headers.
-set(TEXKIT_PRIVATE_TESTS test_bc6h test_bc7 test_codec test_compress test_mipmap)
+set(TEXKIT_PRIVATE_TESTS test_bc6h test_bc7 test_codec test_compress test_mipmap
+  test_native_readers)
 
 # Tests of the CLIs' shared text syntaxes (tools/common) link texkit_cli.
 set(TEXKIT_CLI_SYNTAX_TESTS test_noise_ramp)
@@ -113,6 +114,7 @@ texkit_add_tests(unit unit
   test_io
   test_method_auto
   test_mipmap
+  test_native_readers
   test_noise
   test_noise_ramp
   test_normalmap
@@ -137,6 +139,7 @@ texkit_add_tests(cli cli
   test_cli_mipmap
   test_cli_noise
   test_cli_normal
+  test_cli_oiio_module
   test_cli_scripting
   test_cli_texbench_chart
   test_cli_texbench_plan

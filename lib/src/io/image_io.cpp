@@ -669,6 +669,15 @@ Result<std::unique_ptr<ImageReader>> open_with_oiio(const std::string& path,
 
 }  // namespace
 
+Result<std::unique_ptr<ImageReader>> detail::open_oiio_reader(const std::string& path,
+                                                              const ReadLimits& limits) {
+    if (Status s = check_input_path(path); !s) return s;
+    const SniffedFormat sniffed = sniff_image_format(path);
+    if (sniffed.chosen().empty())
+        return Error{ErrorCode::UnsupportedInput, path + ": not a readable format"};
+    return open_with_oiio(path, sniffed, limits);
+}
+
 Result<std::unique_ptr<ImageReader>> ImageReader::open(const std::string& path,
                                                        const ReadLimits& limits) {
     if (Status s = check_input_path(path); !s) return s;

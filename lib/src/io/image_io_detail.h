@@ -30,6 +30,17 @@ Result<std::unique_ptr<ImageReader>> open_native_reader(const std::string& path,
                                                         const std::string& format,
                                                         const ReadLimits& limits);
 
+// The reader OpenImageIO (the module) gives `path`, bypassing the native readers: what
+// the native readers must describe alike (tests).
+Result<std::unique_ptr<ImageReader>> open_oiio_reader(const std::string& path,
+                                                      const ReadLimits& limits = {});
+
+// Bytes of one sample of `type` (Auto: 0).
+size_t pixel_type_size(PixelType type);
+// n floats stored as `type` (not Auto), as OIIO converts float: u8 / u16 round
+// clamp(v, 0, 1) * 255 / 65535 to nearest, half rounds to nearest.
+void store_floats_as(PixelType type, const float* v, size_t n, void* out);
+
 // The output formats OpenImageIO writes (see the table in image_io.cpp).
 struct OutputFormat {
     const char* name;        // OIIO plugin name

@@ -6,7 +6,6 @@
 // grey image.
 #include "io/png_reader.h"
 
-#include <Imath/half.h>
 #include <libdeflate.h>
 #include <spng.h>
 
@@ -101,7 +100,7 @@ public:
         const size_t n = size_t(m_info.width) * size_t(m_d.channels);
         std::vector<float> f(n);
         return decode_rows(y0, y1, [&](int y) {
-            char* out = static_cast<char*>(dst) + (y - y0) * n * pixel_bytes(type);
+            char* out = static_cast<char*>(dst) + size_t(y - y0) * n * pixel_type_size(type);
             store_native(type, out, f);
         });
     }
@@ -121,10 +120,6 @@ public:
     }
 
 private:
-    static size_t pixel_bytes(PixelType t) {
-        return t == PixelType::UInt8 ? 1 : t == PixelType::Float ? 4 : 2;
-    }
-
     // Decodes rows up to y1, calling emit(y) with m_row holding row y for y >= y0.
     template <class Emit>
     Status decode_rows(int y0, int y1, Emit emit) {
@@ -178,8 +173,8 @@ private:
         }
     }
 
-    // m_row in `type`: the stored integers as they are, others via float as OIIO
-    // converts (u8 -> u16 is v * 257; u16 -> u8 rounds v * 255 / 65535).
+    // m_row in `type`: the stored integers as they are, others from float
+    // (store_floats_as).
     void store_native(PixelType type, char* out, std::vector<float>& f) const {
         const size_t n = f.size();
         if ((type == PixelType::UInt8 && m_d.bytes == 1) ||
@@ -188,20 +183,7 @@ private:
             return;
         }
         to_float(f.data());
-        for (size_t i = 0; i < n; ++i) {
-            const float v = f[i];
-            if (type == PixelType::Float) {
-                std::memcpy(out + 4 * i, &v, 4);
-            } else if (type == PixelType::Half) {
-                const uint16_t h = half(v).bits();
-                std::memcpy(out + 2 * i, &h, 2);
-            } else if (type == PixelType::UInt16) {
-                const uint16_t u = uint16_t(std::lround(v * 65535.0f));
-                std::memcpy(out + 2 * i, &u, 2);
-            } else {
-                out[i] = char(uint8_t(std::lround(v * 255.0f)));
-            }
-        }
+        store_floats_as(type, f.data(), n, out);
     }
 
     void close() {

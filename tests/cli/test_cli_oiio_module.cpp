@@ -1,0 +1,112 @@
+// texkit_oiio, the runtime-loaded OpenImageIO module (lib/src/io/oiio_module.h):
+// libtexkit does not link OIIO (nor cairo and the rest of OIIO's ~260 libraries), a
+// format only OIIO reads still works through the module, and without the module the
+// native formats still work while the others fail with one clear line.
+#include <dlfcn.h>
+
+#include <OpenImageIO/imageio.h>
+
+#include "test_util.h"
+#include "texkit/io/io.h"
+
+namespace fs = std::filesystem;
+using namespace texkit_test;
+
+namespace {
+
+const std::string kCorpus = std::string(TEXKIT_SOURCE_DIR) + "/tests/corpus/image_read/";
+
+// The libtexkit.so this test runs against (it links the shared library).
+std::string libtexkit_path() {
+    Dl_info dl{};
+    if (!dladdr(reinterpret_cast<void*>(&texkit::check_input_path), &dl) || !dl.dli_fname)
+        return {};
+    return dl.dli_fname;
+}
+
+RunResult texgen(const std::string& args, const std::string& env = {}) {
+    return run(env + (env.empty() ? "" : " ") + TEXGEN_EXE + std::string(" ") + args);
+}
+
+}  // namespace
+
+TEST(OiioModule, LibtexkitDoesNotLinkOpenImageIO) {
+    const std::string lib = libtexkit_path();
+    ASSERT_NE(lib.find("libtexkit.so"), std::string::npos) << lib;
+    if (!have_program("readelf")) GTEST_SKIP() << "readelf (binutils) not installed";
+    const auto r = run("readelf -d " + quote(lib));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("(NEEDED)"), std::string::npos) << r.out;  // parsed at all
+    EXPECT_NE(r.out.find("libOpenEXR"), std::string::npos) << r.out;
+    EXPECT_EQ(r.out.find("OpenImageIO"), std::string::npos) << r.out;
+    // Nor anything of OIIO's dependencies, directly or not.
+    const auto l = run("ldd " + quote(lib));
+    ASSERT_EQ(l.exit_code, 0) << l.err;
+    for (const char* dep : {"OpenImageIO", "cairo", "fontconfig", "pixman", "avcodec"})
+        EXPECT_EQ(l.out.find(dep), std::string::npos) << dep << " in\n" << l.out;
+}
+
+TEST(OiioModule, ModuleSitsNextToLibtexkit) {
+    const fs::path dir = fs::path(libtexkit_path()).parent_path();
+    EXPECT_TRUE(fs::exists(dir / "libtexkit_oiio.so") ||
+                fs::exists(dir / "texkit" / "libtexkit_oiio.so"))
+        << dir;
+}
+
+TEST(OiioModule, OiioOnlyFormatReadsThroughTheModule) {
+    TempDir d;
+    const auto r = texgen("mipmap " + kCorpus + "rgb.tga -o " + d.file("t.exr") + " -q");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    // The same pixels as OIIO reads from the TGA (level 0, half precision).
+    auto in = OIIO::ImageInput::open(kCorpus + "rgb.tga");
+    auto out = OIIO::ImageInput::open(d.file("t.exr"));
+    ASSERT_TRUE(in && out);
+    const auto& s = in->spec();
+    std::vector<float> a(size_t(s.image_pixels()) * size_t(s.nchannels)), b(a.size());
+    ASSERT_TRUE(in->read_image(0, 0, 0, s.nchannels, OIIO::TypeDesc::FLOAT, a.data()));
+    ASSERT_EQ(out->spec().width, s.width);
+    ASSERT_TRUE(out->read_image(0, 0, 0, s.nchannels, OIIO::TypeDesc::FLOAT, b.data()));
+    // EXR output is linear light: compare after the sRGB decode of the 8-bit input.
+    for (size_t i = 0; i < a.size(); ++i) {
+        const float v = a[i];
+        const float lin = v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
+        EXPECT_NEAR(b[i], lin, 2e-3f) << i;
+    }
+}
+
+TEST(OiioModule, WithoutTheModuleNativeFormatsWorkOthersFailInOneLine) {
+    TempDir d;
+    const std::string env = "TEXKIT_OIIO_MODULE=/nonexistent/libtexkit_oiio.so";
+    for (const char* png : {"rgb8.png", "rgba16.png", "palette.png", "interlaced.png"}) {
+        const auto r = texgen("mipmap " + kCorpus + png + " -o " + d.file("p.exr") + " -q", env);
+        EXPECT_EQ(r.exit_code, 0) << png << ": " << r.err;
+        EXPECT_TRUE(fs::exists(d.file("p.exr"))) << png;
+        fs::remove(d.file("p.exr"));
+    }
+    const auto j = texgen("mipmap " + kCorpus + "rgb.jpg -o " + d.file("j.exr") + " -q", env);
+    EXPECT_EQ(j.exit_code, 0) << j.err;
+
+    const auto r = texgen("mipmap " + kCorpus + "rgb.tga -o " + d.file("t.exr"), env);
+    EXPECT_EQ(r.exit_code, 3) << r.err;
+    EXPECT_EQ(count_lines(r.err), 1u) << r.err;
+    EXPECT_NE(r.err.find("rgb.tga"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("/nonexistent/libtexkit_oiio.so"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("PNG"), std::string::npos) << r.err;  // what still works
+    EXPECT_FALSE(fs::exists(d.file("t.exr")));
+    for (const auto& e : fs::directory_iterator(d.path()))
+        EXPECT_EQ(e.path().filename().string().find(".texkit-tmp"), std::string::npos)
+            << e.path();
+}
+
+TEST(OiioModule, WithoutTheModuleAnOiioOutputFailsInOneLine) {
+    TempDir d;
+    const std::string env = "TEXKIT_OIIO_MODULE=/nonexistent/libtexkit_oiio.so";
+    // One file per level as TGA: written by OIIO only.
+    const auto r = texgen("mipmap " + kCorpus + "rgb8.png -o " + d.file("l.tga") +
+                              " --levels-as-files",
+                          env);
+    EXPECT_NE(r.exit_code, 0) << r.err;
+    EXPECT_EQ(count_lines(r.err), 1u) << r.err;
+    EXPECT_NE(r.err.find("OpenImageIO module"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(d.file("l.tga")));
+}

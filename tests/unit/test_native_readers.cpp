@@ -1,0 +1,328 @@
+// The native PNG (libspng) and JPEG (libjpeg-turbo) readers against OpenImageIO on the
+// same files: the same ImageInfo (as the OIIO path through the module describes it)
+// and the same pixels (difference 0: PNG samples are exact; the JPEG decoder is the
+// same libjpeg-turbo with the same settings, accurate IDCT and fancy upsampling).
+// Files the native readers do not describe (Exif, zTXt, ...) must be left to OIIO.
+// Also: the output-format table (image_io.cpp) against OIIO's writers.
+#include <libdeflate.h>
+
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <cstring>
+
+#include "core/util.h"
+#include "io/image_io_detail.h"
+#include "test_util.h"
+#include "texkit/io/io.h"
+
+namespace fs = std::filesystem;
+using namespace texkit_test;
+namespace detail = texkit::detail;
+
+namespace {
+
+const std::string kCorpus = std::string(TEXKIT_SOURCE_DIR) + "/tests/corpus/image_read/";
+
+// ---- a minimal PNG writer: any header chunks, one IDAT of the given filtered rows
+std::string be32(uint32_t v) {
+    return {char(v >> 24), char(v >> 16), char(v >> 8), char(v)};
+}
+std::string chunk(const std::string& type, const std::string& data) {
+    const uint32_t crc = libdeflate_crc32(libdeflate_crc32(0, type.data(), 4), data.data(),
+                                          data.size());
+    return be32(uint32_t(data.size())) + type + data + be32(crc);
+}
+std::string ihdr(uint32_t w, uint32_t h, int depth, int color, int interlace = 0) {
+    return chunk("IHDR", be32(w) + be32(h) + char(depth) + char(color) + '\0' + '\0' +
+                             char(interlace));
+}
+// rows: raw bytes per row, each prefixed with filter type 0 here.
+std::string png(const std::string& header_chunks, const std::vector<std::string>& rows) {
+    std::string raw;
+    for (const auto& r : rows) raw += '\0' + r;
+    libdeflate_compressor* c = libdeflate_alloc_compressor(6);
+    std::string z(libdeflate_zlib_compress_bound(c, raw.size()), '\0');
+    z.resize(libdeflate_zlib_compress(c, raw.data(), raw.size(), z.data(), z.size()));
+    libdeflate_free_compressor(c);
+    return std::string("\x89PNG\r\n\x1a\n", 8) + header_chunks + chunk("IDAT", z) +
+           chunk("IEND", "");
+}
+std::string bytes(std::initializer_list<int> v) {
+    std::string s;
+    for (int b : v) s += char(b);
+    return s;
+}
+void write_file(const std::string& path, const std::string& data) {
+    std::ofstream(path, std::ios::binary) << data;
+}
+
+std::vector<std::pair<std::string, std::string>> sorted(
+    std::vector<std::pair<std::string, std::string>> v) {
+    std::sort(v.begin(), v.end());
+    return v;
+}
+
+// Everything ImageInfo says, native against OIIO (attributes as a set: their order
+// is OIIO's internal one and no caller depends on it).
+void expect_same_info(const texkit::ImageInfo& n, const texkit::ImageInfo& o) {
+    EXPECT_EQ(n.format, o.format);
+    EXPECT_EQ(n.width, o.width);
+    EXPECT_EQ(n.height, o.height);
+    EXPECT_EQ(n.channels, o.channels);
+    EXPECT_EQ(n.type, o.type);
+    EXPECT_EQ(n.bits_per_sample, o.bits_per_sample);
+    EXPECT_EQ(n.is_float, o.is_float);
+    EXPECT_EQ(n.channel_names, o.channel_names);
+    EXPECT_EQ(n.alpha_channel, o.alpha_channel);
+    EXPECT_EQ(n.alpha_premultiplied, o.alpha_premultiplied);
+    EXPECT_EQ(n.colorspace_tag, o.colorspace_tag);
+    EXPECT_EQ(n.subimages, o.subimages);
+    EXPECT_EQ(n.miplevels, o.miplevels);
+    EXPECT_EQ(n.tiled, o.tiled);
+    EXPECT_EQ(sorted(n.attributes), sorted(o.attributes));
+}
+
+// The file through OIIO itself, as float (straight alpha, as texkit asks).
+std::vector<float> oiio_pixels(const std::string& path) {
+    OIIO::ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1);
+    auto in = OIIO::ImageInput::open(path, &config);
+    EXPECT_TRUE(in) << OIIO::geterror();
+    if (!in) return {};
+    const auto& s = in->spec();
+    std::vector<float> v(size_t(s.image_pixels()) * size_t(s.nchannels));
+    EXPECT_TRUE(in->read_image(0, 0, 0, s.nchannels, OIIO::TypeDesc::FLOAT, v.data()));
+    return v;
+}
+
+// Native and OIIO agree on `path` (of OIIO format `format`), which the native reader
+// must cover.
+void expect_native_matches_oiio(const std::string& path, const std::string& format) {
+    SCOPED_TRACE(path);
+    auto native = detail::open_native_reader(path, format, {});
+    ASSERT_TRUE(native) << native.error().message;
+    ASSERT_TRUE(native.value()) << "left to OIIO, expected native";
+    auto oiio = detail::open_oiio_reader(path);
+    ASSERT_TRUE(oiio) << oiio.error().message;
+    const auto& ni = native.value()->info();
+    expect_same_info(ni, oiio.value()->info());
+    auto img = texkit::Image::create(ni.width, ni.height, ni.channels);
+    ASSERT_TRUE(img);
+    ASSERT_TRUE(native.value()->read_rows(0, ni.height, img->view()).ok());
+    const auto ref = oiio_pixels(path);
+    ASSERT_EQ(ref.size(), img->size());
+    size_t differ = 0;
+    for (size_t i = 0; i < ref.size(); ++i) differ += ref[i] != img->data()[i];
+    EXPECT_EQ(differ, 0u) << "of " << ref.size() << " samples";
+    // Strips in order and a restart from row 0 give the same rows.
+    if (ni.height >= 2) {
+        auto strip = texkit::Image::create(ni.width, 1, ni.channels);
+        ASSERT_TRUE(native.value()->read_rows(1, 2, strip->view()).ok());
+        ASSERT_TRUE(native.value()->read_rows(0, 1, strip->view()).ok());
+        EXPECT_EQ(std::memcmp(strip->data(), img->data(), strip->size() * sizeof(float)), 0);
+    }
+}
+
+}  // namespace
+
+TEST(NativePng, CorpusFilesMatchOpenImageIO) {
+    for (const char* f : {"rgb8.png", "rgba16.png", "palette.png", "interlaced.png"})
+        expect_native_matches_oiio(kCorpus + f, "png");
+    expect_native_matches_oiio(std::string(TEXKIT_SOURCE_DIR) + "/samples/checker_gradient.png",
+                               "png");
+}
+
+TEST(NativePng, EveryColourTypeDepthAndTransparencyMatchesOpenImageIO) {
+    TempDir d;
+    const std::string rgb3 = bytes({10, 20, 30, 200, 100, 0});
+    const struct {
+        const char* name;
+        std::string data;
+    } cases[] = {
+        {"grey1", png(ihdr(8, 1, 1, 0), {bytes({0xb1})})},
+        {"grey2", png(ihdr(4, 1, 2, 0), {bytes({0x1b})})},
+        {"grey4_trns", png(ihdr(2, 1, 4, 0) + chunk("tRNS", bytes({0, 1})), {bytes({0x1f})})},
+        {"grey8_trns", png(ihdr(2, 1, 8, 0) + chunk("tRNS", bytes({0, 7})), {bytes({7, 9})})},
+        {"grey16", png(ihdr(2, 1, 16, 0), {bytes({1, 2, 255, 4})})},
+        {"grey16_trns", png(ihdr(2, 1, 16, 0) + chunk("tRNS", bytes({1, 2})),
+                            {bytes({1, 2, 255, 4})})},
+        {"ga8", png(ihdr(2, 1, 8, 4), {bytes({1, 2, 3, 4})})},
+        {"ga16", png(ihdr(1, 1, 16, 4), {bytes({1, 2, 3, 4})})},
+        {"rgb8", png(ihdr(2, 2, 8, 2), {rgb3, rgb3})},
+        {"rgb8_trns", png(ihdr(2, 1, 8, 2) + chunk("tRNS", bytes({0, 10, 0, 20, 0, 30})),
+                          {rgb3})},
+        {"rgb16_trns", png(ihdr(1, 1, 16, 2) + chunk("tRNS", bytes({0, 1, 0, 2, 0, 3})),
+                           {bytes({0, 1, 0, 2, 0, 3})})},
+        {"rgba8", png(ihdr(1, 2, 8, 6), {bytes({1, 2, 3, 4}), bytes({5, 6, 7, 8})})},
+        {"palette8_trns",
+         png(ihdr(2, 1, 8, 3) + chunk("PLTE", bytes({1, 2, 3, 4, 5, 6})) +
+                 chunk("tRNS", bytes({100})),
+             {bytes({0, 1})})},
+        {"palette4", png(ihdr(3, 1, 4, 3) + chunk("PLTE", bytes({1, 2, 3, 4, 5, 6})),
+                         {bytes({0x01, 0x10})})},
+        {"gamma22", png(ihdr(2, 2, 8, 2) + chunk("gAMA", be32(45455)), {rgb3, rgb3})},
+        {"gamma1", png(ihdr(2, 2, 8, 2) + chunk("gAMA", be32(100000)), {rgb3, rgb3})},
+        {"srgb_and_gamma",
+         png(ihdr(2, 2, 8, 2) + chunk("gAMA", be32(45455)) + chunk("sRGB", bytes({0})),
+             {rgb3, rgb3})},
+        {"text_time_phys",
+         png(ihdr(2, 2, 8, 2) + chunk("tIME", bytes({7, 228, 1, 2, 3, 4, 5})) +
+                 chunk("tEXt", std::string("Description\0hello", 17)) +
+                 chunk("tEXt", std::string("Author\0me", 9)) +
+                 chunk("tEXt", std::string("Title\0tt", 8)) +
+                 chunk("tEXt", std::string("oiio:ColorSpace\0Linear", 22)) +
+                 chunk("pHYs", be32(2835) + be32(2835) + bytes({1})),
+             {rgb3, rgb3})},
+        {"phys_none", png(ihdr(2, 2, 8, 2) + chunk("pHYs", be32(2) + be32(3) + bytes({0})),
+                          {rgb3, rgb3})},
+        {"iccp_chrm_bkgd_sbit",
+         png(ihdr(2, 2, 8, 2) + chunk("cHRM", std::string(32, '\0')) +
+                 chunk("sBIT", bytes({5, 6, 5})) + chunk("bKGD", bytes({0, 1, 0, 2, 0, 3})),
+             {rgb3, rgb3})},
+    };
+    for (const auto& c : cases) {
+        const std::string p = d.file(std::string(c.name) + ".png");
+        write_file(p, c.data);
+        expect_native_matches_oiio(p, "png");
+    }
+}
+
+TEST(NativePng, FilesItDoesNotDescribeAreLeftToOpenImageIO) {
+    TempDir d;
+    const std::string rgb3 = bytes({10, 20, 30, 200, 100, 0});
+    const std::pair<const char*, std::string> cases[] = {
+        {"ztxt", png(ihdr(2, 1, 8, 2) + chunk("zTXt", std::string("k\0\0x", 4)), {rgb3})},
+        {"exif", png(ihdr(2, 1, 8, 2) + chunk("eXIf", "MM"), {rgb3})},
+        {"gamma_odd", png(ihdr(2, 1, 8, 2) + chunk("gAMA", be32(41000)), {rgb3})},
+    };
+    for (const auto& [name, data] : cases) {
+        const std::string p = d.file(std::string(name) + ".png");
+        write_file(p, data);
+        auto native = detail::open_native_reader(p, "png", {});
+        ASSERT_TRUE(native) << native.error().message;
+        EXPECT_FALSE(native.value()) << name;
+        // and ImageReader::open still reads it (through OIIO)
+        EXPECT_TRUE(texkit::ImageReader::open(p)) << name;
+    }
+}
+
+TEST(NativePng, TruncatedPixelsAreAnErrorNamingTheRows) {
+    TempDir d;
+    std::ifstream f(kCorpus + "rgba16.png", std::ios::binary);
+    std::string b((std::istreambuf_iterator<char>(f)), {});
+    const size_t idat = b.find("IDAT");
+    ASSERT_NE(idat, std::string::npos);
+    const std::string p = d.file("cut.png");
+    write_file(p, b.substr(0, idat + 12));
+    auto r = texkit::ImageReader::open(p);
+    ASSERT_TRUE(r) << r.error().message;
+    const auto& info = r.value()->info();
+    auto img = texkit::Image::create(info.width, info.height, info.channels);
+    const texkit::Status s = r.value()->read_rows(0, info.height, img->view());
+    EXPECT_EQ(s.code(), texkit::ErrorCode::InputUnreadable);
+    EXPECT_NE(s.error().message.find("truncated or corrupt"), std::string::npos);
+}
+
+// JPEGs OIIO writes, with the Exif and IPTC markers removed (a plain JFIF file, as
+// most encoders other than cameras write): 4:2:0, 4:4:4, grey, progressive.
+TEST(NativeJpeg, PlainJfifFilesMatchOpenImageIO) {
+    TempDir d;
+    auto strip_app_markers = [](const std::string& in) {
+        std::string out = in.substr(0, 2);
+        size_t at = 2;
+        while (at + 4 <= in.size()) {
+            const auto m = uint8_t(in[at + 1]);
+            if (m == 0xda) return out + in.substr(at);
+            const size_t len = size_t(uint8_t(in[at + 2])) << 8 | uint8_t(in[at + 3]);
+            if (m != 0xe1 && m != 0xed) out += in.substr(at, 2 + len);
+            at += 2 + len;
+        }
+        return out;
+    };
+    const struct {
+        const char* name;
+        int channels;
+        const char* subsampling;
+        bool progressive;
+    } cases[] = {{"s420", 3, "4:2:0", false},
+                 {"s444", 3, "4:4:4", false},
+                 {"s422", 3, "4:2:2", false},
+                 {"grey", 1, "", false},
+                 {"prog", 3, "4:2:0", true}};
+    for (const auto& c : cases) {
+        const std::string full = d.file(std::string(c.name) + "_full.jpg");
+        {
+            auto img = random_image(67, 41, c.channels, 5);
+            OIIO::ImageSpec spec(67, 41, c.channels, OIIO::TypeDesc::UINT8);
+            if (*c.subsampling) spec.attribute("jpeg:subsampling", c.subsampling);
+            if (c.progressive) spec.attribute("jpeg:progressive", 1);
+            auto out = OIIO::ImageOutput::create(full);
+            ASSERT_TRUE(out && out->open(full, spec));
+            ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, img.data()));
+            ASSERT_TRUE(out->close());
+        }
+        std::ifstream f(full, std::ios::binary);
+        const std::string p = d.file(std::string(c.name) + ".jpg");
+        write_file(p, strip_app_markers(std::string((std::istreambuf_iterator<char>(f)), {})));
+        expect_native_matches_oiio(p, "jpeg");
+    }
+}
+
+TEST(NativeJpeg, ExifJpegIsLeftToOpenImageIOAndReadsTheSame) {
+    const std::string p = kCorpus + "rgb.jpg";  // Exif + IPTC from oiiotool
+    auto native = detail::open_native_reader(p, "jpeg", {});
+    ASSERT_TRUE(native);
+    EXPECT_FALSE(native.value());
+    auto r = texkit::read_image(p);
+    ASSERT_TRUE(r);
+    EXPECT_EQ(std::vector<float>(r->data(), r->data() + r->size()), oiio_pixels(p));
+}
+
+// Every entry of the table answers as OIIO's own writer does; every extension OIIO
+// writes is in the table.
+TEST(OutputFormatTable, MatchesOpenImageIO) {
+    for (const auto& f : detail::output_formats()) {
+        std::string_view list(f.extensions);
+        std::vector<std::string> names{f.name};
+        while (!list.empty()) {
+            const size_t sp = list.find(' ');
+            names.emplace_back(list.substr(0, sp));
+            list = sp == std::string_view::npos ? std::string_view() : list.substr(sp + 1);
+        }
+        for (const auto& ext : names) {
+            SCOPED_TRACE(ext);
+            auto out = OIIO::ImageOutput::create("x." + ext);
+            ASSERT_TRUE(out) << "OIIO writes no ." << ext;
+            EXPECT_EQ(std::string(out->format_name()), f.name);
+            EXPECT_EQ(bool(out->supports("tiles")), f.tiles);
+            EXPECT_EQ(bool(out->supports("mipmap")), f.mipmap);
+            EXPECT_EQ(bool(out->supports("multiimage")), f.multiimage);
+            EXPECT_TRUE(detail::output_format_of("dir/x." + ext));
+            EXPECT_TRUE(detail::output_format_of("X." + texkit::detail::lower(ext)));
+        }
+    }
+    // OIIO's extension list, format:ext,ext;...: each extension with a writer is known.
+    const std::string all = OIIO::get_string_attribute("extension_list");
+    size_t at = 0;
+    while (at < all.size()) {
+        size_t end = all.find(';', at);
+        if (end == std::string::npos) end = all.size();
+        const std::string entry = all.substr(at, end - at);
+        const size_t colon = entry.find(':');
+        size_t e = colon + 1;
+        while (colon != std::string::npos && e < entry.size()) {
+            size_t comma = entry.find(',', e);
+            if (comma == std::string::npos) comma = entry.size();
+            const std::string ext = entry.substr(e, comma - e);
+            const bool writes = bool(OIIO::ImageOutput::create("x." + ext));
+            EXPECT_EQ(detail::output_format_of("x." + ext) != nullptr, writes) << ext;
+            e = comma + 1;
+        }
+        at = end + 1;
+    }
+    EXPECT_FALSE(detail::output_format_of("x.unknownext"));
+    EXPECT_TRUE(texkit::format_supports_mipmaps("a.exr"));
+    EXPECT_TRUE(texkit::format_supports_mipmaps("a.TIF"));
+    EXPECT_FALSE(texkit::format_supports_mipmaps("a.png"));
+}
