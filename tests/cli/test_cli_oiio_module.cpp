@@ -2,9 +2,8 @@
 // libtexkit does not link OIIO (nor cairo and the rest of OIIO's ~260 libraries), a
 // format only OIIO reads still works through the module, and without the module the
 // native formats still work while the others fail with one clear line.
-#include <dlfcn.h>
-
 #include <OpenImageIO/imageio.h>
+#include <dlfcn.h>
 
 #include "test_util.h"
 #include "texkit/io/io.h"
@@ -22,6 +21,31 @@ std::string libtexkit_path() {
     if (!dladdr(reinterpret_cast<void*>(&texkit::check_input_path), &dl) || !dl.dli_fname)
         return {};
     return dl.dli_fname;
+}
+
+// A plain JFIF JPEG (what the native reader takes): OIIO's, Exif and IPTC removed.
+void write_plain_jpeg(const std::string& path) {
+    const std::string full = path + ".full.jpg";
+    OIIO::ImageSpec spec(32, 16, 3, OIIO::TypeDesc::UINT8);
+    std::vector<float> px(32 * 16 * 3, 0.25f);
+    auto out = OIIO::ImageOutput::create(full);
+    ASSERT_TRUE(out && out->open(full, spec));
+    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, px.data()));
+    ASSERT_TRUE(out->close());
+    std::ifstream f(full, std::ios::binary);
+    const std::string in((std::istreambuf_iterator<char>(f)), {});
+    std::string plain = in.substr(0, 2);
+    for (size_t at = 2; at + 4 <= in.size();) {
+        const auto m = uint8_t(in[at + 1]);
+        if (m == 0xda) {
+            plain += in.substr(at);
+            break;
+        }
+        const size_t len = size_t(uint8_t(in[at + 2])) << 8 | uint8_t(in[at + 3]);
+        if (m != 0xe1 && m != 0xed) plain += in.substr(at, 2 + len);
+        at += 2 + len;
+    }
+    std::ofstream(path, std::ios::binary) << plain;
 }
 
 RunResult texgen(const std::string& args, const std::string& env = {}) {
@@ -69,7 +93,8 @@ TEST(OiioModule, OiioOnlyFormatReadsThroughTheModule) {
     // EXR output is linear light: compare after the sRGB decode of the 8-bit input.
     for (size_t i = 0; i < a.size(); ++i) {
         const float v = a[i];
-        const float lin = v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
+        const float lin =
+            v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
         EXPECT_NEAR(b[i], lin, 2e-3f) << i;
     }
 }
@@ -78,13 +103,20 @@ TEST(OiioModule, WithoutTheModuleNativeFormatsWorkOthersFailInOneLine) {
     TempDir d;
     const std::string env = "TEXKIT_OIIO_MODULE=/nonexistent/libtexkit_oiio.so";
     for (const char* png : {"rgb8.png", "rgba16.png", "palette.png", "interlaced.png"}) {
-        const auto r = texgen("mipmap " + kCorpus + png + " -o " + d.file("p.exr") + " -q", env);
+        const auto r =
+            texgen("mipmap " + kCorpus + png + " -o " + d.file("p.exr") + " -q", env);
         EXPECT_EQ(r.exit_code, 0) << png << ": " << r.err;
         EXPECT_TRUE(fs::exists(d.file("p.exr"))) << png;
         fs::remove(d.file("p.exr"));
     }
-    const auto j = texgen("mipmap " + kCorpus + "rgb.jpg -o " + d.file("j.exr") + " -q", env);
+    write_plain_jpeg(d.file("plain.jpg"));
+    const auto j =
+        texgen("mipmap " + d.file("plain.jpg") + " -o " + d.file("j.exr") + " -q", env);
     EXPECT_EQ(j.exit_code, 0) << j.err;
+    // A camera-style JPEG (Exif) is described by OIIO: it needs the module.
+    const auto e = texgen("mipmap " + kCorpus + "rgb.jpg -o " + d.file("e.exr"), env);
+    EXPECT_EQ(e.exit_code, 3) << e.err;
+    EXPECT_EQ(count_lines(e.err), 1u) << e.err;
 
     const auto r = texgen("mipmap " + kCorpus + "rgb.tga -o " + d.file("t.exr"), env);
     EXPECT_EQ(r.exit_code, 3) << r.err;
@@ -102,9 +134,8 @@ TEST(OiioModule, WithoutTheModuleAnOiioOutputFailsInOneLine) {
     TempDir d;
     const std::string env = "TEXKIT_OIIO_MODULE=/nonexistent/libtexkit_oiio.so";
     // One file per level as TGA: written by OIIO only.
-    const auto r = texgen("mipmap " + kCorpus + "rgb8.png -o " + d.file("l.tga") +
-                              " --levels-as-files",
-                          env);
+    const auto r = texgen(
+        "mipmap " + kCorpus + "rgb8.png -o " + d.file("l.tga") + " --levels-as-files", env);
     EXPECT_NE(r.exit_code, 0) << r.err;
     EXPECT_EQ(count_lines(r.err), 1u) << r.err;
     EXPECT_NE(r.err.find("OpenImageIO module"), std::string::npos) << r.err;

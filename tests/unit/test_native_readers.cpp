@@ -4,9 +4,8 @@
 // same libjpeg-turbo with the same settings, accurate IDCT and fancy upsampling).
 // Files the native readers do not describe (Exif, zTXt, ...) must be left to OIIO.
 // Also: the output-format table (image_io.cpp) against OIIO's writers.
-#include <libdeflate.h>
-
 #include <OpenImageIO/imageio.h>
+#include <libdeflate.h>
 
 #include <algorithm>
 #include <cstring>
@@ -29,8 +28,8 @@ std::string be32(uint32_t v) {
     return {char(v >> 24), char(v >> 16), char(v >> 8), char(v)};
 }
 std::string chunk(const std::string& type, const std::string& data) {
-    const uint32_t crc = libdeflate_crc32(libdeflate_crc32(0, type.data(), 4), data.data(),
-                                          data.size());
+    const uint32_t crc =
+        libdeflate_crc32(libdeflate_crc32(0, type.data(), 4), data.data(), data.size());
     return be32(uint32_t(data.size())) + type + data + be32(crc);
 }
 std::string ihdr(uint32_t w, uint32_t h, int depth, int color, int interlace = 0) {
@@ -120,7 +119,8 @@ void expect_native_matches_oiio(const std::string& path, const std::string& form
         auto strip = texkit::Image::create(ni.width, 1, ni.channels);
         ASSERT_TRUE(native.value()->read_rows(1, 2, strip->view()).ok());
         ASSERT_TRUE(native.value()->read_rows(0, 1, strip->view()).ok());
-        EXPECT_EQ(std::memcmp(strip->data(), img->data(), strip->size() * sizeof(float)), 0);
+        EXPECT_EQ(std::memcmp(strip->data(), img->data(), strip->size() * sizeof(float)),
+                  0);
     }
 }
 
@@ -129,8 +129,8 @@ void expect_native_matches_oiio(const std::string& path, const std::string& form
 TEST(NativePng, CorpusFilesMatchOpenImageIO) {
     for (const char* f : {"rgb8.png", "rgba16.png", "palette.png", "interlaced.png"})
         expect_native_matches_oiio(kCorpus + f, "png");
-    expect_native_matches_oiio(std::string(TEXKIT_SOURCE_DIR) + "/samples/checker_gradient.png",
-                               "png");
+    expect_native_matches_oiio(
+        std::string(TEXKIT_SOURCE_DIR) + "/samples/checker_gradient.png", "png");
 }
 
 TEST(NativePng, EveryColourTypeDepthAndTransparencyMatchesOpenImageIO) {
@@ -142,23 +142,24 @@ TEST(NativePng, EveryColourTypeDepthAndTransparencyMatchesOpenImageIO) {
     } cases[] = {
         {"grey1", png(ihdr(8, 1, 1, 0), {bytes({0xb1})})},
         {"grey2", png(ihdr(4, 1, 2, 0), {bytes({0x1b})})},
-        {"grey4_trns", png(ihdr(2, 1, 4, 0) + chunk("tRNS", bytes({0, 1})), {bytes({0x1f})})},
-        {"grey8_trns", png(ihdr(2, 1, 8, 0) + chunk("tRNS", bytes({0, 7})), {bytes({7, 9})})},
+        {"grey4_trns",
+         png(ihdr(2, 1, 4, 0) + chunk("tRNS", bytes({0, 1})), {bytes({0x1f})})},
+        {"grey8_trns",
+         png(ihdr(2, 1, 8, 0) + chunk("tRNS", bytes({0, 7})), {bytes({7, 9})})},
         {"grey16", png(ihdr(2, 1, 16, 0), {bytes({1, 2, 255, 4})})},
-        {"grey16_trns", png(ihdr(2, 1, 16, 0) + chunk("tRNS", bytes({1, 2})),
-                            {bytes({1, 2, 255, 4})})},
+        {"grey16_trns",
+         png(ihdr(2, 1, 16, 0) + chunk("tRNS", bytes({1, 2})), {bytes({1, 2, 255, 4})})},
         {"ga8", png(ihdr(2, 1, 8, 4), {bytes({1, 2, 3, 4})})},
         {"ga16", png(ihdr(1, 1, 16, 4), {bytes({1, 2, 3, 4})})},
         {"rgb8", png(ihdr(2, 2, 8, 2), {rgb3, rgb3})},
-        {"rgb8_trns", png(ihdr(2, 1, 8, 2) + chunk("tRNS", bytes({0, 10, 0, 20, 0, 30})),
-                          {rgb3})},
+        {"rgb8_trns",
+         png(ihdr(2, 1, 8, 2) + chunk("tRNS", bytes({0, 10, 0, 20, 0, 30})), {rgb3})},
         {"rgb16_trns", png(ihdr(1, 1, 16, 2) + chunk("tRNS", bytes({0, 1, 0, 2, 0, 3})),
                            {bytes({0, 1, 0, 2, 0, 3})})},
         {"rgba8", png(ihdr(1, 2, 8, 6), {bytes({1, 2, 3, 4}), bytes({5, 6, 7, 8})})},
-        {"palette8_trns",
-         png(ihdr(2, 1, 8, 3) + chunk("PLTE", bytes({1, 2, 3, 4, 5, 6})) +
-                 chunk("tRNS", bytes({100})),
-             {bytes({0, 1})})},
+        {"palette8_trns", png(ihdr(2, 1, 8, 3) + chunk("PLTE", bytes({1, 2, 3, 4, 5, 6})) +
+                                  chunk("tRNS", bytes({100})),
+                              {bytes({0, 1})})},
         {"palette4", png(ihdr(3, 1, 4, 3) + chunk("PLTE", bytes({1, 2, 3, 4, 5, 6})),
                          {bytes({0x01, 0x10})})},
         {"gamma22", png(ihdr(2, 2, 8, 2) + chunk("gAMA", be32(45455)), {rgb3, rgb3})},
@@ -264,7 +265,8 @@ TEST(NativeJpeg, PlainJfifFilesMatchOpenImageIO) {
         }
         std::ifstream f(full, std::ios::binary);
         const std::string p = d.file(std::string(c.name) + ".jpg");
-        write_file(p, strip_app_markers(std::string((std::istreambuf_iterator<char>(f)), {})));
+        write_file(p,
+                   strip_app_markers(std::string((std::istreambuf_iterator<char>(f)), {})));
         expect_native_matches_oiio(p, "jpeg");
     }
 }

@@ -152,8 +152,8 @@ void describe_tags(OSpec& spec, const std::string& path) {
     for (const Attribute& a : spec.attributes)
         if (a.kind == Attribute::Kind::String && is_described_tag(a.name))
             tags.emplace_back(a.name, a.s);
-    const std::string d = detail::tiff_description_with_tags(
-        string_attr(spec, "ImageDescription"), tags);
+    const std::string d =
+        detail::tiff_description_with_tags(string_attr(spec, "ImageDescription"), tags);
     if (!d.empty()) set_attr(spec, "ImageDescription", d);
 }
 
@@ -273,8 +273,8 @@ public:
         if (y0 == y1) return {};
         const BaseType t = to_oiio(type);
         if (m_spec.tile_width > 0)
-            return read_tiled_rows(
-                y0, y1, t, dst, int64_t(m_spec.width) * m_info.channels * type_size(t));
+            return read_tiled_rows(y0, y1, t, dst,
+                                   int64_t(m_spec.width) * m_info.channels * type_size(t));
         const int64_t xs = int64_t(m_info.channels) * int64_t(type_size(t));
         if (!in->read_scanlines(subimage, miplevel, m_spec.y + y0, m_spec.y + y1,
                                 m_info.channels, t, dst, xs, xs * m_spec.width) ||
@@ -928,7 +928,8 @@ public:
         OSpec s = spec;
         s.width = level.width;  // (the module sets the full size to the same)
         s.height = level.height;
-        const Mode mode = out->supports("mipmap") ? Mode::AppendMIPLevel : Mode::AppendSubimage;
+        const Mode mode =
+            out->supports("mipmap") ? Mode::AppendMIPLevel : Mode::AppendSubimage;
         if (!out->open(file->temp_path(), {s}, mode))
             return output_error(path,
                                 "cannot add mip level: " + first_line(out->geterror()));

@@ -21,7 +21,8 @@ std::optional<std::vector<unsigned char>> slurp(const std::string& path) {
     if (!f) return std::nullopt;
     std::vector<unsigned char> b;
     unsigned char buf[1 << 16];
-    for (size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) b.insert(b.end(), buf, buf + n);
+    for (size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;)
+        b.insert(b.end(), buf, buf + n);
     std::fclose(f);
     return b;
 }
@@ -90,8 +91,9 @@ public:
         for (int y = y0; y < y1; ++y) {
             const unsigned char* row = m_pixels.data() + size_t(y) * n;
             for (size_t i = 0; i < n; ++i) f[i] = float(row[i]) * (1.0f / 255.0f);
-            store_floats_as(type, f.data(), n,
-                            static_cast<char*>(dst) + size_t(y - y0) * n * pixel_type_size(type));
+            store_floats_as(
+                type, f.data(), n,
+                static_cast<char*>(dst) + size_t(y - y0) * n * pixel_type_size(type));
         }
         return {};
     }
@@ -139,12 +141,13 @@ Result<std::unique_ptr<ImageReader>> open_native_jpeg(const std::string& path,
                                                       const ReadLimits& limits) {
     auto file = slurp(path);
     int units = 0, dx = 0, dy = 0;
-    if (!file || !plain_markers(*file, &units, &dx, &dy)) return std::unique_ptr<ImageReader>();
+    if (!file || !plain_markers(*file, &units, &dx, &dy))
+        return std::unique_ptr<ImageReader>();
     tjhandle tj = tjInitDecompress();
     if (!tj) return std::unique_ptr<ImageReader>();
     int w = 0, h = 0, sub = 0, cs = 0;
-    const int rv = tjDecompressHeader3(tj, file->data(), (unsigned long)file->size(), &w, &h,
-                                       &sub, &cs);
+    const int rv = tjDecompressHeader3(tj, file->data(), (unsigned long)file->size(), &w,
+                                       &h, &sub, &cs);
     tjDestroy(tj);
     // CMYK/YCCK (OIIO converts those itself) and what the header check refuses: OIIO.
     if (rv != 0 || !(cs == TJCS_GRAY || cs == TJCS_YCbCr || cs == TJCS_RGB))

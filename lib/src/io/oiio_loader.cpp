@@ -17,8 +17,8 @@ namespace fs = std::filesystem;
 
 // What the loader's error line ends with: the formats that need no module.
 constexpr const char* kNativeFormats =
-    "PNG, JPEG and OpenEXR input, and OpenEXR, TIFF, PNG (levels), KTX2 and DDS output "
-    "still work";
+    "PNG and plain JFIF JPEG input, and OpenEXR, TIFF, KTX2 and DDS mip-chain output, "
+    "still work without it";
 
 std::vector<std::string> candidate_paths() {
     if (const char* env = std::getenv("TEXKIT_OIIO_MODULE"); env && *env) return {env};
@@ -58,11 +58,12 @@ Loaded load() {
             last_error = e ? e : "dlopen failed";
             continue;
         }
-        auto entry = reinterpret_cast<texkit_oiio_module_fn>(::dlsym(h, "texkit_oiio_module"));
+        auto entry =
+            reinterpret_cast<texkit_oiio_module_fn>(::dlsym(h, "texkit_oiio_module"));
         oiio_module::Module* m = entry ? entry() : nullptr;
         if (!m || m->abi_version() != oiio_module::kAbiVersion) {
-            last_error = p + " is not a texkit " + std::to_string(oiio_module::kAbiVersion) +
-                         " OIIO module";
+            last_error = p + " is not texkit's OIIO module (interface version " +
+                         std::to_string(oiio_module::kAbiVersion) + " expected)";
             continue;  // (the handle stays open: harmless, and rare)
         }
         r.module = m;

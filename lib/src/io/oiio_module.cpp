@@ -140,7 +140,8 @@ public:
     }
     bool write_tiles(int x0, int x1, int y0, int y1, const float* data, int64_t xs,
                      int64_t ys) override {
-        return m_out->write_tiles(x0, x1, y0, y1, 0, 1, OIIO::TypeDesc::FLOAT, data, xs, ys);
+        return m_out->write_tiles(x0, x1, y0, y1, 0, 1, OIIO::TypeDesc::FLOAT, data, xs,
+                                  ys);
     }
     bool close() override { return m_out->close(); }
     std::string geterror() override { return m_out->geterror(); }

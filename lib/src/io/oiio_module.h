@@ -25,8 +25,18 @@ namespace texkit::oiio_module {
 inline constexpr int kAbiVersion = 1;
 
 // OIIO::TypeDesc base types texkit meets; Other for anything else (read as float).
-enum class BaseType : int { UInt8, Int8, UInt16, Int16, Half, UInt32, Int32, Float, Double,
-                            Other };
+enum class BaseType : int {
+    UInt8,
+    Int8,
+    UInt16,
+    Int16,
+    Half,
+    UInt32,
+    Int32,
+    Float,
+    Double,
+    Other
+};
 
 // One ImageSpec::attribute() call. Outputs replay them in order (OIIO replaces a name
 // already set in place), so file bytes match a direct OIIO caller's; inputs list the

@@ -41,7 +41,8 @@ std::optional<DecodeFormat> decode_format(const spng_ihdr& h, bool trns) {
     switch (h.color_type) {
     case SPNG_COLOR_TYPE_GRAYSCALE:
         d.channels = trns ? 2 : 1;
-        d.fmt = trns ? (b16 ? SPNG_FMT_GA16 : SPNG_FMT_GA8) : (b16 ? SPNG_FMT_PNG : SPNG_FMT_G8);
+        d.fmt = trns ? (b16 ? SPNG_FMT_GA16 : SPNG_FMT_GA8)
+                     : (b16 ? SPNG_FMT_PNG : SPNG_FMT_G8);
         break;
     case SPNG_COLOR_TYPE_TRUECOLOR:
         d.channels = trns ? 4 : 3;
@@ -100,7 +101,8 @@ public:
         const size_t n = size_t(m_info.width) * size_t(m_d.channels);
         std::vector<float> f(n);
         return decode_rows(y0, y1, [&](int y) {
-            char* out = static_cast<char*>(dst) + size_t(y - y0) * n * pixel_type_size(type);
+            char* out =
+                static_cast<char*>(dst) + size_t(y - y0) * n * pixel_type_size(type);
             store_native(type, out, f);
         });
     }
@@ -146,8 +148,8 @@ private:
     Status decode_whole(int y0, int y1) {
         if (!m_whole.empty()) return {};
         m_whole.resize(m_row.size() * size_t(m_info.height));
-        const int rv = spng_decode_image(m_ctx, m_whole.data(), m_whole.size(), m_d.fmt,
-                                         m_d.flags);
+        const int rv =
+            spng_decode_image(m_ctx, m_whole.data(), m_whole.size(), m_d.fmt, m_d.flags);
         if (rv != 0) {
             m_whole.clear();
             return error(y0, y1, spng_strerror(rv));
@@ -219,9 +221,9 @@ uint32_t be32(const unsigned char* p) {
 struct PngHeader {
     spng_ihdr ihdr{};
     bool trns = false, srgb = false, gama = false, phys = false;
-    uint32_t gamma = 0;       // gAMA: gamma * 100000
-    int phys_unit = 0;        // pHYs unit: 1 metre, 0 none
-    std::string date_time;    // tIME, as OIIO formats it
+    uint32_t gamma = 0;                                     // gAMA: gamma * 100000
+    int phys_unit = 0;                                      // pHYs unit: 1 metre, 0 none
+    std::string date_time;                                  // tIME, as OIIO formats it
     std::vector<std::pair<std::string, std::string>> text;  // tEXt, in file order
 };
 
@@ -241,8 +243,8 @@ std::optional<PngHeader> scan_header(const std::string& path) {
     PngHeader h;
     std::optional<PngHeader> result;
     unsigned char sig[8];
-    bool ok = std::fread(sig, 1, 8, f) == 8 &&
-              std::memcmp(sig, "\x89PNG\r\n\x1a\n", 8) == 0;
+    bool ok =
+        std::fread(sig, 1, 8, f) == 8 && std::memcmp(sig, "\x89PNG\r\n\x1a\n", 8) == 0;
     bool seen_ihdr = false;
     std::vector<unsigned char> data;
     while (ok) {
@@ -260,7 +262,8 @@ std::optional<PngHeader> scan_header(const std::string& path) {
         const uint32_t crc = be32(data.data() + len);
         const std::string chunk(type, 4);
         // Chunks whose contents count must be intact (libpng would drop or refuse them).
-        if (crc != libdeflate_crc32(libdeflate_crc32(0, hd + 4, 4), data.data(), len)) break;
+        if (crc != libdeflate_crc32(libdeflate_crc32(0, hd + 4, 4), data.data(), len))
+            break;
         const unsigned char* d = data.data();
         if (chunk == "IHDR" && len == 13 && !seen_ihdr) {
             seen_ihdr = true;
@@ -281,8 +284,8 @@ std::optional<PngHeader> scan_header(const std::string& path) {
             h.phys_unit = d[8];
         } else if (chunk == "tIME" && len == 7) {
             char s[40];
-            std::snprintf(s, sizeof s, "%4d:%02d:%02d %02d:%02d:%02d", int(d[0]) << 8 | d[1],
-                          d[2], d[3], d[4], d[5], d[6]);
+            std::snprintf(s, sizeof s, "%4d:%02d:%02d %02d:%02d:%02d",
+                          int(d[0]) << 8 | d[1], d[2], d[3], d[4], d[5], d[6]);
             h.date_time = s;
         } else if (chunk == "tEXt") {
             const auto* nul = static_cast<const unsigned char*>(std::memchr(d, 0, len));
@@ -318,7 +321,8 @@ std::optional<oiio_module::Spec> oiio_spec(const PngHeader& h, const DecodeForma
     s.height = int(h.ihdr.height);
     s.nchannels = d.channels;
     s.format = d.bytes == 2 ? oiio_module::BaseType::UInt16 : oiio_module::BaseType::UInt8;
-    static const char* kNames[4][4] = {{"Y"}, {"Y", "A"}, {"R", "G", "B"}, {"R", "G", "B", "A"}};
+    static const char* kNames[4][4] = {
+        {"Y"}, {"Y", "A"}, {"R", "G", "B"}, {"R", "G", "B", "A"}};
     s.channel_names.assign(kNames[d.channels - 1], kNames[d.channels - 1] + d.channels);
     s.alpha_channel = d.channels == 2 ? 1 : d.channels == 4 ? 3 : -1;
     const auto cs = colorspace_tag(h);
@@ -342,7 +346,8 @@ std::optional<oiio_module::Spec> oiio_spec(const PngHeader& h, const DecodeForma
             value);
     }
     if (h.phys) set("ResolutionUnit", h.phys_unit == 1 ? "inch" : "none");
-    s.attributes.push_back(Attribute{Attribute::Kind::Int, "oiio:UnassociatedAlpha", {}, 1});
+    s.attributes.push_back(
+        Attribute{Attribute::Kind::Int, "oiio:UnassociatedAlpha", {}, 1});
     return s;
 }
 
