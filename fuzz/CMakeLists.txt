@@ -4,7 +4,9 @@
 # silent corruption. libtexkit and the CLI helpers get coverage instrumentation
 # (-fsanitize=fuzzer-no-link) so the fuzzer can steer through our parsing code;
 # OpenImageIO and the codec libraries come from Debian and are not instrumented.
-foreach(_t texkit_objects texkit_cli texgen_commands texbench_engine)
+# texkit_oiio (the runtime-loaded OpenImageIO module, lib/src/io/oiio_module.h) too:
+# every image the fuzzers feed that only OIIO reads goes through it.
+foreach(_t texkit_objects texkit_oiio texkit_cli texgen_commands texbench_engine)
   target_compile_options(${_t} PRIVATE -fsanitize=fuzzer-no-link)
 endforeach()
 
