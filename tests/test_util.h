@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -122,6 +123,20 @@ inline bool have_program(const std::string& name) {
 
 inline std::string quote(const std::string& s) {
     return "'" + s + "'";
+}
+
+// A JPEG's bytes without its APP1 (Exif, XMP) and APP13 (IPTC) markers: a plain JFIF
+// file as most non-camera encoders write, which texkit reads natively (docs/io.md).
+inline std::string strip_jpeg_app_markers(const std::string& in) {
+    std::string out = in.substr(0, 2);
+    for (size_t at = 2; at + 4 <= in.size();) {
+        const auto m = uint8_t(in[at + 1]);
+        if (m == 0xda) return out + in.substr(at);  // the scan and everything after
+        const size_t len = size_t(uint8_t(in[at + 2])) << 8 | uint8_t(in[at + 3]);
+        if (m != 0xe1 && m != 0xed) out += in.substr(at, 2 + len);
+        at += 2 + len;
+    }
+    return out;
 }
 
 inline size_t count_lines(const std::string& s) {

@@ -34,18 +34,7 @@ void write_plain_jpeg(const std::string& path) {
     ASSERT_TRUE(out->close());
     std::ifstream f(full, std::ios::binary);
     const std::string in((std::istreambuf_iterator<char>(f)), {});
-    std::string plain = in.substr(0, 2);
-    for (size_t at = 2; at + 4 <= in.size();) {
-        const auto m = uint8_t(in[at + 1]);
-        if (m == 0xda) {
-            plain += in.substr(at);
-            break;
-        }
-        const size_t len = size_t(uint8_t(in[at + 2])) << 8 | uint8_t(in[at + 3]);
-        if (m != 0xe1 && m != 0xed) plain += in.substr(at, 2 + len);
-        at += 2 + len;
-    }
-    std::ofstream(path, std::ios::binary) << plain;
+    std::ofstream(path, std::ios::binary) << strip_jpeg_app_markers(in);
 }
 
 RunResult texgen(const std::string& args, const std::string& env = {}) {

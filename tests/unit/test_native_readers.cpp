@@ -229,18 +229,6 @@ TEST(NativePng, TruncatedPixelsAreAnErrorNamingTheRows) {
 // most encoders other than cameras write): 4:2:0, 4:4:4, grey, progressive.
 TEST(NativeJpeg, PlainJfifFilesMatchOpenImageIO) {
     TempDir d;
-    auto strip_app_markers = [](const std::string& in) {
-        std::string out = in.substr(0, 2);
-        size_t at = 2;
-        while (at + 4 <= in.size()) {
-            const auto m = uint8_t(in[at + 1]);
-            if (m == 0xda) return out + in.substr(at);
-            const size_t len = size_t(uint8_t(in[at + 2])) << 8 | uint8_t(in[at + 3]);
-            if (m != 0xe1 && m != 0xed) out += in.substr(at, 2 + len);
-            at += 2 + len;
-        }
-        return out;
-    };
     const struct {
         const char* name;
         int channels;
@@ -265,8 +253,8 @@ TEST(NativeJpeg, PlainJfifFilesMatchOpenImageIO) {
         }
         std::ifstream f(full, std::ios::binary);
         const std::string p = d.file(std::string(c.name) + ".jpg");
-        write_file(p,
-                   strip_app_markers(std::string((std::istreambuf_iterator<char>(f)), {})));
+        write_file(p, strip_jpeg_app_markers(
+                          std::string((std::istreambuf_iterator<char>(f)), {})));
         expect_native_matches_oiio(p, "jpeg");
     }
 }

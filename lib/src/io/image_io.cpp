@@ -284,10 +284,7 @@ public:
     }
 
     Status seek(int s, int m) override {
-        if (!in->seek_subimage(s, m))
-            return {ErrorCode::InvalidArgument, m_info.path + ": has no subimage " +
-                                                    std::to_string(s) + " mip level " +
-                                                    std::to_string(m)};
+        if (!in->seek_subimage(s, m)) return detail::no_subimage_error(m_info.path, s, m);
         subimage = s;
         miplevel = m;
         const int subimages = m_info.subimages;
@@ -306,10 +303,7 @@ private:
     Status read_error(int y0, int y1) {
         std::string e = first_line(in->geterror());
         if (e.empty()) e = oiio_global_error();
-        return {ErrorCode::InputUnreadable,
-                m_info.path + ": cannot read rows " + std::to_string(y0) + "-" +
-                    std::to_string(y1 - 1) + " (truncated or corrupt file?)" +
-                    (e.empty() ? "" : ": " + e)};
+        return detail::rows_error(m_info.path, y0, y1, e);
     }
 };
 

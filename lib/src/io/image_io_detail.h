@@ -35,6 +35,12 @@ Result<std::unique_ptr<ImageReader>> open_native_reader(const std::string& path,
 Result<std::unique_ptr<ImageReader>> open_oiio_reader(const std::string& path,
                                                       const ReadLimits& limits = {});
 
+// The readers' common errors: rows [y0, y1) failed to decode (InputUnreadable,
+// "PATH: cannot read rows Y0-Y1' (truncated or corrupt file?)[: WHAT]"), and a seek to
+// a subimage / level the file does not have (InvalidArgument).
+Status rows_error(const std::string& path, int y0, int y1, const std::string& what);
+Status no_subimage_error(const std::string& path, int subimage, int miplevel);
+
 // Bytes of one sample of `type` (Auto: 0).
 size_t pixel_type_size(PixelType type);
 // n floats stored as `type` (not Auto), as OIIO converts float: u8 / u16 round

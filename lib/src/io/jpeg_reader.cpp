@@ -100,9 +100,7 @@ public:
 
     Status seek(int subimage, int miplevel) override {
         if (subimage == 0 && miplevel == 0) return {};
-        return {ErrorCode::InvalidArgument, m_info.path + ": has no subimage " +
-                                                std::to_string(subimage) + " mip level " +
-                                                std::to_string(miplevel)};
+        return no_subimage_error(m_info.path, subimage, miplevel);
     }
 
 private:
@@ -126,9 +124,7 @@ private:
     }
 
     Status error(int y0, int y1, const char* what) const {
-        return {ErrorCode::InputUnreadable,
-                m_info.path + ": cannot read rows " + std::to_string(y0) + "-" +
-                    std::to_string(y1 - 1) + " (truncated or corrupt file?): " + what};
+        return rows_error(m_info.path, y0, y1, what);
     }
 
     ImageInfo m_info;

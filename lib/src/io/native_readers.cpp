@@ -12,6 +12,19 @@
 
 namespace texkit::detail {
 
+Status rows_error(const std::string& path, int y0, int y1, const std::string& what) {
+    return {ErrorCode::InputUnreadable, path + ": cannot read rows " + std::to_string(y0) +
+                                            "-" + std::to_string(y1 - 1) +
+                                            " (truncated or corrupt file?)" +
+                                            (what.empty() ? "" : ": " + what)};
+}
+
+Status no_subimage_error(const std::string& path, int subimage, int miplevel) {
+    return {ErrorCode::InvalidArgument, path + ": has no subimage " +
+                                            std::to_string(subimage) + " mip level " +
+                                            std::to_string(miplevel)};
+}
+
 size_t pixel_type_size(PixelType type) {
     switch (type) {
     case PixelType::UInt8: return 1;

@@ -110,9 +110,7 @@ public:
     Status seek(int subimage, int miplevel) override {
         if (m_oiio) return m_oiio->seek(subimage, miplevel);
         if (subimage == 0 && miplevel == 0) return {};
-        return {ErrorCode::InvalidArgument, m_info.path + ": has no subimage " +
-                                                std::to_string(subimage) + " mip level " +
-                                                std::to_string(miplevel)};
+        return no_subimage_error(m_info.path, subimage, miplevel);
     }
 
     // The wrapped OIIO reader back (after a failed start()).
@@ -196,9 +194,7 @@ private:
         m_whole.clear();
     }
     Status error(int y0, int y1, const char* what) const {
-        return {ErrorCode::InputUnreadable,
-                m_info.path + ": cannot read rows " + std::to_string(y0) + "-" +
-                    std::to_string(y1 - 1) + " (truncated or corrupt file?): " + what};
+        return rows_error(m_info.path, y0, y1, what);
     }
 
     ImageInfo m_info;
