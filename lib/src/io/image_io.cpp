@@ -17,6 +17,7 @@
 #include <cstring>
 #include <filesystem>
 #include <random>
+#include <type_traits>
 #include <vector>
 
 #include "core/util.h"
@@ -98,24 +99,19 @@ void set_attr(OSpec& s, Attribute a) {
         }
     s.attributes.push_back(std::move(a));
 }
-void set_attr(OSpec& s, const std::string& name, const std::string& v) {
+template <class T>
+void set_attr(OSpec& s, const std::string& name, const T& v) {
     Attribute a;
     a.name = name;
-    a.s = v;
-    set_attr(s, std::move(a));
-}
-void set_attr(OSpec& s, const std::string& name, int v) {
-    Attribute a;
-    a.kind = Attribute::Kind::Int;
-    a.name = name;
-    a.i = v;
-    set_attr(s, std::move(a));
-}
-void set_attr(OSpec& s, const std::string& name, float v) {
-    Attribute a;
-    a.kind = Attribute::Kind::Float;
-    a.name = name;
-    a.f = v;
+    if constexpr (std::is_same_v<T, int>) {
+        a.kind = Attribute::Kind::Int;
+        a.i = v;
+    } else if constexpr (std::is_same_v<T, float>) {
+        a.kind = Attribute::Kind::Float;
+        a.f = v;
+    } else {
+        a.s = v;  // a string
+    }
     set_attr(s, std::move(a));
 }
 const Attribute* find_attr(const OSpec& s, std::string_view name, Attribute::Kind kind) {

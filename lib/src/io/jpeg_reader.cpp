@@ -28,8 +28,8 @@ std::optional<std::vector<unsigned char>> slurp(const std::string& path) {
 }
 
 // The markers from SOI to SOS: true when every one is of the plain kind (see
-// jpeg_reader.h); *units and *density_x get the JFIF density (units 1: per inch).
-bool plain_markers(const std::vector<unsigned char>& b, int* units, int* dx, int* dy) {
+// jpeg_reader.h); *units gets the JFIF density unit (1: per inch, 2: per cm).
+bool plain_markers(const std::vector<unsigned char>& b, int* units) {
     size_t at = 2;
     while (at + 4 <= b.size()) {
         if (b[at] != 0xff) return false;
@@ -41,8 +41,6 @@ bool plain_markers(const std::vector<unsigned char>& b, int* units, int* dx, int
         if (m == 0xe0) {
             if (len < 16 || std::memcmp(d, "JFIF\0", 5) != 0) return false;
             *units = d[7];
-            *dx = d[8] << 8 | d[9];
-            *dy = d[10] << 8 | d[11];
         } else if (!(m == 0xdb || m == 0xc4 || m == 0xdd || m == 0xcc || m == 0xc0 ||
                      m == 0xc1 || m == 0xc2)) {
             return false;
@@ -136,9 +134,8 @@ private:
 Result<std::unique_ptr<ImageReader>> open_native_jpeg(const std::string& path,
                                                       const ReadLimits& limits) {
     auto file = slurp(path);
-    int units = 0, dx = 0, dy = 0;
-    if (!file || !plain_markers(*file, &units, &dx, &dy))
-        return std::unique_ptr<ImageReader>();
+    int units = 0;
+    if (!file || !plain_markers(*file, &units)) return std::unique_ptr<ImageReader>();
     tjhandle tj = tjInitDecompress();
     if (!tj) return std::unique_ptr<ImageReader>();
     int w = 0, h = 0, sub = 0, cs = 0;
@@ -174,8 +171,6 @@ Result<std::unique_ptr<ImageReader>> open_native_jpeg(const std::string& path,
     } else if (units != 0) {
         return std::unique_ptr<ImageReader>();  // per cm: OIIO's naming not matched here
     }
-    (void)dx;
-    (void)dy;
     if (Status s = check_spec_limits(path, spec, limits); !s) return s;
     ImageInfo info;
     fill_image_info(spec, path, "jpeg", info);
