@@ -43,6 +43,7 @@ set(TEXKIT_SOURCES
   src/io/ocio_color.cpp
   src/io/png_reader.cpp
   src/io/texture_files.cpp
+  src/io/texture_output.cpp
   src/io/tiff_tile_writer.cpp
   src/jobs/batch.cpp
   src/jobs/container_texture.cpp

@@ -134,6 +134,7 @@ texkit_add_tests(cli cli
   test_cli_diskfull
   test_cli_interrupt
   test_cli_io_contract
+  test_cli_json_contract
   test_cli_mipmap
   test_cli_noise
   test_cli_normal

@@ -75,10 +75,18 @@ TEST(TexbenchStability, QuickWritesMarkdownAndJsonWithEveryMethodAndRegime) {
 
 TEST(TexbenchStability, JsonAndMarkdownFilesAndUsageErrors) {
     TempDir d;
-    auto r = run(kTexbench + " stability --quick -q --json " + quote(d.file("s.json")));
+    auto r =
+        run(kTexbench + " stability --quick -q --json-file " + quote(d.file("s.json")));
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    EXPECT_FALSE(
-        nlohmann::json::parse(slurp(d.file("s.json")), nullptr, false).is_discarded());
+    const auto file = nlohmann::json::parse(slurp(d.file("s.json")), nullptr, false);
+    EXPECT_FALSE(file.is_discarded());
+    // --json is the flag of every other tool: the same table, one object on stdout.
+    r = run(kTexbench + " stability --quick --json --threads 2");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto out = nlohmann::json::parse(r.out, nullptr, false);
+    ASSERT_FALSE(out.is_discarded()) << r.out;
+    EXPECT_EQ(out.value("status", ""), "ok");
+    EXPECT_EQ(out["rows"].size(), file["rows"].size());
     // Nothing to write: usage error, one line.
     r = run(kTexbench + " stability --quick");
     EXPECT_EQ(r.exit_code, 2);
@@ -88,7 +96,7 @@ TEST(TexbenchStability, JsonAndMarkdownFilesAndUsageErrors) {
     r = run(kTexbench + " stability --quick -q --markdown /nonexistent-dir/x/t.md");
     EXPECT_EQ(r.exit_code, 5) << r.err;
     EXPECT_EQ(lines(r.err), 1u) << r.err;
-    r = run(kTexbench + " stability --max-aniso 0.5 --json x.json");
+    r = run(kTexbench + " stability --max-aniso 0.5 --json-file x.json");
     EXPECT_EQ(r.exit_code, 2);
 }
 

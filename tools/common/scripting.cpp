@@ -2,8 +2,11 @@
 
 #include <cstdio>
 #include <cstring>
+#include <nlohmann/json.hpp>
 
 #include "common/cli.h"
+#include "texkit/core/result.h"
+#include "texkit/io/interrupt.h"
 
 namespace texkit_cli {
 namespace {
@@ -92,6 +95,15 @@ void add_json_flag(CLI::App& app, bool* json) {
         [json] {
             *json = true;
             g_json_errors = true;
+            // Interrupted (SIGINT/SIGTERM/SIGHUP): the handler prints this object.
+            static const std::string note =
+                nlohmann::json{
+                    {"status", "error"},
+                    {"code", std::string(texkit::to_string(texkit::ErrorCode::Cancelled))},
+                    {"message", "interrupted by a signal"}}
+                    .dump() +
+                "\n";
+            texkit::set_interrupt_note(1, note.c_str());
         },
         "Print one JSON object on stdout (the result, or the error: docs/cli.md)");
 }

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "common/cli.h"
@@ -52,7 +53,10 @@ int run_chart_cmd(const ChartArgs& a) {
     if (!result) return texkit_cli::report_error(prog, result.status());
     const auto& r = result.value();
     if (a.json) {
-        std::cout << texkit::chart_report_json(r) << "\n";
+        // The report results.json holds, plus the status every --json object carries.
+        auto j = nlohmann::json::parse(texkit::chart_report_json(r));
+        j["status"] = "ok";
+        std::cout << j.dump(2) << "\n";
     } else if (!a.quiet) {
         int front = 0;
         for (const auto& e : r.entries) front += e.pareto;

@@ -69,6 +69,7 @@ int run_plan(const PlanArgs& a) {
             ms.push_back(std::move(j));
         }
         nlohmann::json j = {
+            {"status", "ok"},
             {"scene", a.scene},
             {"tolerance", a.tolerance},
             {"texture", {p.texture_width, p.texture_height}},

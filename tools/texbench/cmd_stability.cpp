@@ -10,14 +10,16 @@
 #include <nlohmann/json.hpp>
 
 #include "common/cli.h"
+#include "common/scripting.h"
 #include "common/subcommand.h"
 #include "engine/stability.h"
+#include "texkit/io/io.h"
 
 namespace {
 
 struct StabilityArgs {
     std::string out_dir, json_file, markdown_file;
-    bool quick = false, error_model = false, quiet = false;
+    bool quick = false, error_model = false, quiet = false, json = false;
     int model_samples = 2000;
     float tolerance = 0.01f, max_aniso = 16;
     int threads = 0;
@@ -46,19 +48,15 @@ nlohmann::json to_json(const texkit::StabilityReport& rep) {
     return {{"quick", rep.quick}, {"notes", rep.notes}, {"rows", rows}};
 }
 
+// Through the library's one atomic writer (texkit/io/io.h AtomicFile).
 texkit::Status write_text(const std::string& path, const std::string& text) {
-    const std::string tmp = path + ".tmp";
+    texkit::AtomicFile file(path);
     {
-        std::ofstream f(tmp, std::ios::binary);
+        std::ofstream f(file.temp_path(), std::ios::binary);
         f << text;
-        if (!f) return {texkit::ErrorCode::OutputError, "cannot write " + tmp};
+        if (!f) return {texkit::ErrorCode::OutputError, path + ": write failed"};
     }
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec)
-        return {texkit::ErrorCode::OutputError,
-                "cannot rename " + tmp + ": " + ec.message()};
-    return {};
+    return file.commit();
 }
 
 int run_stability_cmd(const StabilityArgs& a) {
@@ -85,10 +83,11 @@ int run_stability_cmd(const StabilityArgs& a) {
         if (md_file.empty())
             md_file = (std::filesystem::path(a.out_dir) / "stability-table.md").string();
     }
-    if (json_file.empty() && md_file.empty())
-        return texkit_cli::report_error(
-            prog, {texkit::ErrorCode::InvalidArgument,
-                   "nothing to write: give --out DIR, --json FILE or --markdown FILE"});
+    if (json_file.empty() && md_file.empty() && !a.json)
+        return texkit_cli::report_error(prog,
+                                        {texkit::ErrorCode::InvalidArgument,
+                                         "nothing to write: give --out DIR, --json-file "
+                                         "FILE, --markdown FILE or --json"});
     // Fail before the sweep, not after it, when an output's folder does not exist.
     for (const std::string& f : {md_file, json_file}) {
         if (f.empty()) continue;
@@ -103,7 +102,7 @@ int run_stability_cmd(const StabilityArgs& a) {
     so.quick = a.quick;
     so.tolerance = a.tolerance;
     so.max_aniso = a.max_aniso;
-    texkit_cli::ProgressBar bar("stability", !a.quiet);
+    texkit_cli::ProgressBar bar("stability", !a.quiet && !a.json);
     so.progress = bar.callback();
     auto rep = texkit::run_stability(so, exec);
     bar.finish();
@@ -120,7 +119,14 @@ int run_stability_cmd(const StabilityArgs& a) {
         texkit::Status st = write_text(json_file, to_json(rep.value()).dump(1) + "\n");
         if (!st) return texkit_cli::report_error(prog, st);
     }
-    if (!a.quiet) {
+    if (a.json) {
+        nlohmann::json j = to_json(rep.value());
+        j["status"] = "ok";
+        j["outputs"] = nlohmann::json::array();
+        for (const std::string& f : {md_file, json_file})
+            if (!f.empty()) j["outputs"].push_back(f);
+        std::cout << j.dump(1) << "\n";
+    } else if (!a.quiet) {
         size_t broken = 0;
         for (const auto& r : rep->rows) broken += r.breaks.rfind("ok", 0) != 0;
         std::fprintf(stdout, "%zu rows (%zu not ok)%s%s%s%s\n", rep->rows.size(), broken,
@@ -134,7 +140,7 @@ std::function<int()> setup_stability(CLI::App& sub) {
     auto a = std::make_shared<StabilityArgs>();
     sub.add_option("-o,--out", a->out_dir,
                    "Write DIR/stability-table.md and DIR/stability.json");
-    sub.add_option("--json", a->json_file, "Write the table as JSON to FILE");
+    sub.add_option("--json-file", a->json_file, "Write the table as JSON to FILE");
     sub.add_option("--markdown", a->markdown_file, "Write the table as Markdown to FILE");
     sub.add_flag("--quick", a->quick,
                  "Test-suite size: 256^2 texture, 600 queries per case, no 4096^2/16384^2 "
@@ -149,6 +155,7 @@ std::function<int()> setup_stability(CLI::App& sub) {
                    "Footprints per cell for --error-model")
         ->check(CLI::Range(1, 1000000));
     sub.add_flag("-q,--quiet", a->quiet, "No progress bar or summary line");
+    texkit_cli::add_json_flag(sub, &a->json);  // the table (or the error) on stdout
     texkit_cli::add_threads_option(sub, &a->threads);
     return [a] { return run_stability_cmd(*a); };
 }
@@ -159,7 +166,8 @@ const bool registered = texkit_cli::register_subcommand(
      setup_stability,
      20,
      {"texbench stability --quick -o out/stability",
-      "texbench stability --markdown docs/stability-table.md --json out/stability.json",
+      "texbench stability --markdown docs/stability-table.md --json-file "
+      "out/stability.json",
       "texbench stability --error-model"}});
 
 }  // namespace

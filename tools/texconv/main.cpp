@@ -205,6 +205,7 @@ void print_conversion(const Args& a, const texkit::EnvConvertJob& job,
                                         size_name + ")");
     if (a.json) {
         nlohmann::json j;
+        j["status"] = "ok";
         j["input"] = stats_json(r.report.input);
         j["input"]["layout"] = std::string(to_string(r.input.layout));
         j["input"]["files"] = r.input.paths;
@@ -316,7 +317,8 @@ int run_prefilter(const Args& a) {
     if (!res) return texkit_cli::report_error(kProg, res.status());
     const texkit::EnvPrefilterResult& r = res.value();
     if (a.json) {
-        nlohmann::json j = {{"prefilter", a.prefilter},
+        nlohmann::json j = {{"status", "ok"},
+                            {"prefilter", a.prefilter},
                             {"input", r.input.paths},
                             {"outputs", r.outputs},
                             {"nonfinite_repaired", r.nonfinite_repaired}};

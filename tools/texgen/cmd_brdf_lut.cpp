@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/cli.h"
+#include "common/scripting.h"
 #include "subcommand.h"
 #include "texkit/jobs/envmap_prefilter.h"
 
@@ -54,7 +55,7 @@ std::function<int()> setup_brdf_lut(CLI::App& sub) {
                  "Filament's height-correlated Smith visibility (R + G is then the "
                  "single-scattering albedo for energy compensation) instead of Karis's "
                  "Schlick-GGX with k = alpha/2");
-    sub.add_flag("--json", a->json, "Print a JSON report on stdout");
+    texkit_cli::add_json_flag(sub, &a->json);  // errors too: one JSON object
     sub.add_flag("-q,--quiet", a->quiet, "No summary line");
     texkit_cli::add_threads_option(sub, &a->threads);
     return [a] { return run_brdf_lut(*a); };

@@ -17,6 +17,7 @@
 #include "common/scripting.h"
 #include "subcommand.h"
 #include "texkit/io/io.h"
+#include "texkit/io/texture_output.h"
 #include "texkit/noise/noise.h"
 
 namespace {
@@ -179,6 +180,7 @@ int run_at(const NoiseArgs& a, const texkit::NoisePlan& plan, const std::string&
     }
     std::string out;
     char buf[64];
+    nlohmann::json values = nlohmann::json::array();
     for (const auto& p : points) {
         // Every octave's position must stay well inside double's integer range.
         for (int axis = 0; axis < 3; ++axis)
@@ -193,6 +195,14 @@ int run_at(const NoiseArgs& a, const texkit::NoisePlan& plan, const std::string&
         const double v = a.raw ? raw : plan.remap(raw);
         std::snprintf(buf, sizeof buf, "%.17g\n", v);
         out += buf;
+        values.push_back(v);
+    }
+    if (a.json) {  // one object: the values in the order of the positions
+        nlohmann::json pos = nlohmann::json::array();
+        for (const auto& p : points) pos.push_back({p[0], p[1], p[2]});
+        out = nlohmann::json{{"status", "ok"}, {"positions", pos}, {"values", values}}.dump(
+                  2) +
+              "\n";
     }
     std::fwrite(out.data(), 1, out.size(), stdout);
     return texkit_cli::kExitOk;
@@ -277,11 +287,22 @@ int run_noise(const NoiseArgs& a) {
     Status ws;
     if (opts.depth > 1) {
         wopts.int_attributes.push_back({"texkit:volume_depth", opts.depth});
+        // Depth slices are subimages, not levels (write_subimages), with the same tags.
+        texkit::OutputTags tags;
+        tags.colorspace = "data";
+        auto attrs = texkit::output_attributes(tags);
+        wopts.attributes.insert(wopts.attributes.begin(), attrs.begin(), attrs.end());
         std::vector<texkit::ConstImageView> views;
         for (const auto& img : images.value()) views.push_back(img.cview());
         ws = texkit::write_subimages(a.output, views, wopts);
     } else {
-        ws = texkit::write_image(a.output, images.value()[0].cview(), wopts);
+        // The one output path (texkit/io/texture_output.h). Noise (and a ramp's
+        // '#rrggbb' stops, stored as given) is data: no transfer function is implied.
+        texkit::TextureOutputOptions to;
+        to.tags.colorspace = "data";
+        to.write = wopts;
+        auto w = texkit::write_texture(a.output, {images.value()[0].cview()}, to);
+        ws = w ? Status{} : w.status();
     }
     if (!ws) return texkit_cli::report_error(prog, ws);
     if (a.json) {

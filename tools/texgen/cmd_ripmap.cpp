@@ -7,6 +7,7 @@
 
 #include "common/cli.h"
 #include "common/limits.h"
+#include "common/scripting.h"
 #include "subcommand.h"
 #include "texkit/jobs/texture_files.h"
 
@@ -126,7 +127,7 @@ std::function<int()> setup_ripmap(CLI::App& sub) {
                    "OpenEXR compression: zip, zips, piz, rle, none, pxr24, b44, dwaa...");
     sub.add_option("--tile", a->tile, "Tile size");
     texkit_cli::add_limit_options(sub, &a->limits);
-    sub.add_flag("--json", a->json, "Print a JSON report on stdout");
+    texkit_cli::add_json_flag(sub, &a->json);  // errors too: one JSON object
     sub.add_flag("-q,--quiet", a->quiet, "No summary line");
     texkit_cli::add_threads_option(sub, &a->threads);
     return [a] { return run_ripmap(*a); };

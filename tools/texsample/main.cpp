@@ -79,7 +79,7 @@ int run_box(const Args& a, const texkit::SamplerTexture& tex,
                         "--box coordinates must be integers, got '" + a.box + "'"});
     const int x0 = int(b[0]), y0 = int(b[1]), x1 = int(b[2]), y1 = int(b[3]);
     std::vector<double> v(size_t(tex.channels()));
-    nlohmann::json j = {{"file", a.file}, {"box", {x0, y0, x1, y1}}};
+    nlohmann::json j = {{"status", "ok"}, {"file", a.file}, {"box", {x0, y0, x1, y1}}};
     if (tex.sat()) {
         if (auto s = tex.sat()->box_average(x0, y0, x1, y1, v.data()); !s)
             return texkit_cli::report_error(kProg, {s.code(), a.file + ": " + s.message()});
@@ -121,7 +121,8 @@ void emit(const Args& a, const texkit::Sampler& s, const Query& q,
     const uint32_t reads = s.sample(q.u, q.v, q.fp, out.data());
     std::vector<double> v(out.begin(), out.end());
     if (a.json) {
-        nlohmann::json j = {{"u", q.u},
+        nlohmann::json j = {{"status", "ok"},
+                            {"u", q.u},
                             {"v", q.v},
                             {"dx", {q.fp.dudx, q.fp.dvdx}},
                             {"dy", {q.fp.dudy, q.fp.dvdy}},
@@ -326,7 +327,7 @@ int main(int argc, char** argv) {
     app.add_option("--colorspace", a.colorspace,
                    "Colour space of a plain image file (default: its tag, else srgb for "
                    "8/16-bit, linear for float); values are returned linear");
-    app.add_flag("--json", a.json, "One JSON object per result on stdout");
+    texkit_cli::add_json_flag(app, &a.json);  // errors too: one JSON object
     bool quiet = false;
     app.add_flag("-q,--quiet", quiet,
                  "Print no values: only the exit code (and an error line) says whether "

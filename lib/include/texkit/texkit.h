@@ -21,6 +21,7 @@
 #include "texkit/io/containers.h"
 #include "texkit/io/interrupt.h"
 #include "texkit/io/io.h"
+#include "texkit/io/texture_output.h"
 #include "texkit/jobs/batch.h"
 #include "texkit/jobs/envmap_io.h"
 #include "texkit/jobs/envmap_prefilter.h"

@@ -21,6 +21,7 @@
 #include "core/util.h"
 #include "io/exr_util.h"
 #include "texkit/core/color.h"
+#include "texkit/io/texture_output.h"
 
 namespace fs = std::filesystem;
 
@@ -129,11 +130,15 @@ std::vector<std::string> default_channel_names(int channels, int alpha) {
     return n;
 }
 
-// A scanline OpenEXR written through OpenEXR itself, so that the lat-long `envmap`
-// attribute (which OIIO writes only into mip-mapped textures) can be set. Atomic.
-Status write_exr(const std::string& path, ConstImageView img, const WriteOptions& opt,
-                 bool latlong_envmap,
-                 const std::vector<std::pair<std::string, std::string>>& attrs) {
+// A scanline lat-long OpenEXR written through OpenEXR itself, so that the `envmap`
+// attribute (which OIIO writes only into mip-mapped textures) can be set: the one
+// writer beside write_texture (texkit/io/texture_output.h), with its tags and its
+// header check before the rename. Atomic.
+Status write_latlong_exr(const std::string& path, ConstImageView img,
+                         const WriteOptions& opt, const OutputTags& tags,
+                         const std::vector<std::pair<std::string, std::string>>& own) {
+    auto attrs = output_attributes(tags);
+    attrs.insert(attrs.end(), own.begin(), own.end());
     if (Status s = check_output_path(path); !s) return s;
     const auto comp = detail::exr_compression(opt.compression);
     if (!comp)
@@ -152,8 +157,7 @@ Status write_exr(const std::string& path, ConstImageView img, const WriteOptions
         header.compression() = *comp;
         const Imf::PixelType pt = full ? Imf::FLOAT : Imf::HALF;
         for (const auto& n : names) header.channels().insert(n, Imf::Channel(pt));
-        if (latlong_envmap)
-            header.insert("envmap", Imf::EnvmapAttribute(Imf::ENVMAP_LATLONG));
+        header.insert("envmap", Imf::EnvmapAttribute(Imf::ENVMAP_LATLONG));
         for (const auto& [k, v] : attrs) header.insert(k, Imf::StringAttribute(v));
         for (const auto& [k, v] : opt.attributes) header.insert(k, Imf::StringAttribute(v));
         std::vector<Imath::half> halfbuf;
@@ -183,39 +187,34 @@ Status write_exr(const std::string& path, ConstImageView img, const WriteOptions
     } catch (const std::exception& e) {
         return {ErrorCode::OutputError, path + ": write failed: " + e.what()};
     }
+    if (auto w = check_written_texture(file.temp_path(), 1, img.width, img.height); !w)
+        return {w.error().code, path + ": " + w.error().message};
     return file.commit();
 }
 
-// One image file of the environment, EXR through write_exr, the rest through io.h.
-Status write_one(const std::string& path, ConstImageView img, const WriteOptions& base,
-                 bool latlong,
-                 const std::vector<std::pair<std::string, std::string>>& attrs) {
-    if (is_exr(path)) return write_exr(path, img, base, latlong, attrs);
-    WriteOptions o = base;
-    for (const auto& a : attrs) o.attributes.push_back(a);
-    return write_image(path, img, o);
+// One image file of the environment (level 0, then the coarser `levels` of a
+// mip-mapped face): a lat-long OpenEXR through write_latlong_exr, everything else
+// through the one output path, write_texture.
+Status write_one(const std::string& path, std::vector<ConstImageView> levels,
+                 const EnvWriteOptions& options, bool latlong,
+                 const std::vector<std::pair<std::string, std::string>>& env_attrs) {
+    std::vector<std::pair<std::string, std::string>> own = options.write.attributes;
+    own.insert(own.end(), env_attrs.begin(), env_attrs.end());
+    if (latlong && is_exr(path) && levels.size() == 1)
+        return write_latlong_exr(path, levels[0], options.write, options.tags, own);
+    TextureOutputOptions o;
+    o.tags = options.tags;
+    o.write = options.write;
+    o.write.attributes = own;
+    auto w = write_texture(path, levels, o);
+    return w ? Status{} : w.status();
 }
 
-// Writes the six faces as tiled mip-mapped textures (seam-aware levels).
-Status write_mip_face(const std::string& path, const EnvImage& cube,
-                      const std::vector<EnvImage>& levels, int face,
-                      const WriteOptions& base, const std::string& final_path) {
-    TextureWriteOptions to;
-    to.type = base.type == PixelType::Auto
-                  ? (is_exr(final_path) ? PixelType::Half : PixelType::UInt8)
-                  : base.type;
-    if (!base.compression.empty()) to.compression = base.compression;
-    to.channel_names = base.channel_names;
-    to.alpha_channel = base.alpha_channel;
-    to.attributes = base.attributes;
-    for (auto& a : env_attributes(EnvLayout::Faces, face)) to.attributes.push_back(a);
-    const Image& l0 = cube.planes[face];
-    auto w = TiledTextureWriter::create(path, l0.width(), l0.height(), l0.channels(), to);
-    if (!w) return w.status();
-    if (Status s = w.value()->write_level0_rows(0, l0.cview()); !s) return s;
-    for (const EnvImage& l : levels)
-        if (Status s = w.value()->append_level(l.planes[face].cview()); !s) return s;
-    return w.value()->commit();
+std::vector<ConstImageView> face_levels(const EnvImage& cube,
+                                        const std::vector<EnvImage>& levels, int face) {
+    std::vector<ConstImageView> v{cube.planes[size_t(face)].cview()};
+    for (const EnvImage& l : levels) v.push_back(l.planes[size_t(face)].cview());
+    return v;
 }
 
 }  // namespace
@@ -360,10 +359,8 @@ Result<std::vector<std::string>> write_env(const std::string& path, const EnvIma
         for (int f = 0; f < 6; ++f) {
             staged.push_back(std::make_unique<AtomicFile>(finals[f]));
             const std::string& tmp = staged.back()->temp_path();
-            Status s = options.mipmap
-                           ? write_mip_face(tmp, env, levels, f, options.write, finals[f])
-                           : write_one(tmp, env.planes[f].cview(), options.write, false,
-                                       env_attributes(layout, f));
+            Status s = write_one(tmp, face_levels(env, levels, f), options, false,
+                                 env_attributes(layout, f));
             if (!s) {
                 // Name the final file, not the temporary.
                 std::string msg = s.message();
@@ -379,7 +376,11 @@ Result<std::vector<std::string>> write_env(const std::string& path, const EnvIma
     if (layout == EnvLayout::Subimages) {
         std::vector<ConstImageView> views;
         for (const Image& p : env.planes) views.push_back(p.cview());
+        // Six subimages, not levels: write_subimages, with the same tags.
         WriteOptions o = options.write;
+        o.attributes = output_attributes(options.tags);
+        o.attributes.insert(o.attributes.end(), options.write.attributes.begin(),
+                            options.write.attributes.end());
         for (const auto& a : env_attributes(layout)) o.attributes.push_back(a);
         if (Status s = write_subimages(path, views, o); !s) return s;
         return std::vector<std::string>{path};
@@ -387,13 +388,13 @@ Result<std::vector<std::string>> write_env(const std::string& path, const EnvIma
     if (env.projection == EnvProjection::Cube) {
         auto packed = pack_cube(env, layout);
         if (!packed) return packed.error();
-        if (Status s = write_one(path, packed->cview(), options.write, false,
-                                 env_attributes(layout));
+        if (Status s =
+                write_one(path, {packed->cview()}, options, false, env_attributes(layout));
             !s)
             return s;
         return std::vector<std::string>{path};
     }
-    if (Status s = write_one(path, env.planes[0].cview(), options.write, latlong,
+    if (Status s = write_one(path, {env.planes[0].cview()}, options, latlong,
                              env_attributes(layout));
         !s)
         return s;

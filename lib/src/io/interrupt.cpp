@@ -11,6 +11,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstring>
 
@@ -25,12 +26,19 @@ struct Slot {
 Slot g_slots[kMaxPendingTempFiles];
 std::atomic<int> g_signal{0};
 std::atomic<bool> g_installed{false};
+char g_note[kMaxInterruptNoteLength];
+std::atomic<size_t> g_note_length{0};
+int g_note_fd = -1;
 
 static_assert(std::atomic<int>::is_always_lock_free, "the handler needs lock-free atomics");
 
 void on_interrupt(int sig) {
     g_signal.store(sig);
     remove_pending_temp_files();
+    if (const size_t n = g_note_length.load(); n > 0) {
+        const ssize_t ignored = ::write(g_note_fd, g_note, n);
+        (void)ignored;  // nothing to do about a failed write here
+    }
     // Default action, then re-raise: the exit status says "killed by SIG".
     struct sigaction dfl {};
     dfl.sa_handler = SIG_DFL;
@@ -73,6 +81,15 @@ size_t pending_temp_files() noexcept {
     size_t n = 0;
     for (auto& s : g_slots) n += s.state.load(std::memory_order_acquire) == 2;
     return n;
+}
+
+void set_interrupt_note(int fd, const char* text) noexcept {
+    g_note_length.store(0);
+    if (!text) return;
+    const size_t n = std::min(std::strlen(text), kMaxInterruptNoteLength);
+    std::memcpy(g_note, text, n);
+    g_note_fd = fd;
+    g_note_length.store(n);
 }
 
 int interrupt_signal() noexcept {

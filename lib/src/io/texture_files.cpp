@@ -26,6 +26,7 @@
 #include "core/util.h"
 #include "io/exr_util.h"
 #include "texkit/core/color.h"
+#include "texkit/io/texture_output.h"
 
 namespace texkit {
 namespace {
@@ -194,6 +195,10 @@ Status write_ripmap_exr(const std::string& path, const Ripmap& rip,
     } catch (const std::exception& e) {
         return {ErrorCode::OutputError, path + ": cannot write: " + first_line(e.what())};
     }
+    // The one output path's header check (texkit/io/texture_output.h) before the rename;
+    // OIIO maps rip levels its own way, so level 0's size is what is compared.
+    if (auto w = check_written_texture(file.temp_path(), 0, rip.width(), rip.height()); !w)
+        return {w.error().code, path + ": " + w.error().message};
     return file.commit();
 }
 
@@ -333,6 +338,10 @@ Status write_sat_exr(const std::string& path, const SummedAreaTable& sat,
     } catch (const std::exception& e) {
         return {ErrorCode::OutputError, path + ": cannot write: " + first_line(e.what())};
     }
+    // The one output path's header check (texkit/io/texture_output.h) before the rename;
+    // one level of the table's size.
+    if (auto w = check_written_texture(file.temp_path(), 1, sat.width(), sat.height()); !w)
+        return {w.error().code, path + ": " + w.error().message};
     return file.commit();
 }
 

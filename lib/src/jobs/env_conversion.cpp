@@ -147,9 +147,7 @@ Result<EnvJobResult> run_env_conversion(const EnvConvertJob& job, const Executor
     wo.write.channel_names = ii.channel_names;
     wo.write.alpha_channel = alpha;
     wo.write.alpha_premultiplied = ii.alpha_premultiplied;
-    OutputTags tags;
-    tags.colorspace = out_space;
-    wo.write.attributes = output_attributes(tags);
+    wo.tags.colorspace = out_space;
     auto written = write_env(job.output, out.value(), wo, exec);
     if (!written) return written.error();
     res.outputs = std::move(written.value());

@@ -168,6 +168,7 @@ Status write_cube_levels(const EnvPrefilterJob& job, std::vector<EnvImage> level
         job.format == ContainerFormat::RGBA32F ? PixelType::Float : PixelType::Half;
     wo.write.alpha_channel = alpha;
     wo.write.alpha_premultiplied = true;
+    wo.tags.colorspace = "linear";  // prefiltered radiance / irradiance
     auto written = write_env(job.output, levels[0], wo, exec);
     if (!written) return written.status();
     *out = std::move(written.value());
@@ -218,20 +219,23 @@ Status write_brdf_lut(const std::string& path, const BrdfLutOptions& options,
     if (Status s = check_output_path(path); !s) return s;
     auto lut = brdf_lut(options, exec);
     if (!lut) return lut.status();
-    WriteOptions wo;
-    wo.type = PixelType::Float;
-    wo.channel_names = {"R", "G"};
-    wo.attributes.emplace_back(
+    // The table's values are a scale and a bias of F0, not colour: tagged data (Raw).
+    TextureOutputOptions wo;
+    wo.tags.colorspace = "data";
+    wo.write.type = PixelType::Float;
+    wo.write.channel_names = {"R", "G"};
+    wo.write.attributes.emplace_back(
         "texkit:brdf_lut", options.height_correlated ? "height-correlated" : "schlick-ggx");
+    Image rgb;
     if (detail::ends_with_ci(path, ".hdr")) {  // RGBE holds three channels: B = 0
-        Image rgb(lut->width(), lut->height(), 3);
+        rgb = Image(lut->width(), lut->height(), 3);
         for (int y = 0; y < lut->height(); ++y)
             for (int x = 0; x < lut->width(); ++x)
                 for (int c = 0; c < 2; ++c) rgb.at(x, y, c) = lut->at(x, y, c);
-        wo.channel_names.clear();
-        return write_image(path, rgb.cview(), wo);
+        wo.write.channel_names.clear();
     }
-    return write_image(path, lut->cview(), wo);
+    auto w = write_texture(path, {rgb.empty() ? lut->cview() : rgb.cview()}, wo);
+    return w ? Status{} : w.status();
 }
 
 }  // namespace texkit

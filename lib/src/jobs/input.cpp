@@ -8,7 +8,6 @@
 
 #include "core/util.h"
 #include "texkit/core/color.h"
-#include "texkit/version.h"
 
 namespace texkit {
 
@@ -134,26 +133,6 @@ bool is_linear_format(const std::string& path) {
     return detail::ends_with_ci(path, ".exr") || detail::ends_with_ci(path, ".sxr") ||
            detail::ends_with_ci(path, ".mxr") || detail::ends_with_ci(path, ".hdr") ||
            detail::ends_with_ci(path, ".rgbe");
-}
-
-std::string oiio_colorspace_name(const std::string& cs) {
-    if (cs == "srgb") return "sRGB";
-    if (cs == "linear") return "Linear";
-    if (cs == "data") return "Raw";
-    if (cs.rfind("gamma", 0) == 0) return "Gamma" + cs.substr(5);
-    return cs;
-}
-
-std::vector<std::pair<std::string, std::string>> output_attributes(const OutputTags& t) {
-    std::vector<std::pair<std::string, std::string>> a;
-    if (!t.wrapmodes.empty()) a.emplace_back("wrapmodes", t.wrapmodes);
-    a.emplace_back("oiio:ColorSpace", oiio_colorspace_name(t.colorspace));
-    a.emplace_back("Software", std::string("texkit ") + TEXKIT_VERSION_STRING);
-    if (!t.filter.empty()) a.emplace_back("texkit:filter", t.filter);
-    if (!t.hash.empty()) a.emplace_back("texkit:hash", t.hash);
-    a.emplace_back("texkit:colorspace", t.colorspace);
-    if (t.normal_map) a.emplace_back("texkit:normalmap", "1");
-    return a;
 }
 
 }  // namespace texkit

@@ -6,7 +6,6 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <future>
 #include <sstream>
 
 #include "core/util.h"
@@ -356,17 +355,48 @@ bool up_to_date(const std::string& existing_output, const std::string& hash) {
 
 using Attributes = std::vector<std::pair<std::string, std::string>>;
 
-// Options of one --levels-as-files level file.
-WriteOptions level_file_options(const Plan& p, const MakeTextureOptions& o,
-                                const Attributes& attrs) {
-    WriteOptions wo;
-    wo.type = p.type;
-    wo.compression = o.compression == "zip" ? "" : o.compression;
-    wo.channel_names = p.info.channel_names;
-    wo.alpha_channel = p.alpha;
-    wo.alpha_premultiplied = p.out_premult;
-    wo.attributes = attrs;
-    return wo;
+// What every file of the job carries: the tags, then the input's own metadata.
+struct OutputMeta {
+    OutputTags tags;
+    Attributes carried;
+    Attributes all() const {
+        Attributes a = output_attributes(tags);
+        a.insert(a.end(), carried.begin(), carried.end());
+        return a;
+    }
+};
+
+// One --levels-as-files level file through the one output path (texture_output.h);
+// level 0's stored type goes into the report.
+Status write_level_file(const std::string& name, ConstImageView level, const Plan& p,
+                        const MakeTextureOptions& o, const OutputMeta& meta,
+                        MakeTextureReport& report) {
+    TextureOutputOptions to;
+    to.tags = meta.tags;
+    to.write.type = p.type;
+    to.write.compression = o.compression == "zip" ? "" : o.compression;
+    to.write.channel_names = p.info.channel_names;
+    to.write.alpha_channel = p.alpha;
+    to.write.alpha_premultiplied = p.out_premult;
+    to.write.attributes = meta.carried;
+    auto w = write_texture(name, {level}, to);
+    if (!w) return w.status();
+    if (report.outputs.empty()) report.type = w->type;
+    report.outputs.push_back(name);
+    return {};
+}
+
+// The one-file chain is written into a temporary of the one atomic writer
+// (texture_output.h): once the chain writer has closed it, its header must declare every
+// level written, and only then is it renamed into place; the report gets the type it
+// stores.
+Status publish_chain(AtomicFile& file, const Plan& p, MakeTextureReport& report) {
+    auto w = check_written_texture(file.temp_path(), p.levels, p.info.width, p.info.height);
+    if (!w) return w.status();
+    if (Status s = file.commit(); !s) return s;
+    report.type = w->type;
+    report.outputs.push_back(file.path());
+    return {};
 }
 
 // The writers of a one-file chain: the streaming OpenEXR writer (stream_all), or the
@@ -399,7 +429,7 @@ Status write_coarse_levels(detail::StreamingDownsampler& down, const Plan& p,
                            const MakeTextureOptions& o, const MipmapOptions& fin,
                            double coverage_target, const ColorConverter& from_linear,
                            TiledTextureWriter* writer, const std::string& output,
-                           const Attributes& attrs, MakeTextureReport& report,
+                           const OutputMeta& meta, MakeTextureReport& report,
                            const Executor& exec, const ProgressCallback& progress) {
     const int W = p.info.width, H = p.info.height, C = p.info.channels;
     Image filtered;
@@ -419,12 +449,10 @@ Status write_coarse_levels(detail::StreamingDownsampler& down, const Plan& p,
         if (writer) {
             if (Status s = writer->append_level(stored.cview()); !s) return s;
         } else {
-            const std::string name = level_file_name(output, l);
-            if (Status s =
-                    write_image(name, stored.cview(), level_file_options(p, o, attrs));
+            if (Status s = write_level_file(level_file_name(output, l), stored.cview(), p,
+                                            o, meta, report);
                 !s)
                 return s;
-            report.outputs.push_back(name);
         }
         if (progress && !progress(0.7f + 0.3f * float(l) / float(p.levels)))
             return Error{ErrorCode::Cancelled, "cancelled"};
@@ -432,11 +460,9 @@ Status write_coarse_levels(detail::StreamingDownsampler& down, const Plan& p,
     return {};
 }
 
-Result<MakeTextureReport> make_tiled_texture(const std::string& input,
-                                             const std::string& output,
-                                             const MakeTextureOptions& o,
-                                             const Executor& exec,
-                                             const ProgressCallback& progress) {
+Result<MakeTextureReport> tiled_texture_job(
+    const std::string& input, const std::string& output, const MakeTextureOptions& o,
+    const Executor& exec, const ProgressCallback& progress, std::string* temp) {
     const auto t_start = std::chrono::steady_clock::now();
     if (Status s = check_output_path(
             o.levels_as_files ? level_file_name(output, 0) : output, input);
@@ -477,15 +503,14 @@ Result<MakeTextureReport> make_tiled_texture(const std::string& input,
         (p.in_cs == p.out_cs || o.mip.normal_map) && (p.in_premult == p.out_premult);
 
     // Metadata every output file carries.
-    OutputTags tags;
-    tags.colorspace = p.out_cs;
-    tags.filter = std::string(to_string(o.mip.filter));
-    tags.hash = report.hash;
-    tags.wrapmodes = std::string(to_oiio_name(o.mip.wrap_s)) + "," +
-                     std::string(to_oiio_name(o.mip.wrap_t));
-    tags.normal_map = o.mip.normal_map;
-    auto attrs = output_attributes(tags);
-    carry_input_metadata(info, attrs);
+    OutputMeta meta;
+    meta.tags.colorspace = p.out_cs;
+    meta.tags.filter = std::string(to_string(o.mip.filter));
+    meta.tags.hash = report.hash;
+    meta.tags.wrapmodes = std::string(to_oiio_name(o.mip.wrap_s)) + "," +
+                          std::string(to_oiio_name(o.mip.wrap_t));
+    meta.tags.normal_map = o.mip.normal_map;
+    carry_input_metadata(info, meta.carried);
 
     const bool coverage_on = o.mip.alpha_coverage_cutoff > 0.f && p.alpha >= 0;
     size_t coverage_above = 0;
@@ -498,7 +523,7 @@ Result<MakeTextureReport> make_tiled_texture(const std::string& input,
     wo.channel_names = info.channel_names;
     wo.alpha_channel = p.alpha;
     wo.alpha_premultiplied = p.out_premult;
-    wo.attributes = attrs;
+    wo.attributes = meta.all();
     wo.threads = exec.threads();
     // Every level streamed when the output takes tiles of any level in any order
     // (OpenEXR, zip/none TIFF) and no level needs a whole-level pass (coverage
@@ -513,8 +538,11 @@ Result<MakeTextureReport> make_tiled_texture(const std::string& input,
     std::unique_ptr<TiledTextureWriter> writer;
     std::unique_ptr<StreamingMipWriter> stream_writer;
     Image level0_copy;  // only with --levels-as-files (no streaming writer for those)
+    std::unique_ptr<AtomicFile> chain_file;  // the one-file chain's checked temporary
     if (p.mipfile) {
-        auto w = open_chain_writers(output, p, wo, stream_all, exec);
+        chain_file = std::make_unique<AtomicFile>(output);
+        *temp = chain_file->temp_path();
+        auto w = open_chain_writers(chain_file->temp_path(), p, wo, stream_all, exec);
         if (!w) return w.error();
         writer = std::move(w->tiled);
         stream_writer = std::move(w->stream);
@@ -569,10 +597,10 @@ Result<MakeTextureReport> make_tiled_texture(const std::string& input,
 
     // Level 0, one strip (tile row) at a time.
     const int strip = o.tile_height;
-    // Two raw strip buffers: while one strip is processed, the next is decoded on a
-    // second thread (decoding is serial inside OIIO and dominates for PNG/EXR input;
-    // overlapping it with filtering and encoding is pure I/O pipelining and does not
-    // change any value).
+    // Two raw strip buffers: while one strip is processed, the next is decoded beside it
+    // (decoding is serial inside OIIO and dominates for PNG/EXR input). Both are tasks
+    // of the Executor (two chunks of one parallel_for; with one thread they run one
+    // after the other): the overlap is pure I/O pipelining and changes no value.
     Image raw[2];
     for (auto& r : raw) {
         auto alloc = Image::create(W, std::min(strip, H), C);
@@ -581,9 +609,7 @@ Result<MakeTextureReport> make_tiled_texture(const std::string& input,
     }
     auto read_strip = [&](int y0, int slot) {
         const int y1 = std::min(H, y0 + strip);
-        return std::async(std::launch::async, [&reader, &raw, y0, y1, slot] {
-            return reader.read_rows(y0, y1, raw[slot].view().rows(0, y1 - y0));
-        });
+        return reader.read_rows(y0, y1, raw[slot].view().rows(0, y1 - y0));
     };
     Image lin(W, std::min(strip, H), C);
     NonFiniteStats nonfinite;
@@ -592,12 +618,11 @@ Result<MakeTextureReport> make_tiled_texture(const std::string& input,
     // average them, and filter ringing there is not the input's range).
     const bool count_clip = is_integer_type(p.type) && info.is_float;
     size_t clipped = 0;
-    std::future<Status> pending = read_strip(0, 0);
-    for (int y0 = 0, slot = 0; y0 < H; y0 += strip, slot ^= 1) {
+    // One strip of level 0 (its raw rows in raw[slot]): NaN policy, linearise, feed
+    // level 1, write level 0 as stored.
+    auto process_strip = [&](int y0, int slot) -> Status {
         const int y1 = std::min(H, y0 + strip);
         ImageView rv = raw[slot].view().rows(0, y1 - y0);
-        if (Status s = pending.get(); !s) return s;
-        if (y1 < H) pending = read_strip(y1, slot ^ 1);
         if (info.is_float) {
             NonFiniteStats s = find_nonfinite(rv, exec);
             if (s.count) {
@@ -610,7 +635,7 @@ Result<MakeTextureReport> make_tiled_texture(const std::string& input,
                 if (o.nan != NanPolicy::Refuse) repair_nonfinite(rv, o.nan, exec);
             }
         }
-        if (nonfinite.count && o.nan == NanPolicy::Refuse) continue;  // count them all
+        if (nonfinite.count && o.nan == NanPolicy::Refuse) return {};  // count them all
         if (coverage_on)
             for (int y = 0; y < rv.height; ++y)
                 for (int x = 0; x < W; ++x)
@@ -649,6 +674,18 @@ Result<MakeTextureReport> make_tiled_texture(const std::string& input,
         }
         if (progress && !progress(0.7f * float(y1) / float(H)))
             return Error{ErrorCode::Cancelled, "cancelled"};
+        return {};
+    };
+    if (Status s = read_strip(0, 0); !s) return s;
+    for (int y0 = 0, slot = 0; y0 < H; y0 += strip, slot ^= 1) {
+        const int next = y0 + strip;
+        Status read_status, strip_status;
+        exec.parallel_for(0, 2, 1, [&](size_t task, size_t) {
+            if (task == 0 && next < H) read_status = read_strip(next, slot ^ 1);
+            if (task == 1) strip_status = process_strip(y0, slot);
+        });
+        if (!strip_status) return strip_status;
+        if (!read_status) return read_status;
     }
     if (nonfinite.count && o.nan == NanPolicy::Refuse)
         return nonfinite_error(input, nonfinite);
@@ -663,11 +700,9 @@ Result<MakeTextureReport> make_tiled_texture(const std::string& input,
         report.warnings.push_back(nonfinite_repaired_warning(nonfinite.count, o.nan));
 
     if (!p.mipfile) {
-        if (Status s = write_image(first_out, level0_copy.cview(),
-                                   level_file_options(p, o, attrs));
+        if (Status s = write_level_file(first_out, level0_copy.cview(), p, o, meta, report);
             !s)
             return s;
-        report.outputs.push_back(first_out);
         level0_copy = Image();
     }
     if (!stream_all && down) {
@@ -675,7 +710,7 @@ Result<MakeTextureReport> make_tiled_texture(const std::string& input,
             coverage_on ? double(coverage_above) / double(size_t(W) * size_t(H)) : -1.0;
         if (Status s =
                 write_coarse_levels(*down, p, o, fin, coverage_target, from_linear.value(),
-                                    writer.get(), output, attrs, report, exec, progress);
+                                    writer.get(), output, meta, report, exec, progress);
             !s)
             return s;
     }
@@ -686,15 +721,29 @@ Result<MakeTextureReport> make_tiled_texture(const std::string& input,
                 return Error{ErrorCode::Internal,
                              "level " + std::to_string(l) + " incomplete"};
         if (Status s = stream_writer->commit(); !s) return s;
-        report.outputs.push_back(output);
     }
-    if (writer) {
+    if (writer)
         if (Status s = writer->commit(); !s) return s;
-        report.outputs.push_back(output);
-    }
+    if (chain_file)
+        if (Status s = publish_chain(*chain_file, p, report); !s) return s;
     if (progress) progress(1.f);
     report.seconds = seconds_since(t_start);
     return report;
+}
+
+// The chain writers' messages name the temporary; the user knows the output's name.
+Result<MakeTextureReport> make_tiled_texture(const std::string& input,
+                                             const std::string& output,
+                                             const MakeTextureOptions& o,
+                                             const Executor& exec,
+                                             const ProgressCallback& progress) {
+    std::string temp;
+    auto r = tiled_texture_job(input, output, o, exec, progress, &temp);
+    if (r || temp.empty()) return r;
+    std::string msg = r.error().message;
+    for (size_t at = msg.find(temp); at != std::string::npos; at = msg.find(temp))
+        msg.replace(at, temp.size(), output);
+    return Error{r.error().code, msg};
 }
 
 }  // namespace

@@ -51,14 +51,13 @@ Result<Image> read_checked(const std::string& input, const ReadLimits& limits,
     return std::move(p->image);
 }
 
-// The tags of a data output (texkit/jobs/input.h) before the job's own.
-std::vector<std::pair<std::string, std::string>> data_tags(
-    std::vector<std::pair<std::string, std::string>> own) {
+using Attributes = std::vector<std::pair<std::string, std::string>>;
+
+// Normal and AO outputs hold data: tagged Raw / "data" (texkit/io/texture_output.h).
+OutputTags data_output_tags() {
     OutputTags t;
     t.colorspace = "data";
-    auto a = output_attributes(t);
-    a.insert(a.end(), own.begin(), own.end());
-    return a;
+    return t;
 }
 
 std::string channel_used(HeightChannel requested, const ImageInfo& info) {
@@ -211,7 +210,7 @@ Result<NormalMapFileReport> make_normal_map_file(const std::string& input,
 
     std::string layout = o.two_channel ? "xy" : "xyz";
     if (variance) layout += "," + std::string(to_string(o.mip.variance));
-    auto attrs = data_tags({
+    Attributes attrs = {
         {"texkit:normal_convention", std::string(to_string(o.normal.convention))},
         {"texkit:normal_encoding", "0.5n+0.5"},
         {"texkit:normal_channels", layout},
@@ -230,7 +229,7 @@ Result<NormalMapFileReport> make_normal_map_file(const std::string& input,
                   : ", re-encoded from a " + std::string(to_string(o.input_convention)) +
                         " normal map") +
              ", wrap " + std::string(to_string(o.normal.wrap))},
-    });
+    };
     if (o.source == NormalSource::Height) {
         attrs.push_back({"texkit:normal_kernel", std::string(to_string(o.normal.kernel))});
         attrs.push_back({"texkit:height_scale", format_double(o.normal.height_scale)});
@@ -242,13 +241,16 @@ Result<NormalMapFileReport> make_normal_map_file(const std::string& input,
     if (!o.mipmap) {
         auto enc = encode_level(normals, var0, 0);
         if (!enc) return enc.error();
-        WriteOptions wo;
-        wo.type = report.type;
-        wo.compression = o.compression;
-        wo.channel_names = names;
-        wo.alpha_channel = -1;
-        wo.attributes = attrs;
-        if (Status s = write_image(output, enc->cview(), wo); !s) return s;
+        TextureOutputOptions to;
+        to.tags = data_output_tags();
+        to.write.type = report.type;
+        to.write.compression = o.compression;
+        to.write.channel_names = names;
+        to.write.alpha_channel = -1;
+        to.write.attributes = attrs;
+        auto w = write_texture(output, {enc->cview()}, to);
+        if (!w) return w.status();
+        report.type = w->type;
     } else {
         TextureWriteOptions to;
         to.type = report.type;
@@ -256,11 +258,16 @@ Result<NormalMapFileReport> make_normal_map_file(const std::string& input,
         to.tile_width = to.tile_height = o.tile;
         to.channel_names = names;
         to.alpha_channel = -1;
-        to.attributes = attrs;
+        OutputTags tags = data_output_tags();
         const std::string w = std::string(to_oiio_name(o.normal.wrap));
-        to.attributes.push_back({"wrapmodes", w + "," + w});
-        auto writer =
-            TiledTextureWriter::create(output, report.width, report.height, channels, to);
+        tags.wrapmodes = w + "," + w;
+        to.attributes = output_attributes(tags);
+        to.attributes.insert(to.attributes.end(), attrs.begin(), attrs.end());
+        // Level 0 is streamed in strips, so the chain goes to a temporary of the one
+        // atomic writer, checked (texkit/io/texture_output.h) before the rename.
+        AtomicFile file(output);
+        auto writer = TiledTextureWriter::create(file.temp_path(), report.width,
+                                                 report.height, channels, to);
         if (!writer) return writer.error();
         {
             // Level 0 in strips of one tile row: no second full-size image.
@@ -284,6 +291,11 @@ Result<NormalMapFileReport> make_normal_map_file(const std::string& input,
             if (Status s = (*writer)->append_level(enc->cview()); !s) return s;
         }
         if (Status s = (*writer)->commit(); !s) return s;
+        auto written = check_written_texture(file.temp_path(), int(chain.size()) + 1,
+                                             report.width, report.height);
+        if (!written) return written.status();
+        if (Status s = file.commit(); !s) return s;
+        report.type = written->type;
     }
     report.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     return report;
@@ -325,11 +337,12 @@ Result<AmbientOcclusionFileReport> make_ambient_occlusion_file(
     report.mean_ao = sum / double(ao->size());
     quantize(ao->view(), quantize_bits_of(report.type), exec);
     const int steps = o.ao.steps > 0 ? o.ao.steps : int(std::ceil(2.0 * o.ao.radius));
-    WriteOptions wo;
-    wo.type = report.type;
-    wo.compression = o.compression;
-    wo.channel_names = {"Y"};
-    wo.attributes = data_tags({
+    TextureOutputOptions wo;
+    wo.tags = data_output_tags();
+    wo.write.type = report.type;
+    wo.write.compression = o.compression;
+    wo.write.channel_names = {"Y"};
+    wo.write.attributes = Attributes{
         {"texkit:ao_directions", std::to_string(o.ao.directions)},
         {"texkit:ao_radius", format_double(o.ao.radius)},
         {"texkit:ao_steps", std::to_string(steps)},
@@ -341,8 +354,10 @@ Result<AmbientOcclusionFileReport> make_ambient_occlusion_file(
              format_double(o.ao.radius) + " texels, " + std::to_string(steps) +
              " steps, height scale " + format_double(o.ao.height_scale) + ", wrap " +
              std::string(to_string(o.ao.wrap))},
-    });
-    if (Status s = write_image(output, ao->cview(), wo); !s) return s;
+    };
+    auto written = write_texture(output, {ao->cview()}, wo);
+    if (!written) return written.status();
+    report.type = written->type;
     report.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     return report;
 }

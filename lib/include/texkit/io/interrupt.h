@@ -46,6 +46,14 @@ size_t pending_temp_files() noexcept;
 // handler cannot publish a file after cleanup has begun.
 int interrupt_signal() noexcept;
 
+// Bytes the handler writes to file descriptor `fd` (write(2)) after the cleanup and
+// before re-raising: how a program that promised one JSON object on stdout (--json)
+// still prints one when interrupted. The library never composes them: the program
+// passes its own text (at most kMaxInterruptNoteLength bytes; longer is cut). nullptr
+// clears it. Not thread-safe against a concurrent call (set it once, early).
+inline constexpr size_t kMaxInterruptNoteLength = 512;
+void set_interrupt_note(int fd, const char* text) noexcept;
+
 // Installs handlers for SIGINT, SIGTERM and SIGHUP that record the signal, call
 // remove_pending_temp_files() and re-raise the signal with its default action (the
 // process ends as if the handler were not there). Signals the process ignores (a

@@ -24,6 +24,7 @@
 #include "texkit/envmap/envmap.h"
 #include "texkit/io/containers.h"
 #include "texkit/io/io.h"
+#include "texkit/io/texture_output.h"
 #include "texkit/mip/mipmap.h"
 
 TEXKIT_PUBLIC_BEGIN
@@ -50,7 +51,10 @@ Result<EnvImage> read_env(const std::string& path, std::optional<EnvLayout> layo
 
 struct EnvWriteOptions {
     EnvLayout layout = EnvLayout::Faces;  // must fit the image's projection
-    WriteOptions write;                   // type, compression, channel names, alpha
+    WriteOptions write;  // type, compression, channel names, alpha; its attributes follow
+    // The tags every file carries (texkit/io/texture_output.h): the colour space of the
+    // values written (environment maps are linear light unless the caller says).
+    OutputTags tags = {"linear"};
     // Cube maps, faces layout only: each face file is a tiled mip-mapped texture whose
     // levels come from build_cube_mip_chain (seam-aware).
     bool mipmap = false;

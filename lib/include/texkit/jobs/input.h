@@ -15,6 +15,7 @@
 #include "texkit/core/export.h"
 #include "texkit/core/result.h"
 #include "texkit/io/io.h"
+#include "texkit/io/texture_output.h"
 #include "texkit/mip/mipmap.h"
 
 TEXKIT_PUBLIC_BEGIN
@@ -79,22 +80,7 @@ Result<PreparedInput> prepare_input(const std::string& path, const InputOptions&
 // always writes linear values there (or data), never sRGB-encoded ones.
 bool is_linear_format(const std::string& path);
 
-// OIIO's/OCIO's name of a texkit colour space, the value of oiio:ColorSpace:
-// srgb -> "sRGB", linear -> "Linear", data -> "Raw", gammaN -> "GammaN"; other (OCIO)
-// names unchanged.
-std::string oiio_colorspace_name(const std::string& colorspace);
-
-// The tags every output carries (docs/conventions.md), from what the stored values
-// are. Empty fields are left out.
-struct OutputTags {
-    std::string colorspace;   // of the stored values (canonical): required
-    std::string filter;       // texkit:filter
-    std::string hash;         // texkit:hash (hash_file)
-    std::string wrapmodes;    // OIIO's "wrapmodes" ("periodic,clamp")
-    bool normal_map = false;  // texkit:normalmap = "1"
-};
-// oiio:ColorSpace, texkit:colorspace, Software, then the non-empty others.
-std::vector<std::pair<std::string, std::string>> output_attributes(const OutputTags& tags);
+// OutputTags, output_attributes and the one output path: texkit/io/texture_output.h.
 
 }  // namespace texkit
 TEXKIT_PUBLIC_END

@@ -1,0 +1,141 @@
+// The one output path of texkit/io/texture_output.h: tags, the atomic writer, the
+// header check before the rename, the stored type.
+#include "texkit/io/texture_output.h"
+
+#include "core/util.h"
+#include "texkit/mip/mipmap.h"
+#include "texkit/version.h"
+
+namespace texkit {
+
+std::string oiio_colorspace_name(const std::string& cs) {
+    if (cs == "srgb") return "sRGB";
+    if (cs == "linear") return "Linear";
+    if (cs == "data") return "Raw";
+    if (cs.rfind("gamma", 0) == 0) return "Gamma" + cs.substr(5);
+    return cs;
+}
+
+std::vector<std::pair<std::string, std::string>> output_attributes(const OutputTags& t) {
+    std::vector<std::pair<std::string, std::string>> a;
+    if (!t.wrapmodes.empty()) a.emplace_back("wrapmodes", t.wrapmodes);
+    a.emplace_back("oiio:ColorSpace", oiio_colorspace_name(t.colorspace));
+    a.emplace_back("Software", std::string("texkit ") + TEXKIT_VERSION_STRING);
+    if (!t.filter.empty()) a.emplace_back("texkit:filter", t.filter);
+    if (!t.hash.empty()) a.emplace_back("texkit:hash", t.hash);
+    a.emplace_back("texkit:colorspace", t.colorspace);
+    if (t.normal_map) a.emplace_back("texkit:normalmap", "1");
+    return a;
+}
+
+Result<WrittenTexture> check_written_texture(const std::string& path, int levels, int width,
+                                             int height) {
+    auto r = ImageReader::open(path);
+    if (!r)
+        return Error{
+            ErrorCode::InputUnreadable,
+            path + ": the file just written does not reopen: " + r.error().message};
+    const ImageInfo& i = r.value()->info();
+    WrittenTexture w{path, i.type, i.miplevels, i.width, i.height, i.channels};
+    if (levels > 0 && i.miplevels != levels)
+        return Error{ErrorCode::Internal,
+                     path + ": the file declares " + std::to_string(i.miplevels) +
+                         " mip levels but " + std::to_string(levels) + " were written"};
+    if (i.width != width || i.height != height)
+        return Error{ErrorCode::Internal,
+                     path + ": the file declares " + std::to_string(i.width) + "x" +
+                         std::to_string(i.height) + " but " + std::to_string(width) + "x" +
+                         std::to_string(height) + " was written"};
+    return w;
+}
+
+namespace {
+
+// A writer's message names the temporary; the user knows the final name.
+Error name_final(const Status& s, const std::string& temp, const std::string& path) {
+    std::string msg = s.message();
+    for (size_t at = msg.find(temp); at != std::string::npos; at = msg.find(temp))
+        msg.replace(at, temp.size(), path);
+    return Error{s.code(), msg};
+}
+
+Status check_floor_rule(const std::string& path,
+                        const std::vector<ConstImageView>& levels) {
+    for (size_t l = 0; l < levels.size(); ++l) {
+        const LevelSize sz = mip_level_size(levels[0].width, levels[0].height, int(l));
+        if (levels[l].empty() || levels[l].width != sz.width ||
+            levels[l].height != sz.height || levels[l].channels != levels[0].channels)
+            return {ErrorCode::InvalidArgument,
+                    path + ": level " + std::to_string(l) +
+                        " is not the floor-rule size of level 0 (" +
+                        std::to_string(sz.width) + "x" + std::to_string(sz.height) + ")"};
+    }
+    return {};
+}
+
+// Several levels: one tiled mip-mapped file through TiledTextureWriter.
+Status write_chain(const std::string& temp, const std::vector<ConstImageView>& levels,
+                   const TextureOutputOptions& o,
+                   const std::vector<std::pair<std::string, std::string>>& attrs) {
+    TextureWriteOptions to;
+    // Auto: half in OpenEXR (no 8/16-bit integers there), 8-bit elsewhere.
+    to.type = o.write.type != PixelType::Auto      ? o.write.type
+              : detail::ends_with_ci(temp, ".exr") ? PixelType::Half
+                                                   : PixelType::UInt8;
+    if (!o.write.compression.empty()) to.compression = o.write.compression;
+    to.tile_width = to.tile_height = o.tile > 0 ? o.tile : 64;
+    to.channel_names = o.write.channel_names;
+    to.alpha_channel = o.write.alpha_channel;
+    to.alpha_premultiplied = o.write.alpha_premultiplied;
+    to.attributes = attrs;
+    to.threads = o.threads;
+    const ConstImageView& l0 = levels[0];
+    auto w = TiledTextureWriter::create(temp, l0.width, l0.height, l0.channels, to);
+    if (!w) return w.status();
+    if (Status s = w.value()->write_level0_rows(0, l0); !s) return s;
+    for (size_t l = 1; l < levels.size(); ++l)
+        if (Status s = w.value()->append_level(levels[l]); !s) return s;
+    return w.value()->commit();
+}
+
+}  // namespace
+
+Result<WrittenTexture> write_texture(const std::string& path,
+                                     const std::vector<ConstImageView>& levels,
+                                     const TextureOutputOptions& o) {
+    if (levels.empty() || levels[0].empty())
+        return Error{ErrorCode::InvalidArgument, path + ": nothing to write (empty image)"};
+    if (o.tags.colorspace.empty())
+        return Error{ErrorCode::InvalidArgument,
+                     path + ": an output needs the colour space of its values"};
+    if (Status s = check_output_path(path); !s) return s.error();
+    if (levels.size() > 1) {
+        if (!format_supports_mipmaps(path))
+            return Error{ErrorCode::InvalidArgument,
+                         path + ": this format cannot hold a mip chain (use .exr or .tif)"};
+        if (Status s = check_floor_rule(path, levels); !s) return s.error();
+    }
+    auto attrs = output_attributes(o.tags);
+    attrs.insert(attrs.end(), o.write.attributes.begin(), o.write.attributes.end());
+    // The writer fills a temporary of the one atomic writer; it is checked, then renamed.
+    AtomicFile file(path);
+    const std::string& temp = file.temp_path();
+    Status s;
+    if (levels.size() == 1) {
+        WriteOptions wo = o.write;
+        wo.attributes = attrs;
+        wo.tile = o.tile;
+        s = write_image(temp, levels[0], wo);
+    } else {
+        s = write_chain(temp, levels, o, attrs);
+    }
+    if (!s) return name_final(s, temp, path);
+    auto w =
+        check_written_texture(temp, int(levels.size()), levels[0].width, levels[0].height);
+    if (!w) return name_final(w.status(), temp, path);
+    if (Status c = file.commit(); !c) return c.error();
+    w->path = path;
+    return w;
+}
+
+}  // namespace texkit
