@@ -17,6 +17,7 @@
 #include "test_util.h"
 #include "texkit/core/color.h"
 #include "texkit/io/io.h"
+#include "texkit/jobs/texture.h"
 
 namespace fs = std::filesystem;
 using namespace texkit_test;
@@ -375,4 +376,114 @@ TEST(IoContract, InputMetadataIsCarriedOver) {
     EXPECT_EQ(desc.find("texkit:hash="), desc.rfind("texkit:hash=")) << desc;
     EXPECT_NE(texkit_info(again).attribute("texkit:hash"),
               texkit_info(d.file("o.tif")).attribute("texkit:hash"));
+}
+
+// Defect 9, texconv: HDR into an 8-bit output warns with the count of clipped values,
+// in texgen mipmap's wording (one shared function, clipped_warning); EXR keeps them.
+TEST(IoContract, TexconvWarnsWithTheClippedCountLikeMipmap) {
+    TempDir d;
+    const std::string hot = d.file("hot.exr");
+    {
+        texkit::Image img(32, 16, 3);
+        for (size_t i = 0; i < img.size(); ++i) img.data()[i] = 2.f;  // linear 2.0
+        texkit::WriteOptions o;
+        o.type = texkit::PixelType::Float;
+        ASSERT_TRUE(texkit::write_image(hot, img.cview(), o).ok());
+    }
+    auto r = texconv(hot + " --to cube --face-size 4 -o " + d.file("c.png") + " --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    ASSERT_TRUE(j.contains("warnings")) << r.out;
+    // A constant 2.0 stays 2.0 in every texel of the six 4x4 faces: 6 * 16 * 3 values.
+    const std::string want =
+        "288 values of level 0 are outside [0, 1] and were clipped "
+        "to fit uint8 (write .exr or --type half|float to keep them)";
+    ASSERT_EQ(j["warnings"].size(), 1u) << r.out;
+    EXPECT_EQ(j["warnings"][0].get<std::string>(), want);
+    EXPECT_NE(r.err.find("texconv: warning: " + want), std::string::npos) << r.err;
+    r = texconv(hot + " --to cube --face-size 4 -o " + d.file("c.exr") + " --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(nlohmann::json::parse(r.out)["warnings"].empty()) << r.out;
+    EXPECT_EQ(r.err.find("clipped"), std::string::npos) << r.err;
+}
+
+// --face-size auto-pow2: the automatic size rounded to the nearest power of two (ties
+// up); auto (unrounded) stays the default, and docs/envmap.md says both.
+TEST(IoContract, FaceSizeAutoPow2RoundsTheAutomaticSize) {
+    TempDir d;
+    auto face_size = [&](int w, int h, const std::string& flag) {
+        const std::string in = d.file("sky" + std::to_string(w) + ".exr");
+        if (!fs::exists(in)) {
+            texkit::Image img(w, h, 3);
+            for (size_t i = 0; i < img.size(); ++i) img.data()[i] = 0.25f;
+            texkit::WriteOptions o;
+            o.type = texkit::PixelType::Half;
+            EXPECT_TRUE(texkit::write_image(in, img.cview(), o).ok());
+        }
+        // No -o: a dry run that reports the size it would use.
+        const auto r = texconv(in + " --to cube --json" + flag);
+        EXPECT_EQ(r.exit_code, 0) << r.err;
+        return nlohmann::json::parse(r.out).value("size", -1);
+    };
+    EXPECT_EQ(face_size(1024, 512, ""), 296);  // auto, the default: not rounded
+    EXPECT_EQ(face_size(1024, 512, " --face-size auto"), 296);
+    EXPECT_EQ(face_size(1024, 512, " --face-size auto-pow2"), 256);
+    // Non-power automatic sizes go to the nearer power of two: past the midpoint 384,
+    // up (1400 x 700 -> about 405 -> 512).
+    const int a = face_size(1400, 700, "");
+    const int p = face_size(1400, 700, " --face-size auto-pow2");
+    EXPECT_GT(a, 384);
+    EXPECT_LT(a, 512);
+    EXPECT_EQ(p, 512) << "auto " << a;
+    std::ifstream doc(std::string(TEXKIT_SOURCE_DIR) + "/docs/envmap.md");
+    const std::string text((std::istreambuf_iterator<char>(doc)), {});
+    EXPECT_NE(text.find("`--face-size auto` is the default"), std::string::npos);
+    EXPECT_NE(text.find("`--face-size auto-pow2`"), std::string::npos);
+}
+
+// maketx's oiio:AverageColor (every channel of level 0 as stored, "v0,v1,...") on
+// every output of the one output path, and oiio:ConstantColor for a constant image;
+// OIIO reads both back (TIFF: from the ImageDescription, as maketx writes them).
+TEST(IoContract, AverageAndConstantColourAsMaketxWritesThem) {
+    TempDir d;
+    const std::string flat = d.file("flat.png"), two = d.file("two.png");
+    write_constant_png(flat, 4, 4, 51);  // 51/255 = 0.2 in every channel
+    {
+        texkit::Image img(2, 1, 3);  // one black, one white texel: mean 0.5
+        for (int c = 0; c < 3; ++c) img.at(1, 0, c) = 1.f;
+        texkit::WriteOptions o;
+        o.type = texkit::PixelType::UInt8;
+        ASSERT_TRUE(texkit::write_image(two, img.cview(), o).ok());
+    }
+    for (const std::string ext : {".png", ".tif"}) {
+        const std::string out = d.file("f" + ext);
+        ASSERT_EQ(
+            texgen("mipmap " + flat + " -o " + out + " --levels-as-files -q").exit_code, 0);
+        const std::string mip0 = texkit::level_file_name(out, 0);
+        EXPECT_EQ(oiio_attribute(mip0, "oiio:ConstantColor"), "0.2,0.2,0.2") << mip0;
+        EXPECT_EQ(oiio_attribute(mip0, "oiio:AverageColor"), "0.2,0.2,0.2") << mip0;
+        const std::string out2 = d.file("t" + ext);
+        ASSERT_EQ(
+            texgen("mipmap " + two + " -o " + out2 + " --levels-as-files -q").exit_code, 0);
+        const std::string t0 = texkit::level_file_name(out2, 0);
+        EXPECT_EQ(oiio_attribute(t0, "oiio:ConstantColor"), "") << t0;
+        EXPECT_EQ(oiio_attribute(t0, "oiio:AverageColor"), "0.5,0.5,0.5") << t0;
+        // The 1x1 level is one texel: constant by definition.
+        EXPECT_FALSE(
+            oiio_attribute(texkit::level_file_name(out2, 1), "oiio:ConstantColor").empty());
+    }
+    // OpenEXR holds linear values: the statistics are of those (sRGB 0.2 -> 0.0331).
+    ASSERT_EQ(texgen("mipmap " + flat + " -o " + d.file("f.exr") + " --levels-as-files -q")
+                  .exit_code,
+              0);
+    const std::string avg = oiio_attribute(d.file("f.mip0.exr"), "oiio:AverageColor");
+    EXPECT_NEAR(std::stod(avg.substr(0, avg.find(','))), texkit::srgb_to_linear(0.2), 1e-6)
+        << avg;
+    // texconv's faces go through the same path.
+    const std::string sky = d.file("sky.png");
+    write_constant_png(sky, 8, 4, 51);
+    ASSERT_EQ(
+        texconv(sky + " --to cube --face-size 2 -o " + d.file("c.exr") + " -q").exit_code,
+        0);
+    EXPECT_FALSE(oiio_attribute(d.file("c_px.exr"), "oiio:AverageColor").empty());
 }

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -153,9 +154,21 @@ TEST_F(JsonContract, AnInterruptedRunPrintsOneErrorObject) {
         execl("/bin/sh", "sh", "-c", cmd.c_str(), (char*)nullptr);
         _exit(127);
     }
-    usleep(300 * 1000);  // well inside the conversion (it takes seconds on one thread)
+    // Interrupt once a face is being written (a temporary exists): the handlers are
+    // installed long before that.
+    auto writing = [&] {
+        for (const auto& e : std::filesystem::directory_iterator(d.path()))
+            if (e.path().filename().string().find(".texkit-tmp") != std::string::npos)
+                return true;
+        return false;
+    };
     int status = 0;
-    if (waitpid(pid, &status, WNOHANG) == pid) GTEST_SKIP() << "finished before SIGINT";
+    bool seen = false;
+    for (int i = 0; i < 120000 && !seen; ++i) {
+        if (waitpid(pid, &status, WNOHANG) == pid) GTEST_SKIP() << "finished before SIGINT";
+        seen = writing();
+        if (!seen) usleep(1000);
+    }
     kill(pid, SIGINT);
     waitpid(pid, &status, 0);
     ASSERT_TRUE(WIFSIGNALED(status)) << status;

@@ -198,6 +198,7 @@ void print_conversion(const Args& a, const texkit::EnvConvertJob& job,
     using namespace texkit;
     const bool container = container_kind_for_path(a.output).has_value();
     const char* size_name = size_flag(job.to);
+    for (const std::string& w : r.warnings) texkit_cli::warn(kProg, w);
     texkit_cli::verbose_line(kProg, "input " + std::string(to_string(r.input.layout)) +
                                         " " + std::to_string(r.input.info.width) + "x" +
                                         std::to_string(r.input.info.height) + " -> " +
@@ -216,6 +217,7 @@ void print_conversion(const Args& a, const texkit::EnvConvertJob& job,
         j["output_texels_fillable"] = r.report.output_texels_fillable;
         j["fillable_fraction"] = r.report.fillable_fraction;
         j["nonfinite_repaired"] = r.nonfinite_repaired;
+        j["warnings"] = r.warnings;
         std::printf("%s\n", j.dump(2).c_str());
     } else if (a.report) {
         print_stats("input: ", r.report.input, std::string(to_string(r.input.layout)));

@@ -2,6 +2,8 @@
 // header check before the rename, the stored type.
 #include "texkit/io/texture_output.h"
 
+#include <charconv>
+
 #include "core/util.h"
 #include "texkit/mip/mipmap.h"
 #include "texkit/version.h"
@@ -26,6 +28,28 @@ std::vector<std::pair<std::string, std::string>> output_attributes(const OutputT
     a.emplace_back("texkit:colorspace", t.colorspace);
     if (t.normal_map) a.emplace_back("texkit:normalmap", "1");
     return a;
+}
+
+size_t count_clipped(ConstImageView v, const Executor& exec) {
+    const size_t n = size_t(v.width) * size_t(v.channels);
+    return exec.parallel_reduce(
+        size_t(0), size_t(v.height), Executor::row_grain(size_t(v.width)), size_t(0),
+        [&](size_t y0, size_t y1) {
+            size_t c = 0;
+            for (size_t y = y0; y < y1; ++y) {
+                const float* r = v.row(int(y));
+                for (size_t i = 0; i < n; ++i) c += !(r[i] >= 0.f && r[i] <= 1.f);
+            }
+            return c;
+        },
+        [](size_t a, size_t b) { return a + b; });
+}
+
+std::string clipped_warning(size_t count, PixelType stored) {
+    return std::to_string(count) +
+           " values of level 0 are outside [0, 1] and were clipped to fit " +
+           std::string(to_string(stored)) +
+           " (write .exr or --type half|float to keep them)";
 }
 
 Result<WrittenTexture> check_written_texture(const std::string& path, int levels, int width,
@@ -73,6 +97,67 @@ Status check_floor_rule(const std::string& path,
     return {};
 }
 
+// maketx's float list: every channel, comma-separated, shortest round-trip text.
+std::string float_list(const std::vector<double>& v) {
+    std::string s;
+    for (double d : v) {
+        char buf[32];
+        const auto r = std::to_chars(buf, buf + sizeof buf, float(d));
+        if (!s.empty()) s += ',';
+        s.append(buf, r.ptr);
+    }
+    return s;
+}
+
+// maketx's oiio:AverageColor (the mean of every channel of level 0 as stored) and,
+// for an image of one value per channel, oiio:ConstantColor (that value). One pass;
+// sums in double in row order, so the text does not depend on threads.
+std::vector<std::pair<std::string, std::string>> color_stats(ConstImageView v) {
+    const size_t C = size_t(v.channels);
+    std::vector<double> sum(C, 0.0);
+    std::vector<double> first(v.pixel(0, 0), v.pixel(0, 0) + C);
+    bool constant = true;
+    for (int y = 0; y < v.height; ++y) {
+        const float* r = v.row(y);
+        for (size_t i = 0; i < size_t(v.width) * C; ++i) {
+            sum[i % C] += r[i];
+            constant = constant && double(r[i]) == first[i % C];
+        }
+    }
+    for (double& s : sum) s /= double(v.pixel_count());
+    std::vector<std::pair<std::string, std::string>> a;
+    if (constant) a.emplace_back("oiio:ConstantColor", float_list(first));
+    a.emplace_back("oiio:AverageColor", float_list(sum));
+    return a;
+}
+
+// TIFF keeps no string attribute of its own: there, as maketx does, the statistics go
+// into the ImageDescription as "oiio:AverageColor=..." lines, which OIIO's TIFF reader
+// turns back into the attributes.
+void add_color_stats(const std::string& path, ConstImageView level0,
+                     std::vector<std::pair<std::string, std::string>>& attrs) {
+    auto stats = color_stats(level0);
+    const bool tiff = detail::ends_with_ci(path, ".tif") ||
+                      detail::ends_with_ci(path, ".tiff") ||
+                      detail::ends_with_ci(path, ".tx");
+    if (!tiff) {
+        attrs.insert(attrs.end(), stats.begin(), stats.end());
+        return;
+    }
+    std::string lines;
+    for (const auto& [k, v] : stats) {
+        if (!lines.empty()) lines += '\n';
+        lines.append(k).append("=").append(v);
+    }
+    for (auto& [k, v] : attrs)
+        if (k == "ImageDescription") {
+            if (!v.empty()) v += '\n';
+            v += lines;
+            return;
+        }
+    attrs.emplace_back("ImageDescription", lines);
+}
+
 // Several levels: one tiled mip-mapped file through TiledTextureWriter.
 Status write_chain(const std::string& temp, const std::vector<ConstImageView>& levels,
                    const TextureOutputOptions& o,
@@ -117,6 +202,7 @@ Result<WrittenTexture> write_texture(const std::string& path,
     }
     auto attrs = output_attributes(o.tags);
     attrs.insert(attrs.end(), o.write.attributes.begin(), o.write.attributes.end());
+    add_color_stats(path, levels[0], attrs);
     // The writer fills a temporary of the one atomic writer; it is checked, then renamed.
     AtomicFile file(path);
     const std::string& temp = file.temp_path();

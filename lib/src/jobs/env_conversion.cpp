@@ -151,6 +151,14 @@ Result<EnvJobResult> run_env_conversion(const EnvConvertJob& job, const Executor
     auto written = write_env(job.output, out.value(), wo, exec);
     if (!written) return written.error();
     res.outputs = std::move(written.value());
+    // What an 8/16-bit output clipped (HDR in, PNG out): the type the file stores.
+    if (auto stored = ImageReader::open(res.outputs[0]);
+        stored && is_integer_pixel_type(stored.value()->info().type)) {
+        size_t clipped = 0;
+        for (const Image& p : out->planes) clipped += count_clipped(p.cview(), exec);
+        if (clipped)
+            res.warnings.push_back(clipped_warning(clipped, stored.value()->info().type));
+    }
     return res;
 }
 

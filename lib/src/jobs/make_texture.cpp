@@ -32,22 +32,6 @@ bool is_tiff_path(const std::string& p) {
            detail::ends_with_ci(p, ".tx");
 }
 
-bool is_integer_type(PixelType t) {
-    return t == PixelType::UInt8 || t == PixelType::UInt16;
-}
-
-// Values an integer output clips (outside [0, 1]), counted per value. HDR input into
-// an 8/16-bit output loses them silently otherwise (docs/mipmap.md: a warning).
-size_t count_clipped(ConstImageView v) {
-    size_t n = 0;
-    for (int y = 0; y < v.height; ++y) {
-        const float* r = v.row(y);
-        for (size_t i = 0; i < size_t(v.width) * size_t(v.channels); ++i)
-            n += !(r[i] >= 0.f && r[i] <= 1.f);
-    }
-    return n;
-}
-
 // The canonical text of every option that changes the output bytes.
 std::string options_key(const MakeTextureOptions& o, const std::string& in_cs,
                         const std::string& out_cs, PixelType type, int alpha) {
@@ -341,7 +325,9 @@ void carry_input_metadata(const ImageInfo& info,
     }
     std::string description, line;
     for (std::istringstream in(info.attribute("ImageDescription")); std::getline(in, line);)
-        if (line.rfind("texkit:", 0) != 0 && line.rfind("oiio:ColorSpace=", 0) != 0)
+        if (line.rfind("texkit:", 0) != 0 && line.rfind("oiio:ColorSpace=", 0) != 0 &&
+            line.rfind("oiio:AverageColor=", 0) != 0 &&
+            line.rfind("oiio:ConstantColor=", 0) != 0)
             description += (description.empty() ? "" : "\n") + line;
     if (!description.empty()) attrs.emplace_back("ImageDescription", description);
 }
@@ -616,7 +602,7 @@ Result<MakeTextureReport> tiled_texture_job(
     // Level 0 of float input into an 8/16-bit output: values outside [0, 1] are clipped
     // by the writer; counted so the report can say how many (coarser levels only
     // average them, and filter ringing there is not the input's range).
-    const bool count_clip = is_integer_type(p.type) && info.is_float;
+    const bool count_clip = is_integer_pixel_type(p.type) && info.is_float;
     size_t clipped = 0;
     // One strip of level 0 (its raw rows in raw[slot]): NaN policy, linearise, feed
     // level 1, write level 0 as stored.
@@ -661,7 +647,7 @@ Result<MakeTextureReport> tiled_texture_job(
             encode_level(enc.view(), from_linear.value(), o.mip.normal_map, p.alpha, exec);
             out0 = enc.cview();
         }
-        if (count_clip) clipped += count_clipped(out0);
+        if (count_clip) clipped += count_clipped(out0, exec);
         if (stream_writer) {
             if (Status s = stream_writer->write_rows(0, y0, out0); !s) return s;
             if (!stream_status.ok()) return stream_status;
@@ -689,12 +675,7 @@ Result<MakeTextureReport> tiled_texture_job(
     }
     if (nonfinite.count && o.nan == NanPolicy::Refuse)
         return nonfinite_error(input, nonfinite);
-    if (clipped)
-        report.warnings.push_back(std::to_string(clipped) +
-                                  " values of level 0 are outside [0, 1] and were clipped "
-                                  "to fit " +
-                                  std::string(to_string(p.type)) +
-                                  " (write .exr or --type half|float to keep them)");
+    if (clipped) report.warnings.push_back(clipped_warning(clipped, p.type));
     report.nonfinite_repaired = nonfinite.count;
     if (nonfinite.count)
         report.warnings.push_back(nonfinite_repaired_warning(nonfinite.count, o.nan));

@@ -4,8 +4,10 @@
 // with its check). The contract is docs/conventions.md ("Colour, tags and metadata"):
 //
 // - every tag comes from OutputTags, in one order: wrapmodes, oiio:ColorSpace, Software,
-//   texkit:filter, texkit:hash, texkit:colorspace, texkit:normalmap, then the job's own
-//   attributes (WriteOptions::attributes);
+//   texkit:filter, texkit:hash, texkit:colorspace, texkit:normalmap; then maketx's
+//   oiio:ConstantColor (an image of one value per channel) and oiio:AverageColor (the
+//   mean of every channel of level 0 as stored, "v0,v1,...": maketx's format); then
+//   the job's own attributes (WriteOptions::attributes);
 // - the file is written through the one atomic writer (io.h AtomicFile): to a temporary
 //   beside the destination, renamed into place only after the check below passed;
 // - the header is reopened before the rename: it must declare exactly the levels
@@ -18,6 +20,7 @@
 #include <utility>
 #include <vector>
 
+#include "texkit/core/exec.h"
 #include "texkit/core/export.h"
 #include "texkit/core/image.h"
 #include "texkit/core/result.h"
@@ -61,6 +64,17 @@ struct WrittenTexture {
     int levels = 1;                    // mip levels of subimage 0
     int width = 0, height = 0, channels = 0;
 };
+
+// Values of `image` outside [0, 1] (every channel; NaN counts too): what an 8/16-bit
+// output clips. Cost: one pass, parallel through `exec`.
+size_t count_clipped(ConstImageView image, const Executor& exec);
+// The one wording of the clip warning of every job (texgen mipmap, texconv): "N values
+// of level 0 are outside [0, 1] and were clipped to fit TYPE (write .exr or --type
+// half|float to keep them)".
+std::string clipped_warning(size_t count, PixelType stored);
+inline bool is_integer_pixel_type(PixelType t) {
+    return t == PixelType::UInt8 || t == PixelType::UInt16;
+}
 
 // Writes `levels` (level 0 first) as one file: one view is a plain image, several a
 // tiled mip-mapped file (.exr or .tif: floor-rule sizes, level l+1 of level l's

@@ -54,7 +54,11 @@ struct EnvWriteOptions {
     WriteOptions write;  // type, compression, channel names, alpha; its attributes follow
     // The tags every file carries (texkit/io/texture_output.h): the colour space of the
     // values written (environment maps are linear light unless the caller says).
-    OutputTags tags = {"linear"};
+    OutputTags tags = [] {
+        OutputTags t;
+        t.colorspace = "linear";
+        return t;
+    }();
     // Cube maps, faces layout only: each face file is a tiled mip-mapped texture whose
     // levels come from build_cube_mip_chain (seam-aware).
     bool mipmap = false;
@@ -97,6 +101,9 @@ struct EnvJobResult {
     EnvConversionReport report;
     std::vector<std::string> outputs;
     size_t nonfinite_repaired = 0;
+    // clipped_warning (texkit/io/texture_output.h) when an 8/16-bit output clipped
+    // values outside [0, 1], the wording of texgen mipmap.
+    std::vector<std::string> warnings;
 };
 Result<EnvJobResult> run_env_conversion(const EnvConvertJob& job, const Executor& exec);
 
