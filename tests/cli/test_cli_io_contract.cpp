@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "test_util.h"
 #include "texkit/core/color.h"
@@ -460,8 +461,16 @@ TEST(IoContract, AverageAndConstantColourAsMaketxWritesThem) {
         ASSERT_EQ(
             texgen("mipmap " + flat + " -o " + out + " --levels-as-files -q").exit_code, 0);
         const std::string mip0 = texkit::level_file_name(out, 0);
-        EXPECT_EQ(oiio_attribute(mip0, "oiio:ConstantColor"), "0.2,0.2,0.2") << mip0;
-        EXPECT_EQ(oiio_attribute(mip0, "oiio:AverageColor"), "0.2,0.2,0.2") << mip0;
+        // Three values (one per channel), each the stored 51/255 (to float precision).
+        for (const char* name : {"oiio:ConstantColor", "oiio:AverageColor"}) {
+            const std::string list = oiio_attribute(mip0, name);
+            std::istringstream in(list);
+            std::string v;
+            int n = 0;
+            for (; std::getline(in, v, ','); ++n)
+                EXPECT_NEAR(std::stod(v), 51.0 / 255.0, 1e-6) << name << " " << list;
+            EXPECT_EQ(n, 3) << name << " " << list;
+        }
         const std::string out2 = d.file("t" + ext);
         ASSERT_EQ(
             texgen("mipmap " + two + " -o " + out2 + " --levels-as-files -q").exit_code, 0);
