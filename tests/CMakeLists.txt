@@ -122,7 +122,8 @@ texkit_add_tests(unit unit
   test_scene
   test_scene_auto
   test_scene_plan
-  test_stability)
+  test_stability
+  test_texture_output)
 # The block-format container test decompresses KTX2 Zstandard levels itself.
 target_link_libraries(unit_test_compress_containers PRIVATE ${ZSTD_LIBRARY})
 texkit_add_tests(cli cli
