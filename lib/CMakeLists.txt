@@ -46,6 +46,7 @@ set(TEXKIT_SOURCES
   src/io/oiio_loader.cpp
   src/io/png_reader.cpp
   src/io/texture_files.cpp
+  src/io/texture_output.cpp
   src/io/tiff_tile_writer.cpp
   src/jobs/batch.cpp
   src/jobs/container_texture.cpp

@@ -124,7 +124,8 @@ texkit_add_tests(unit unit
   test_scene
   test_scene_auto
   test_scene_plan
-  test_stability)
+  test_stability
+  test_texture_output)
 # The block-format container test decompresses KTX2 Zstandard levels itself.
 target_link_libraries(unit_test_compress_containers PRIVATE ${ZSTD_LIBRARY})
 texkit_add_tests(cli cli
@@ -136,6 +137,7 @@ texkit_add_tests(cli cli
   test_cli_diskfull
   test_cli_interrupt
   test_cli_io_contract
+  test_cli_json_contract
   test_cli_mipmap
   test_cli_noise
   test_cli_normal
