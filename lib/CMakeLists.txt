@@ -4,6 +4,7 @@
 # The tools' own engines (texbench's charts, scenes and sweeps) live in tools/, not here.
 set(TEXKIT_SOURCES
   src/compress/astc.cpp
+  src/compress/auto_format.cpp
   src/compress/bc1.cpp
   src/compress/bc4.cpp
   src/compress/bc6h.cpp

@@ -13,6 +13,7 @@ set(TEXKIT_CLI_PCH_HEADERS <CLI/CLI.hpp> <nlohmann/json.hpp> <fmt/format.h> <fil
 
 add_library(texkit_cli STATIC
   common/cli.cpp
+  common/format_choice.cpp
   common/height_scale.cpp
   common/limits.cpp
   common/noise_ramp.cpp

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "common/cli.h"
+#include "common/format_choice.h"
 #include "common/limits.h"
 #include "common/scripting.h"
 #include "texkit/envmap/envmap.h"
@@ -31,6 +32,7 @@ struct Args {
     std::string format, dds_header = "auto";  // .ktx2/.dds cube outputs
     std::string effort = "normal";            // block formats
     int zstd = 0;                             // KTX2 supercompression level
+    texkit_cli::AutoFormatBounds bounds;      // --format auto|auto-astc
     int threads = 0;
     int min_samples = 2, max_aniso = 45;
     // --prefilter radiance|irradiance|sh9 (texkit/jobs/envmap_prefilter.h)
@@ -116,7 +118,16 @@ int parse_layouts(const Args& a, texkit::EnvConvertJob* job) {
                            "itself (use --layout cube or no --layout)");
     if (!container && a.layout == "cube")
         return usage_error("--layout cube needs a .ktx2 or .dds output");
-    if (!a.format.empty()) {
+    const bool auto_format = a.format == "auto" || a.format == "auto-astc";
+    if (auto_format) {
+        if (!container) return usage_error("--format applies to .ktx2/.dds outputs only");
+        job->container.auto_family =
+            a.format == "auto" ? compress::FormatFamily::BC : compress::FormatFamily::ASTC;
+        job->container.bound = {a.bounds.min_psnr, a.bounds.max_error, 0};
+        if (job->container.bound.empty())
+            return usage_error("--format " + a.format +
+                               " needs a bound: --min-psnr DB or --max-error E");
+    } else if (!a.format.empty()) {
         job->container.format = parse_container_format(a.format);
         if (!job->container.format)
             return usage_error("--format: unknown format '" + a.format + "' (" +
@@ -215,6 +226,10 @@ void print_conversion(const Args& a, const texkit::EnvConvertJob& job,
         j["output_texels_fillable"] = r.report.output_texels_fillable;
         j["fillable_fraction"] = r.report.fillable_fraction;
         j["nonfinite_repaired"] = r.nonfinite_repaired;
+        if (!r.container_format.empty()) j["container_format"] = r.container_format;
+        if (a.format == "auto" || a.format == "auto-astc")
+            j["format_choice"] = texkit_cli::format_choice_json(
+                a.format, a.bounds, r.container_format, r.format_trials, false);
         std::printf("%s\n", j.dump(2).c_str());
     } else if (a.report) {
         print_stats("input: ", r.report.input, std::string(to_string(r.input.layout)));
@@ -228,10 +243,11 @@ void print_conversion(const Args& a, const texkit::EnvConvertJob& job,
     }
     if (!a.quiet && !a.json && !job.dry_run) {
         std::printf(
-            "%s: wrote %s (%s, %s %d)%s\n", kProg,
+            "%s: wrote %s (%s, %s %d)%s%s\n", kProg,
             r.outputs.size() == 6 ? face_file_path(a.output, 0).c_str() : a.output.c_str(),
             container ? "cube" : std::string(to_string(r.layout)).c_str(), size_name,
-            r.size, r.outputs.size() == 6 ? " and 5 more faces" : "");
+            r.size, r.outputs.size() == 6 ? " and 5 more faces" : "",
+            job.container.auto_family ? (" as " + r.container_format).c_str() : "");
     }
 }
 
@@ -391,9 +407,13 @@ int main(int argc, char** argv) {
         "Output layout (cube: faces [default], strip-h, strip-v, cross-h, cross-v, "
         "subimages; cube for a .ktx2/.dds cube map)");
     app.add_option("--format", a.format,
-                   "KTX2/DDS cube outputs: " + texkit::container_format_names() +
+                   "KTX2/DDS cube outputs: auto|auto-astc|" +
+                       texkit::container_format_names() +
                        " (default from the input: rgba8-srgb/rgba8, rgba16f for half, "
-                       "rgba32f for float)");
+                       "rgba32f for float). auto: the BC format with the fewest bits per "
+                       "texel meeting --min-psnr/--max-error over the six faces "
+                       "(BC6H for HDR), auto-astc: the same among the ASTC block sizes");
+    texkit_cli::add_auto_format_options(app, &a.bounds, false);
     app.add_option("--effort", a.effort,
                    "Block formats (bc*) of KTX2/DDS cubes: encoder effort fast|normal|max");
     app.add_option("--zstd", a.zstd, "KTX2: Zstandard supercompression level (1-22)")

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/cli.h"
+#include "common/format_choice.h"
 #include "common/limits.h"
 #include "common/scripting.h"
 #include "subcommand.h"
@@ -34,7 +35,7 @@ struct MipmapArgs {
     std::string effort = "normal";            // block formats
     int zstd = 0;                             // KTX2 supercompression level
     bool report = false;                      // per-level error of block formats
-    double min_psnr = 0, max_angle = 0;       // --format auto bounds
+    texkit_cli::AutoFormatBounds bounds;      // --format auto|auto-astc
     int threads = 0;
 };
 
@@ -92,8 +93,9 @@ texkit::Status to_options(const MipmapArgs& a, texkit::MakeTextureOptions* o) {
     o->dds_header = a.dds_header;
     o->effort = a.effort;
     o->zstd_level = a.zstd;
-    o->min_psnr = a.min_psnr;
-    o->max_angle_deg = a.max_angle;
+    o->min_psnr = a.bounds.min_psnr;
+    o->max_error = a.bounds.max_error;
+    o->max_angle_deg = a.bounds.max_angle;
     o->measure_error = a.report || a.json;
     return {};
 }
@@ -176,6 +178,9 @@ int run_mipmap(const MipmapArgs& a) {
             j["effort"] = std::string(a.effort);
             j["level_errors"] = errs;
         }
+        if (a.format == "auto" || a.format == "auto-astc")
+            j["format_choice"] = texkit_cli::format_choice_json(
+                a.format, a.bounds, r.container_format, r.format_trials, a.normal_map);
         std::cout << j.dump(2) << "\n";
     } else if (!a.quiet) {
         for (size_t l = 0; a.report && l < r.level_errors.size(); ++l) {
@@ -190,11 +195,12 @@ int run_mipmap(const MipmapArgs& a) {
             std::printf("%s is up to date\n",
                         r.outputs.empty() ? a.output.c_str() : r.outputs[0].c_str());
         else
-            std::printf("wrote %s (%zu levels, %dx%d, %.2f s)\n",
-                        r.outputs.size() == 1
-                            ? r.outputs[0].c_str()
-                            : (a.output + " (one file per level)").c_str(),
-                        r.levels.size(), r.levels[0].width, r.levels[0].height, r.seconds);
+            std::printf(
+                "wrote %s (%zu levels, %dx%d, %.2f s)%s\n",
+                r.outputs.size() == 1 ? r.outputs[0].c_str()
+                                      : (a.output + " (one file per level)").c_str(),
+                r.levels.size(), r.levels[0].width, r.levels[0].height, r.seconds,
+                r.format_trials.empty() ? "" : (" as " + r.container_format).c_str());
     }
     return texkit_cli::kExitOk;
 }
@@ -253,16 +259,14 @@ std::function<int()> setup_mipmap(CLI::App& sub) {
                  "options (texkit:hash metadata)");
     texkit_cli::add_limit_options(sub, &a->limits);
     sub.add_option("--format", a->format,
-                   "KTX2/DDS outputs: auto|" + texkit::container_format_names() +
+                   "KTX2/DDS outputs: auto|auto-astc|" + texkit::container_format_names() +
                        " (default: keeps the input's encoding: r8/r8-srgb for 1 "
                        "channel, rg8 or rgba8-srgb for 2, rgba8-srgb or rgba8 for 3/4, "
-                       "rgba16f/rgba32f for half/float input; 3 channels get alpha 1)");
-    sub.add_option("--min-psnr", a->min_psnr,
-                   "--format auto: the least bits per texel whose level 0 reaches this "
-                   "PSNR (dB, over the stored values)");
-    sub.add_option("--max-angle", a->max_angle,
-                   "--format auto with --normal-map: the least bits whose level 0 has at "
-                   "most this mean angular error (degrees)");
+                       "rgba16f/rgba32f for half/float input; 3 channels get alpha 1). "
+                       "auto: the BC format with the fewest bits per texel meeting "
+                       "--min-psnr/--max-error/--max-angle, auto-astc: the same among "
+                       "the ASTC block sizes (.ktx2)");
+    texkit_cli::add_auto_format_options(sub, &a->bounds, true);
     sub.add_option("--effort", a->effort,
                    "Block formats (bc*): encoder effort fast|normal|max");
     sub.add_option("--zstd", a->zstd, "KTX2: Zstandard supercompression level (1-22)")

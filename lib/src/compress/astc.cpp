@@ -1,6 +1,7 @@
 // ASTC through ARM's libastcenc 4.2 (Debian libastcenc-dev): texkit does not write an
 // ASTC codec of its own. One astcenc context per (block size, profile, effort) and per
-// concurrent worker (a small pool), each single-threaded; the Executor runs fixed
+// concurrent worker (a small pool, cached across calls: cached_pool), each
+// single-threaded; the Executor runs fixed
 // chunks of block rows, each compressed as its own sub-image. astcenc pads a partial
 // block by clamping to the image edge and codes every block from its own texels only,
 // so a chunk of whole block rows gives the same bytes as the whole image: the output
@@ -62,9 +63,10 @@ public:
     ~ContextPool() {
         for (astcenc_context* c : m_free) astcenc_context_free(c);
     }
-    astcenc_error error() const { return m_error; }
-    // Null when astcenc refuses the configuration (then error() says why).
-    astcenc_context* acquire() {
+    astcenc_error error() const { return m_error; }  // of the configuration
+    // Null when astcenc cannot allocate a context (then *err says why; the pool stays
+    // usable).
+    astcenc_context* acquire(astcenc_error* err) {
         {
             std::lock_guard<std::mutex> lock(m_mutex);
             if (!m_free.empty()) {
@@ -76,8 +78,7 @@ public:
         astcenc_context* c = nullptr;
         const astcenc_error e = astcenc_context_alloc(&m_config, 1, &c);
         if (e != ASTCENC_SUCCESS) {
-            std::lock_guard<std::mutex> lock(m_mutex);
-            m_error = e;
+            *err = e;
             return nullptr;
         }
         return c;
@@ -93,6 +94,40 @@ private:
     std::mutex m_mutex;
     std::vector<astcenc_context*> m_free;
 };
+
+// Process-wide cache of context pools: allocating an astcenc context builds its
+// block-size tables (tens of ms for 4x4, most of a second for 12x12 at -thorough), so
+// a mip chain, a cube's faces and the automatic format's trials share one pool per
+// (format, preset, flags) instead of allocating per level. The kMaxPools most recently
+// used pools are kept (a pool holds one context per worker that used it at once:
+// a few MB each for the large block sizes); an evicted pool lives on until its last
+// user releases it. Thread-safe; the bytes do not depend on which context codes a
+// chunk (each is reset before reuse).
+std::shared_ptr<ContextPool> cached_pool(BlockFormat f, float preset, unsigned flags) {
+    struct Entry {
+        BlockFormat format;
+        float preset;
+        unsigned flags;
+        std::shared_ptr<ContextPool> pool;
+    };
+    constexpr size_t kMaxPools = 4;
+    static std::mutex mutex;
+    static std::vector<Entry> entries;  // most recently used last
+    std::lock_guard<std::mutex> lock(mutex);
+    for (size_t i = 0; i < entries.size(); ++i)
+        if (entries[i].format == f && entries[i].preset == preset &&
+            entries[i].flags == flags) {
+            Entry e = entries[i];
+            entries.erase(entries.begin() + std::ptrdiff_t(i));
+            entries.push_back(e);
+            return e.pool;
+        }
+    auto pool = std::make_shared<ContextPool>(f, preset, flags);
+    if (pool->error() != ASTCENC_SUCCESS) return pool;  // not cached
+    if (entries.size() == kMaxPools) entries.erase(entries.begin());
+    entries.push_back({f, preset, flags, pool});
+    return pool;
+}
 
 constexpr astcenc_swizzle kRgba = {ASTCENC_SWZ_R, ASTCENC_SWZ_G, ASTCENC_SWZ_B,
                                    ASTCENC_SWZ_A};
@@ -146,7 +181,8 @@ Status encode_astc_level(ConstImageView level, BlockFormat f, Effort effort,
     const int bw = block_width(f), bh = block_height(f);
     const size_t cols = size_t((level.width + bw - 1) / bw);
     const size_t rows = size_t((level.height + bh - 1) / bh), row_bytes = cols * 16;
-    ContextPool pool(f, astc_preset(effort), 0);
+    const std::shared_ptr<ContextPool> shared = cached_pool(f, astc_preset(effort), 0);
+    ContextPool& pool = *shared;
     if (pool.error() != ASTCENC_SUCCESS) return astc_failure("config", pool.error());
     const size_t start = out->size();
     out->resize(start + rows * row_bytes);
@@ -161,8 +197,8 @@ Status encode_astc_level(ConstImageView level, BlockFormat f, Effort effort,
         void* slice = hdr ? static_cast<void*>(f32.data()) : static_cast<void*>(u8.data());
         astcenc_image img{unsigned(level.width), unsigned(y1 - y0), 1,
                           hdr ? ASTCENC_TYPE_F32 : ASTCENC_TYPE_U8, &slice};
-        astcenc_context* ctx = pool.acquire();
-        astcenc_error e = ctx ? ASTCENC_SUCCESS : pool.error();
+        astcenc_error e = ASTCENC_SUCCESS;
+        astcenc_context* ctx = pool.acquire(&e);
         if (ctx) {
             e = astcenc_compress_image(ctx, &img, &kRgba, dst + r0 * row_bytes,
                                        (r1 - r0) * row_bytes, 0);
@@ -187,7 +223,9 @@ Status decode_astc_level(const uint8_t* blocks, BlockFormat f, const Executor& e
     const int bw = block_width(f), bh = block_height(f);
     const size_t cols = size_t((out.width + bw - 1) / bw);
     const size_t rows = size_t((out.height + bh - 1) / bh), row_bytes = cols * 16;
-    ContextPool pool(f, ASTCENC_PRE_FASTEST, ASTCENC_FLG_DECOMPRESS_ONLY);
+    const std::shared_ptr<ContextPool> shared =
+        cached_pool(f, ASTCENC_PRE_FASTEST, ASTCENC_FLG_DECOMPRESS_ONLY);
+    ContextPool& pool = *shared;
     if (pool.error() != ASTCENC_SUCCESS) return astc_failure("config", pool.error());
     std::mutex failed_mutex;
     astcenc_error failed = ASTCENC_SUCCESS;
@@ -199,8 +237,8 @@ Status decode_astc_level(const uint8_t* blocks, BlockFormat f, const Executor& e
         void* slice = hdr ? static_cast<void*>(f16.data()) : static_cast<void*>(u8.data());
         astcenc_image img{unsigned(out.width), unsigned(y1 - y0), 1,
                           hdr ? ASTCENC_TYPE_F16 : ASTCENC_TYPE_U8, &slice};
-        astcenc_context* ctx = pool.acquire();
-        astcenc_error e = ctx ? ASTCENC_SUCCESS : pool.error();
+        astcenc_error e = ASTCENC_SUCCESS;
+        astcenc_context* ctx = pool.acquire(&e);
         if (ctx) {
             e = astcenc_decompress_image(ctx, blocks + r0 * row_bytes,
                                          (r1 - r0) * row_bytes, &img, &kRgba, 0);

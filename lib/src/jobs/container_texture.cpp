@@ -40,16 +40,21 @@ void unpremultiply(ImageView img, int alpha, int color, const Executor& exec) {
 }
 
 // The format hook for block formats: encodes every level of `ci` (one face) into
-// ci->blocks and, when asked, decodes each back and records its error in the report.
+// ci->blocks, keeping the levels already there (the automatic choice's level 0), and
+// when asked decodes each back and records its error in the report.
 Status encode_blocks(ContainerImage* ci, const ContainerTextureOptions& o, bool normal_map,
                      const Executor& exec, MakeTextureReport* report) {
     const auto bf = container_block_format(ci->format);
     if (!bf) return {};
-    for (const auto& level : ci->levels) {
+    for (size_t l = 0; l < ci->levels.size(); ++l) {
+        const bool have = l < ci->blocks.size();
         std::vector<std::vector<uint8_t>> faces;
-        for (const ConstImageView& v : level) {
+        for (size_t f = 0; f < ci->levels[l].size(); ++f) {
+            const ConstImageView& v = ci->levels[l][f];
             std::vector<uint8_t> bytes;
-            if (Status s = compress::encode_level(v, *bf, o.effort, exec, &bytes); !s)
+            if (have)
+                bytes = ci->blocks[l][f];
+            else if (Status s = compress::encode_level(v, *bf, o.effort, exec, &bytes); !s)
                 return s;
             if (o.measure_error) {
                 auto dec = compress::decode_level(bytes.data(), bytes.size(), v.width,
@@ -62,50 +67,84 @@ Status encode_blocks(ContainerImage* ci, const ContainerTextureOptions& o, bool 
             }
             faces.push_back(std::move(bytes));
         }
-        ci->blocks.push_back(std::move(faces));
+        if (have)
+            ci->blocks[l] = std::move(faces);
+        else
+            ci->blocks.push_back(std::move(faces));
     }
     return {};
 }
 
-// The --format auto candidates, cheapest first (containers.h).
-std::vector<ContainerFormat> auto_candidates(int C, bool srgb, bool normal_map) {
-    using F = ContainerFormat;
-    const bool bc7 = compress::block_format_available(compress::BlockFormat::BC7);
-    std::vector<F> c;
-    if (normal_map) return {F::BC5, F::RGBA8};
-    if (C == 1) return {F::BC4, srgb ? F::R8_SRGB : F::R8};
-    if (C == 2)
-        return srgb ? std::vector<F>{F::BC3_SRGB, F::RGBA8_SRGB}
-                    : std::vector<F>{F::BC5, F::RG8};
-    if (C == 4) c.push_back(srgb ? F::BC1A_SRGB : F::BC1A);
-    if (C == 3) c.push_back(srgb ? F::BC1_SRGB : F::BC1);
-    if (C == 4) c.push_back(srgb ? F::BC3_SRGB : F::BC3);
-    if (bc7) c.push_back(srgb ? F::BC7_SRGB : F::BC7);
-    c.push_back(srgb ? F::RGBA8_SRGB : F::RGBA8);
-    return c;
+// The container format storing block format `bf` with the transfer `srgb` (the BC
+// formats carry sRGB in the container; ASTC in the block format itself).
+std::optional<ContainerFormat> container_format_for(compress::BlockFormat bf, bool srgb) {
+    for (int k = 0; k <= int(ContainerFormat::ASTC_12x12_HDR); ++k) {
+        const auto f = ContainerFormat(k);
+        if (container_block_format(f) == bf &&
+            (compress::block_is_astc(bf) || container_is_srgb(f) == srgb))
+            return f;
+    }
+    return std::nullopt;
 }
 
-// The first candidate whose level 0 (stored values) meets the bound; the last (an
-// uncompressed format) when none does.
-Result<ContainerFormat> choose_auto_format(ConstImageView level0, bool srgb,
-                                           const ContainerTextureOptions& o,
-                                           bool normal_map, const Executor& exec) {
-    const std::vector<ContainerFormat> cands =
-        auto_candidates(level0.channels, srgb, normal_map);
-    for (size_t k = 0; k + 1 < cands.size(); ++k) {
-        const compress::BlockFormat bf = *container_block_format(cands[k]);
-        std::vector<uint8_t> bytes;
-        if (Status s = compress::encode_level(level0, bf, o.effort, exec, &bytes); !s)
-            return s;
-        auto dec = compress::decode_level(bytes.data(), bytes.size(), level0.width,
-                                          level0.height, bf, exec);
-        if (!dec) return dec.error();
-        const compress::LevelError e =
-            compress::measure_level_error(level0, dec->cview(), bf, normal_map, exec);
-        if (normal_map ? e.mean_angle_deg <= o.max_angle_deg : e.psnr >= o.min_psnr)
-            return cands[k];
+// InvalidArgument unless the automatic format's options make sense for this output.
+Status check_auto_options(const ContainerTextureOptions& o, bool normal_map,
+                          const std::string& output) {
+    const compress::ErrorBound& b = o.bound;
+    if (b.min_psnr < 0 || b.max_rmse < 0 || b.max_angle_deg < 0)
+        return {ErrorCode::InvalidArgument, "the automatic format's bounds must be > 0"};
+    if (b.empty())
+        return {ErrorCode::InvalidArgument,
+                normal_map ? "the automatic format for a normal map needs a bound: a "
+                             "maximum mean angle (max_angle_deg), PSNR or RMSE"
+                           : "the automatic format needs a bound: a minimum PSNR "
+                             "(min_psnr) or a maximum RMSE (max_error)"};
+    if (b.max_angle_deg > 0 && !normal_map)
+        return {ErrorCode::InvalidArgument,
+                "the automatic format's angle bound applies to normal maps only"};
+    if (o.auto_family == compress::FormatFamily::ASTC &&
+        container_kind_for_path(output) == ContainerKind::DDS)
+        return {ErrorCode::InvalidArgument,
+                output +
+                    ": DDS has no ASTC format (write .ktx2 for the automatic ASTC "
+                    "format)"};
+    return {};
+}
+
+// The automatic format for level 0 (`faces`, stored values in the transfer of
+// `fallback`): the cheapest candidate of the family meeting the bound, else
+// `fallback`. A chosen block format's level-0 blocks go to *level0_blocks.
+Result<ContainerFormat> pick_auto_format(const std::vector<ConstImageView>& faces,
+                                         ContainerFormat fallback,
+                                         const ContainerTextureOptions& o, bool normal_map,
+                                         const Executor& exec,
+                                         std::vector<std::vector<uint8_t>>* level0_blocks,
+                                         MakeTextureReport* report) {
+    const bool srgb = container_is_srgb(fallback);
+    const auto cands =
+        compress::auto_candidates(*o.auto_family, faces[0].channels, srgb,
+                                  container_is_float(fallback) && !normal_map, normal_map);
+    auto choice =
+        compress::choose_block_format(faces, cands, o.bound, o.effort, normal_map, exec);
+    if (!choice) return choice.error();
+    for (const compress::FormatTrial& t : choice->trials) {
+        const auto cf = container_format_for(t.format, srgb);
+        report->format_trials.push_back(
+            {cf ? std::string(to_string(*cf)) : std::string(compress::to_string(t.format)),
+             compress::bits_per_texel(t.format), t.error.psnr, t.error.rmse,
+             t.error.max_error, t.error.mean_angle_deg, t.meets});
     }
-    return cands.back();
+    if (!choice->format) return fallback;
+    const auto cf = container_format_for(*choice->format, srgb);
+    if (!cf) return fallback;
+    *level0_blocks = std::move(choice->blocks);
+    return *cf;
+}
+
+// The fallback (and transfer) of the automatic format: the uncompressed default.
+ContainerFormat auto_fallback(int C, PixelType type, bool srgb, bool normal_map) {
+    if (normal_map) return ContainerFormat::RGBA8;
+    return default_container_format(C, type, srgb);
 }
 
 }  // namespace
@@ -136,17 +175,13 @@ Result<MakeTextureReport> make_container_texture(const std::string& input,
     const bool in_premult = decided->premultiplied;
     const std::string in_cs = decided->colorspace;
     const PixelType type = o.type == PixelType::Auto ? info.type : o.type;
-    if (container.auto_format &&
-        (o.mip.normal_map ? !(container.max_angle_deg > 0) : !(container.min_psnr > 0)))
-        return Error{ErrorCode::InvalidArgument,
-                     o.mip.normal_map
-                         ? "the automatic format for a normal map needs a maximum angle "
-                           "(max_angle_deg)"
-                         : "the automatic format needs a minimum PSNR (min_psnr)"};
-    // --format auto: every candidate has the transfer of the last (uncompressed) one,
-    // which stands in until level 0 is encoded and the choice made.
+    if (container.auto_family)
+        if (Status s = check_auto_options(container, o.mip.normal_map, output); !s)
+            return Error{s.code(), s.message()};
+    // Automatic format: every candidate has the transfer of the fallback (uncompressed)
+    // format, which stands in until level 0 is encoded and the choice made.
     ContainerFormat format =
-        container.auto_format ? auto_candidates(C, in_cs == "srgb", o.mip.normal_map).back()
+        container.auto_family ? auto_fallback(C, type, in_cs == "srgb", o.mip.normal_map)
         : container.format    ? *container.format
                               : default_container_format(C, type, in_cs == "srgb");
     if (Status s = check_container_channels(C, format); !s)
@@ -214,16 +249,16 @@ Result<MakeTextureReport> make_container_texture(const std::string& input,
     };
     encode(level0.view());
     for (Image& l : chain.value()) encode(l.view());
-    if (container.auto_format) {
-        auto chosen = choose_auto_format(level0.cview(), in_cs == "srgb", container,
-                                         o.mip.normal_map, exec);
+    std::vector<std::vector<uint8_t>> level0_blocks;
+    if (container.auto_family) {
+        auto chosen = pick_auto_format({level0.cview()}, format, container,
+                                       o.mip.normal_map, exec, &level0_blocks, &report);
         if (!chosen)
             return Error{chosen.error().code, output + ": " + chosen.error().message};
         format = chosen.value();
         report.container_format = std::string(to_string(format));
         report.type = pixel_type_of(format);
     }
-
     ContainerImage ci;
     ci.format = format;
     ci.alpha_premultiplied = in_premult;
@@ -233,6 +268,7 @@ Result<MakeTextureReport> make_container_texture(const std::string& input,
     ci.effort = container.effort;
     ci.exec = &exec;
     ci.zstd_level = container.zstd_level;
+    if (!level0_blocks.empty()) ci.blocks.push_back(std::move(level0_blocks));
     if (Status s = encode_blocks(&ci, container, o.mip.normal_map, exec, &report); !s)
         return Error{s.code(), output + ": " + s.message()};
     if (Status s = write_container(output, ci, container.dds_header); !s) return s;
@@ -243,7 +279,8 @@ Result<MakeTextureReport> make_container_texture(const std::string& input,
 }
 
 Status write_cube_container(const std::string& path, const EnvImage& cube,
-                            const CubeContainerOptions& o, const Executor& exec) {
+                            const CubeContainerOptions& o, const Executor& exec,
+                            MakeTextureReport* report) {
     if (cube.projection != EnvProjection::Cube)
         return {ErrorCode::InvalidArgument,
                 path + ": KTX2/DDS output holds cube maps only (use --to cube)"};
@@ -258,19 +295,25 @@ Status write_cube_container(const std::string& path, const EnvImage& cube,
         if (!chain) return chain.status();
         for (EnvImage& e : chain.value()) levels.push_back(std::move(e));
     }
-    return write_cube_container(path, std::move(levels), o, exec);
+    return write_cube_container(path, std::move(levels), o, exec, report);
 }
 
 Status write_cube_container(const std::string& path, std::vector<EnvImage> levels,
-                            const CubeContainerOptions& o, const Executor& exec) {
+                            const CubeContainerOptions& o, const Executor& exec,
+                            MakeTextureReport* report) {
     if (levels.empty() || levels[0].projection != EnvProjection::Cube)
         return {ErrorCode::InvalidArgument,
                 path + ": KTX2/DDS output holds cube maps only (use --to cube)"};
     for (const EnvImage& e : levels)
         if (Status s = e.validate(); !s) return s;
     const int C = levels[0].channels();
-    const ContainerFormat format =
-        o.container.format
+    if (o.container.auto_family)
+        if (Status s = check_auto_options(o.container, false, path); !s) return s;
+    // Automatic format: the fallback's transfer until level 0 is encoded (as above).
+    ContainerFormat format =
+        o.container.auto_family
+            ? auto_fallback(C, o.input_type, o.colorspace == "srgb", false)
+        : o.container.format
             ? *o.container.format
             : default_container_format(C, o.input_type, o.colorspace == "srgb");
     if (Status s = check_container_channels(C, format); !s)
@@ -298,6 +341,19 @@ Status write_cube_container(const std::string& path, std::vector<EnvImage> level
         }
         ci.levels.push_back(std::move(faces));
     }
+    MakeTextureReport local;
+    MakeTextureReport* r = report ? report : &local;
+    if (o.container.auto_family) {
+        std::vector<std::vector<uint8_t>> level0_blocks;
+        auto chosen = pick_auto_format(ci.levels[0], format, o.container, false, exec,
+                                       &level0_blocks, r);
+        if (!chosen) return {chosen.error().code, path + ": " + chosen.error().message};
+        ci.format = format = chosen.value();
+        if (!level0_blocks.empty()) ci.blocks.push_back(std::move(level0_blocks));
+    }
+    r->container_format = std::string(to_string(format));
+    if (Status s = encode_blocks(&ci, o.container, false, exec, r); !s)
+        return {s.code(), path + ": " + s.message()};
     return write_container(path, ci, o.container.dds_header);
 }
 

@@ -125,8 +125,11 @@ Result<EnvJobResult> run_env_conversion(const EnvConvertJob& job, const Executor
         co.colorspace = space;
         co.input_type = job.type == PixelType::Auto ? ii.type : job.type;
         co.mipmap = job.mipmap;
-        if (Status s = write_cube_container(job.output, out.value(), co, exec); !s)
+        MakeTextureReport cr;
+        if (Status s = write_cube_container(job.output, out.value(), co, exec, &cr); !s)
             return s;
+        res.container_format = cr.container_format;
+        res.format_trials = std::move(cr.format_trials);
         res.layout = EnvLayout::Faces;
         res.outputs = {job.output};
         return res;

@@ -257,9 +257,9 @@ Result<MakeTextureReport> make_container_job(const std::string& input,
                                              const MakeTextureOptions& o,
                                              const Executor& exec) {
     ContainerTextureOptions copts;
-    copts.auto_format = o.container_format == "auto";
-    copts.min_psnr = o.min_psnr;
-    copts.max_angle_deg = o.max_angle_deg;
+    if (o.container_format == "auto") copts.auto_family = compress::FormatFamily::BC;
+    if (o.container_format == "auto-astc") copts.auto_family = compress::FormatFamily::ASTC;
+    copts.bound = {o.min_psnr, o.max_error, o.max_angle_deg};
     copts.zstd_level = o.zstd_level;
     copts.measure_error = o.measure_error;
     const auto effort = compress::parse_effort(o.effort);
@@ -270,7 +270,7 @@ Result<MakeTextureReport> make_container_job(const std::string& input,
     if (o.zstd_level != 0 && container_kind_for_path(output) != ContainerKind::KTX2)
         return Error{ErrorCode::InvalidArgument,
                      output + ": Zstandard supercompression applies to .ktx2 outputs only"};
-    if (!o.container_format.empty() && !copts.auto_format) {
+    if (!o.container_format.empty() && !copts.auto_family) {
         copts.format = parse_container_format(o.container_format);
         if (!copts.format)
             return Error{ErrorCode::InvalidArgument, "unknown --format '" +

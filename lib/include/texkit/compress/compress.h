@@ -152,5 +152,63 @@ struct LevelError {
 LevelError measure_level_error(ConstImageView reference, ConstImageView decoded,
                                BlockFormat format, bool normal_map, const Executor& exec);
 
+// ---- "No more than the asset needs" (--format auto; docs/containers.md) ----
+// Bits a texel costs: block_bytes * 8 / (block_width * block_height): 4 for BC1, BC1A
+// and BC4, 8 for the other BC formats, 128 / (W * H) for ASTC (8 at 4x4 ... 0.89 at
+// 12x12).
+double bits_per_texel(BlockFormat format);
+
+// The bound a chosen format must meet on level 0 (every bound given, > 0, must hold;
+// 0 leaves it open): PSNR in dB and RMSE in the units of LevelError (8-bit steps for
+// LDR formats, tone-mapped x / (1 + x) units for BC6H and ASTC HDR), the mean angle
+// in degrees for normal maps.
+struct ErrorBound {
+    double min_psnr = 0, max_rmse = 0, max_angle_deg = 0;
+    bool empty() const {
+        return !(min_psnr > 0) && !(max_rmse > 0) && !(max_angle_deg > 0);
+    }
+    bool met_by(const LevelError& e) const;
+};
+
+// Which engines the automatic choice writes for: BC (desktop and consoles: BC1, BC1A,
+// BC3, BC4, BC5, BC6H, BC7) or ASTC (mobile, Apple: the 14 2D block sizes). The two
+// are not mixed: an engine reads one family or the other.
+enum class FormatFamily { BC, ASTC };
+
+// The candidates for an image of `channels` channels, cheapest (fewest bits per
+// texel) first, ties in this order. BC: normal maps BC5; 1 channel BC4; 2 channels
+// BC5 (sRGB grey + alpha: BC3); 3 channels BC1, BC7; 4 channels BC1A, BC3, BC7; HDR
+// (float data) BC6H for 1 or 3 channels, none with alpha. ASTC: every block size from
+// 12x12 to 4x4 by bits per texel, in the LDR, sRGB (srgb) or HDR (hdr) profile.
+// BC7 only when this build has it. The caller falls back to an uncompressed format.
+std::vector<BlockFormat> auto_candidates(FormatFamily family, int channels, bool srgb,
+                                         bool hdr, bool normal_map);
+
+// One candidate tried: its level-0 error (faces pooled) and whether it met the bound.
+struct FormatTrial {
+    BlockFormat format{};
+    LevelError error;
+    bool meets = false;
+};
+struct FormatChoice {
+    std::optional<BlockFormat> format;  // nullopt: no candidate meets the bound
+    std::vector<FormatTrial> trials;    // in the order tried
+    // The chosen format's encoded faces (blocks[f] for faces[f]), to be stored as they
+    // are rather than encoded again.
+    std::vector<std::vector<uint8_t>> blocks;
+};
+// Encodes `faces` (level 0: one image, or a cube's six) in the candidates, decodes
+// them and measures the pooled error (measure_level_error over all faces: mean of the
+// faces' squared error, max of the max), and returns the cheapest candidate that meets
+// `bound`. The search bisects the list (about log2(n) + 1 encodes: 5 of the 14 ASTC
+// sizes) on the premise that error grows as bits fall; a premise true of the images
+// measured, not a theorem, so the guarantee is: the chosen format meets the bound and
+// the next cheaper candidate, when there is one, was tried and does not. Deterministic.
+// Errors: those of encode_level; InvalidArgument for an empty bound or no faces.
+Result<FormatChoice> choose_block_format(const std::vector<ConstImageView>& faces,
+                                         const std::vector<BlockFormat>& candidates,
+                                         const ErrorBound& bound, Effort effort,
+                                         bool normal_map, const Executor& exec);
+
 }  // namespace texkit::compress
 TEXKIT_PUBLIC_END

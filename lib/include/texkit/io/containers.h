@@ -229,17 +229,17 @@ struct ContainerTextureOptions {
     int zstd_level = 0;                                  // KTX2 (ContainerImage)
     // Block formats: decode every level and fill MakeTextureReport::level_errors.
     bool measure_error = false;
-    // `--format auto`: the fewest bits per texel whose level 0 meets the bound, tried
-    // cheapest first (the candidates keep the input's transfer, -srgb when sRGB):
-    // normal maps bc5 then rgba8 (bound: max_angle_deg, the mean angle); 1 channel
-    // bc4 then r8; 2 channels bc5 then rg8 (sRGB grey + alpha: bc3-srgb then
-    // rgba8-srgb); 3 channels bc1, bc7, rgba8; 4 channels bc1a, bc3, bc7, rgba8 (bound:
-    // min_psnr in dB over the stored values). BC7 only when this build has it. When
-    // no block format meets the bound, the uncompressed format is chosen. Overrides
-    // `format`; the choice is MakeTextureReport::container_format.
-    bool auto_format = false;
-    double min_psnr = 0;       // dB, > 0 for colour/grey
-    double max_angle_deg = 0;  // degrees, > 0 for normal maps
+    // `--format auto` (auto_family BC) / `auto-astc` (ASTC): the block format of the
+    // family with the fewest bits per texel whose level 0 meets `bound`
+    // (compress::auto_candidates and choose_block_format), in the transfer of the
+    // fallback, the uncompressed format chosen when no candidate meets it: for 8-bit
+    // input default_container_format (the -srgb formats for sRGB colour; rgba8 for
+    // normal maps), for float input rgba16f with the HDR candidates (BC6H, ASTC HDR).
+    // Overrides `format`; the choice is MakeTextureReport::container_format and every
+    // trial is in format_trials. ASTC goes to KTX2 only (auto-astc in DDS is
+    // InvalidArgument).
+    std::optional<compress::FormatFamily> auto_family;
+    compress::ErrorBound bound;
 };
 
 // `texgen mipmap IN -o OUT.ktx2|OUT.dds`: reads IN whole, decodes it to linear light
@@ -269,13 +269,17 @@ struct CubeContainerOptions {
     PixelType input_type = PixelType::Float;
     bool mipmap = false;
 };
+// `report` (optional) receives the format written and, for the automatic format, the
+// trials (MakeTextureReport::container_format and format_trials; nothing else is set).
 Status write_cube_container(const std::string& path, const EnvImage& linear_premultiplied,
-                            const CubeContainerOptions& options, const Executor& exec);
+                            const CubeContainerOptions& options, const Executor& exec,
+                            MakeTextureReport* report = nullptr);
 // The same for a mip chain the caller made (levels[0] is level 0; the levels must
 // follow the floor rule; options.mipmap is ignored), e.g. a prefiltered radiance chain
 // (texkit/envmap/prefilter.h). The levels are encoded in place.
 Status write_cube_container(const std::string& path, std::vector<EnvImage> levels,
-                            const CubeContainerOptions& options, const Executor& exec);
+                            const CubeContainerOptions& options, const Executor& exec,
+                            MakeTextureReport* report = nullptr);
 
 }  // namespace texkit
 TEXKIT_PUBLIC_END

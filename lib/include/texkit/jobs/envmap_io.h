@@ -93,6 +93,10 @@ struct EnvJobResult {
     EnvConversionReport report;
     std::vector<std::string> outputs;
     size_t nonfinite_repaired = 0;
+    // .ktx2/.dds outputs: the format written and, for the automatic format, every
+    // candidate tried (texkit/io/containers.h, write_cube_container).
+    std::string container_format;
+    std::vector<FormatTrialReport> format_trials;
 };
 Result<EnvJobResult> run_env_conversion(const EnvConvertJob& job, const Executor& exec);
 

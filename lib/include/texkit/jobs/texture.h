@@ -39,18 +39,33 @@ struct MakeTextureOptions {
     bool update = false;           // skip when OUT carries the same texkit:hash
     int alpha_channel = -2;        // -2: from the file, -1: no alpha, else the index
     ReadLimits limits;
-    // .ktx2/.dds outputs only (texkit/io/containers.h): the block format by name
-    // ("" = chosen from the input) and the DDS header style (auto|dx10|legacy).
-    // ("auto" = the fewest bits per texel meeting min_psnr / max_angle_deg), and the DDS
-    // header style (auto|dx10|legacy). Block formats: encoder effort (fast|normal|max),
-    // KTX2 Zstandard level (0 = none), per-level error measurement (level_errors).
+    // .ktx2/.dds outputs only (texkit/io/containers.h): the container format by name
+    // ("" = chosen from the input; "auto" = the BC format with the fewest bits per
+    // texel meeting the bounds below, "auto-astc" the same among the ASTC block sizes;
+    // ContainerTextureOptions::auto_family) and the DDS header style
+    // (auto|dx10|legacy). Block formats: encoder effort (fast|normal|max), KTX2
+    // Zstandard level (0 = none), per-level error measurement (level_errors).
     std::string container_format;
     std::string dds_header = "auto";
     std::string effort = "normal";
     int zstd_level = 0;
     bool measure_error = false;
-    double min_psnr = 0;       // dB, container_format "auto" for colour/grey
-    double max_angle_deg = 0;  // degrees, container_format "auto" for normal maps
+    // The automatic format's bounds on level 0 (compress::ErrorBound; every one given,
+    // > 0, must hold; at least one): PSNR in dB and RMSE over the stored values (8-bit
+    // steps; HDR: tone-mapped units), mean angle in degrees (normal maps only).
+    double min_psnr = 0;
+    double max_error = 0;
+    double max_angle_deg = 0;
+};
+
+// One candidate the automatic format choice tried on level 0 (faces pooled), in the
+// order tried: its container format name, cost and measured error
+// (compress::FormatTrial), and whether it met the bound.
+struct FormatTrialReport {
+    std::string format;
+    double bits_per_texel = 0;
+    double psnr = 0, rmse = 0, max_error = 0, mean_angle_deg = 0;
+    bool meets = false;
 };
 
 struct MakeTextureReport {
@@ -73,6 +88,9 @@ struct MakeTextureReport {
         double psnr = 0, max_error = 0, mean_angle_deg = 0, max_angle_deg = 0;
     };
     std::vector<LevelQuality> level_errors;
+    // Automatic format: every candidate tried (the choice is container_format; when
+    // none met the bound it is the uncompressed format, which is exact for 8-bit data).
+    std::vector<FormatTrialReport> format_trials;
 };
 
 // The output's extension chooses the writer: .ktx2/.dds go to make_container_texture
