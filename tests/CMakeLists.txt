@@ -98,6 +98,7 @@ texkit_add_tests(unit unit
   test_ao
   test_batch
   test_astc
+  test_auto_format
   test_bc6h
   test_bc7
   test_codec

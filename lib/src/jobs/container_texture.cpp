@@ -76,15 +76,18 @@ Status encode_blocks(ContainerImage* ci, const ContainerTextureOptions& o, bool 
 }
 
 // The container format storing block format `bf` with the transfer `srgb` (the BC
-// formats carry sRGB in the container; ASTC in the block format itself).
+// formats carry sRGB in the container; ASTC in the block format itself). BC4 and BC5
+// have no sRGB variant: sRGB-encoded grey is stored in them untagged, as r8-srgb is in
+// a legacy DDS.
 std::optional<ContainerFormat> container_format_for(compress::BlockFormat bf, bool srgb) {
+    std::optional<ContainerFormat> any;
     for (int k = 0; k <= int(ContainerFormat::ASTC_12x12_HDR); ++k) {
         const auto f = ContainerFormat(k);
-        if (container_block_format(f) == bf &&
-            (compress::block_is_astc(bf) || container_is_srgb(f) == srgb))
-            return f;
+        if (container_block_format(f) != bf) continue;
+        if (compress::block_is_astc(bf) || container_is_srgb(f) == srgb) return f;
+        any = f;
     }
-    return std::nullopt;
+    return any;
 }
 
 // InvalidArgument unless the automatic format's options make sense for this output.
