@@ -176,6 +176,112 @@ TEST(CliCompress, AutoFormatMeetsItsBoundAndPicksCheaperWhenLoose) {
     EXPECT_FALSE(std::filesystem::exists(d.file("x.ktx2")));
 }
 
+std::string file_bytes(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+
+// The "format_choice" JSON: the chosen trial's measured error meets the bound.
+const nlohmann::json* chosen_trial(const nlohmann::json& j) {
+    for (const auto& t : j["format_choice"]["trials"])
+        if (t["format"] == j["format_choice"]["chosen"]) return &t;
+    return nullptr;
+}
+
+TEST(CliCompress, AutoFormatMaxErrorAndAstcSizes) {
+    TempDir d;
+    const std::string in = write_png(d, "in.png", smooth_image(64, 64, 3));
+    auto pick = [&](const std::string& args, const std::string& out = "auto.ktx2") {
+        const auto r = run(kTexgen + " mipmap " + quote(in) + " -o " + quote(d.file(out)) +
+                           " " + args + " --json");
+        EXPECT_EQ(r.exit_code, 0) << r.err;
+        return nlohmann::json::parse(r.out.empty() ? "{}" : r.out);
+    };
+    // Loose RMSE: the cheapest of each family; the trial reports its error.
+    auto j = pick("--format auto --max-error 20");
+    EXPECT_EQ(j["container_format"], "bc1-srgb");
+    ASSERT_NE(chosen_trial(j), nullptr) << j.dump();
+    EXPECT_LE((*chosen_trial(j))["rmse"].get<double>(), 20.0);
+    EXPECT_EQ(j["format_choice"]["family"], "bc");
+    EXPECT_EQ(j["format_choice"]["met"], true);
+    EXPECT_EQ(j["format_choice"]["bound"]["max_error"], 20.0);
+    const double bc1_rmse = (*chosen_trial(j))["rmse"].get<double>();
+    // Tighter than BC1 reaches: a dearer format (BC7, or rgba8 if even BC7 misses).
+    j = pick("--format auto --max-error " + std::to_string(0.5 * bc1_rmse));
+    EXPECT_NE(j["container_format"], "bc1-srgb");
+    j = pick("--format auto-astc --max-error 20");
+    EXPECT_EQ(j["container_format"], "astc-12x12-srgb");
+    EXPECT_EQ(j["format_choice"]["family"], "astc");
+    const double loose_bits = (*chosen_trial(j))["bits_per_texel"].get<double>();
+    EXPECT_NEAR(loose_bits, 128.0 / 144.0, 1e-9);
+    // A tight PSNR: a smaller block, measured to meet it.
+    j = pick("--format auto-astc --min-psnr 45", "a1.ktx2");
+    const std::string astc = j["container_format"];
+    EXPECT_EQ(astc.rfind("astc-", 0), 0u) << astc;
+    ASSERT_NE(chosen_trial(j), nullptr) << j.dump();
+    EXPECT_GE((*chosen_trial(j))["psnr"].get<double>(), 45.0);
+    EXPECT_GT((*chosen_trial(j))["bits_per_texel"].get<double>(), loose_bits);
+    // Deterministic: the same bytes again.
+    pick("--format auto-astc --min-psnr 45", "a2.ktx2");
+    EXPECT_EQ(file_bytes(d.file("a1.ktx2")), file_bytes(d.file("a2.ktx2")));
+    // Grey: BC4 (4 bits) when it meets the bound.
+    texkit::Image grey(32, 32, 1);
+    for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x) grey.view().at(x, y, 0) = float(x + y) / 62.f;
+    const std::string g = write_png(d, "g.png", grey);
+    auto r = run(kTexgen + " mipmap " + quote(g) + " -o " + quote(d.file("g.ktx2")) +
+                 " --format auto --min-psnr 35 --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(nlohmann::json::parse(r.out)["container_format"], "bc4");
+    // Usage errors: ASTC in DDS, an angle bound without --normal-map, a negative bound.
+    for (const std::string bad :
+         {" -o " + quote(d.file("x.dds")) + " --format auto-astc --max-error 4",
+          " -o " + quote(d.file("x.ktx2")) + " --format auto --max-angle 2",
+          " -o " + quote(d.file("x.ktx2")) + " --format auto --max-error -1"}) {
+        r = run(kTexgen + " mipmap " + quote(in) + bad);
+        EXPECT_EQ(r.exit_code, 2) << bad << r.err;
+        EXPECT_EQ(texkit_test::count_lines(r.err), 1u) << r.err;
+    }
+    EXPECT_FALSE(std::filesystem::exists(d.file("x.dds")));
+    EXPECT_FALSE(std::filesystem::exists(d.file("x.ktx2")));
+}
+
+TEST(CliCompress, TexconvCubeAutoFormat) {
+    TempDir d;
+    texkit::WriteOptions wo;
+    wo.type = texkit::PixelType::Half;
+    texkit::Image sky = smooth_image(64, 32, 3);
+    for (size_t i = 0; i < sky.size(); ++i) sky.data()[i] *= 4.f;  // HDR: values above 1
+    ASSERT_TRUE(texkit::write_image(d.file("sky.exr"), sky.cview(), wo).ok());
+    auto cube = [&](const std::string& args) {
+        const auto r = run(kTexconv + " " + quote(d.file("sky.exr")) +
+                           " --to cube --face-size 16 --mipmap " + args + " --json");
+        EXPECT_EQ(r.exit_code, 0) << r.err;
+        return nlohmann::json::parse(r.out.empty() ? "{}" : r.out);
+    };
+    auto j = cube("--format auto --min-psnr 30 -o " + quote(d.file("c.ktx2")));
+    EXPECT_EQ(j["container_format"], "bc6h");
+    ASSERT_NE(chosen_trial(j), nullptr) << j.dump();
+    EXPECT_GE((*chosen_trial(j))["psnr"].get<double>(), 30.0);
+    j = cube("--format auto-astc --max-error 0.01 -o " + quote(d.file("a.ktx2")));
+    const std::string f = j["container_format"];
+    EXPECT_TRUE(f.rfind("astc-", 0) == 0 && f.size() > 4 &&
+                f.substr(f.size() - 4) == "-hdr")
+        << f;
+    ASSERT_NE(chosen_trial(j), nullptr) << j.dump();
+    EXPECT_LE((*chosen_trial(j))["rmse"].get<double>(), 0.01);
+    // Out of reach: the uncompressed float format.
+    j = cube("--format auto --min-psnr 200 -o " + quote(d.file("u.dds")));
+    EXPECT_EQ(j["container_format"], "rgba16f");
+    EXPECT_EQ(j["format_choice"]["met"], false);
+    // No bound: a usage error, no file.
+    const auto r =
+        run(kTexconv + " " + quote(d.file("sky.exr")) +
+            " --to cube --face-size 16 --format auto -o " + quote(d.file("x.ktx2")));
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_FALSE(std::filesystem::exists(d.file("x.ktx2")));
+}
+
 TEST(CliCompress, KtxParseReadsWhatWeMeant) {
     const std::string script = texkit_test::ktx_parse_script(kNpmDir);
     if (script.empty())
