@@ -37,6 +37,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 add_library(texbench_engine STATIC
   texbench/engine/bench_chart.cpp
+  texbench/engine/bench_encode.cpp
   texbench/engine/image_metrics.cpp
   texbench/engine/scene.cpp
   texbench/engine/scene_plan.cpp
@@ -64,7 +65,7 @@ target_precompile_headers(texgen_commands PRIVATE ${TEXKIT_CLI_PCH_HEADERS})
 set(TEXGEN_SOURCES texgen/main.cpp)
 set(TEXCONV_SOURCES texconv/main.cpp)
 set(TEXSAMPLE_SOURCES texsample/main.cpp)
-set(TEXBENCH_SOURCES texbench/main.cpp texbench/cmd_chart.cpp texbench/cmd_plan.cpp
+set(TEXBENCH_SOURCES texbench/main.cpp texbench/cmd_chart.cpp texbench/cmd_encode.cpp texbench/cmd_plan.cpp
   texbench/cmd_stability.cpp)
 foreach(tool texgen texconv texsample texbench)
   string(TOUPPER ${tool} _up)

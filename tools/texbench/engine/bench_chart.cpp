@@ -142,10 +142,10 @@ constexpr double kLabelFont = 10;
 // whose box stays inside the plot and overlaps no point and no label placed before it.
 // The last resort (nothing free within 8 rings) is the nearest spot, overlapping.
 // Cost: O(n^2 * candidates) box tests, n the configurations (~30).
-std::vector<LabelSpot> place_labels(cairo_t* cr, const ChartReport& rep,
+std::vector<LabelSpot> place_labels(cairo_t* cr, const ChartPlot& plot_data,
                                     const std::vector<Box>& points, double pw, double ph) {
     cairo_set_font_size(cr, kLabelFont);
-    const size_t n = rep.entries.size();
+    const size_t n = plot_data.points.size();
     std::vector<size_t> order(n);
     for (size_t i = 0; i < n; ++i) order[i] = i;
     std::sort(order.begin(), order.end(),
@@ -158,7 +158,7 @@ std::vector<LabelSpot> place_labels(cairo_t* cr, const ChartReport& rep,
                                {1, 0},  {-1, 0}, {0, -1},  {0, 1}};
     for (size_t i : order) {
         cairo_text_extents_t te;
-        cairo_text_extents(cr, rep.entries[i].config.label.c_str(), &te);
+        cairo_text_extents(cr, plot_data.points[i].label.c_str(), &te);
         const double w = te.x_advance + 2, h = kLabelFont + 2;
         const double cx = 0.5 * (points[i].x0 + points[i].x1),
                      cy = 0.5 * (points[i].y0 + points[i].y1);
@@ -197,16 +197,16 @@ std::vector<LabelSpot> place_labels(cairo_t* cr, const ChartReport& rep,
     return out;
 }
 
-void draw_chart(cairo_t* cr, const ChartReport& rep) {
+void draw_chart(cairo_t* cr, const ChartPlot& plot) {
     const double pw = kChartW - kLeft - kRight, ph = kChartH - kTop - kBottom;
     cairo_set_source_rgb(cr, 1, 1, 1);
     cairo_rectangle(cr, 0, 0, kChartW, kChartH);
     cairo_fill(cr);
 
     double xmin = 1e300, xmax = 0, ymin = 1e300, ymax = 0;
-    for (const auto& e : rep.entries) {
-        const double x = std::max(e.texels_per_pixel, 1e-3);
-        const double y = plotted_rmse(e.metrics.rmse);
+    for (const ChartPoint& e : plot.points) {
+        const double x = std::max(e.x, 1e-3);
+        const double y = plotted_rmse(e.y);
         xmin = std::min(xmin, x);
         xmax = std::max(xmax, x);
         ymin = std::min(ymin, y);
@@ -252,31 +252,26 @@ void draw_chart(cairo_t* cr, const ChartReport& rep) {
     cairo_stroke(cr);
     cairo_set_font_size(cr, 13);
     cairo_move_to(cr, kLeft + pw / 2 - 150, kChartH - 18);
-    cairo_show_text(cr, "cost: texels read per pixel (log scale; times in the table)");
+    cairo_show_text(cr, plot.x_title.c_str());
     cairo_save(cr);
     cairo_move_to(cr, 22, kTop + ph / 2 + 110);
     cairo_rotate(cr, -kPi / 2);
-    cairo_show_text(cr, "RMSE vs reference (log scale)");
+    cairo_show_text(cr, plot.y_title.c_str());
     cairo_restore(cr);
     cairo_set_font_size(cr, 15);
     cairo_move_to(cr, kLeft, 30);
-    const std::string title = "texbench chart: " + rep.scene_name + " (" +
-                              std::to_string(rep.width) + "x" + std::to_string(rep.height) +
-                              ", reference: " + rep.reference + ", " +
-                              std::string(to_string(rep.pixel_filter)) + " pixel filter)";
-    cairo_show_text(cr, title.c_str());
+    cairo_show_text(cr, plot.title.c_str());
 
     // The Pareto front, joined in order of cost.
-    std::vector<const ChartEntry*> front;
-    for (const auto& e : rep.entries)
-        if (e.pareto) front.push_back(&e);
-    std::sort(front.begin(), front.end(), [](const ChartEntry* a, const ChartEntry* b) {
-        return a->texels_per_pixel < b->texels_per_pixel;
-    });
+    std::vector<const ChartPoint*> front;
+    for (const ChartPoint& e : plot.points)
+        if (e.front) front.push_back(&e);
+    std::sort(front.begin(), front.end(),
+              [](const ChartPoint* a, const ChartPoint* b) { return a->x < b->x; });
     cairo_set_source_rgb(cr, kFront[0], kFront[1], kFront[2]);
     cairo_set_line_width(cr, 2);
     for (size_t i = 0; i < front.size(); ++i) {
-        const double x = X(front[i]->texels_per_pixel), y = Y(front[i]->metrics.rmse);
+        const double x = X(front[i]->x), y = Y(front[i]->y);
         if (i == 0)
             cairo_move_to(cr, x, y);
         else
@@ -286,15 +281,15 @@ void draw_chart(cairo_t* cr, const ChartReport& rep) {
     cairo_new_path(cr);
 
     std::vector<Box> points;
-    for (const auto& e : rep.entries) {
-        const double x = X(e.texels_per_pixel), y = Y(e.metrics.rmse);
+    for (const ChartPoint& e : plot.points) {
+        const double x = X(e.x), y = Y(e.y);
         points.push_back({x - 6, y - 6, x + 6, y + 6});
     }
-    const std::vector<LabelSpot> spots = place_labels(cr, rep, points, pw, ph);
+    const std::vector<LabelSpot> spots = place_labels(cr, plot, points, pw, ph);
     // Leader lines (grey) from a point to a label placed away from it, then the points
     // (one filled circle each: the only red/blue fills of the chart) and the labels.
     cairo_set_line_width(cr, 0.7);
-    for (size_t i = 0; i < rep.entries.size(); ++i) {
+    for (size_t i = 0; i < plot.points.size(); ++i) {
         if (!spots[i].leader) continue;
         const Box& b = points[i];
         cairo_set_source_rgb(cr, 0.55, 0.55, 0.55);
@@ -303,27 +298,30 @@ void draw_chart(cairo_t* cr, const ChartReport& rep) {
         cairo_stroke(cr);
     }
     cairo_set_font_size(cr, kLabelFont);
-    for (size_t i = 0; i < rep.entries.size(); ++i) {
-        const ChartEntry& e = rep.entries[i];
-        const double x = X(e.texels_per_pixel), y = Y(e.metrics.rmse);
-        const double* col = e.pareto ? kFront : kOther;
+    for (size_t i = 0; i < plot.points.size(); ++i) {
+        const ChartPoint& e = plot.points[i];
+        const double x = X(e.x), y = Y(e.y);
+        const double* col = e.front ? kFront : kOther;
         cairo_set_source_rgb(cr, col[0], col[1], col[2]);
         cairo_new_path(cr);
-        cairo_arc(cr, x, y, e.pareto ? 5.5 : 4.5, 0, 2 * kPi);
+        cairo_arc(cr, x, y, e.front ? 5.5 : 4.5, 0, 2 * kPi);
         cairo_fill(cr);
         cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
         cairo_move_to(cr, spots[i].tx, spots[i].ty);
-        cairo_show_text(cr, e.config.label.c_str());
+        cairo_show_text(cr, e.label.c_str());
     }
 }
 
-Status write_chart_files(const fs::path& dir, const ChartReport& rep) {
+}  // namespace
+
+Status write_chart_plot(const std::string& dir_name, const ChartPlot& plot) {
+    const fs::path dir(dir_name);
     {
         AtomicFile f((dir / "chart.svg").string());
         cairo_surface_t* s =
             cairo_svg_surface_create(f.temp_path().c_str(), kChartW, kChartH);
         cairo_t* cr = cairo_create(s);
-        draw_chart(cr, rep);
+        draw_chart(cr, plot);
         const cairo_status_t st = cairo_status(cr);
         cairo_destroy(cr);
         cairo_surface_finish(s);
@@ -339,7 +337,7 @@ Status write_chart_files(const fs::path& dir, const ChartReport& rep) {
     cairo_surface_t* s =
         cairo_image_surface_create(CAIRO_FORMAT_ARGB32, int(kChartW), int(kChartH));
     cairo_t* cr = cairo_create(s);
-    draw_chart(cr, rep);
+    draw_chart(cr, plot);
     cairo_destroy(cr);
     const cairo_status_t st = cairo_surface_write_to_png(s, f.temp_path().c_str());
     cairo_surface_destroy(s);
@@ -349,11 +347,28 @@ Status write_chart_files(const fs::path& dir, const ChartReport& rep) {
     return f.commit();
 }
 
+namespace {
+
+Status write_chart_files(const fs::path& dir, const ChartReport& rep) {
+    ChartPlot plot;
+    plot.title = "texbench chart: " + rep.scene_name + " (" + std::to_string(rep.width) +
+                 "x" + std::to_string(rep.height) + ", reference: " + rep.reference + ", " +
+                 std::string(to_string(rep.pixel_filter)) + " pixel filter)";
+    plot.x_title = "cost: texels read per pixel (log scale; times in the table)";
+    plot.y_title = "RMSE vs reference (log scale)";
+    for (const ChartEntry& e : rep.entries)
+        plot.points.push_back(
+            {e.config.label, e.texels_per_pixel, e.metrics.rmse, e.pareto});
+    return write_chart_plot(dir.string(), plot);
+}
+
 // ---- Tables and page ----------------------------------------------------------------
 
 nlohmann::json num(double v) {
     return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
 }
+
+}  // namespace
 
 Status write_text(const fs::path& path, const std::string& text) {
     AtomicFile f(path.string());
@@ -365,6 +380,8 @@ Status write_text(const fs::path& path, const std::string& text) {
     }
     return f.commit();
 }
+
+namespace {
 
 std::string fmt_g(double v, int prec = 4) {
     if (!std::isfinite(v)) return std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf");
@@ -393,6 +410,8 @@ std::string csv_text(const ChartReport& rep) {
     return os.str();
 }
 
+}  // namespace
+
 std::string html_escape(const std::string& s) {
     std::string r;
     for (char c : s) {
@@ -409,6 +428,8 @@ std::string html_escape(const std::string& s) {
     }
     return r;
 }
+
+namespace {
 
 // Fixed positions (the browser test looks there): the chart at (10, 60) 900 x 600 CSS
 // px, the reference image at (920, 60) 256 x 256, the two D images below it.

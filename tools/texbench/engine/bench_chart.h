@@ -33,6 +33,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <string>
 #include <vector>
@@ -138,6 +139,24 @@ struct AutoFrontCheck {
 AutoFrontCheck check_auto_front(const ChartReport& report, double tolerance);
 // The chart label of auto at a tolerance: "auto:0.005", "auto:0.01", "auto:0.02".
 std::string auto_label(double tolerance);
+
+// The chart drawing on its own, for other benches (texbench encode): labelled points
+// on log-log axes (y <= 0 or non-finite is drawn at the axis' ends), the `front` ones
+// red and joined in order of x, the others blue; labels placed clear of points and
+// of each other. Writes DIR/chart.svg and DIR/chart.png atomically (OutputError).
+struct ChartPoint {
+    std::string label;
+    double x = 0, y = 0;
+    bool front = false;
+};
+struct ChartPlot {
+    std::string title, x_title, y_title;
+    std::vector<ChartPoint> points;
+};
+Status write_chart_plot(const std::string& dir, const ChartPlot& plot);
+// A text file written atomically (OutputError), and text escaped for HTML.
+Status write_text(const std::filesystem::path& path, const std::string& text);
+std::string html_escape(const std::string& text);
 
 // The JSON summary (every figure; what results.json holds). Non-finite numbers are
 // written as null.
