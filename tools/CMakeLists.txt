@@ -18,6 +18,7 @@ add_library(texkit_cli STATIC
   common/limits.cpp
   common/noise_ramp.cpp
   common/sample_query.cpp
+  common/spawn.cpp
   common/scripting.cpp
   common/subcommand.cpp)
 target_include_directories(texkit_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -45,7 +46,7 @@ add_library(texbench_engine STATIC
 target_include_directories(texbench_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/texbench)
 target_compile_options(texbench_engine PRIVATE ${TEXKIT_WARNINGS})
 target_link_libraries(texbench_engine PUBLIC texkit::texkit
-  PRIVATE nlohmann_json::nlohmann_json PkgConfig::CAIRO)
+  PRIVATE texkit_cli nlohmann_json::nlohmann_json PkgConfig::CAIRO)
 
 add_library(texgen_commands OBJECT
   texgen/batch_runners.cpp

@@ -15,7 +15,8 @@ namespace {
 
 struct EncodeArgs {
     std::vector<std::string> images, formats, efforts{"fast", "normal", "max"};
-    std::string output;
+    std::string output, anchors = "../shared/anchors";
+    bool no_peers = false;
     int repeats = 1;
     int threads = 0;
     bool normal_map = false, json = false, quiet = false;
@@ -37,6 +38,8 @@ int run_encode_cmd(const EncodeArgs& a) {
     opt.normal_map = a.normal_map;
     opt.repeats = a.repeats;
     opt.threads = a.threads;
+    opt.peers = !a.no_peers;
+    opt.anchors_dir = a.anchors;
     auto result = texkit::run_encode_bench(a.images, a.output, opt);
     if (!result) return texkit_cli::report_error(prog, result.status());
     const auto& r = result.value();
@@ -69,6 +72,10 @@ std::function<int()> setup_encode(CLI::App& sub) {
                  "The images hold normals 0.5n+0.5: chart the mean angular error");
     sub.add_option("--repeats", a->repeats, "Timed encodes per row (the minimum is kept)")
         ->check(CLI::Range(1, 1000));
+    sub.add_option("--anchors", a->anchors,
+                   "Directory of the peer build of bc7enc (rgbcx and bc7enc rows)");
+    sub.add_flag("--no-peers", a->no_peers,
+                 "Skip rgbcx, bc7enc, nvcompress and astcenc (their rows say so)");
     texkit_cli::add_json_flag(sub, &a->json);
     sub.add_flag("-q,--quiet", a->quiet, "No summary line");
     texkit_cli::add_threads_option(sub, &a->threads);

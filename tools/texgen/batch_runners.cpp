@@ -1,33 +1,17 @@
 // texgen batch's job runners (batch_runners.h): in-process, and child processes with
-// posix_spawn (the only process spawning in texkit; the library spawns nothing).
+// posix_spawn (common/spawn.h; the library spawns nothing).
 #include "batch_runners.h"
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cerrno>
-#include <cstring>
-#include <filesystem>
 #include <vector>
 
+#include "common/spawn.h"
 #include "common/subcommand.h"
-
-extern char** environ;
 
 namespace texgen {
 namespace {
 
-namespace fs = std::filesystem;
-
-std::string last_line(const std::string& text) {
-    size_t end = text.size();
-    while (end > 0 && (text[end - 1] == '\n' || text[end - 1] == '\r')) --end;
-    const size_t nl = end == 0 ? std::string::npos : text.rfind('\n', end - 1);
-    const size_t begin = nl == std::string::npos ? 0 : nl + 1;
-    return text.substr(begin, end - begin);
-}
+using texkit_cli::last_line;
+using texkit_cli::spawn_and_wait;
 
 // [command] inputs -o output args -q [--threads N]
 std::vector<std::string> tool_arguments(const texkit::BatchJob& job, int threads) {
@@ -40,67 +24,6 @@ std::vector<std::string> tool_arguments(const texkit::BatchJob& job, int threads
         args.push_back(std::to_string(threads));
     }
     return args;
-}
-
-// Reads fd to end-of-file, keeping the first 64 KiB.
-std::string read_all(int fd) {
-    std::string text;
-    char buf[4096];
-    for (;;) {
-        const ssize_t n = ::read(fd, buf, sizeof buf);
-        if (n > 0) {
-            if (text.size() < (1u << 16)) text.append(buf, size_t(n));
-        } else if (n == 0 || errno != EINTR) {
-            return text;
-        }
-    }
-}
-
-// Runs `exe args...` to completion; blocks the calling thread only.
-texkit::JobOutcome spawn_and_wait(const std::string& exe, std::vector<std::string> args) {
-    texkit::JobOutcome out;
-    std::error_code ec;
-    if (exe.empty() || !fs::exists(exe, ec)) {
-        out.error = "cannot run '" + exe + "': not found";
-        return out;
-    }
-    args.insert(args.begin(), exe);
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    // O_CLOEXEC: children started meanwhile by other threads must not inherit this
-    // pipe, or its end-of-file would wait for them too. dup2 onto fd 2 clears the flag.
-    int fds[2];
-    if (::pipe2(fds, O_CLOEXEC) != 0) {
-        out.error = std::string("cannot create a pipe: ") + std::strerror(errno);
-        return out;
-    }
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-    posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
-    posix_spawn_file_actions_adddup2(&fa, fds[1], 2);
-    pid_t pid = -1;
-    const int rc = ::posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&fa);
-    ::close(fds[1]);
-    if (rc != 0) {
-        ::close(fds[0]);
-        out.error = "cannot start " + exe + ": " + std::strerror(rc);
-        return out;
-    }
-    const std::string err = read_all(fds[0]);
-    ::close(fds[0]);
-    int status = 0;
-    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-    }
-    out.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    if (out.exit_code != 0) {
-        out.error = last_line(err);
-        if (out.error.empty())
-            out.error = exe + " exited with status " + std::to_string(out.exit_code);
-    }
-    return out;
 }
 
 bool stream_only_flag(const std::string& a) {

@@ -5,9 +5,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "common/spawn.h"
 #include "engine/bench_chart.h"
 #include "texkit/io/containers.h"
 #include "texkit/io/io.h"
@@ -18,9 +21,130 @@ namespace {
 namespace fs = std::filesystem;
 using compress::BlockFormat;
 
-// The peers the issue names, listed (not run) so that the table says what is missing.
-const char* const kPeers[][2] = {
-    {"rgbcx", "bc1"}, {"bc7enc", "bc7"}, {"nvcompress", "bc1"}, {"astcenc", "astc-4x4"}};
+// The peers (bench_encode.h): program, format, preset label, arguments before the
+// input and output paths, arguments after them, output extension.
+struct Peer {
+    const char* name;
+    BlockFormat format;
+    const char* preset;
+    std::vector<std::string> before, after;
+    const char* ext;
+};
+std::vector<Peer> peers(int threads) {
+    using F = BlockFormat;
+    return {{"rgbcx", F::BC1, "-L8", {"-1", "-L8", "-g", "-q"}, {}, ".dds"},
+            {"rgbcx", F::BC1, "-L18", {"-1", "-L18", "-g", "-q"}, {}, ".dds"},
+            {"bc7enc", F::BC7, "-C", {"-C", "-g", "-q"}, {}, ".dds"},
+            {"nvcompress", F::BC1, "-bc1", {"-bc1", "-nomips"}, {}, ".dds"},
+            {"astcenc",
+             F::ASTC_4x4,
+             "-medium",
+             {"-cl"},
+             {"4x4", "-medium", "-silent", "-j", std::to_string(threads)},
+             ".astc"}};
+}
+
+// The level-0 blocks of a peer's file: DDS (after the 128-byte header and the DX10
+// extension when its FourCC says so) or .astc (after its 16-byte header).
+Result<std::vector<uint8_t>> peer_blocks(const std::string& path, BlockFormat f, int w,
+                                         int h) {
+    std::ifstream in(path, std::ios::binary);
+    const std::vector<uint8_t> file{std::istreambuf_iterator<char>(in),
+                                    std::istreambuf_iterator<char>()};
+    size_t offset = 16;
+    if (compress::block_is_astc(f) == false)
+        offset =
+            file.size() >= 88 && std::memcmp(file.data() + 84, "DX10", 4) == 0 ? 148 : 128;
+    const size_t n = compress::level_block_bytes(f, w, h);
+    if (file.size() < offset + n)
+        return Error{ErrorCode::InputUnreadable,
+                     path + ": shorter than a " + std::string(compress::to_string(f)) +
+                         " level of " + std::to_string(w) + "x" + std::to_string(h)};
+    return std::vector<uint8_t>(file.begin() + std::ptrdiff_t(offset),
+                                file.begin() + std::ptrdiff_t(offset + n));
+}
+
+// One peer row: run the program on `input` (whole process timed), decode, measure.
+EncodeRow run_peer(const Peer& p, const std::string& program, const std::string& image,
+                   const std::string& input, ConstImageView img, const std::string& out,
+                   const Executor& exec) {
+    EncodeRow row;
+    row.image = image, row.encoder = p.name, row.effort = p.preset;
+    row.format = std::string(compress::to_string(p.format));
+    row.bits_per_texel = compress::bits_per_texel(p.format);
+    std::vector<std::string> args = p.before;
+    args.push_back(input);
+    args.push_back(out);
+    args.insert(args.end(), p.after.begin(), p.after.end());
+    const auto t0 = std::chrono::steady_clock::now();
+    const JobOutcome r = texkit_cli::spawn_and_wait(program, args);
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+            .count();
+    if (r.exit_code != 0) {
+        row.skipped = program + " failed: " + r.error;
+        return row;
+    }
+    auto blocks = peer_blocks(out, p.format, img.width, img.height);
+    std::error_code ec;
+    fs::remove(out, ec);
+    if (!blocks) {
+        row.skipped = blocks.error().message;
+        return row;
+    }
+    auto dec = compress::decode_level(blocks->data(), blocks->size(), img.width, img.height,
+                                      p.format, exec);
+    if (!dec) {
+        row.skipped = dec.error().message;
+        return row;
+    }
+    row.error = compress::measure_level_error(img, dec->cview(), p.format, false, exec);
+    row.ms_per_megapixel = ms / (double(img.width) * img.height * 1e-6);
+    return row;
+}
+
+// Every peer row for one image: run, or skipped with the reason.
+Status peer_rows(const std::string& path, ConstImageView img, const EncodeBenchOptions& o,
+                 const std::string& work_dir, size_t index, const Executor& exec,
+                 std::vector<EncodeRow>* rows) {
+    std::string why;
+    if (!o.peers || work_dir.empty())
+        why = "peers disabled";
+    else if (o.normal_map || img.channels != 3)
+        why = "peers run on RGB images only (this one has " + std::to_string(img.channels) +
+              (o.normal_map ? " channels, a normal map)" : " channels)");
+    const std::string input =
+        (fs::path(work_dir) / ("peer_input" + std::to_string(index) + ".png")).string();
+    if (why.empty()) {
+        WriteOptions wo;
+        wo.type = PixelType::UInt8;
+        if (Status s = write_image(input, img, wo); !s) return s;
+    }
+    for (const Peer& p : peers(exec.threads())) {
+        const std::string program =
+            std::string(p.name) == "rgbcx" || std::string(p.name) == "bc7enc"
+                ? texkit_cli::find_program((fs::path(o.anchors_dir) / "bc7enc").string())
+                : texkit_cli::find_program(p.name);
+        EncodeRow row;
+        if (why.empty() && !program.empty()) {
+            const std::string out =
+                (fs::path(work_dir) / ("peer_out" + std::string(p.ext))).string();
+            row = run_peer(p, program, path, input, img, out, exec);
+        } else {
+            row.image = path, row.encoder = p.name, row.effort = p.preset;
+            row.format = std::string(compress::to_string(p.format));
+            row.skipped =
+                !why.empty() ? why
+                : std::string(p.name) == "rgbcx" || std::string(p.name) == "bc7enc"
+                    ? "bc7enc not found in " + o.anchors_dir
+                    : std::string(p.name) + " not found on PATH";
+        }
+        rows->push_back(row);
+    }
+    std::error_code ec;
+    fs::remove(input, ec);
+    return {};
+}
 
 Result<std::vector<BlockFormat>> parse_formats(const std::vector<std::string>& names) {
     std::vector<BlockFormat> out;
@@ -105,7 +229,8 @@ std::vector<BlockFormat> encode_bench_default_formats(int channels, bool normal_
 }
 
 Result<EncodeBenchReport> measure_encode_bench(const std::vector<std::string>& images,
-                                               const EncodeBenchOptions& o) {
+                                               const EncodeBenchOptions& o,
+                                               const std::string& work_dir) {
     if (images.empty()) return Error{ErrorCode::InvalidArgument, "no input image"};
     if (o.repeats < 1) return Error{ErrorCode::InvalidArgument, "repeats must be >= 1"};
     auto given = parse_formats(o.formats);
@@ -130,12 +255,9 @@ Result<EncodeBenchReport> measure_encode_bench(const std::vector<std::string>& i
                 if (!row) return Error{row.error().code, path + ": " + row.error().message};
                 rep.rows.push_back(std::move(row.value()));
             }
-        for (const auto& p : kPeers) {
-            EncodeRow r;
-            r.image = path, r.encoder = p[0], r.format = p[1], r.effort = "-";
-            r.skipped = "not implemented in this build of texbench encode";
-            rep.rows.push_back(r);
-        }
+        if (Status s = peer_rows(path, img->cview(), o, work_dir, first, exec, &rep.rows);
+            !s)
+            return s;
         mark_front(rep.rows, first, rep.rows.size(), o.normal_map);
     }
     return rep;
@@ -223,12 +345,12 @@ std::string page(const EncodeBenchReport& rep, const std::vector<std::string>& d
 Result<EncodeBenchReport> run_encode_bench(const std::vector<std::string>& images,
                                            const std::string& out_dir,
                                            const EncodeBenchOptions& o) {
-    auto rep = measure_encode_bench(images, o);
-    if (!rep) return rep;
     const fs::path dir(out_dir);
     std::error_code ec;
     fs::create_directories(dir, ec);
     if (ec) return Error{ErrorCode::OutputError, out_dir + ": " + ec.message()};
+    auto rep = measure_encode_bench(images, o, out_dir);
+    if (!rep) return rep;
     std::vector<std::string> dirs;
     for (size_t i = 0; i < images.size(); ++i) {
         // STEM, or STEM-k when two inputs share a stem.
@@ -246,8 +368,10 @@ Result<EncodeBenchReport> run_encode_bench(const std::vector<std::string>& image
                                        : "RMSE, 8-bit steps (log scale)";
         for (const EncodeRow& r : rep->rows)
             if (r.image == images[i] && r.skipped.empty())
-                plot.points.push_back({r.format + " " + r.effort, r.ms_per_megapixel,
-                                       chart_error(r, rep->normal_map), r.pareto});
+                plot.points.push_back({(r.encoder == "texkit" ? "" : r.encoder + " ") +
+                                           r.format + " " + r.effort,
+                                       r.ms_per_megapixel, chart_error(r, rep->normal_map),
+                                       r.pareto});
         if (Status s = write_chart_plot((dir / stem).string(), plot); !s) return s;
     }
     if (Status s = write_text(dir / "results.json", encode_bench_json(rep.value())); !s)

@@ -10,8 +10,15 @@
 // - time: the encode call alone (no I/O), the minimum of `repeats` runs on `threads`
 //   threads, as ms per megapixel of level 0. Wall-clock: it depends on the machine's
 //   load, so it is reported and charted but asserts nothing.
-// Peers (rgbcx, bc7enc, nvcompress, astcenc) are not run yet: every peer row is listed
-// with the reason it was skipped ("not implemented in this build of texbench encode").
+// Peers, on the same 8-bit image (written once as STEM/peer_input.png), each a child
+// process timed whole (start-up and file I/O included, so their ms per megapixel is an
+// upper bound), their output decoded by texkit's decoders (bit-exact to nvdecompress
+// and the astcenc CLI, tests/unit/test_compress*.cpp, test_cli_astc.cpp) and measured
+// as ours: rgbcx BC1 at levels 8 and 18 and bc7enc BC7 (`bc7enc -1 -L8|-L18`,
+// `bc7enc -C`, from EncodeBenchOptions::anchors_dir, ../shared/anchors/README.md),
+// Debian's `nvcompress -bc1 -nomips` and `astcenc -cl ... 4x4 -medium`. A peer whose
+// program is absent, that fails, or that the image does not suit (peers run on RGB
+// images, not normal maps) is a row with `skipped` saying why.
 //
 // Files written into the output directory (created; files replaced atomically):
 // results.json (every row), and per image a sub-directory STEM/ with chart.svg and
@@ -37,6 +44,8 @@ struct EncodeBenchOptions {
     int threads = 0;          // 0: all cores
     int repeats = 1;          // timed encodes per row (the minimum is kept), >= 1
     bool timing = true;       // false: one untimed encode per row (the tests)
+    bool peers = true;        // false: every peer row skipped ("peers disabled")
+    std::string anchors_dir = "../shared/anchors";  // rgbcx/bc7enc's bc7enc binary
 };
 
 struct EncodeRow {
@@ -63,10 +72,12 @@ struct EncodeBenchReport {
 std::vector<compress::BlockFormat> encode_bench_default_formats(int channels,
                                                                 bool normal_map);
 
-// Everything measured, no files (the tests' entry point). Errors: InvalidArgument (no
+// Everything measured; no files unless peers run (their inputs and outputs go to
+// work_dir, which must exist; "" runs no peer). The tests' entry point. Errors: InvalidArgument (no
 // image, an unknown or HDR format, repeats < 1), the images' read errors, the codecs'.
 Result<EncodeBenchReport> measure_encode_bench(const std::vector<std::string>& images,
-                                               const EncodeBenchOptions& options);
+                                               const EncodeBenchOptions& options,
+                                               const std::string& work_dir = "");
 // measure_encode_bench, then the files above into out_dir. Adds OutputError.
 Result<EncodeBenchReport> run_encode_bench(const std::vector<std::string>& images,
                                            const std::string& out_dir,
