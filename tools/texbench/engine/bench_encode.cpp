@@ -345,6 +345,11 @@ std::string page(const EncodeBenchReport& rep, const std::vector<std::string>& d
 Result<EncodeBenchReport> run_encode_bench(const std::vector<std::string>& images,
                                            const std::string& out_dir,
                                            const EncodeBenchOptions& o) {
+    // Refuse bad requests before creating anything.
+    if (auto given = parse_formats(o.formats); !given) return given.error();
+    for (const std::string& path : images)
+        if (std::error_code e; !fs::is_regular_file(path, e))
+            return Error{ErrorCode::InputNotFound, path + ": no such file"};
     const fs::path dir(out_dir);
     std::error_code ec;
     fs::create_directories(dir, ec);

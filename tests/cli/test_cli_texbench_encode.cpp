@@ -1,0 +1,94 @@
+// texbench encode end to end on a tiny image with the peers disabled: the rows (every
+// format x effort for texkit, every peer skipped with its reason), finite errors
+// ordered as the formats' bits say (BC7 >= BC1, ASTC 4x4 >= 8x8), the files, and bad
+// input as one line with exit 2. No timing is asserted.
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "test_util.h"
+#include "texkit/io/io.h"
+
+namespace {
+
+using texkit_test::quote;
+using texkit_test::run;
+using texkit_test::TempDir;
+
+const std::string kTexbench = TEXBENCH_EXE;
+
+std::string write_photo(const TempDir& d) {
+    texkit::Image img(24, 20, 3);
+    for (int y = 0; y < 20; ++y)
+        for (int x = 0; x < 24; ++x)
+            for (int k = 0; k < 3; ++k)
+                img.view().at(x, y, k) =
+                    0.5f + 0.3f * std::sin(0.3f * float(x) + 0.2f * float(y) + float(k)) +
+                    0.15f * std::sin(2.1f * float(x * (k + 1)) + 1.3f * float(y));
+    texkit::WriteOptions wo;
+    wo.type = texkit::PixelType::UInt8;
+    const std::string p = d.file("photo.png");
+    EXPECT_TRUE(texkit::write_image(p, img.cview(), wo).ok());
+    return p;
+}
+
+TEST(CliTexbenchEncode, RowsErrorsAndFilesWithPeersDisabled) {
+    TempDir d;
+    const std::string in = write_photo(d);
+    const std::string out = d.file("enc");
+    const auto r = run(kTexbench + " encode " + quote(in) + " -o " + quote(out) +
+                       " --formats bc1,bc7,astc-4x4,astc-8x8 --efforts fast,normal "
+                       "--no-peers --threads 2 --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    std::map<std::string, double> psnr;  // "format effort" -> PSNR
+    size_t texkit_rows = 0, peer_rows = 0;
+    for (const auto& row : j["rows"]) {
+        if (row["encoder"] == "texkit") {
+            ++texkit_rows;
+            ASSERT_FALSE(row.contains("skipped")) << row.dump();
+            const double p = row["psnr"].get<double>(), rmse = row["rmse"].get<double>();
+            EXPECT_TRUE(std::isfinite(p) && p > 15.0 && p < 80.0) << row.dump();
+            EXPECT_TRUE(rmse > 0.0 && rmse < 40.0) << row.dump();
+            EXPECT_NEAR(p, 20.0 * std::log10(255.0 / rmse), 1e-6);
+            EXPECT_GE(row["ms_per_megapixel"].get<double>(), 0.0);
+            psnr[row["format"].get<std::string>() + " " +
+                 row["effort"].get<std::string>()] = p;
+        } else {
+            ++peer_rows;
+            EXPECT_EQ(row["skipped"], "peers disabled") << row.dump();
+        }
+    }
+    EXPECT_EQ(texkit_rows, 8u);
+    EXPECT_EQ(peer_rows, 5u);  // rgbcx -L8, -L18, bc7enc, nvcompress, astcenc
+    for (const std::string e : {"fast", "normal"}) {
+        EXPECT_GE(psnr["bc7 " + e], psnr["bc1 " + e]) << e;
+        EXPECT_GE(psnr["astc-4x4 " + e], psnr["astc-8x8 " + e]) << e;
+    }
+    EXPECT_GE(psnr["bc1 normal"], psnr["bc1 fast"] - 0.05);
+    // The files: the page, the JSON, the chart per image.
+    for (const char* f :
+         {"index.html", "results.json", "photo/chart.svg", "photo/chart.png"})
+        EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
+    EXPECT_FALSE(std::filesystem::exists(out + "/peer_input0.png"));
+}
+
+TEST(CliTexbenchEncode, BadInputIsOneLineAndExit2) {
+    TempDir d;
+    const std::string in = write_photo(d);
+    for (const std::string args :
+         {" --formats bc9", " --formats bc6h", " --efforts slow"}) {
+        const auto r = run(kTexbench + " encode " + quote(in) + " -o " +
+                           quote(d.file("x")) + " --no-peers" + args);
+        EXPECT_EQ(r.exit_code, 2) << args << r.err;
+        EXPECT_EQ(texkit_test::count_lines(r.err), 1u) << r.err;
+    }
+    const auto r = run(kTexbench + " encode " + quote(d.file("missing.png")) + " -o " +
+                       quote(d.file("y")) + " --no-peers");
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_EQ(texkit_test::count_lines(r.err), 1u) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(d.file("x")));
+    EXPECT_FALSE(std::filesystem::exists(d.file("y")));
+}
+
+}  // namespace
