@@ -97,7 +97,12 @@ TEST(CliCompress, BadRequestsAreOneLineUsageErrors) {
         " -o " + quote(d.file("x.dds")) + " --format bc4",  // 3 channels into 1
         " -o " + quote(d.file("x.dds")) + " --format bc1 --zstd 3",
         " -o " + quote(d.file("x.ktx2")) + " --format bc1 --effort best",
-        " -o " + quote(d.file("x.ktx2")) + " --format bc9"};
+        " -o " + quote(d.file("x.ktx2")) + " --format bc9",
+        // The automatic format: ASTC in DDS, an angle bound without --normal-map, a
+        // negative bound.
+        " -o " + quote(d.file("x.dds")) + " --format auto-astc --max-error 4",
+        " -o " + quote(d.file("x.ktx2")) + " --format auto --max-angle 2",
+        " -o " + quote(d.file("x.ktx2")) + " --format auto --max-error -1"};
     if (!texkit::compress::block_format_available(texkit::compress::BlockFormat::BC7))
         bad.push_back(" -o " + quote(d.file("x.ktx2")) + " --format bc7");
     for (const std::string& args : bad) {
@@ -233,17 +238,6 @@ TEST(CliCompress, AutoFormatMaxErrorAndAstcSizes) {
                  " --format auto --min-psnr 35 --json");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_EQ(nlohmann::json::parse(r.out)["container_format"], "bc4");
-    // Usage errors: ASTC in DDS, an angle bound without --normal-map, a negative bound.
-    for (const std::string bad :
-         {" -o " + quote(d.file("x.dds")) + " --format auto-astc --max-error 4",
-          " -o " + quote(d.file("x.ktx2")) + " --format auto --max-angle 2",
-          " -o " + quote(d.file("x.ktx2")) + " --format auto --max-error -1"}) {
-        r = run(kTexgen + " mipmap " + quote(in) + bad);
-        EXPECT_EQ(r.exit_code, 2) << bad << r.err;
-        EXPECT_EQ(texkit_test::count_lines(r.err), 1u) << r.err;
-    }
-    EXPECT_FALSE(std::filesystem::exists(d.file("x.dds")));
-    EXPECT_FALSE(std::filesystem::exists(d.file("x.ktx2")));
 }
 
 TEST(CliCompress, TexconvCubeAutoFormat) {
