@@ -200,10 +200,10 @@ struct FormatChoice {
 // Encodes `faces` (level 0: one image, or a cube's six) in the candidates, decodes
 // them and measures the pooled error (measure_level_error over all faces: mean of the
 // faces' squared error, max of the max), and returns the cheapest candidate that meets
-// `bound`. The search bisects the list (about log2(n) + 1 encodes: 5 of the 14 ASTC
-// sizes) on the premise that error grows as bits fall; a premise true of the images
-// measured, not a theorem, so the guarantee is: the chosen format meets the bound and
-// the next cheaper candidate, when there is one, was tried and does not. Deterministic.
+// `bound`. The search bisects the list (at most ceil(log2(n + 1)) encodes: 4 of the 14
+// ASTC sizes) on the premise that error grows as bits fall; a premise true of most
+// images measured, not a theorem, so the guarantee is: the chosen format meets the bound
+// and the next cheaper candidate, when there is one, was tried and does not. Deterministic.
 // Errors: those of encode_level; InvalidArgument for an empty bound or no faces.
 Result<FormatChoice> choose_block_format(const std::vector<ConstImageView>& faces,
                                          const std::vector<BlockFormat>& candidates,
