@@ -99,6 +99,7 @@ texkit_add_tests(unit unit
   test_ao
   test_batch
   test_astc
+  test_auto_format
   test_bc6h
   test_bc7
   test_codec
@@ -144,6 +145,7 @@ texkit_add_tests(cli cli
   test_cli_oiio_module
   test_cli_scripting
   test_cli_texbench_chart
+  test_cli_texbench_encode
   test_cli_texbench_plan
   test_cli_texbench_stability
   test_cli_texconv

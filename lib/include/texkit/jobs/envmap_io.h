@@ -104,6 +104,10 @@ struct EnvJobResult {
     // clipped_warning (texkit/io/texture_output.h) when an 8/16-bit output clipped
     // values outside [0, 1], the wording of texgen mipmap.
     std::vector<std::string> warnings;
+    // .ktx2/.dds outputs: the format written and, for the automatic format, every
+    // candidate tried (texkit/io/containers.h, write_cube_container).
+    std::string container_format;
+    std::vector<FormatTrialReport> format_trials;
 };
 Result<EnvJobResult> run_env_conversion(const EnvConvertJob& job, const Executor& exec);
 
