@@ -12,8 +12,6 @@
 // (columns, j = 0..7). kAniso's third index e is the excess blur: P = 2^(j-e) probes
 // (measured with max_aniso = P), each 2^e times the minor axis; e > j is one probe
 // (= trilinear). Magnification rows: isotropic footprints of 2^(i-4) texels.
-// kBroadbandDetail is the same texture's mip_detail_rms (its default mip chain), the
-// reference a texture's own detail per octave is divided by.
 // Lookups interpolate linearly in (log2 minor, log2 ratio) and clamp at the edges
 // (beyond 2^7 = 128:1 the last column is used: the overblur error has saturated there).
 #include "texkit/sample/method_select.h"
@@ -134,16 +132,7 @@ constexpr float kEwaTexels[kMinor][kRatio] = {
 };
 constexpr float kBilinearMag[kMag] = {0.01981f, 0.01906f, 0.01873f, 0.01705f, 0.01086f};
 constexpr float kBicubicMag[kMag] = {0.01055f, 0.01026f, 0.009837f, 0.008678f, 0.007738f};
-constexpr int kDetailLevels = 8;
-constexpr float kBroadbandDetail[kDetailLevels] = {0.0545f,  0.05766f, 0.06467f, 0.06805f,
-                                                   0.06903f, 0.05442f, 0.03591f, 0.03514f};
 // End of generated tables.
-
-// The broadband texture's detail at level l; beyond its chain (256^2: 8 differences)
-// its last level's, the coarsest octave the model's tables saw.
-inline double broadband_detail(int l) {
-    return kBroadbandDetail[std::clamp(l, 0, kDetailLevels - 1)];
-}
 
 // Fractional row/column index of a log2 value, clamped to the table.
 inline double table_pos(double log2v, double lo, int n) {
@@ -168,9 +157,9 @@ inline double lerp2(const float (&t)[kMinor][kRatio], double pm, double pr) {
 // The footprint in table coordinates.
 struct Pos {
     bool magnify;
-    double log2_major, log2_minor;  // -100 for 0
-    double pm, pr;                  // fractional row (minor) and column (ratio)
-    double ratio;                   // major / minor (huge when minor is 0)
+    double log2_major;
+    double pm, pr;  // fractional row (minor) and column (ratio)
+    double ratio;   // major / minor (huge when minor is 0)
 };
 
 inline double clean(double v) {
@@ -185,7 +174,6 @@ Pos position(double major, double minor) {
     p.magnify = !(major > 1);
     p.log2_major = major > 0 ? std::log2(major) : -100;
     const double lm = minor > 0 ? std::log2(minor) : -100;
-    p.log2_minor = lm;
     p.ratio = minor > 0 ? major / minor : 1e30;
     p.pm = table_pos(lm, kMinorLog2Lo, kMinor);
     p.pr = table_pos(p.log2_major - lm, 0, kRatio);
@@ -237,21 +225,10 @@ inline int full_probes(const Pos& p, int max_probes) {
 }
 
 // Auto's price of one texel read in squared error, per squared tolerance (search()).
-// Fitted on the bundled scenes' charts at 128^2 and 256^2 with the detail scaling
-// (tests/unit/test_scene_auto.cpp; 22 of the 30 scene x tolerance x size cases hold at
-// 0.3, 18 at 0.2, 21 at 0.4, 20 at 0.5): lower prices buy accuracy nobody asked for on
-// the checkerboards, higher ones miss the tolerance on plane at 256^2. (Without the
-// detail scaling the price was 0.05: the checkerboard's real errors are ~3x the
-// broadband model's, which that lower price made up for.)
-constexpr double kLambdaPerTol2 = 0.3;
-
-// Where the texture's detail scales the model (texkit/sample/method_select.h): the
-// shared error is that of the octaves around the minor axis (levels log2 minor +-
-// kBaseHalfWidth), a blur's excess that of the octaves from the minor axis to the probe
-// width (levels log2 minor .. log2 width, shifted by kBlurShift: a box of width w keeps
-// wavelengths above ~2 w, which level log2 w holds).
-constexpr double kBaseHalfWidth = 1;
-constexpr double kBlurShift = 0;
+// Fitted on the bundled scenes' charts (tests/unit/test_scene_auto.cpp): 0.1 left
+// plane's RMS error at 0.0115 for tolerance 0.01, 0.05 meets it at fewer texels than
+// aniso:8; smaller values buy accuracy nobody asked for.
+constexpr double kLambdaPerTol2 = 0.05;
 
 // The choice table's cells: quarter-octave steps of a piecewise-linear log2 read
 // straight from a float's bits (exponent and the top two mantissa bits), so a lookup
@@ -285,42 +262,13 @@ struct MethodSelector::Table {
     static constexpr int kMagLo = 4 * -4, kMags = 4 * 4;
     MethodChoice minify[kRows][kCols];
     MethodChoice magnify[kMags];
-    // Per mip level l, the texture's detail energy over the broadband's (1 without
-    // detail); level l covers the level coordinate [l, l + 1).
-    std::vector<double> energy;
-
-    // The mean energy ratio over the level coordinates [a, b] (the point value of a's
-    // level when b <= a); below 0 is level 0, beyond the chain its last level.
-    double band(double a, double b) const {
-        if (energy.empty()) return 1;
-        const double top = double(energy.size());
-        auto at = [&](double x) {
-            return energy[size_t(std::clamp(x, 0.0, top - 1))];  // x >= 0 here
-        };
-        a = std::clamp(a, 0.0, top - 1e-9);
-        b = std::clamp(b, 0.0, top - 1e-9);
-        if (!(b > a)) return at(a);
-        double acc = 0;
-        for (double x = a; x < b;) {
-            const double next = std::min(b, std::floor(x) + 1);
-            acc += at(x) * (next - x);
-            x = next;
-        }
-        return acc / (b - a);
-    }
 };
 
-MethodSelector::MethodSelector(float tolerance, float max_aniso,
-                               const std::vector<float>& detail_rms)
+MethodSelector::MethodSelector(float tolerance, float max_aniso)
     : m_tol(std::isfinite(tolerance) && tolerance >= 0 ? tolerance : 0),
       m_max_aniso(std::isfinite(max_aniso) && max_aniso >= 1 ? max_aniso : 1),
       m_max_probes(std::max(1, int(m_max_aniso))) {
     auto t = std::make_shared<Table>();
-    for (size_t l = 0; l < detail_rms.size(); ++l) {
-        const double d = detail_rms[l], r = broadband_detail(int(l));
-        t->energy.push_back(std::isfinite(d) && d >= 0 ? (d * d) / (r * r) : 1.0);
-    }
-    m_table = t;  // search() below reads the energies; the cells are filled through t
     for (int i = 0; i < Table::kRows; ++i)
         for (int j = 0; j < Table::kCols; ++j) {
             const double minor = cell_mid(Table::kRowLo + i);
@@ -333,6 +281,7 @@ MethodSelector::MethodSelector(float tolerance, float max_aniso,
         const double major = std::min(1.0, cell_mid(Table::kMagLo + k));
         t->magnify[k] = search(major, major);
     }
+    m_table = std::move(t);
 }
 
 MethodChoice MethodSelector::choose(double major, double minor) const {
@@ -364,70 +313,17 @@ MethodChoice MethodSelector::search(double major, double minor) const {
             best = {m, probes, float(e), float(c)};
         }
     };
-    const Table& T = *m_table;
     if (p.magnify) {
-        // Magnified reconstruction errors come from level 0's own detail.
         const double pos = table_pos(p.log2_major, kMagLog2Lo, kMag);
-        const double s = std::sqrt(T.band(0, 0));
-        consider(SampleMethod::Bilinear, 1, s * lerp1(kBilinearMag, kMag, pos), 4);
-        consider(SampleMethod::Bicubic, 1, s * lerp1(kBicubicMag, kMag, pos), 16);
+        consider(SampleMethod::Bilinear, 1, lerp1(kBilinearMag, kMag, pos), 4);
+        consider(SampleMethod::Bicubic, 1, lerp1(kBicubicMag, kMag, pos), 16);
         return best;
     }
-    // e^2 = (shared part) * energy near the minor axis + (the blur's excess) * energy
-    // of the octaves it blurs (texkit/sample/method_select.h).
-    const double lm = p.log2_minor;
-    const double e_full = aniso_lookup(p.pm, p.pr, 0);
-    const double base2 = e_full * e_full * T.band(lm - kBaseHalfWidth, lm + kBaseHalfWidth);
-    auto scaled = [&](double e, double log2_width) {
-        const double excess = std::max(0.0, e * e - e_full * e_full);
-        return std::sqrt(base2 + excess * T.band(lm + kBlurShift, log2_width + kBlurShift));
-    };
-    consider(SampleMethod::Trilinear, 1,
-             scaled(lerp2(kTrilinear, p.pm, p.pr), p.log2_major), 8);
+    consider(SampleMethod::Trilinear, 1, lerp2(kTrilinear, p.pm, p.pr), 8);
     const int pfull = full_probes(p, m_max_probes);
     for (int probes = 2; probes <= pfull; ++probes)
-        consider(SampleMethod::Aniso, probes,
-                 scaled(aniso_error(p, probes),
-                        std::max(lm, p.log2_major - std::log2(double(probes)))),
-                 8.0 * probes);
+        consider(SampleMethod::Aniso, probes, aniso_error(p, probes), 8.0 * probes);
     return best;
-}
-
-std::vector<float> mip_detail_rms(const std::vector<ConstImageView>& chain) {
-    std::vector<float> out;
-    for (size_t l = 0; l + 1 < chain.size(); ++l) {
-        const ConstImageView& f = chain[l];
-        const ConstImageView& c = chain[l + 1];
-        const int C = std::min(f.channels, c.channels);
-        if (f.empty() || c.empty() || C <= 0) break;
-        const double sx = double(c.width) / f.width, sy = double(c.height) / f.height;
-        double sq = 0;
-        uint64_t n = 0;
-        for (int y = 0; y < f.height; ++y) {
-            // Level l's texel centre in level l + 1's texel coordinates, clamped.
-            const double cy = std::clamp((y + 0.5) * sy - 0.5, 0.0, c.height - 1.0);
-            const int y0 = std::min(int(cy), c.height - 1),
-                      y1 = std::min(y0 + 1, c.height - 1);
-            const double fy = cy - y0;
-            for (int x = 0; x < f.width; ++x) {
-                const double cx = std::clamp((x + 0.5) * sx - 0.5, 0.0, c.width - 1.0);
-                const int x0 = std::min(int(cx), c.width - 1),
-                          x1 = std::min(x0 + 1, c.width - 1);
-                const double fx = cx - x0;
-                for (int k = 0; k < C; ++k) {
-                    const double up =
-                        (c.at(x0, y0, k) * (1 - fx) + c.at(x1, y0, k) * fx) * (1 - fy) +
-                        (c.at(x0, y1, k) * (1 - fx) + c.at(x1, y1, k) * fx) * fy;
-                    const double d = double(f.at(x, y, k)) - up;
-                    if (!std::isfinite(d)) continue;
-                    sq += d * d;
-                    ++n;
-                }
-            }
-        }
-        out.push_back(n ? float(std::sqrt(sq / double(n))) : 0.f);
-    }
-    return out;
 }
 
 double model_error(SampleMethod method, double major, double minor, int probes,

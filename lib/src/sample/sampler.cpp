@@ -333,7 +333,6 @@ Result<SamplerTexture> SamplerTexture::from_mip_chain(std::vector<Image> levels)
     t.m_owned = std::move(levels);
     for (const Image& l : t.m_owned) t.m_chain.push_back(l.cview());
     t.m_full_chain = true;
-    t.m_detail = mip_detail_rms(t.m_chain);
     return t;
 }
 
@@ -347,7 +346,6 @@ SamplerTexture SamplerTexture::from_ripmap(Ripmap ripmap) {
         t.m_chain.push_back(t.m_ripmap.level(i, j));  // the clamped diagonal is always kept
     }
     t.m_full_chain = true;
-    t.m_detail = mip_detail_rms(t.m_chain);
     return t;
 }
 
@@ -384,7 +382,6 @@ Status SamplerTexture::prepare(SampleMethod method, const MipmapOptions& options
         for (size_t k = m_owned.size() - chain.value().size(); k < m_owned.size(); ++k)
             m_chain.push_back(m_owned[k].cview());
         m_full_chain = true;
-        m_detail = mip_detail_rms(m_chain);
         return {};
     }
     case TextureStructure::Ripmap: {
@@ -432,9 +429,7 @@ Result<Sampler> Sampler::create(const SamplerTexture& texture,
     Sampler sm;
     sm.m_tex = &texture;
     sm.m_opt = options;
-    if (options.method == SampleMethod::Auto)
-        sm.m_auto =
-            MethodSelector(options.tolerance, options.max_aniso, texture.detail_rms());
+    sm.m_auto = MethodSelector(options.tolerance, options.max_aniso);
     return sm;
 }
 

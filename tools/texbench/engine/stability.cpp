@@ -187,8 +187,6 @@ Result<ErrorModelTable> measure_error_model(const ErrorModelOptions& options,
     if (!tri || !ewa || !bil || !cub)
         return Error{ErrorCode::Internal, "error model: sampler creation failed"};
     ErrorModelTable T{};
-    for (size_t l = 0; l < t.detail_rms().size() && l < ErrorModelTable::kLevels; ++l)
-        T.detail[l] = t.detail_rms()[l];
     const int S = options.samples_per_cell;
     const uint64_t seed = options.seed;
     for (int i = 0; i < ErrorModelTable::kMinor; ++i)
@@ -268,11 +266,6 @@ std::string error_model_cpp(const ErrorModelTable& T) {
     table("kEwaTexels", T.ewa_texels);
     row("kBilinearMag", T.bilinear);
     row("kBicubicMag", T.bicubic);
-    s +=
-        "constexpr int kDetailLevels = " + std::to_string(ErrorModelTable::kLevels) + ";\n";
-    s += "constexpr float kBroadbandDetail[kDetailLevels] = {";
-    for (int l = 0; l < ErrorModelTable::kLevels; ++l) lit(l > 0, double(T.detail[l]));
-    s += "};\n";
     return s;
 }
 

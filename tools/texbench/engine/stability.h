@@ -69,10 +69,6 @@ struct ErrorModelTable {
     float ewa_texels[kMinor][kRatio];
     float bilinear[kMag];
     float bicubic[kMag];
-    // The texture's detail per octave (SamplerTexture::detail_rms), the reference the
-    // model scales a texture's own by (0 past the chain).
-    static constexpr int kLevels = 8;
-    float detail[kLevels];
 };
 Result<ErrorModelTable> measure_error_model(const ErrorModelOptions& options,
                                             const Executor& exec);

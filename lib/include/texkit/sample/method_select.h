@@ -12,18 +12,9 @@
 // method_select.cpp from a sweep on a broadband texture (a sum of sinusoids with equal
 // energy per octave from a 2.5-texel wavelength up to the texture size, standard
 // deviation 0.15 around 0.5, whose box averages are known in closed form; see
-// tools/texbench/engine/stability.h, measure_error_model). Errors are in the texture's
-// value units.
-//
-// The texture's own energy per octave scales the model (MethodSelector's detail_rms,
-// from mip_detail_rms below): a method's squared error is split into the part every
-// candidate shares (the error of as many probes as the anisotropy, from the detail near
-// the footprint's minor axis) and the excess its blur adds (from the detail of the
-// octaves it blurs away, minor axis .. probe width), and each part is multiplied by the
-// texture's detail energy in those octaves over the broadband texture's. So a texture
-// with little fine detail (a checkerboard, a photo) spends no probes on octaves it does
-// not have, and a low-contrast texture gets proportionally smaller errors. Without
-// detail_rms the broadband texture is assumed (every ratio 1).
+// tools/texbench/engine/stability.h, measure_error_model). Errors are therefore in the
+// value units of a full-contrast texture spanning about [0, 1]; a low-contrast texture has
+// proportionally smaller errors, so the choice is conservative for it.
 //
 // Cost is texels read (the counter Sampler::sample returns): bilinear 4, bicubic 16,
 // trilinear 8, P anisotropic probes 8 P, EWA the measured mean of its ellipse loop.
@@ -43,10 +34,8 @@
 
 #include <cstdint>
 #include <memory>
-#include <vector>
 
 #include "texkit/core/export.h"
-#include "texkit/core/image.h"
 
 TEXKIT_PUBLIC_BEGIN
 namespace texkit {
@@ -65,11 +54,7 @@ class MethodSelector {
 public:
     // tolerance: the RMS error the caller accepts (value units, see above; >= 0).
     // max_aniso: the sampler's probe limit (>= 1).
-    // detail_rms: the texture's detail per mip level (mip_detail_rms; the sampler passes
-    // SamplerTexture::detail_rms()); empty: the broadband texture's own. Non-finite or
-    // negative entries count as the broadband's.
-    MethodSelector(float tolerance = 0.01f, float max_aniso = 16,
-                   const std::vector<float>& detail_rms = {});
+    MethodSelector(float tolerance = 0.01f, float max_aniso = 16);
 
     // The candidate minimising e^2 + lambda * texels, e its expected RMS error and
     // lambda = 0.05 * tolerance^2 (a Lagrangian choice: texels go where they remove the
@@ -98,20 +83,11 @@ private:
     std::shared_ptr<const Table> m_table;
 };
 
-// The detail per octave of a mip chain: for l = 0 .. chain.size() - 2, the RMS over the
-// texels and channels of level l of (level l minus level l + 1 bilinearly interpolated at
-// level l's texel centres, edges clamped), i.e. the energy of the wavelengths of about
-// 2^(l+1) .. 2^(l+2) level-0 texels that level l + 1 no longer holds. Non-finite
-// differences are skipped. Levels must follow the floor rule (chain[l + 1] half of
-// chain[l]). Cost: one bilinear tap per texel and channel of the chain (about 4/3 of
-// level 0's), single-threaded, deterministic.
-std::vector<float> mip_detail_rms(const std::vector<ConstImageView>& chain);
-
 // The model's expected RMS error of `method` on a footprint (texels), with P probes
 // for Aniso (0: the method's own P = min(ceil(R), max_aniso)). Methods outside the
 // model (nearest, point, supersample, ripmap, sat, mip-nearest, and auto: ask a
-// MethodSelector) return -1. The broadband texture's figures (no detail scaling). Used by
-// the tests, by texbench plan and by the stability report.
+// MethodSelector) return -1. Used by the
+// tests, by texbench plan and by the stability report.
 double model_error(SampleMethod method, double major, double minor, int probes = 0,
                    float max_aniso = 16);
 // The model's expected texels read for the same arguments (-1 outside the model).

@@ -126,15 +126,11 @@ public:
     ConstImageView mip(int level) const { return m_chain[size_t(level)]; }
     const Ripmap* ripmap() const { return m_ripmap.empty() ? nullptr : &m_ripmap; }
     const SummedAreaTable* sat() const { return m_sat.empty() ? nullptr : &m_sat; }
-    // The mip chain's detail per octave (texkit::mip_detail_rms), measured once when the
-    // chain is set or built; Auto's model scales by it. Empty without a mip chain.
-    const std::vector<float>& detail_rms() const { return m_detail; }
 
 private:
     std::vector<Image> m_owned;           // level 0 and mip levels we own
     std::vector<ConstImageView> m_chain;  // mip chain views (into m_owned or m_ripmap)
     bool m_full_chain = false;
-    std::vector<float> m_detail;  // mip_detail_rms(m_chain) once the chain is full
     Ripmap m_ripmap;
     SummedAreaTable m_sat;
 };
