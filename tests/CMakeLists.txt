@@ -37,8 +37,9 @@ target_precompile_headers(texkit_test_pch PRIVATE <gtest/gtest.h> <nlohmann/json
 # ctest runs each TEST in its own process. Test files whose tests all read one
 # expensive fixture computed once per process run as a single ctest test instead, so
 # the fixture is computed once: test_stability (the --quick sweep, about 2 s in Release
-# and 11 s under ASan, read by 12 tests) and test_scene_auto (five reduced charts, about
-# 10 s in Release, read by 15 tests). A failure still names the TEST in the output.
+# and 11 s under ASan, read by 12 tests) and test_scene_auto (ten reduced charts, five
+# scenes at 128^2 and 256^2, about 25 s in Release on the shared machine, read by 30
+# tests). A failure still names the TEST in the output.
 set(TEXKIT_ONE_PROCESS_TESTS test_stability test_scene_auto)
 
 # Tests of private parts of the library (lib/src headers) link texkit_private, the
@@ -125,6 +126,11 @@ texkit_add_tests(unit unit
   test_stability)
 # The block-format container test decompresses KTX2 Zstandard levels itself.
 target_link_libraries(unit_test_compress_containers PRIVATE ${ZSTD_LIBRARY})
+# test_scene_auto's 256^2 charts (about 5 minutes under the sanitizers) run in the
+# Release suite only.
+if(TEXKIT_SANITIZE)
+  target_compile_definitions(unit_test_scene_auto PRIVATE TEXKIT_SANITIZED_BUILD=1)
+endif()
 texkit_add_tests(cli cli
   test_cli_astc
   test_cli_badinput_catalogue

@@ -89,14 +89,8 @@ void expect_auto_least(const std::string& scene, double tol, int size) {
 
 // The 256^2 charts take ~4x the 128^2 ones: under the sanitizers (about 5 minutes)
 // they are skipped, so they run in the Release suite only.
-#if defined(__SANITIZE_ADDRESS__)
+#ifdef TEXKIT_SANITIZED_BUILD  // tests/CMakeLists.txt, TEXKIT_SANITIZE builds
 constexpr bool kSanitized = true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
 #else
 constexpr bool kSanitized = false;
 #endif
