@@ -4,7 +4,7 @@
 # silent corruption. libtexkit and the CLI helpers get coverage instrumentation
 # (-fsanitize=fuzzer-no-link) so the fuzzer can steer through our parsing code;
 # OpenImageIO and the codec libraries come from Debian and are not instrumented.
-foreach(_t texkit_objects texkit_cli texgen_commands texbench_engine)
+foreach(_t texkit_objects texkit_cli texgen_commands texconv_app texbench_engine)
   target_compile_options(${_t} PRIVATE -fsanitize=fuzzer-no-link)
 endforeach()
 
@@ -19,7 +19,7 @@ foreach(_name fuzz_cli_args fuzz_image_read fuzz_manifest fuzz_query_line fuzz_s
   target_link_libraries(${_name} PRIVATE texkit::texkit texkit_cli)
   if(_name STREQUAL "fuzz_cli_args")
     # The texgen subcommands (the same objects as texgen's, not its main).
-    target_link_libraries(${_name} PRIVATE texgen_commands)
+    target_link_libraries(${_name} PRIVATE texgen_commands texconv_app)
   elseif(_name STREQUAL "fuzz_scene")
     target_link_libraries(${_name} PRIVATE texbench_engine)
   endif()

@@ -45,6 +45,14 @@ target_compile_options(texbench_engine PRIVATE ${TEXKIT_WARNINGS})
 target_link_libraries(texbench_engine PUBLIC texkit::texkit
   PRIVATE nlohmann_json::nlohmann_json PkgConfig::CAIRO)
 
+# texconv's command line, shared by the texconv program and texgen batch's in-process
+# runner (texconv jobs of a manifest).
+add_library(texconv_app OBJECT texconv/texconv_app.cpp)
+target_compile_options(texconv_app PRIVATE ${TEXKIT_WARNINGS})
+target_include_directories(texconv_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/texconv)
+target_link_libraries(texconv_app PUBLIC texkit_cli)
+target_precompile_headers(texconv_app PRIVATE ${TEXKIT_CLI_PCH_HEADERS})
+
 add_library(texgen_commands OBJECT
   texgen/batch_runners.cpp
   texgen/cmd_ao.cpp
@@ -57,8 +65,12 @@ add_library(texgen_commands OBJECT
   texgen/cmd_sat.cpp)
 target_compile_options(texgen_commands PRIVATE ${TEXKIT_WARNINGS})
 target_include_directories(texgen_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/texgen)
+# batch_runners.cpp runs texconv jobs through texconv_app: whoever links
+# texgen_commands links texconv_app too (object libraries' objects do not pass on).
 target_link_libraries(texgen_commands PUBLIC texkit_cli)
+target_include_directories(texgen_commands PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/texconv)
 target_precompile_headers(texgen_commands PRIVATE ${TEXKIT_CLI_PCH_HEADERS})
+
 
 set(TEXGEN_SOURCES texgen/main.cpp)
 set(TEXCONV_SOURCES texconv/main.cpp)
@@ -79,5 +91,6 @@ foreach(tool texgen texconv texsample texbench)
     INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
   install(TARGETS ${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()
-target_link_libraries(texgen PRIVATE texgen_commands)
+target_link_libraries(texgen PRIVATE texgen_commands texconv_app)
+target_link_libraries(texconv PRIVATE texconv_app)
 target_link_libraries(texbench PRIVATE texbench_engine)

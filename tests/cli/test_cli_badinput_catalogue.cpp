@@ -23,7 +23,7 @@
 #include <sstream>
 
 #include "badinput/badinput_files.h"
-#include "test_util.h"
+#include "support/test_util.h"
 
 namespace fs = std::filesystem;
 using namespace texkit_test;
@@ -93,13 +93,6 @@ std::string expand(const Case& c, const std::string& in, const std::string& out)
         s = replace_all(s, std::string("{") + t + "}", quote(tool_exe(t)));
     s = replace_all(s, "{in}", quote(in));
     return replace_all(s, "{out}", quote(out));
-}
-
-bool has_temp_files(const fs::path& dir) {
-    for (auto& e : fs::directory_iterator(dir))
-        if (e.path().filename().string().find(".texkit-tmp") != std::string::npos)
-            return true;
-    return false;
 }
 
 void PrintTo(const Case& c, std::ostream* os) {

@@ -12,11 +12,14 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "test_util.h"
+#include "support/test_util.h"
 #include "texkit/core/image.h"
 #include "texkit/io/io.h"
 
 namespace {
+
+using texkit_test::slurp;
+using texkit_test::spit;
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -25,17 +28,6 @@ using texkit_test::run;
 using texkit_test::TempDir;
 
 const std::string kTexgen = TEXGEN_EXE;
-
-std::string slurp(const std::string& p) {
-    std::ifstream f(p, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(f), {});
-}
-
-void spit(const std::string& p, const std::string& text) {
-    fs::create_directories(fs::path(p).parent_path());
-    std::ofstream f(p, std::ios::binary | std::ios::trunc);
-    f << text;
-}
 
 // A small RGB image, different for every seed.
 void write_input(const std::string& path, unsigned seed, int w = 24, int h = 20) {

@@ -7,8 +7,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "cli/ktx_parse_util.h"
-#include "test_util.h"
+#include "support/ktx_parse_util.h"
+#include "support/test_util.h"
 #include "texkit/compress/compress.h"
 #include "texkit/io/io.h"
 

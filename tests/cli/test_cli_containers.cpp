@@ -8,11 +8,13 @@
 #include <cstring>
 #include <nlohmann/json.hpp>
 
-#include "test_util.h"
+#include "support/test_util.h"
 #include "texkit/io/io.h"
 #include "texkit/mip/mipmap.h"
 
 namespace {
+
+using texkit_test::slurp_bytes;
 
 using texkit_test::quote;
 using texkit_test::run;
@@ -21,10 +23,6 @@ using texkit_test::TempDir;
 const std::string kTexgen = TEXGEN_EXE;
 const std::string kTexconv = TEXCONV_EXE;
 
-std::vector<uint8_t> slurp(const std::string& path) {
-    std::ifstream f(path, std::ios::binary);
-    return std::vector<uint8_t>(std::istreambuf_iterator<char>(f), {});
-}
 uint32_t u32(const std::vector<uint8_t>& b, size_t at) {
     if (at + 4 > b.size()) return 0;
     return uint32_t(b[at]) | uint32_t(b[at + 1]) << 8 | uint32_t(b[at + 2]) << 16 |
@@ -67,7 +65,7 @@ TEST(CliContainers, Ktx2Rgba32fLevelsEqualTheMipChain) {
     const auto j = nlohmann::json::parse(r.out);
     EXPECT_EQ(j["container_format"], "rgba32f");  // float input -> rgba32f by default
     const auto ref = reference_chain(d.file("in.exr"), -1);
-    const auto b = slurp(d.file("out.ktx2"));
+    const auto b = slurp_bytes(d.file("out.ktx2"));
     ASSERT_GT(b.size(), 80u);
     EXPECT_EQ(u32(b, 12), 109u);  // VK_FORMAT_R32G32B32A32_SFLOAT
     EXPECT_EQ(u32(b, 20), 19u);
@@ -104,7 +102,7 @@ TEST(CliContainers, DdsRgba8ReadsBackThroughOiioLevelByLevel) {
     const auto r = run(kTexgen + " mipmap " + quote(d.file("in.png")) + " -o " +
                        quote(out) + " --colorspace data --format rgba8");
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    const auto b = slurp(out);
+    const auto b = slurp_bytes(out);
     EXPECT_EQ(u32(b, 0), 0x20534444u);
     EXPECT_EQ(u32(b, 80), 0x41u);  // legacy DDPF_RGB | DDPF_ALPHAPIXELS
     const auto ref = reference_chain(d.file("in.png"), 3);
@@ -143,14 +141,14 @@ TEST(CliContainers, SrgbPngDefaultsToRgba8SrgbKtx2AndDx10Dds) {
                  quote(d.file("a.ktx2")) + " -q");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_EQ(r.out, "");  // --quiet
-    auto b = slurp(d.file("a.ktx2"));
+    auto b = slurp_bytes(d.file("a.ktx2"));
     EXPECT_EQ(u32(b, 12), 43u);  // VK_FORMAT_R8G8B8A8_SRGB
     // DFD transferFunction (byte 10 of the basic block) is SRGB.
     EXPECT_EQ(b[u32(b, 48) + 4 + 10], 2);
     r = run(kTexgen + " mipmap " + quote(d.file("in.png")) + " -o " +
             quote(d.file("a.dds")));
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    b = slurp(d.file("a.dds"));
+    b = slurp_bytes(d.file("a.dds"));
     EXPECT_EQ(u32(b, 84), 0x30315844u);  // "DX10": sRGB needs the DXGI format
     EXPECT_EQ(u32(b, 128), 29u);         // DXGI_FORMAT_R8G8B8A8_UNORM_SRGB
     // Level 0 of an 8-bit sRGB input survives decode + encode exactly.
@@ -188,7 +186,7 @@ TEST(CliContainers, TexconvCubeKtx2AndDds) {
     auto r = run(kTexconv + " " + quote(d.file("sky.exr")) + " --to cube --layout cube " +
                  "--face-size 8 --mipmap -o " + quote(d.file("sky.ktx2")));
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    auto b = slurp(d.file("sky.ktx2"));
+    auto b = slurp_bytes(d.file("sky.ktx2"));
     EXPECT_EQ(u32(b, 12), 97u);  // half input -> VK_FORMAT_R16G16B16A16_SFLOAT
     EXPECT_EQ(u32(b, 20), 8u);
     EXPECT_EQ(u32(b, 24), 8u);
@@ -202,7 +200,7 @@ TEST(CliContainers, TexconvCubeKtx2AndDds) {
     r = run(kTexconv + " " + quote(d.file("sky.exr")) +
             " --to cube --face-size 8 --format rgba8 -o " + quote(d.file("sky.dds")));
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    b = slurp(d.file("sky.dds"));
+    b = slurp_bytes(d.file("sky.dds"));
     EXPECT_EQ(u32(b, 112), 0xFE00u);  // DDSCAPS2_CUBEMAP | all faces
     auto in = OIIO::ImageInput::open(d.file("sky.dds"));
     ASSERT_TRUE(in) << OIIO::geterror();

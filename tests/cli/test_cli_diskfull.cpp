@@ -16,7 +16,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "test_util.h"
+#include "support/test_util.h"
 #include "texkit/io/io.h"
 
 namespace fs = std::filesystem;
@@ -26,18 +26,6 @@ namespace {
 
 const std::string kSample =
     std::string(TEXKIT_SOURCE_DIR) + "/samples/checker_gradient.png";
-
-std::string slurp(const std::string& p) {
-    std::ifstream f(p, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(f), {});
-}
-
-bool has_temp_files(const fs::path& dir) {
-    for (auto& e : fs::directory_iterator(dir))
-        if (e.path().filename().string().find(".texkit-tmp") != std::string::npos)
-            return true;
-    return false;
-}
 
 // A small tmpfs at dir, in a mount namespace of this process's own (made once).
 bool mount_small_tmpfs(const std::string& dir, const char* size) {

@@ -17,7 +17,7 @@
 #include <fstream>
 #include <thread>
 
-#include "test_util.h"
+#include "support/test_util.h"
 #include "texkit/io/interrupt.h"
 #include "texkit/io/io.h"
 
@@ -26,18 +26,6 @@ using namespace texkit_test;
 namespace OIIO = OIIO_NAMESPACE;
 
 namespace {
-
-std::string slurp(const std::string& p) {
-    std::ifstream f(p, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(f), {});
-}
-
-size_t temp_files(const fs::path& dir) {
-    size_t n = 0;
-    for (auto& e : fs::directory_iterator(dir))
-        n += e.path().filename().string().find(".texkit-tmp") != std::string::npos;
-    return n;
-}
 
 // A float image large enough that building its mip chain takes a while (a second or
 // more in a Release build), written once per test binary.
@@ -78,7 +66,7 @@ TEST_P(Interrupt, MidWriteSignalKeepsPreviousOutputAndRemovesTemporaries) {
     int status = 0;
     bool exited = false;
     while (std::chrono::steady_clock::now() < deadline) {
-        if (temp_files(d.path()) > 0) {
+        if (count_temp_files(d.path()) > 0) {
             seen = true;
             break;
         }
@@ -103,7 +91,7 @@ TEST_P(Interrupt, MidWriteSignalKeepsPreviousOutputAndRemovesTemporaries) {
         EXPECT_EQ(WTERMSIG(status), sig) << "the tool re-raises the signal it got";
         EXPECT_EQ(slurp(out), before) << "the previous output changed";
     }
-    EXPECT_EQ(temp_files(d.path()), 0u) << "temporary file left behind";
+    EXPECT_EQ(count_temp_files(d.path()), 0u) << "temporary file left behind";
 }
 
 INSTANTIATE_TEST_SUITE_P(Signals, Interrupt, ::testing::Values(SIGINT, SIGTERM, SIGHUP),
@@ -155,7 +143,7 @@ TEST(ConcurrentWriters, TwoProcessesOnOneOutputLeaveOneOfTheTwoResults) {
         auto in = OIIO::ImageInput::open(out);
         ASSERT_TRUE(in) << "round " << round;
         EXPECT_EQ(in->spec().width, 1024);
-        EXPECT_EQ(temp_files(d.path()), 0u);
+        EXPECT_EQ(count_temp_files(d.path()), 0u);
     }
 }
 

@@ -14,7 +14,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "test_util.h"
+#include "support/test_util.h"
 #include "texkit/core/color.h"
 #include "texkit/io/io.h"
 

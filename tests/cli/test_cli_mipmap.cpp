@@ -11,7 +11,7 @@
 #include <fstream>
 #include <limits>
 
-#include "test_util.h"
+#include "support/test_util.h"
 #include "texkit/io/io.h"
 
 namespace fs = std::filesystem;
@@ -58,18 +58,6 @@ void write_float_exr(const std::string& path, const texkit::Image& img) {
     texkit::WriteOptions o;
     o.type = texkit::PixelType::Float;
     ASSERT_TRUE(texkit::write_image(path, img.cview(), o).ok()) << path;
-}
-
-std::string slurp(const std::string& p) {
-    std::ifstream f(p, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(f), {});
-}
-
-bool has_temp_files(const fs::path& dir) {
-    for (auto& e : fs::directory_iterator(dir))
-        if (e.path().filename().string().find(".texkit-tmp") != std::string::npos)
-            return true;
-    return false;
 }
 
 // Bad input must fail with `code`, print exactly one line naming `name`, and leave

@@ -5,10 +5,12 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "test_util.h"
+#include "support/test_util.h"
 #include "texkit/io/io.h"
 
 namespace {
+
+using texkit_test::slurp;
 
 using texkit_test::quote;
 using texkit_test::run;
@@ -19,11 +21,6 @@ const std::string kTexconv = TEXCONV_EXE;
 const std::string kTexsample = TEXSAMPLE_EXE;
 const std::string kTexbench = TEXBENCH_EXE;
 const std::string kSource = TEXKIT_SOURCE_DIR;
-
-std::string slurp(const std::string& p) {
-    std::ifstream f(p);
-    return std::string(std::istreambuf_iterator<char>(f), {});
-}
 
 TEST(CliReference, CommittedReferenceMatchesTheTools) {
     TempDir d;

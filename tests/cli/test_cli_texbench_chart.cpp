@@ -12,7 +12,7 @@
 #include <set>
 
 #include "engine/bench_chart.h"
-#include "test_util.h"
+#include "support/test_util.h"
 
 using texkit_test::quote;
 using texkit_test::run;
@@ -21,15 +21,12 @@ namespace fs = std::filesystem;
 
 namespace {
 
+using texkit_test::slurp;
+
 const std::string kTexbench = TEXBENCH_EXE;
 const std::string kScenes = std::string(TEXKIT_SOURCE_DIR) + "/samples/scenes/";
 constexpr int kSize = 256;         // the reduced chart of the issue
 constexpr int kBrowserSize = 128;  // the page test needs only the files
-
-std::string slurp(const std::string& path) {
-    std::ifstream f(path, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(f), {});
-}
 
 struct Pixels {
     int w = 0, h = 0, c = 0;

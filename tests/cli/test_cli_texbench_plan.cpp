@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "test_util.h"
+#include "support/test_util.h"
 
 using texkit_test::quote;
 using texkit_test::run;

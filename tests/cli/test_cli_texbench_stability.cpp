@@ -7,18 +7,13 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "test_util.h"
+#include "support/test_util.h"
 
 using namespace texkit_test;
 
 namespace {
 
 const std::string kTexbench = TEXBENCH_EXE;
-
-std::string slurp(const std::string& p) {
-    std::ifstream f(p);
-    return std::string(std::istreambuf_iterator<char>(f), {});
-}
 
 size_t lines(const std::string& s) {
     return count_lines(s);

@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "test_util.h"
+#include "support/test_util.h"
 #include "texkit/io/io.h"
 #include "texkit/jobs/texture_files.h"
 

@@ -3,7 +3,7 @@
 // KTX2 header/DFD fields (KTX 2.0 and Khronos Data Format 1.3, parsed here by hand).
 #include <cmath>
 
-#include "test_util.h"
+#include "support/test_util.h"
 #include "texkit/compress/compress.h"
 #include "texkit/io/containers.h"
 

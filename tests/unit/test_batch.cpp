@@ -8,10 +8,13 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "test_util.h"
+#include "support/test_util.h"
 #include "texkit/jobs/batch.h"
 
 namespace {
+
+using texkit_test::slurp;
+using texkit_test::spit;
 
 namespace fs = std::filesystem;
 using texkit::BatchJob;
@@ -19,17 +22,6 @@ using texkit::BatchManifest;
 using texkit::JobStatus;
 using texkit::ManifestFormat;
 using texkit_test::TempDir;
-
-void write_file(const std::string& path, const std::string& text) {
-    fs::create_directories(fs::path(path).parent_path());
-    std::ofstream f(path, std::ios::binary | std::ios::trunc);
-    f << text;
-}
-
-std::string read_file(const std::string& path) {
-    std::ifstream f(path, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(f), {});
-}
 
 BatchManifest parse_ok(const std::string& text, const std::string& base = "/base") {
     auto m = texkit::parse_manifest(text, ManifestFormat::Json, base);
@@ -366,9 +358,9 @@ struct FakeRunner {
                 return out;
             }
             std::string content;
-            for (const auto& in : job.inputs) content += read_file(in);
+            for (const auto& in : job.inputs) content += slurp(in);
             for (const auto& a : job.args) content += a + " ";
-            for (const auto& o : job.outputs) write_file(o, content);
+            for (const auto& o : job.outputs) spit(o, content);
             out.exit_code = 0;
             return out;
         };
@@ -378,9 +370,9 @@ struct FakeRunner {
 TEST(BatchRun, SkipsUpToDateAndRedoesExactlyWhatChanged) {
     TempDir tmp;
     for (int k = 0; k < 6; ++k)
-        write_file(tmp.file(std::string("in/j").append(std::to_string(k)) + ".png"),
-                   std::string("pixels").append(std::to_string(k)));
-    write_file(tmp.file("m.json"), n_jobs(6));
+        spit(tmp.file(std::string("in/j").append(std::to_string(k)) + ".png"),
+             std::string("pixels").append(std::to_string(k)));
+    spit(tmp.file("m.json"), n_jobs(6));
     auto m = texkit::read_manifest(tmp.file("m.json"));
     ASSERT_TRUE(m.ok()) << m.error().message;
     FakeRunner fake;
@@ -404,10 +396,10 @@ TEST(BatchRun, SkipsUpToDateAndRedoesExactlyWhatChanged) {
     EXPECT_EQ(r2->ran, 0u);
 
     // Same bytes rewritten (new mtime): still up to date. New bytes: rerun that one.
-    write_file(tmp.file("in/j1.png"), "pixels1");
-    write_file(tmp.file("in/j2.png"), "pixels2 changed");
+    spit(tmp.file("in/j1.png"), "pixels1");
+    spit(tmp.file("in/j2.png"), "pixels2 changed");
     // An output edited by hand is redone too.
-    write_file(tmp.file("out/j4.exr"), "tampered");
+    spit(tmp.file("out/j4.exr"), "tampered");
     auto r3 = texkit::run_batch(m.value(), opt, fake.runner(), exec);
     ASSERT_TRUE(r3.ok());
     EXPECT_EQ(r3->ran, 2u);
@@ -442,9 +434,9 @@ TEST(BatchRun, SkipsUpToDateAndRedoesExactlyWhatChanged) {
 TEST(BatchRun, FailuresStopOrKeepGoingAndAreReported) {
     TempDir tmp;
     for (int k = 0; k < 5; ++k)
-        write_file(tmp.file(std::string("in/j").append(std::to_string(k)) + ".png"),
-                   std::string("p").append(std::to_string(k)));
-    write_file(tmp.file("m.json"), n_jobs(5));
+        spit(tmp.file(std::string("in/j").append(std::to_string(k)) + ".png"),
+             std::string("p").append(std::to_string(k)));
+    spit(tmp.file("m.json"), n_jobs(5));
     std::filesystem::remove(tmp.file("in/j3.png"));  // j3's input is missing
     auto m = texkit::read_manifest(tmp.file("m.json"));
     ASSERT_TRUE(m.ok());
@@ -488,8 +480,8 @@ TEST(BatchRun, FailuresStopOrKeepGoingAndAreReported) {
 TEST(BatchRun, DryRunRunsNothing) {
     TempDir tmp;
     for (int k = 0; k < 3; ++k)
-        write_file(tmp.file(std::string("in/j").append(std::to_string(k)) + ".png"), "x");
-    write_file(tmp.file("m.json"), n_jobs(3));
+        spit(tmp.file(std::string("in/j").append(std::to_string(k)) + ".png"), "x");
+    spit(tmp.file("m.json"), n_jobs(3));
     auto m = texkit::read_manifest(tmp.file("m.json"));
     ASSERT_TRUE(m.ok());
     FakeRunner fake;
@@ -508,14 +500,14 @@ TEST(BatchRun, DryRunRunsNothing) {
 
 TEST(BatchRun, MissingDeclaredOutputFailsTheJob) {
     TempDir tmp;
-    write_file(tmp.file("a.png"), "x");
+    spit(tmp.file("a.png"), "x");
     auto m = texkit::parse_manifest(
         R"({"jobs": [{"command": "mipmap", "input": "a.png", "output": "a.exr",
             "outputs": ["a.exr", "a.extra"]}]})",
         ManifestFormat::Json, tmp.path().string());
     ASSERT_TRUE(m.ok());
     texkit::JobRunner writes_one = [](const BatchJob& job) {
-        write_file(job.output, "data");
+        spit(job.output, "data");
         return texkit::JobOutcome{0, {}};
     };
     auto r = texkit::run_batch(m.value(), {}, writes_one, texkit::Executor(1));
@@ -526,7 +518,7 @@ TEST(BatchRun, MissingDeclaredOutputFailsTheJob) {
 
 TEST(BatchRun, RunJobHashesRunsStampsAndThenIsUpToDate) {
     TempDir tmp;
-    write_file(tmp.file("a.png"), "pixels");
+    spit(tmp.file("a.png"), "pixels");
     auto m = texkit::parse_manifest(
         R"({"jobs": [{"command": "mipmap", "input": "a.png", "output": "sub/a.exr"}]})",
         ManifestFormat::Json, tmp.path().string());
@@ -536,7 +528,7 @@ TEST(BatchRun, RunJobHashesRunsStampsAndThenIsUpToDate) {
     auto r = texkit::run_job(job, {}, fake.runner());
     EXPECT_EQ(r.status, JobStatus::Ok) << r.error;
     EXPECT_EQ(r.hash, texkit::job_hash(job).value());
-    EXPECT_EQ(read_file(tmp.file("sub/a.exr")), "pixels");  // its folder was created
+    EXPECT_EQ(slurp(tmp.file("sub/a.exr")), "pixels");  // its folder was created
     EXPECT_EQ(texkit::run_job(job, {}, fake.runner()).status, JobStatus::UpToDate);
     texkit::BatchOptions force;
     force.force = true;

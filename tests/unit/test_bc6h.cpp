@@ -10,8 +10,8 @@
 #include <cstring>
 #include <filesystem>
 
-#include "bptc_test_util.h"
 #include "compress/block_codec.h"
+#include "support/bptc_test_util.h"
 
 using namespace texkit::compress;
 using bptc_test::Packer;

@@ -9,9 +9,9 @@
 #include <cstring>
 #include <filesystem>
 
-#include "bptc_test_util.h"
 #include "compress/bc_tables.h"
 #include "compress/block_codec.h"
+#include "support/bptc_test_util.h"
 
 using namespace texkit::compress;
 using bptc_test::Packer;

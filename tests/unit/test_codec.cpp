@@ -13,7 +13,7 @@
 
 #include "io/deflate.h"
 #include "io/streaming_writer.h"
-#include "test_util.h"
+#include "support/test_util.h"
 #include "texkit/io/io.h"
 #include "texkit/mip/mipmap.h"
 
@@ -21,6 +21,8 @@ using namespace texkit;
 using texkit_test::TempDir;
 
 namespace {
+
+using texkit_test::slurp;
 
 // A deterministic, not-flat value for texel (x, y), channel c of level l, in [0, 1].
 float texel(int x, int y, int c, int l) {
@@ -93,11 +95,6 @@ void expect_chain(const std::string& path, int channels, PixelType t) {
                         std::abs(img->at(x, y, c) - stored(texel(x, y, c, l), t)) > 1e-6f;
         EXPECT_EQ(bad, 0) << path << " level " << l;
     }
-}
-
-std::string bytes_of(const std::string& path) {
-    std::ifstream f(path, std::ios::binary);
-    return {std::istreambuf_iterator<char>(f), {}};
 }
 
 }  // namespace
@@ -180,9 +177,9 @@ TEST(Codec, OutputBytesDoNotDependOnThreadCount) {
         o.attributes = {{"DateTime", "2026:01:01 00:00:00"}};
         write_chain(d.file(std::string("t1") + ext), 3, o, 1);
         write_chain(d.file(std::string("t3") + ext), 3, o, 3);
-        const std::string a = bytes_of(d.file(std::string("t1") + ext));
+        const std::string a = slurp(d.file(std::string("t1") + ext));
         EXPECT_FALSE(a.empty());
-        EXPECT_EQ(a, bytes_of(d.file(std::string("t3") + ext))) << ext;
+        EXPECT_EQ(a, slurp(d.file(std::string("t3") + ext))) << ext;
     }
 }
 
@@ -236,7 +233,7 @@ TEST(Codec, TruncatedPngIsAnErrorNotGrey) {
     Image img(64, 64, 3);
     for (size_t i = 0; i < img.size(); ++i) img.data()[i] = float(i % 251) / 255.f;
     ASSERT_TRUE(write_image(d.file("a.png"), img.cview(), {}).ok());
-    const std::string bytes = bytes_of(d.file("a.png"));
+    const std::string bytes = slurp(d.file("a.png"));
     std::ofstream(d.file("cut.png"), std::ios::binary) << bytes.substr(0, bytes.size() / 2);
     auto r = ImageReader::open(d.file("cut.png"));
     if (!r) {  // refused at open: also a clean error

@@ -7,7 +7,7 @@
 #include <random>
 
 #include "compress/block_codec.h"
-#include "test_util.h"
+#include "support/test_util.h"
 #include "texkit/compress/compress.h"
 
 namespace {
@@ -381,6 +381,21 @@ TEST(CompressImage, EffortNames) {
     for (Effort e : {Effort::Fast, Effort::Normal, Effort::Max})
         EXPECT_EQ(parse_effort(to_string(e)), e);
     EXPECT_FALSE(parse_effort("best"));
+}
+
+TEST(CompressFormats, SrgbIsTheAstcSrgbProfileOnly) {
+    for (int i = 0; i < kAstcBlockSizes; ++i) {
+        EXPECT_FALSE(block_is_srgb(astc_format(i, 0))) << i;
+        EXPECT_TRUE(block_is_srgb(astc_format(i, 1))) << i;
+        EXPECT_FALSE(block_is_srgb(astc_format(i, 2))) << i;
+        const std::string name(to_string(astc_format(i, 1)));
+        EXPECT_EQ(name.substr(name.size() - 5), "-srgb") << name;
+    }
+    // BC formats carry their transfer in the container format, not the block format.
+    for (BlockFormat f :
+         {BlockFormat::BC1, BlockFormat::BC1A, BlockFormat::BC3, BlockFormat::BC4,
+          BlockFormat::BC5, BlockFormat::BC6H, BlockFormat::BC6H_SF, BlockFormat::BC7})
+        EXPECT_FALSE(block_is_srgb(f)) << to_string(f);
 }
 
 }  // namespace

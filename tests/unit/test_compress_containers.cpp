@@ -8,7 +8,7 @@
 #include <cstring>
 #include <fstream>
 
-#include "test_util.h"
+#include "support/test_util.h"
 #include "texkit/compress/compress.h"
 #include "texkit/io/containers.h"
 #include "texkit/mip/mipmap.h"

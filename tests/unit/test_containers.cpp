@@ -10,7 +10,7 @@
 #include <fstream>
 #include <numeric>
 
-#include "test_util.h"
+#include "support/test_util.h"
 #include "texkit/io/containers.h"
 #include "texkit/mip/mipmap.h"
 
@@ -244,6 +244,27 @@ TEST(Containers, ThreeChannelsGetOpaqueAlpha) {
     const uint64_t off = u64(file.value(), 80);
     for (int i = 0; i < 6; ++i) EXPECT_EQ(file.value()[off + 4 * size_t(i) + 3], 255);
     expect_bytes(file.value(), off, rgb.cview(), ContainerFormat::RGBA8);
+}
+
+TEST(Containers, PackTexelsAppendsTightRowsInTheFormat) {
+    for (ContainerFormat f :
+         {ContainerFormat::RGBA8, ContainerFormat::RG8, ContainerFormat::R8,
+          ContainerFormat::RGBA16F, ContainerFormat::RGBA32F}) {
+        SCOPED_TRACE(std::string(texkit::to_string(f)));
+        const int c = texkit::container_channels(f);
+        texkit::Image img = random_image(5, 3, c, 11, -0.25f, 1.25f);
+        std::vector<uint8_t> out = {42};  // appended to, not replaced
+        ASSERT_TRUE(texkit::pack_texels(img.cview(), f, &out).ok());
+        ASSERT_EQ(out.size(), 1 + size_t(5 * 3) * texkit::container_texel_bytes(f));
+        EXPECT_EQ(out[0], 42);
+        expect_bytes(out, 1, img.cview(), f);
+    }
+    std::vector<uint8_t> out;
+    texkit::Image img = random_image(4, 4, 4, 3);
+    EXPECT_FALSE(texkit::pack_texels(img.cview(), ContainerFormat::BC7, &out).ok());
+    EXPECT_FALSE(
+        texkit::pack_texels(random_image(2, 2, 4, 1).cview(), ContainerFormat::R8, &out)
+            .ok());
 }
 
 TEST(Containers, RefusesWhatCannotBeStored) {

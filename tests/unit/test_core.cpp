@@ -3,7 +3,7 @@
 
 #include <numeric>
 
-#include "test_util.h"
+#include "support/test_util.h"
 #include "texkit/core/exec.h"
 #include "texkit/core/image.h"
 #include "texkit/core/wrap.h"

@@ -664,3 +664,48 @@ TEST(EnvOrientation, BlenderLatLongNeedsRotateOnly) {
     EXPECT_LT(worst_error({UpAxis::Y, false, 90}), 5e-3);
     EXPECT_GT(worst_error({UpAxis::Z, false, 90}), 0.1);  // the old doc example
 }
+
+TEST(EnvConventions, CubeCoordsOnFaceInvertCubeDirection) {
+    // Inside a face, projecting cube_direction(f, s, t) back onto f gives (s, t); beyond
+    // the face (seam borders) the plane extension still inverts; directions pointing away
+    // from the face's axis are refused.
+    for (int f = 0; f < 6; ++f) {
+        for (double s : {-0.25, 0.0, 0.3, 0.5, 1.0, 1.2}) {
+            for (double t : {-0.1, 0.25, 0.9, 1.1}) {
+                double s2 = -1, t2 = -1;
+                ASSERT_TRUE(cube_coords_on_face(cube_direction(f, s, t), f, &s2, &t2));
+                EXPECT_NEAR(s2, s, 1e-12) << f;
+                EXPECT_NEAR(t2, t, 1e-12) << f;
+            }
+        }
+        const Dir3 centre = cube_direction(f, 0.5, 0.5);
+        double s, t;
+        EXPECT_FALSE(cube_coords_on_face({-centre.x, -centre.y, -centre.z}, f, &s, &t))
+            << f;
+    }
+}
+
+TEST(EnvSampler, TexelSolidAngleMatchesTheLayoutFormulas) {
+    Executor exec(1);
+    const EnvImage cube = make_env(EnvProjection::Cube, 16, smooth);
+    const EnvImage ll = make_env(EnvProjection::LatLong, 64, smooth);
+    auto sc = EnvSampler::create(cube, exec);
+    auto sl = EnvSampler::create(ll, exec);
+    ASSERT_TRUE(sc.ok());
+    ASSERT_TRUE(sl.ok());
+    // At texel centres the sampler's answer is the layout's exact texel solid angle.
+    for (int f = 0; f < 6; ++f)
+        for (int j : {0, 5, 15})
+            for (int i : {0, 7, 15}) {
+                const Dir3 d = cube_direction(f, (i + 0.5) / 16, (j + 0.5) / 16);
+                EXPECT_NEAR(sc->texel_solid_angle_at(d), cube_texel_solid_angle(16, i, j),
+                            1e-12)
+                    << f << " " << i << " " << j;
+            }
+    for (int j : {0, 7, 16, 31}) {
+        const Dir3 d = latlong_direction((13 + 0.5) / 64, (j + 0.5) / 32);
+        EXPECT_NEAR(sl->texel_solid_angle_at(d), latlong_texel_solid_angle(64, 32, j),
+                    1e-12)
+            << j;
+    }
+}

@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "test_util.h"
+#include "support/test_util.h"
 #include "texkit/core/filter.h"
 
 using namespace texkit;

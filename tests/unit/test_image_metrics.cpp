@@ -6,7 +6,7 @@
 #include <random>
 
 #include "engine/image_metrics.h"
-#include "test_util.h"
+#include "support/test_util.h"
 
 using namespace texkit;
 using texkit_test::from_ascii;

@@ -5,8 +5,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "test_util.h"
+#include "support/test_util.h"
 #include "texkit/io/io.h"
+#include "texkit/jobs/texture.h"
 
 using namespace texkit;
 using texkit_test::TempDir;
@@ -127,13 +128,8 @@ TEST(IO, FailedWriteLeavesNoFileAndDoesNotClobber) {
     { std::ofstream(d.file("keep.png")) << "old"; }
     Image wide(2, 2, 16);
     EXPECT_FALSE(write_image(d.file("keep.png"), wide.cview()).ok());
-    std::ifstream f(d.file("keep.png"));
-    std::string content((std::istreambuf_iterator<char>(f)), {});
-    EXPECT_EQ(content, "old");
-    // No temporaries left behind.
-    for (auto& e : std::filesystem::directory_iterator(d.path()))
-        EXPECT_EQ(e.path().filename().string().find(".texkit-tmp"), std::string::npos)
-            << e.path();
+    EXPECT_EQ(texkit_test::slurp(d.file("keep.png")), "old");
+    EXPECT_FALSE(texkit_test::has_temp_files(d.path()));  // no temporaries left behind
 }
 
 TEST(IO, OutputSameAsInputIsRefused) {
@@ -173,4 +169,33 @@ TEST(IO, TiledWriterWritesAMipChainOiioReads) {
     ASSERT_TRUE(lvl);
     EXPECT_EQ(lvl->width(), 2);
     EXPECT_EQ(lvl->height(), 1);
+}
+
+TEST(TextureJob, TextureHashIsTheHashTheJobRecords) {
+    // texture_hash answers "would make_mipmap_texture redo this?" without the work: it is
+    // the job's texkit:hash, in the report and in the file, and it follows the options.
+    TempDir d;
+    const std::string in = d.file("in.png"), out = d.file("out.exr");
+    ASSERT_TRUE(write_image(in, texkit_test::random_image(12, 8, 3, 4).cview()).ok());
+    MakeTextureOptions o;
+    Executor exec(1);
+    auto made = make_mipmap_texture(in, out, o, exec);
+    ASSERT_TRUE(made.ok()) << made.error().message;
+    auto h = texture_hash(in, out, o);
+    ASSERT_TRUE(h.ok()) << h.error().message;
+    EXPECT_EQ(h.value(), made->hash);
+    ImageInfo info;
+    ASSERT_TRUE(read_image(out, &info).ok());
+    EXPECT_EQ(info.attribute("texkit:hash"), h.value());
+    // With update, the same hash means nothing to do.
+    o.update = true;
+    auto again = make_mipmap_texture(in, out, o, exec);
+    ASSERT_TRUE(again.ok());
+    EXPECT_TRUE(again->skipped);
+    // Another filter, another hash; a missing input is an error, not a hash.
+    o.mip.filter = FilterKind::Lanczos3;
+    auto other = texture_hash(in, out, o);
+    ASSERT_TRUE(other.ok());
+    EXPECT_NE(other.value(), h.value());
+    EXPECT_FALSE(texture_hash(d.file("missing.png"), out, o).ok());
 }

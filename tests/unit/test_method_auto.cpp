@@ -8,7 +8,7 @@
 #include <limits>
 
 #include "engine/stability.h"
-#include "test_util.h"
+#include "support/test_util.h"
 #include "texkit/sample/method_select.h"
 #include "texkit/sample/sampler.h"
 
@@ -267,4 +267,29 @@ TEST(MethodAuto, ModelTablesReproduceWhenRemeasuredWithAnotherSeed) {
         EXPECT_NEAR(t->bilinear[i], model_error(SampleMethod::Bilinear, m, m), 0.006);
         EXPECT_NEAR(t->bicubic[i], model_error(SampleMethod::Bicubic, m, m), 0.004);
     }
+}
+
+TEST(ErrorModel, TexelCountsFollowEachMethodsReads) {
+    // Fixed-cost lookups.
+    EXPECT_EQ(model_texels(SampleMethod::Bilinear, 4, 4), 4);
+    EXPECT_EQ(model_texels(SampleMethod::Bicubic, 4, 4), 16);
+    // Trilinear reads two levels of 4 when minifying, one bilinear when magnifying.
+    EXPECT_EQ(model_texels(SampleMethod::Trilinear, 4, 4), 8);
+    EXPECT_EQ(model_texels(SampleMethod::Trilinear, 0.5, 0.5), 4);
+    // Aniso: 8 texels per probe, the probe count given or min(ceil(R), max_aniso).
+    EXPECT_EQ(model_texels(SampleMethod::Aniso, 16, 2, 3), 24);
+    EXPECT_EQ(model_texels(SampleMethod::Aniso, 64, 1, 0, 4), 32);
+    EXPECT_LE(model_texels(SampleMethod::Aniso, 8, 2),
+              model_texels(SampleMethod::Aniso, 32, 2));
+    // EWA grows with anisotropy and is capped by max_aniso.
+    const double e2 = model_texels(SampleMethod::Ewa, 8, 4);
+    const double e8 = model_texels(SampleMethod::Ewa, 32, 4);
+    EXPECT_GT(e2, 0);
+    EXPECT_GE(e8, e2);
+    EXPECT_LE(model_texels(SampleMethod::Ewa, 1024, 1, 0, 4),
+              model_texels(SampleMethod::Ewa, 1024, 1, 0, 16));
+    // Outside the model.
+    for (SampleMethod m : {SampleMethod::Nearest, SampleMethod::Supersample,
+                           SampleMethod::Sat, SampleMethod::Ripmap})
+        EXPECT_EQ(model_texels(m, 4, 4), -1) << to_string(m);
 }

@@ -7,7 +7,7 @@
 #include <limits>
 
 #include "mip/mip_stream.h"
-#include "test_util.h"
+#include "support/test_util.h"
 #include "texkit/mip/mipmap.h"
 
 using namespace texkit;

@@ -330,7 +330,9 @@ TEST(NormalMap, ExtractHeightRefusesToGuessOnColour) {
     ASSERT_FALSE(c.ok());
     EXPECT_EQ(c.error().code, ErrorCode::UnsupportedInput);
     EXPECT_NE(c.error().message.find("photo.png"), std::string::npos);
-    EXPECT_NE(c.error().message.find("--channel"), std::string::npos);
+    // The library names its own field, never a CLI flag (the CLI adds --channel).
+    EXPECT_EQ(c.error().option, "height_channel");
+    EXPECT_EQ(c.error().message.find("--"), std::string::npos);
 
     auto b = extract_height(colour.cview(), HeightChannel::B, -1, "photo.png", exec);
     ASSERT_TRUE(b.ok());

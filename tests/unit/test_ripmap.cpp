@@ -7,7 +7,7 @@
 #include <cmath>
 #include <fstream>
 
-#include "test_util.h"
+#include "support/test_util.h"
 #include "texkit/io/io.h"
 #include "texkit/jobs/texture_files.h"
 #include "texkit/mip/mipmap.h"

@@ -5,7 +5,8 @@
 #include <cmath>
 #include <limits>
 
-#include "test_util.h"
+#include "support/test_util.h"
+#include "texkit/sample/lookup.h"
 #include "texkit/sample/sampler.h"
 
 using namespace texkit;
@@ -410,4 +411,31 @@ TEST(Sampler, TexelsReadCounter) {
     EXPECT_EQ(make(t, SampleMethod::Ewa).sample(0.5, 0.5, iso, out), 4u);
     EXPECT_GT(make(t, SampleMethod::Ewa).sample(0.5, 0.5, {8.0 / 64, 0, 0, 1.0 / 64}, out),
               16u);
+}
+
+TEST(Lookup, NearestReadsTheTexelContainingThePointUnderEveryWrap) {
+    // 3x2, value = 10 * row + column.
+    Image img(3, 2, 1);
+    for (int y = 0; y < 2; ++y)
+        for (int x = 0; x < 3; ++x) img.view().at(x, y, 0) = float(10 * y + x);
+    const ConstImageView v = img.cview();
+    auto at = [&](double x, double y, WrapMode ws, WrapMode wt) {
+        float out = -1;
+        nearest_lookup(v, x, y, ws, wt, &out);
+        return out;
+    };
+    // Texel (i, j) covers [i, i + 1) x [j, j + 1).
+    EXPECT_EQ(at(0.0, 0.0, WrapMode::Clamp, WrapMode::Clamp), 0);
+    EXPECT_EQ(at(2.99, 1.5, WrapMode::Clamp, WrapMode::Clamp), 12);
+    EXPECT_EQ(at(1.0, 1.0, WrapMode::Clamp, WrapMode::Clamp), 11);
+    // Outside: clamp to the edge, repeat modulo the size, mirror reflects, black is 0.
+    EXPECT_EQ(at(-5.0, 7.0, WrapMode::Clamp, WrapMode::Clamp), 10);
+    EXPECT_EQ(at(3.5, -0.5, WrapMode::Repeat, WrapMode::Repeat), 10);
+    EXPECT_EQ(at(-0.5, 2.5, WrapMode::Mirror, WrapMode::Mirror), 10);
+    EXPECT_EQ(at(3.5, 0.5, WrapMode::Black, WrapMode::Clamp), 0);
+    EXPECT_EQ(at(1.5, -0.5, WrapMode::Clamp, WrapMode::Black), 0);
+    // A non-finite coordinate reads index 0 along its axis, never NaN.
+    EXPECT_EQ(at(std::nan(""), 1.5, WrapMode::Repeat, WrapMode::Repeat), 10);
+    EXPECT_EQ(at(2.5, INFINITY, WrapMode::Clamp, WrapMode::Clamp), 2);
+    EXPECT_EQ(at(std::nan(""), std::nan(""), WrapMode::Mirror, WrapMode::Mirror), 0);
 }

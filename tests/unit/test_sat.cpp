@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <random>
 
-#include "test_util.h"
+#include "support/test_util.h"
 #include "texkit/mip/sat.h"
 
 using namespace texkit;

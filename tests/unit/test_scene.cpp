@@ -10,7 +10,7 @@
 
 #include "engine/image_metrics.h"
 #include "engine/scene.h"
-#include "test_util.h"
+#include "support/test_util.h"
 #include "texkit/envmap/envmap.h"
 
 using namespace texkit;

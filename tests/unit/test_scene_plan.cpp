@@ -8,7 +8,7 @@
 
 #include "engine/scene.h"
 #include "engine/scene_plan.h"
-#include "test_util.h"
+#include "support/test_util.h"
 
 using namespace texkit;
 

@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "engine/stability.h"
-#include "test_util.h"
+#include "support/test_util.h"
 #include "texkit/sample/sampler.h"
 
 using namespace texkit;

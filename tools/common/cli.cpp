@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <map>
 #include <new>
 #include <nlohmann/json.hpp>
 #include <vector>
@@ -81,9 +82,45 @@ int exit_code_for(texkit::ErrorCode code) {
     return kExitInternal;
 }
 
+// The flag a library options field is set by, for the errors that name one
+// (texkit::Error::option): the library speaks of its fields, the user typed flags.
+std::string flag_for_option(const std::string& field) {
+    static const std::map<std::string, std::string> kFlags = {
+        {"container_format", "--format"},
+        {"dds_header", "--dds-header"},
+        {"format", "--format"},
+        {"frequency", "--frequency"},
+        {"from", "--from"},
+        {"from_layout", "--from-layout"},
+        {"gain", "--gain"},
+        {"height_channel", "--channel"},
+        {"lacunarity", "--lacunarity"},
+        {"layout", "--layout"},
+        {"levels_as_files", "--levels-as-files"},
+        {"max_levels", "--max-levels"},
+        {"max_memory", "--max-memory"},
+        {"mipmap", "--mipmap"},
+        {"nan", "--nan black|neighbors"},
+        {"normal_map", "--normal-map"},
+        {"octaves", "--octaves"},
+        {"origin", "--origin"},
+        {"output", "-o"},
+        {"output_colorspace", "--output-colorspace"},
+        {"to", "--to"},
+        {"type", "--type"},
+        {"update", "--update"},
+        {"width", "--size"},
+        {"wrap", "--wrap"},
+    };
+    auto it = kFlags.find(field);
+    return it == kFlags.end() ? std::string() : it->second;
+}
+
 int report_error(const std::string& prog, const texkit::Status& status) {
     if (status.ok()) return kExitOk;
     std::string msg = status.message();
+    if (const std::string flag = flag_for_option(status.option()); !flag.empty())
+        msg += " (" + flag + ")";
     for (char& c : msg)
         if (c == '\n') c = ' ';
     if (json_errors()) {

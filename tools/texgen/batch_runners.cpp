@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "common/subcommand.h"
+#include "texconv_app.h"
 
 extern char** environ;
 
@@ -118,20 +119,22 @@ texkit::JobRunner isolated_runner(RunnerConfig config) {
 }
 
 texkit::JobRunner in_process_runner(RunnerConfig config) {
-    auto child = isolated_runner(config);
-    return [config, child](const texkit::BatchJob& job) {
-        if (job.tool == texkit::BatchTool::Texconv) return child(job);
+    return [config](const texkit::BatchJob& job) {
+        const bool texconv_job = job.tool == texkit::BatchTool::Texconv;
         std::vector<std::string> args;
         for (auto& a : tool_arguments(job, config.threads_per_job))
             if (!stream_only_flag(a)) args.push_back(std::move(a));
         texkit::JobOutcome out;
         std::string diag;
-        out.exit_code = texkit_cli::run_subcommand_in_process("texgen", args, &diag);
+        out.exit_code = texconv_job
+                            ? texconv::run_in_process(args, &diag)
+                            : texkit_cli::run_subcommand_in_process("texgen", args, &diag);
         if (out.exit_code != 0) {
             out.error = last_line(diag);
             if (out.error.empty())
-                out.error = "texgen " + job.command + " exited with status " +
-                            std::to_string(out.exit_code);
+                out.error =
+                    (texconv_job ? std::string("texconv") : "texgen " + job.command) +
+                    " exited with status " + std::to_string(out.exit_code);
         }
         return out;
     };

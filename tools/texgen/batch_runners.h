@@ -19,12 +19,13 @@ struct RunnerConfig {
     int threads_per_job = 0;
 };
 
-// texgen jobs run in this process: the registered subcommand, parsed and run on the
-// calling thread (common/subcommand.h, run_subcommand_in_process); its error line is
-// the outcome's error. --json and -v/--verbose are dropped from the job's arguments
-// (they only change what a tool prints, and batch prints its own summary). texconv jobs
-// are child processes (texconv is its own program), as in isolated_runner. Requires
-// silence_library_stderr() to have run (libraries' stderr chatter is dropped).
+// Every job runs in this process, parsed and run on the calling thread: texgen jobs
+// through the registered subcommand (common/subcommand.h, run_subcommand_in_process),
+// texconv jobs through texconv's own command line (tools/texconv/texconv_app.h); the
+// last diagnostic line is the outcome's error. --json and -v/--verbose are dropped
+// from the job's arguments (they only change what a tool prints, and batch prints its
+// own summary). Requires silence_library_stderr() to have run (libraries' stderr
+// chatter is dropped).
 texkit::JobRunner in_process_runner(RunnerConfig config);
 
 // Every job is a child process (posix_spawn) of texgen_exe or texconv_exe: a crash or

@@ -184,7 +184,8 @@ std::function<int()> setup_batch(CLI::App& sub) {
                  "Run every job as a child process (a crash stays in its job) instead of "
                  "in this process; slower by the tools' start-up per job");
     sub.add_option("--texconv", a->texconv,
-                   "texconv to run (default: the one beside texgen)");
+                   "texconv to run texconv jobs with under --isolate (default: the one "
+                   "beside texgen)");
     sub.add_flag("--json", a->json, "Print the JSON summary on stdout");
     sub.add_flag("-q,--quiet", a->quiet, "Print nothing but errors");
     sub.footer(

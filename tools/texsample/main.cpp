@@ -134,51 +134,39 @@ void emit(const Args& a, const texkit::Sampler& s, const Query& q,
     }
 }
 
-int run(const Args& a) {
-    using texkit::ErrorCode;
+texkit::Status invalid(const std::string& message) {
+    return {texkit::ErrorCode::InvalidArgument, message};
+}
+
+// The method, cubic kernel and sampling parameters from the flags, and the one-mode rule.
+texkit::Status sample_options_from_flags(const Args& a, texkit::SampleOptions* so) {
     auto method = texkit::parse_sample_method(a.method);
     if (!method) {
         std::string names;
         for (auto m : texkit::all_sample_methods())
             names += (names.empty() ? "" : "|") + std::string(texkit::to_string(m));
-        return texkit_cli::report_error(
-            kProg, {ErrorCode::InvalidArgument,
-                    "unknown --method '" + a.method + "' (" + names + ")"});
+        return invalid("unknown --method '" + a.method + "' (" + names + ")");
     }
     auto cubic = texkit::parse_cubic_kernel(a.cubic);
     if (!cubic)
-        return texkit_cli::report_error(
-            kProg, {ErrorCode::InvalidArgument,
-                    "unknown --cubic '" + a.cubic + "' (catmull-rom|mitchell|bspline)"});
+        return invalid("unknown --cubic '" + a.cubic + "' (catmull-rom|mitchell|bspline)");
     const int modes = int(!a.uv.empty()) + int(!a.box.empty()) + int(!a.queries.empty());
-    if (modes != 1)
-        return texkit_cli::report_error(
-            kProg,
-            {ErrorCode::InvalidArgument, "give exactly one of --uv, --queries, --box"});
+    if (modes != 1) return invalid("give exactly one of --uv, --queries, --box");
     if ((!a.dx.empty() || !a.dy.empty()) && a.uv.empty())
-        return texkit_cli::report_error(
-            kProg, {ErrorCode::InvalidArgument, "--dx/--dy go with --uv"});
+        return invalid("--dx/--dy go with --uv");
+    so->method = *method;
+    so->cubic = *cubic;
+    so->cubic_clamp = a.cubic_clamp;
+    so->supersample = a.samples;
+    so->seed = a.seed;
+    so->max_aniso = a.max_aniso;
+    so->tolerance = a.tolerance;
+    return {};
+}
 
-    texkit::SampleOptions so;
-    so.method = *method;
-    so.cubic = *cubic;
-    so.cubic_clamp = a.cubic_clamp;
-    so.supersample = a.samples;
-    so.seed = a.seed;
-    so.max_aniso = a.max_aniso;
-    so.tolerance = a.tolerance;
-    // Wrap: flags, else the file's "wrapmodes" metadata (OIIO names), else clamp.
-    texkit::ImageInfo info;
-    texkit::TextureFileKind kind = texkit::TextureFileKind::Image;
-    texkit::TextureLoadOptions lo;
-    lo.colorspace = a.colorspace;
-    lo.limits = a.limits;
-    if (auto st = texkit_cli::parse_nan_option(a.nan, &lo.nan); !st.ok())
-        return texkit_cli::report_error(kProg, st);
-    auto tex = texkit::load_sampler_texture(a.file, lo, &kind, &info);
-    if (!tex) return texkit_cli::report_error(kProg, tex.status());
-    if (!a.box.empty()) return run_box(a, tex.value(), kind);
-
+// Wrap: the flags, else the file's "wrapmodes" metadata (OIIO names), else clamp.
+texkit::Status apply_wrap_modes(const Args& a, const texkit::ImageInfo& info,
+                                texkit::SampleOptions* so) {
     std::string file_wraps = info.attribute("wrapmodes");
     if (file_wraps.empty())
         if (auto r = texkit::ImageReader::open(a.file); r)
@@ -188,69 +176,55 @@ int run(const Args& a) {
         auto ws = texkit::parse_wrap_mode(file_wraps.substr(0, comma));
         auto wt = texkit::parse_wrap_mode(
             comma == std::string::npos ? file_wraps : file_wraps.substr(comma + 1));
-        if (ws) so.wrap_s = *ws;
-        if (wt) so.wrap_t = *wt;
+        if (ws) so->wrap_s = *ws;
+        if (wt) so->wrap_t = *wt;
     }
     for (auto [flag, dst] :
-         {std::pair{&a.wrap, &so.wrap_s}, std::pair{&a.wrap, &so.wrap_t},
-          std::pair{&a.swrap, &so.wrap_s}, std::pair{&a.twrap, &so.wrap_t}}) {
+         {std::pair{&a.wrap, &so->wrap_s}, std::pair{&a.wrap, &so->wrap_t},
+          std::pair{&a.swrap, &so->wrap_s}, std::pair{&a.twrap, &so->wrap_t}}) {
         if (flag->empty()) continue;
         auto w = texkit::parse_wrap_mode(*flag);
         if (!w)
-            return texkit_cli::report_error(
-                kProg, {ErrorCode::InvalidArgument,
-                        "unknown wrap mode '" + *flag + "' (black|clamp|repeat|mirror)"});
+            return invalid("unknown wrap mode '" + *flag + "' (black|clamp|repeat|mirror)");
         *dst = *w;
     }
-    texkit::MipmapOptions mo;
-    mo.wrap_s = so.wrap_s;
-    mo.wrap_t = so.wrap_t;
-    texkit::Executor exec(a.threads);
-    if (auto s = tex->prepare(so.method, mo, exec); !s)
-        return texkit_cli::report_error(kProg, {s.code(), a.file + ": " + s.message()});
-    auto sampler = texkit::Sampler::create(tex.value(), so);
-    if (!sampler) return texkit_cli::report_error(kProg, sampler.status());
-    std::vector<float> out(size_t(tex->channels()));
+    return {};
+}
 
-    if (!a.uv.empty()) {
-        Query q;
-        std::vector<double> n;
-        if (!parse_numbers(a.uv, 2, &n))
-            return texkit_cli::report_error(
-                kProg, {ErrorCode::InvalidArgument, "--uv needs U,V, got '" + a.uv + "'"});
-        q.u = n[0];
-        q.v = n[1];
-        if (!a.dx.empty()) {
-            if (!parse_numbers(a.dx, 2, &n))
-                return texkit_cli::report_error(
-                    kProg, {ErrorCode::InvalidArgument,
-                            "--dx needs DUDX,DVDX, got '" + a.dx + "'"});
-            q.fp.dudx = n[0];
-            q.fp.dvdx = n[1];
-        }
-        if (!a.dy.empty()) {
-            if (!parse_numbers(a.dy, 2, &n))
-                return texkit_cli::report_error(
-                    kProg, {ErrorCode::InvalidArgument,
-                            "--dy needs DUDY,DVDY, got '" + a.dy + "'"});
-            q.fp.dudy = n[0];
-            q.fp.dvdy = n[1];
-        }
-        emit(a, sampler.value(), q, out);
-        return texkit_cli::kExitOk;
+// --uv U,V [--dx DUDX,DVDX] [--dy DUDY,DVDY] as one query.
+texkit::Result<Query> uv_query(const Args& a) {
+    Query q;
+    std::vector<double> n;
+    if (!parse_numbers(a.uv, 2, &n)) return invalid("--uv needs U,V, got '" + a.uv + "'");
+    q.u = n[0];
+    q.v = n[1];
+    if (!a.dx.empty()) {
+        if (!parse_numbers(a.dx, 2, &n))
+            return invalid("--dx needs DUDX,DVDX, got '" + a.dx + "'");
+        q.fp.dudx = n[0];
+        q.fp.dvdx = n[1];
     }
+    if (!a.dy.empty()) {
+        if (!parse_numbers(a.dy, 2, &n))
+            return invalid("--dy needs DUDY,DVDY, got '" + a.dy + "'");
+        q.fp.dudy = n[0];
+        q.fp.dvdy = n[1];
+    }
+    return q;
+}
 
-    // Queries: one per line, "U V" or "U V DUDX DVDX DUDY DVDY" (commas allowed),
-    // blank lines and lines starting with # skipped. All lines are checked before any
-    // output so that a malformed file prints nothing but the error.
+// Queries: one per line, "U V" or "U V DUDX DVDX DUDY DVDY" (commas allowed), blank
+// lines and lines starting with # skipped. All lines are read before any output so
+// that a malformed file prints nothing but the error.
+texkit::Result<std::vector<Query>> read_queries(const std::string& path) {
     std::ifstream file;
     std::istream* in = &std::cin;
-    const std::string qname = a.queries == "-" ? std::string("<stdin>") : a.queries;
-    if (a.queries != "-") {
-        file.open(a.queries);
+    const std::string qname = path == "-" ? std::string("<stdin>") : path;
+    if (path != "-") {
+        file.open(path);
         if (!file)
-            return texkit_cli::report_error(
-                kProg, {ErrorCode::InputNotFound, a.queries + ": cannot open query file"});
+            return texkit::Error{texkit::ErrorCode::InputNotFound,
+                                 path + ": cannot open query file"};
         in = &file;
     }
     std::vector<Query> qs;
@@ -263,19 +237,53 @@ int run(const Args& a) {
             std::string shown = line.substr(0, 60);
             while (!shown.empty() && (shown.back() == '\r' || shown.back() == '\n'))
                 shown.pop_back();
-            return texkit_cli::report_error(
-                kProg,
-                {ErrorCode::InputUnreadable,
-                 qname + ":" + std::to_string(lineno) +
-                     ": expected 'U V' or 'U V DUDX DVDX DUDY DVDY', got '" + shown + "'"});
+            return texkit::Error{
+                texkit::ErrorCode::InputUnreadable,
+                qname + ":" + std::to_string(lineno) +
+                    ": expected 'U V' or 'U V DUDX DVDX DUDY DVDY', got '" + shown + "'"};
         }
-        Query q;
-        q.u = sq.u;
-        q.v = sq.v;
-        q.fp = sq.fp;
-        qs.push_back(q);
+        qs.push_back({sq.u, sq.v, sq.fp});
     }
-    for (const Query& q : qs) emit(a, sampler.value(), q, out);
+    return qs;
+}
+
+// The queries of this run: --uv's one, or the --queries file's.
+texkit::Result<std::vector<Query>> queries_of(const Args& a) {
+    if (a.uv.empty()) return read_queries(a.queries);
+    auto q = uv_query(a);
+    if (!q) return q.error();
+    return std::vector<Query>{q.value()};
+}
+
+int run(const Args& a) {
+    texkit::SampleOptions so;
+    if (auto st = sample_options_from_flags(a, &so); !st)
+        return texkit_cli::report_error(kProg, st);
+    texkit::ImageInfo info;
+    texkit::TextureFileKind kind = texkit::TextureFileKind::Image;
+    texkit::TextureLoadOptions lo;
+    lo.colorspace = a.colorspace;
+    lo.limits = a.limits;
+    if (auto st = texkit_cli::parse_nan_option(a.nan, &lo.nan); !st.ok())
+        return texkit_cli::report_error(kProg, st);
+    auto tex = texkit::load_sampler_texture(a.file, lo, &kind, &info);
+    if (!tex) return texkit_cli::report_error(kProg, tex.status());
+    if (!a.box.empty()) return run_box(a, tex.value(), kind);
+    if (auto st = apply_wrap_modes(a, info, &so); !st)
+        return texkit_cli::report_error(kProg, st);
+
+    texkit::MipmapOptions mo;
+    mo.wrap_s = so.wrap_s;
+    mo.wrap_t = so.wrap_t;
+    texkit::Executor exec(a.threads);
+    if (auto s = tex->prepare(so.method, mo, exec); !s)
+        return texkit_cli::report_error(kProg, {s.code(), a.file + ": " + s.message()});
+    auto sampler = texkit::Sampler::create(tex.value(), so);
+    if (!sampler) return texkit_cli::report_error(kProg, sampler.status());
+    auto queries = queries_of(a);
+    if (!queries) return texkit_cli::report_error(kProg, queries.status());
+    std::vector<float> out(size_t(tex->channels()));
+    for (const Query& q : queries.value()) emit(a, sampler.value(), q, out);
     return texkit_cli::kExitOk;
 }
 

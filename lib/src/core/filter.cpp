@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "core/filter_rows.h"
 #include "core/util.h"
 
 namespace texkit {

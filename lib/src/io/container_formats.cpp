@@ -195,7 +195,7 @@ Status check_container_channels(int channels, ContainerFormat format) {
             std::to_string(channels) + (channels == 1 ? " channel" : " channels") +
                 " cannot be stored as " + std::string(to_string(format)) + " (" +
                 std::to_string(n) + " channels; " +
-                (channels > n ? "choose a wider --format or fewer channels"
+                (channels > n ? "choose a wider format or fewer channels"
                               : "use a format with as many channels") +
                 ")"};
 }

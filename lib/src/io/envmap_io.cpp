@@ -301,12 +301,14 @@ Result<EnvImage> read_env(const std::string& path, std::optional<EnvLayout> layo
     const std::optional<EnvLayout> lay =
         layout ? layout : detect_layout(first.width, first.height);
     if (!lay)
-        return input_error(
-            ErrorCode::UnsupportedInput, path,
-            "cannot tell the environment layout of a " + std::to_string(first.width) + "x" +
-                std::to_string(first.height) +
-                " image (lat-long is 2:1, strips 6:1 or 1:6, crosses 4:3 or 3:4; square "
-                "maps may be lightprobe, mirrorball or octahedral): use --from-layout");
+        return Error{
+            ErrorCode::UnsupportedInput,
+            path + ": cannot tell the environment layout of a " +
+                std::to_string(first.width) + "x" + std::to_string(first.height) +
+                " image (lat-long is 2:1, strips 6:1 or 1:6, crosses 4:3 or 3:4; "
+                "square maps may be lightprobe, mirrorball or octahedral): give the "
+                "input layout",
+            "from_layout"};
     auto img = read_image(path, nullptr, limits);
     if (!img) return img.error();
     fi->layout = *lay;

@@ -580,7 +580,8 @@ Result<std::unique_ptr<ImageReader>> ImageReader::open(const std::string& path,
                          std::to_string(spec.height) + "x" +
                          std::to_string(spec.nchannels) + " needs " + kib(bytes) +
                          " KiB as float, over the limit of " + kib(limits.max_bytes) +
-                         " KiB (--max-memory is twice that)"};
+                         " KiB (half the memory limit)",
+                     "max_memory"};
     auto r = std::make_unique<OiioReader>();
     fill_info(spec, path, in->format_name(), r->m_info);
     int subimages = 0;
@@ -607,7 +608,9 @@ Result<Image> read_image(const std::string& path, ImageInfo* info, const ReadLim
         if (Status s = rd.seek(subimage, miplevel); !s) return s;
     const ImageInfo& in = rd.info();
     auto img = Image::create(in.width, in.height, in.channels);
-    if (!img) return Error{img.error().code, path + ": " + img.error().message};
+    if (!img)
+        return Error{img.error().code, path + ": " + img.error().message,
+                     img.error().option};
     if (Status s = rd.read_rows(0, in.height, img->view()); !s) return s;
     if (info) *info = in;
     return img;

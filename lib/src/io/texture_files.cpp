@@ -118,8 +118,9 @@ Status write_ripmap_exr(const std::string& path, const Ripmap& rip,
     else if (opt.type == PixelType::Float)
         type = Imf::FLOAT;
     else
-        return {ErrorCode::InvalidArgument,
-                "rip-maps are OpenEXR files: --type must be half or float"};
+        return Error{ErrorCode::InvalidArgument,
+                     "rip-maps are OpenEXR files: the output type must be half or float",
+                     "type"};
     if (opt.tile < 1 || opt.tile > 4096)
         return {ErrorCode::InvalidArgument, "tile size must be 1..4096"};
     const int C = rip.channels();

@@ -180,17 +180,32 @@ json toml_to_json(const toml::node& n) {
 // starts a line while no array or inline-table value is open begins a header. Line
 // numbers in toml++'s messages stay right; columns count the rewritten line. Cost: one
 // pass. Returns the error in toml++'s "line L, column C" form, else fills *ascii.
-std::optional<std::string> toml_to_ascii(std::string_view t, std::string* ascii) {
-    std::string& out = *ascii;
-    out.clear();
-    out.reserve(t.size() + t.size() / 8);
+class TomlAsciiRewriter {
+public:
+    explicit TomlAsciiRewriter(std::string_view text) : t(text) {}
+
+    // The whole rewrite; returns the error, else fills *ascii.
+    std::optional<std::string> run(std::string* ascii) {
+        out.clear();
+        out.reserve(t.size() + t.size() / 8);
+        for (size_t i = 0; i < t.size(); ++i)
+            if (auto e = step(&i)) return e;
+        *ascii = std::move(out);
+        return std::nullopt;
+    }
+
+private:
+    std::string_view t;
+    std::string out;
     size_t line = 1, line_start = 0;
     int depth = 0;  // open '[' / '{' of values (not of headers)
     bool at_line_start = true, in_header = false;
-    auto bare = [](unsigned char c) {
+
+    static bool bare(unsigned char c) {
         return std::isalnum(c) || c == '_' || c == '-' || c == '"' || c == '\'';
-    };
-    auto error_at = [&](size_t at, const std::string& what) {
+    }
+
+    std::string error_at(size_t at, const std::string& what) const {
         const unsigned char b = at < t.size() ? static_cast<unsigned char>(t[at]) : 0;
         char shown[16];
         if (at >= t.size())
@@ -201,10 +216,11 @@ std::optional<std::string> toml_to_ascii(std::string_view t, std::string* ascii)
             std::snprintf(shown, sizeof shown, "byte 0x%02x", b);
         return "parse error at line " + std::to_string(line) + ", column " +
                std::to_string(at - line_start + 1) + ": " + what + ", saw " + shown;
-    };
+    }
+
     // Decodes the UTF-8 sequence at t[i] (a byte >= 0x80) into out as an escape;
     // returns its length, 0 if it is not valid UTF-8 (overlong, surrogate, > U+10FFFF).
-    auto escape_utf8 = [&](size_t i) -> size_t {
+    size_t escape_utf8(size_t i) {
         const unsigned char b0 = static_cast<unsigned char>(t[i]);
         const size_t len = b0 >= 0xf0 ? 4 : b0 >= 0xe0 ? 3 : b0 >= 0xc0 ? 2 : 0;
         if (len == 0 || b0 > 0xf4 || i + len > t.size()) return 0;
@@ -223,107 +239,128 @@ std::optional<std::string> toml_to_ascii(std::string_view t, std::string* ascii)
             std::snprintf(e, sizeof e, "\\U%08X", unsigned(cp));
         out += e;
         return len;
-    };
-    for (size_t i = 0; i < t.size(); ++i) {
-        const char c = t[i];
+    }
+
+    void new_line(size_t next) {
+        ++line;
+        line_start = next;
+    }
+
+    // One token starting at t[*i]; *i is left on its last byte.
+    std::optional<std::string> step(size_t* i) {
+        const char c = t[*i];
         if (c == '\n') {
-            ++line;
-            line_start = i + 1;
+            new_line(*i + 1);
             at_line_start = depth == 0 && !in_header;
             out += c;
-            continue;
+            return std::nullopt;
         }
         if (c == ' ' || c == '\t' || c == '\r') {
             out += c;
-            continue;
+            return std::nullopt;
         }
-        if (c == '#') {  // comment: to the end of the line
-            for (; i < t.size() && t[i] != '\n'; ++i)
-                out += static_cast<unsigned char>(t[i]) >= 0x80 ? '?' : t[i];
-            --i;
-            continue;
-        }
-        if (c == '"' || c == '\'') {  // strings, with """ / ''' multi-line forms
-            const bool literal = c == '\'';
-            const bool triple = t.substr(i, 3) == std::string(3, c);
-            const size_t open = i;
-            const std::string quote(triple ? 3 : 1, '"');
-            out += quote;
-            size_t j = i + quote.size();
-            bool closed = false;
-            for (; j < t.size(); ++j) {
-                const unsigned char b = static_cast<unsigned char>(t[j]);
-                if (t[j] == c && (!triple || t.substr(j, 3) == std::string(3, c))) {
-                    // A multi-line string may end with one or two more quotes (content).
-                    size_t extra = 0;
-                    while (triple && extra < 2 && j + 3 < t.size() && t[j + 3] == c) {
-                        out += c;
-                        ++j, ++extra;
-                    }
-                    j += quote.size() - 1;
-                    closed = true;
-                    break;
-                }
-                if (t[j] == '\n') {
-                    if (!triple) break;
-                    ++line;
-                    line_start = j + 1;
-                }
-                if (b >= 0x80) {
-                    const size_t n = escape_utf8(j);
-                    if (n == 0) return error_at(j, "invalid UTF-8 in a string");
-                    j += n - 1;
-                } else if (literal && (t[j] == '\\' || t[j] == '"')) {
-                    out += '\\';  // literal -> basic: escape what basic strings interpret
-                    out += t[j];
-                } else if (!literal && t[j] == '\\' && j + 1 < t.size()) {
-                    if (static_cast<unsigned char>(t[j + 1]) >= 0x80)
-                        return error_at(j + 1, "invalid escape sequence in a string");
-                    out += t[j];
-                    out += t[++j];
-                    if (t[j] == '\n') {  // line-ending backslash in a multi-line string
-                        ++line;
-                        line_start = j + 1;
-                    }
-                } else {
-                    out += t[j];
-                }
-            }
-            if (!closed) {
-                i = open;
-                return error_at(open, "unterminated string");
-            }
-            out += quote;
-            i = j;
-            at_line_start = false;
-            continue;
-        }
-        if (c == '[' && at_line_start && depth == 0) {
-            size_t j = i + 1;
-            if (j < t.size() && t[j] == '[') ++j;
-            while (j < t.size() && (t[j] == ' ' || t[j] == '\t')) ++j;
-            if (j < t.size() && !bare(static_cast<unsigned char>(t[j])) && t[j] != ']')
-                return error_at(j,
-                                "expected a bare key or a quoted key in the table header");
-            out.append(t.substr(i, j - i));
-            in_header = true;
-            at_line_start = false;
-            i = j - 1;
-            continue;
-        }
+        if (c == '#') return copy_comment(i);
+        if (c == '"' || c == '\'') return copy_string(i);
+        if (c == '[' && at_line_start && depth == 0) return copy_header_start(i);
         const unsigned char b = static_cast<unsigned char>(c);
         if (b >= 0x80 || b < 0x20 || b == 0x7f)
-            return error_at(i, "only ASCII is allowed outside strings and comments");
+            return error_at(*i, "only ASCII is allowed outside strings and comments");
         out += c;
         at_line_start = false;
         if (in_header) {
             if (c == ']') in_header = false;
-            continue;
+            return std::nullopt;
         }
         if (c == '[' || c == '{') ++depth;
         if ((c == ']' || c == '}') && depth > 0) --depth;
+        return std::nullopt;
     }
-    return std::nullopt;
+
+    // A comment, to the end of the line: non-ASCII bytes become '?'.
+    std::optional<std::string> copy_comment(size_t* i) {
+        size_t j = *i;
+        for (; j < t.size() && t[j] != '\n'; ++j)
+            out += static_cast<unsigned char>(t[j]) >= 0x80 ? '?' : t[j];
+        *i = j - 1;
+        return std::nullopt;
+    }
+
+    // A basic or literal string, with the """ / ''' multi-line forms, as a basic string.
+    std::optional<std::string> copy_string(size_t* i) {
+        const char c = t[*i];
+        const bool literal = c == '\'';
+        const bool triple = t.substr(*i, 3) == std::string(3, c);
+        const size_t open = *i;
+        const std::string quote(triple ? 3 : 1, '"');
+        out += quote;
+        size_t j = open + quote.size();
+        bool closed = false;
+        for (; j < t.size(); ++j) {
+            if (t[j] == c && (!triple || t.substr(j, 3) == std::string(3, c))) {
+                // A multi-line string may end with one or two more quotes (content).
+                size_t extra = 0;
+                while (triple && extra < 2 && j + 3 < t.size() && t[j + 3] == c) {
+                    out += c;
+                    ++j, ++extra;
+                }
+                j += quote.size() - 1;
+                closed = true;
+                break;
+            }
+            if (t[j] == '\n') {
+                if (!triple) break;
+                new_line(j + 1);
+            }
+            if (auto e = copy_string_byte(literal, &j)) return e;
+        }
+        if (!closed) return error_at(open, "unterminated string");
+        out += quote;
+        *i = j;
+        at_line_start = false;
+        return std::nullopt;
+    }
+
+    // One byte (or UTF-8 sequence, or escape) of string content at t[*j].
+    std::optional<std::string> copy_string_byte(bool literal, size_t* j) {
+        const unsigned char b = static_cast<unsigned char>(t[*j]);
+        if (b >= 0x80) {
+            const size_t n = escape_utf8(*j);
+            if (n == 0) return error_at(*j, "invalid UTF-8 in a string");
+            *j += n - 1;
+        } else if (literal && (t[*j] == '\\' || t[*j] == '"')) {
+            out += '\\';  // literal -> basic: escape what basic strings interpret
+            out += t[*j];
+        } else if (!literal && t[*j] == '\\' && *j + 1 < t.size()) {
+            if (static_cast<unsigned char>(t[*j + 1]) >= 0x80)
+                return error_at(*j + 1, "invalid escape sequence in a string");
+            out += t[*j];
+            out += t[++*j];
+            if (t[*j] == '\n')
+                new_line(*j + 1);  // line-ending backslash, multi-line string
+        } else {
+            out += t[*j];
+        }
+        return std::nullopt;
+    }
+
+    // '[' or '[[' at the start of a line: a table header, which must start with a key.
+    std::optional<std::string> copy_header_start(size_t* i) {
+        size_t j = *i + 1;
+        if (j < t.size() && t[j] == '[') ++j;
+        while (j < t.size() && (t[j] == ' ' || t[j] == '\t')) ++j;
+        if (j < t.size() && !bare(static_cast<unsigned char>(t[j])) && t[j] != ']')
+            return error_at(j, "expected a bare key or a quoted key in the table header");
+        out.append(t.substr(*i, j - *i));
+        in_header = true;
+        at_line_start = false;
+        *i = j - 1;
+        return std::nullopt;
+    }
+};
+
+std::optional<std::string> toml_to_ascii(std::string_view t, std::string* ascii) {
+    ascii->clear();
+    return TomlAsciiRewriter(t).run(ascii);
 }
 #endif
 
@@ -447,150 +484,202 @@ bool toml_manifests_supported() {
 
 namespace {
 
+// The manifest's top level: its keys, version, and defaults (tool, command, options,
+// args, commands).
+Status check_manifest_root(const json& root, const std::string& name, json* defaults) {
+    if (!root.is_object()) return invalid(name, "a manifest is an object with \"jobs\"");
+    if (auto s = check_keys(root, name, {"version", "defaults", "jobs"}); !s) return s;
+    if (root.contains("version") && root["version"] != 1)
+        return invalid(name, "unsupported manifest version " + root["version"].dump() +
+                                 " (this texkit reads version 1)");
+    *defaults = root.value("defaults", json::object());
+    if (!defaults->is_object()) return invalid(name, "\"defaults\" must be an object");
+    if (auto s = check_keys(*defaults, name + ": defaults",
+                            {"tool", "command", "options", "args", "commands"});
+        !s)
+        return s;
+    if (!defaults->value("commands", json::object()).is_object())
+        return invalid(name, "defaults.commands maps a command to its default options");
+    if (!root.contains("jobs") || !root["jobs"].is_array())
+        return invalid(name, "\"jobs\" must be a list of jobs");
+    return {};
+}
+
+// The job's tool and (texgen) subcommand, from the job or the defaults.
+Status read_job_tool(const json& j, const json& defaults, const std::string& where,
+                     BatchJob* job) {
+    const std::string tool = j.value("tool", defaults.value("tool", std::string("texgen")));
+    auto t = parse_batch_tool(tool);
+    if (!t) return invalid(where, "unknown tool '" + tool + "' (texgen|texconv)");
+    job->tool = *t;
+    if (job->tool == BatchTool::Texconv) {
+        if (j.contains("command"))
+            return invalid(where, "texconv has no subcommands; drop \"command\"");
+        return {};
+    }
+    job->command = j.value("command", defaults.value("command", std::string()));
+    if (job->command.empty())
+        return invalid(where, "no \"command\" (a texgen subcommand such as mipmap)");
+    if (job->command.find_first_of(" /\\") != std::string::npos || job->command[0] == '-')
+        return invalid(where, "bad command '" + job->command + "'");
+    if (job->command == "batch") return invalid(where, "a batch job cannot run batch");
+    return {};
+}
+
+// A job's paths as the manifest writes them (relative to its directory).
+struct WrittenPaths {
+    std::string output;
+    std::vector<std::string> inputs, depends, outputs;
+};
+
+Status read_job_output(const json& j, const std::string& where, WrittenPaths* w) {
+    if (!j.contains("output") || !j["output"].is_string() ||
+        j["output"].get<std::string>().empty())
+        return invalid(where, "no \"output\"");
+    w->output = j["output"].get<std::string>();
+    return {};
+}
+
+// "input"/"inputs", "depends" and "outputs" (which defaults to "output").
+Status read_job_paths(const json& j, const std::string& where, WrittenPaths* w) {
+    if (j.contains("input") && j.contains("inputs"))
+        return invalid(where, "give \"input\" or \"inputs\", not both");
+    for (const char* key : {"input", "inputs"})
+        if (j.contains(key)) {
+            auto l = string_list(j[key], where, key);
+            if (!l) return l.error();
+            w->inputs = l.value();
+        }
+    if (j.contains("depends")) {
+        auto l = string_list(j["depends"], where, "depends");
+        if (!l) return l.error();
+        w->depends = l.value();
+    }
+    w->outputs = {w->output};
+    if (j.contains("outputs")) {
+        auto l = string_list(j["outputs"], where, "outputs");
+        if (!l) return l.error();
+        w->outputs = l.value();
+        if (w->outputs.empty()) return invalid(where, "\"outputs\" is empty");
+    }
+    return {};
+}
+
+// The job's arguments: defaults.options, then defaults.commands[command] (and
+// ["texconv"]), then the job's options, rendered as flags; then defaults' and the job's
+// "args". *keyed receives what the job key records of them.
+Status read_job_args(const json& j, const json& defaults, const std::string& where,
+                     const std::string& name, BatchJob* job,
+                     std::vector<std::string>* keyed) {
+    const json commands = defaults.value("commands", json::object());
+    json options = defaults.value("options", json::object());
+    if (!options.is_object()) return invalid(name, "defaults.options must be an object");
+    if (commands.contains(job->command)) merge_into(&options, commands[job->command]);
+    if (job->tool == BatchTool::Texconv && commands.contains("texconv"))
+        merge_into(&options, commands["texconv"]);
+    if (j.contains("options")) {
+        if (!j["options"].is_object())
+            return invalid(where, "\"options\" must be an object");
+        merge_into(&options, j["options"]);
+    }
+    if (auto s = render_options(options, where, &job->args, keyed); !s) return s;
+    for (const json* extra : std::initializer_list<const json*>{&defaults, &j}) {
+        if (!extra->contains("args")) continue;
+        auto l = string_list((*extra)["args"], where, "args");
+        if (!l) return l.error();
+        job->args.insert(job->args.end(), l.value().begin(), l.value().end());
+        keyed->insert(keyed->end(), l.value().begin(), l.value().end());
+    }
+    return {};
+}
+
+// The key: everything but file content, with paths as written (one field a line).
+std::string job_key(const BatchJob& job, const WrittenPaths& w,
+                    const std::vector<std::string>& keyed) {
+    std::string k =
+        "tool=" + std::string(to_string(job.tool)) + "\ncommand=" + job.command + "\n";
+    for (const auto& p : w.inputs) k += "input=" + p + "\n";
+    for (const auto& p : w.depends) k += "depends=" + p + "\n";
+    k += "output=" + w.output + "\n";
+    for (const auto& p : w.outputs) k += "outputs=" + p + "\n";
+    for (const auto& a : keyed) k += "arg=" + a + "\n";
+    return k;
+}
+
+// What the jobs so far have claimed: ids, and resolved output -> job id.
+struct ManifestClaims {
+    std::set<std::string> ids;
+    std::map<std::string, std::string> output_owner;
+};
+
+Result<BatchJob> read_job(const json& j, const json& defaults, const std::string& where,
+                          const std::string& name, const std::string& base_dir,
+                          ManifestClaims* claims) {
+    if (!j.is_object()) return invalid(where, "a job is an object");
+    if (auto s = check_keys(j, where,
+                            {"id", "tool", "command", "input", "inputs", "depends",
+                             "output", "outputs", "options", "args"});
+        !s)
+        return s;
+    BatchJob job;
+    if (auto s = read_job_tool(j, defaults, where, &job); !s) return s;
+    WrittenPaths w;
+    if (auto s = read_job_output(j, where, &w); !s) return s;
+    job.id = j.value("id", w.output);
+    if (job.id.empty()) return invalid(where, "empty \"id\"");
+    if (!claims->ids.insert(job.id).second)
+        return invalid(where, "duplicate id '" + job.id + "'");
+    if (auto s = read_job_paths(j, where, &w); !s) return s;
+    std::vector<std::string> keyed;
+    if (auto s = read_job_args(j, defaults, where, name, &job, &keyed); !s) return s;
+    for (const auto& p : w.inputs) job.inputs.push_back(resolve(base_dir, p));
+    for (const auto& p : w.depends) job.depends.push_back(resolve(base_dir, p));
+    job.output = resolve(base_dir, w.output);
+    for (const auto& p : w.outputs) {
+        job.outputs.push_back(resolve(base_dir, p));
+        auto [it, fresh] = claims->output_owner.emplace(job.outputs.back(), job.id);
+        if (!fresh)
+            return invalid(
+                where, "output '" + p + "' is also written by job '" + it->second + "'");
+    }
+    job.key = job_key(job, w, keyed);
+    return job;
+}
+
+// Jobs are independent: none reads what another writes (shards run them anywhere, in
+// any order).
+Status check_jobs_independent(const BatchManifest& m, const ManifestClaims& claims,
+                              const std::string& name) {
+    for (const auto& job : m.jobs)
+        for (const auto* list : {&job.inputs, &job.depends})
+            for (const auto& p : *list)
+                if (auto it = claims.output_owner.find(p); it != claims.output_owner.end())
+                    return invalid(name, "job '" + job.id + "' reads '" + p +
+                                             "', the output of job '" + it->second +
+                                             "'; jobs must be independent (use two "
+                                             "manifests, one after the other)");
+    return {};
+}
+
 Result<BatchManifest> parse_manifest_checked(std::string_view text, ManifestFormat format,
                                              const std::string& base_dir,
                                              const std::string& name) {
     auto parsed = parse_text(text, format, name);
     if (!parsed) return parsed.error();
     const json& root = parsed.value();
-    if (!root.is_object()) return invalid(name, "a manifest is an object with \"jobs\"");
-    if (auto s = check_keys(root, name, {"version", "defaults", "jobs"}); !s) return s;
-    if (root.contains("version") && root["version"] != 1)
-        return invalid(name, "unsupported manifest version " + root["version"].dump() +
-                                 " (this texkit reads version 1)");
-
-    json defaults = root.value("defaults", json::object());
-    if (!defaults.is_object()) return invalid(name, "\"defaults\" must be an object");
-    if (auto s = check_keys(defaults, name + ": defaults",
-                            {"tool", "command", "options", "args", "commands"});
-        !s)
-        return s;
-    const json commands = defaults.value("commands", json::object());
-    if (!commands.is_object())
-        return invalid(name, "defaults.commands maps a command to its default options");
-
-    if (!root.contains("jobs") || !root["jobs"].is_array())
-        return invalid(name, "\"jobs\" must be a list of jobs");
-
+    json defaults;
+    if (auto s = check_manifest_root(root, name, &defaults); !s) return s;
     BatchManifest m;
     m.base_dir = base_dir;
-    std::set<std::string> ids;
-    std::map<std::string, std::string> output_owner;  // resolved output -> job id
+    ManifestClaims claims;
     size_t position = 0;
     for (const json& j : root["jobs"]) {
-        const std::string where = name + ": job " + std::to_string(position);
-        ++position;
-        if (!j.is_object()) return invalid(where, "a job is an object");
-        if (auto s = check_keys(j, where,
-                                {"id", "tool", "command", "input", "inputs", "depends",
-                                 "output", "outputs", "options", "args"});
-            !s)
-            return s;
-        BatchJob job;
-        const std::string tool =
-            j.value("tool", defaults.value("tool", std::string("texgen")));
-        auto t = parse_batch_tool(tool);
-        if (!t) return invalid(where, "unknown tool '" + tool + "' (texgen|texconv)");
-        job.tool = *t;
-        if (job.tool == BatchTool::Texgen) {
-            job.command = j.value("command", defaults.value("command", std::string()));
-            if (job.command.empty())
-                return invalid(where,
-                               "no \"command\" (a texgen subcommand such as mipmap)");
-            if (job.command.find_first_of(" /\\") != std::string::npos ||
-                job.command[0] == '-')
-                return invalid(where, "bad command '" + job.command + "'");
-            if (job.command == "batch")
-                return invalid(where, "a batch job cannot run batch");
-        } else if (j.contains("command")) {
-            return invalid(where, "texconv has no subcommands; drop \"command\"");
-        }
-
-        if (!j.contains("output") || !j["output"].is_string() ||
-            j["output"].get<std::string>().empty())
-            return invalid(where, "no \"output\"");
-        const std::string out_written = j["output"].get<std::string>();
-        job.id = j.value("id", out_written);
-        if (job.id.empty()) return invalid(where, "empty \"id\"");
-        if (!ids.insert(job.id).second)
-            return invalid(where, "duplicate id '" + job.id + "'");
-
-        std::vector<std::string> inputs_w, depends_w, outputs_w;
-        if (j.contains("input") && j.contains("inputs"))
-            return invalid(where, "give \"input\" or \"inputs\", not both");
-        for (const char* key : {"input", "inputs"})
-            if (j.contains(key)) {
-                auto l = string_list(j[key], where, key);
-                if (!l) return l.error();
-                inputs_w = l.value();
-            }
-        if (j.contains("depends")) {
-            auto l = string_list(j["depends"], where, "depends");
-            if (!l) return l.error();
-            depends_w = l.value();
-        }
-        outputs_w.push_back(out_written);
-        if (j.contains("outputs")) {
-            auto l = string_list(j["outputs"], where, "outputs");
-            if (!l) return l.error();
-            outputs_w = l.value();
-            if (outputs_w.empty()) return invalid(where, "\"outputs\" is empty");
-        }
-
-        json options = defaults.value("options", json::object());
-        if (!options.is_object())
-            return invalid(name, "defaults.options must be an object");
-        if (commands.contains(job.command)) merge_into(&options, commands[job.command]);
-        if (job.tool == BatchTool::Texconv && commands.contains("texconv"))
-            merge_into(&options, commands["texconv"]);
-        if (j.contains("options")) {
-            if (!j["options"].is_object())
-                return invalid(where, "\"options\" must be an object");
-            merge_into(&options, j["options"]);
-        }
-        std::vector<std::string> keyed;
-        if (auto s = render_options(options, where, &job.args, &keyed); !s) return s;
-        for (const json* extra : std::initializer_list<const json*>{&defaults, &j}) {
-            if (!extra->contains("args")) continue;
-            auto l = string_list((*extra)["args"], where, "args");
-            if (!l) return l.error();
-            job.args.insert(job.args.end(), l.value().begin(), l.value().end());
-            keyed.insert(keyed.end(), l.value().begin(), l.value().end());
-        }
-
-        for (const auto& p : inputs_w) job.inputs.push_back(resolve(base_dir, p));
-        for (const auto& p : depends_w) job.depends.push_back(resolve(base_dir, p));
-        job.output = resolve(base_dir, out_written);
-        for (const auto& p : outputs_w) {
-            job.outputs.push_back(resolve(base_dir, p));
-            auto [it, fresh] = output_owner.emplace(job.outputs.back(), job.id);
-            if (!fresh)
-                return invalid(where, "output '" + p + "' is also written by job '" +
-                                          it->second + "'");
-        }
-
-        // The key: everything but file content, with paths as written (one field a line).
-        std::string k =
-            "tool=" + std::string(to_string(job.tool)) + "\ncommand=" + job.command + "\n";
-        for (const auto& p : inputs_w) k += "input=" + p + "\n";
-        for (const auto& p : depends_w) k += "depends=" + p + "\n";
-        k += "output=" + out_written + "\n";
-        for (const auto& p : outputs_w) k += "outputs=" + p + "\n";
-        for (const auto& a : keyed) k += "arg=" + a + "\n";
-        job.key = std::move(k);
-        m.jobs.push_back(std::move(job));
+        const std::string where = name + ": job " + std::to_string(position++);
+        auto job = read_job(j, defaults, where, name, base_dir, &claims);
+        if (!job) return job.error();
+        m.jobs.push_back(std::move(job.value()));
     }
-    // Jobs are independent: none reads what another writes (shards run them anywhere,
-    // in any order).
-    for (const auto& job : m.jobs) {
-        for (const auto* list : {&job.inputs, &job.depends})
-            for (const auto& p : *list)
-                if (auto it = output_owner.find(p); it != output_owner.end())
-                    return invalid(name, "job '" + job.id + "' reads '" + p +
-                                             "', the output of job '" + it->second +
-                                             "'; jobs must be independent (use two "
-                                             "manifests, one after the other)");
-    }
+    if (auto s = check_jobs_independent(m, claims, name); !s) return s;
     return m;
 }
 

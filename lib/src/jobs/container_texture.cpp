@@ -150,11 +150,13 @@ Result<MakeTextureReport> make_container_texture(const std::string& input,
         : container.format    ? *container.format
                               : default_container_format(C, type, in_cs == "srgb");
     if (Status s = check_container_channels(C, format); !s)
-        return Error{s.code(), output + ": " + input + ": " + s.message()};
+        return Error{s.code(), output + ": " + input + ": " + s.message(), s.option()};
     if (format == ContainerFormat::BC5 && C == 3 && !o.mip.normal_map)
         return Error{ErrorCode::InvalidArgument,
                      output + ": bc5 stores 2 channels; " + input +
-                         " has 3 (add --normal-map to store a normal map's x and y)"};
+                         " has 3 (a normal map's x and y are stored when it is read as a "
+                         "normal map)",
+                     "normal_map"};
     const std::string out_cs = stored_colorspace(format, in_cs);
 
     MakeTextureReport report;
@@ -218,7 +220,8 @@ Result<MakeTextureReport> make_container_texture(const std::string& input,
         auto chosen = choose_auto_format(level0.cview(), in_cs == "srgb", container,
                                          o.mip.normal_map, exec);
         if (!chosen)
-            return Error{chosen.error().code, output + ": " + chosen.error().message};
+            return Error{chosen.error().code, output + ": " + chosen.error().message,
+                         chosen.error().option};
         format = chosen.value();
         report.container_format = std::string(to_string(format));
         report.type = pixel_type_of(format);
@@ -234,7 +237,7 @@ Result<MakeTextureReport> make_container_texture(const std::string& input,
     ci.exec = &exec;
     ci.zstd_level = container.zstd_level;
     if (Status s = encode_blocks(&ci, container, o.mip.normal_map, exec, &report); !s)
-        return Error{s.code(), output + ": " + s.message()};
+        return Error{s.code(), output + ": " + s.message(), s.option()};
     if (Status s = write_container(output, ci, container.dds_header); !s) return s;
     report.outputs.push_back(output);
     report.seconds =
@@ -246,7 +249,7 @@ Status write_cube_container(const std::string& path, const EnvImage& cube,
                             const CubeContainerOptions& o, const Executor& exec) {
     if (cube.projection != EnvProjection::Cube)
         return {ErrorCode::InvalidArgument,
-                path + ": KTX2/DDS output holds cube maps only (use --to cube)"};
+                path + ": KTX2/DDS output holds cube maps only"};
     if (Status s = cube.validate(); !s) return s;
     // levels[l].planes[f]: level 0 is a copy of the input (it is encoded in place).
     std::vector<EnvImage> levels(1);
@@ -265,7 +268,7 @@ Status write_cube_container(const std::string& path, std::vector<EnvImage> level
                             const CubeContainerOptions& o, const Executor& exec) {
     if (levels.empty() || levels[0].projection != EnvProjection::Cube)
         return {ErrorCode::InvalidArgument,
-                path + ": KTX2/DDS output holds cube maps only (use --to cube)"};
+                path + ": KTX2/DDS output holds cube maps only"};
     for (const EnvImage& e : levels)
         if (Status s = e.validate(); !s) return s;
     const int C = levels[0].channels();

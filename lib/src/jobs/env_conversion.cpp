@@ -38,16 +38,18 @@ Result<EnvJobResult> run_env_conversion(const EnvConvertJob& job, const Executor
                    : parse_env_layout(to_string(job.to)).value_or(EnvLayout::LatLong));
     if (projection_of(res.layout) != job.to)
         return Error{ErrorCode::InvalidArgument,
-                     "--layout " + std::string(to_string(res.layout)) +
-                         " does not hold a " + std::string(to_string(job.to)) + " map"};
+                     "the " + std::string(to_string(res.layout)) +
+                         " layout does not hold a " + std::string(to_string(job.to)) +
+                         " map",
+                     "layout"};
     if (job.mipmap && res.layout != EnvLayout::Faces)
         return Error{ErrorCode::InvalidArgument,
-                     "--mipmap needs --to cube with --layout faces"};
+                     "a mip-mapped output needs a cube map in the faces layout", "mipmap"};
     // Check the outputs before the expensive work.
     const bool container = !job.dry_run && container_kind_for_path(job.output);
     if (container && job.to != EnvProjection::Cube)
         return Error{ErrorCode::InvalidArgument,
-                     job.output + ": KTX2/DDS output holds cube maps only (--to cube)"};
+                     job.output + ": KTX2/DDS output holds cube maps only", "to"};
     if (container) {
         if (Status s = check_output_path(job.output, job.input); !s) return s;
     } else if (!job.dry_run) {

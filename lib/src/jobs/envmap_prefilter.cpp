@@ -37,12 +37,15 @@ bool is_float_image_path(const std::string& p) {
 Status check_prefilter_output(const EnvPrefilterJob& job) {
     const bool container = container_kind_for_path(job.output).has_value();
     const std::string& out = job.output;
-    if (out.empty()) return {ErrorCode::InvalidArgument, "--prefilter needs -o OUT"};
+    if (out.empty())
+        return Error{ErrorCode::InvalidArgument, "prefiltering needs an output file",
+                     "output"};
     if (job.format && *job.format != ContainerFormat::RGBA16F &&
         *job.format != ContainerFormat::RGBA32F)
-        return {ErrorCode::InvalidArgument,
-                "--format " + std::string(to_string(*job.format)) +
-                    ": prefiltered lighting is stored as rgba16f or rgba32f"};
+        return Error{ErrorCode::InvalidArgument,
+                     std::string(to_string(*job.format)) +
+                         ": prefiltered lighting is stored as rgba16f or rgba32f",
+                     "format"};
     switch (job.kind) {
     case PrefilterKind::Radiance:
         if (!container)
@@ -70,12 +73,13 @@ Status check_prefilter_output(const EnvPrefilterJob& job) {
         return {};
     }
     if (job.layout && (job.kind != PrefilterKind::Irradiance || container))
-        return {ErrorCode::InvalidArgument,
-                "--layout applies to irradiance image outputs (.exr/.hdr) only"};
+        return Error{ErrorCode::InvalidArgument,
+                     "a layout applies to irradiance image outputs (.exr/.hdr) only",
+                     "layout"};
     if (job.layout && projection_of(*job.layout) != EnvProjection::Cube)
-        return {
-            ErrorCode::InvalidArgument,
-            "--layout " + std::string(to_string(*job.layout)) + " is not a cube layout"};
+        return Error{ErrorCode::InvalidArgument,
+                     std::string(to_string(*job.layout)) + " is not a cube layout",
+                     "layout"};
     return check_output_path(out, job.input);
 }
 
@@ -105,7 +109,8 @@ Result<EnvImage> read_linear(const EnvPrefilterJob& job, EnvPrefilterResult* res
                          file + ": " + std::to_string(nf.count) +
                              " NaN/Inf value(s), first at (" + std::to_string(nf.first_x) +
                              ", " + std::to_string(nf.first_y) +
-                             "); use --nan black or --nan neighbors"};
+                             "); a NaN policy of black or neighbors repairs them",
+                         "nan"};
         repair_nonfinite(env->planes[k].view(), job.nan, exec);
         res->nonfinite_repaired += nf.count;
     }

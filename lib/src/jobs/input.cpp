@@ -20,8 +20,9 @@ Result<InputDecision> decide_input(const ImageInfo& info, const InputOptions& o)
                          " channels)"};
     if (o.normal_map && info.channels < 3)
         return Error{ErrorCode::UnsupportedInput,
-                     info.path + ": --normal-map needs 3 or more channels, the file has " +
-                         std::to_string(info.channels)};
+                     info.path + ": a normal map needs 3 or more channels, the file has " +
+                         std::to_string(info.channels),
+                     "normal_map"};
     InputDecision d;
     d.alpha_channel = o.alpha_channel == -2 ? info.alpha_channel : o.alpha_channel;
     d.premultiplied = d.alpha_channel >= 0 && info.alpha_premultiplied;
@@ -38,7 +39,8 @@ Error nonfinite_error(const std::string& path, const NonFiniteStats& s, int leve
                      ", the first at x=" + std::to_string(s.first_x) +
                      " y=" + std::to_string(s.first_y) + " channel " +
                      std::to_string(s.first_channel) +
-                     "; use --nan black or --nan neighbors to repair them"};
+                     "; a NaN policy of black or neighbors repairs them",
+                 "nan"};
 }
 
 std::string nonfinite_repaired_warning(size_t count, NanPolicy policy) {

@@ -11,6 +11,7 @@
 
 #include "core/util.h"
 #include "io/streaming_writer.h"
+#include "mip/finish_level.h"
 #include "mip/mip_stream.h"
 #include "texkit/compress/compress.h"
 #include "texkit/core/color.h"
@@ -108,8 +109,9 @@ Result<Plan> make_plan(const ImageInfo& info, const std::string& output,
             !is_data_colorspace(asked))
             return Error{ErrorCode::InvalidArgument,
                          output + ": OpenEXR holds linear values only, not " + asked +
-                             "; write a .tif (or .png with --levels-as-files) for " +
-                             asked + " output"};
+                             "; write a .tif (or .png level files) for " + asked +
+                             " output",
+                         "output_colorspace"};
         const std::string natural = is_linear_format(output) ? "linear" : p.in_cs;
         p.out_cs = asked.empty() ? natural : asked;
     }
@@ -133,12 +135,14 @@ Result<Plan> make_plan(const ImageInfo& info, const std::string& output,
         return Error{ErrorCode::InvalidArgument,
                      output +
                          ": this format cannot hold a mip chain; use .exr or .tif, or "
-                         "--levels-as-files for one file per level"};
+                         "one file per level",
+                     "levels_as_files"};
     p.levels = mip_level_count(info.width, info.height);
     if (o.mip.max_levels < 0)
         return Error{ErrorCode::InvalidArgument,
-                     "--max-levels must be 0 (the whole chain) or more, not " +
-                         std::to_string(o.mip.max_levels)};
+                     "max_levels must be 0 (the whole chain) or more, not " +
+                         std::to_string(o.mip.max_levels),
+                     "max_levels"};
     if (o.mip.max_levels > 0 && o.mip.max_levels < p.levels && p.mipfile &&
         is_exr_path(output))
         // OpenEXR's MIPMAP_LEVELS mode declares every level down to 1x1; a shorter
@@ -148,7 +152,8 @@ Result<Plan> make_plan(const ImageInfo& info, const std::string& output,
                          std::to_string(p.levels) + " levels for " +
                          std::to_string(info.width) + "x" + std::to_string(info.height) +
                          "), not " + std::to_string(o.mip.max_levels) +
-                         "; use .tif or --levels-as-files for a shorter chain"};
+                         "; use .tif or one file per level for a shorter chain",
+                     "max_levels"};
     if (o.mip.max_levels > 0) p.levels = std::min(p.levels, o.mip.max_levels);
     if (o.tile_width < 1 || o.tile_height < 1 || o.tile_width > 8192 ||
         o.tile_height > 8192)
@@ -273,20 +278,23 @@ Result<MakeTextureReport> make_container_job(const std::string& input,
     if (!o.container_format.empty() && !copts.auto_format) {
         copts.format = parse_container_format(o.container_format);
         if (!copts.format)
-            return Error{ErrorCode::InvalidArgument, "unknown --format '" +
-                                                         o.container_format + "' (" +
-                                                         container_format_names() + ")"};
+            return Error{ErrorCode::InvalidArgument,
+                         "unknown container format '" + o.container_format + "' (" +
+                             container_format_names() + ")",
+                         "container_format"};
     }
     const auto header = parse_dds_header(o.dds_header);
     if (!header)
         return Error{ErrorCode::InvalidArgument,
-                     "unknown --dds-header '" + o.dds_header + "' (auto|dx10|legacy)"};
+                     "unknown DDS header style '" + o.dds_header + "' (auto|dx10|legacy)",
+                     "dds_header"};
     copts.dds_header = *header;
     if (o.update)
         return Error{ErrorCode::InvalidArgument,
                      output +
-                         ": --update needs an output that records texkit:hash "
-                         "(.exr, .tif, level files); KTX2/DDS files cannot"};
+                         ": updating needs an output that records texkit:hash "
+                         "(.exr, .tif, level files); KTX2/DDS files cannot",
+                     "update"};
     return make_container_texture(input, output, o, copts, exec);
 }
 
@@ -305,7 +313,8 @@ Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
     if (container_kind_for_path(output)) return make_container_job(input, output, o, exec);
     if (!o.container_format.empty())
         return Error{ErrorCode::InvalidArgument,
-                     "--format applies to .ktx2 and .dds outputs only"};
+                     "a container format applies to .ktx2 and .dds outputs only",
+                     "container_format"};
     return make_tiled_texture(input, output, o, exec, progress);
 }
 
@@ -657,7 +666,8 @@ Result<MakeTextureReport> make_tiled_texture(const std::string& input,
                                   " values of level 0 are outside [0, 1] and were clipped "
                                   "to fit " +
                                   std::string(to_string(p.type)) +
-                                  " (write .exr or --type half|float to keep them)");
+                                  " (write .exr, or a half or float output type, to keep "
+                                  "them)");
     report.nonfinite_repaired = nonfinite.count;
     if (nonfinite.count)
         report.warnings.push_back(nonfinite_repaired_warning(nonfinite.count, o.nan));

@@ -104,18 +104,24 @@ Result<NormalMapFileReport> make_normal_map_file(const std::string& input,
     // Option checks first: cheap, and before any output path is touched.
     if (o.normal.wrap == WrapMode::Black)
         return Error{ErrorCode::InvalidArgument,
-                     "--wrap black is not supported for normal maps (clamp|repeat|mirror)"};
+                     "the black wrap mode is not supported for normal maps "
+                     "(clamp|repeat|mirror)",
+                     "wrap"};
     if (!(o.normal.height_scale > 0.0) || !std::isfinite(o.normal.height_scale))
         return Error{ErrorCode::InvalidArgument,
                      "the height scale must be a finite number > 0"};
     if (o.mip.variance != NormalVariance::None && !o.mipmap)
         return Error{
             ErrorCode::InvalidArgument,
-            "a variance channel (toksvig/roughness) needs --mipmap: level 0 has none"};
+            "a variance channel (toksvig/roughness) needs a mip-mapped output: level 0 has "
+            "none",
+            "mipmap"};
     if (o.mipmap && !format_supports_mipmaps(output))
         return Error{
             ErrorCode::InvalidArgument,
-            output + ": --mipmap needs a format that holds mip levels (.exr, .tif)"};
+            output +
+                ": a mip-mapped output needs a format that holds mip levels (.exr, .tif)",
+            "mipmap"};
     if (Status s = check_output_path(output, input); !s) return s;
     report.type = resolve_output_type(o.type, output);
 
@@ -142,9 +148,10 @@ Result<NormalMapFileReport> make_normal_map_file(const std::string& input,
         if (in->channels() < 2)
             return Error{ErrorCode::UnsupportedInput,
                          input +
-                             ": --from normal needs a normal map with 2 or 3 channels, "
-                             "this one has " +
-                             std::to_string(in->channels())};
+                             ": re-encoding a normal map needs 2 or 3 channels, this one "
+                             "has " +
+                             std::to_string(in->channels()),
+                         "from"};
         auto n = decode_normals(in->cview(), o.input_convention, o.normal.convention, exec);
         if (!n) return n.error();
         report.height_channel = "normal map";
@@ -171,7 +178,7 @@ Result<NormalMapFileReport> make_normal_map_file(const std::string& input,
     eo.quantize_bits = quantize_bits_of(report.type);
     eo.dither = o.dither && eo.quantize_bits > 0;
     if (o.dither && !eo.dither)
-        report.warnings.push_back("--dither ignored: the output type " +
+        report.warnings.push_back("dithering ignored: the output type " +
                                   std::string(to_string(report.type)) + " is not 8/16-bit");
     // Encodes a decoded level (3 channels, + a variance channel at index 3) into the
     // stored channel layout. In place when the layouts match.

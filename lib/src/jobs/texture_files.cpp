@@ -106,7 +106,8 @@ Result<MakeRipmapReport> make_ripmap_file(const std::string& input,
     if (options.write.type != PixelType::Half && options.write.type != PixelType::Float &&
         options.write.type != PixelType::Auto)
         return Error{ErrorCode::InvalidArgument,
-                     "rip-maps are OpenEXR files: --type must be half or float"};
+                     "rip-maps are OpenEXR files: the output type must be half or float",
+                     "type"};
     const bool normal = options.rip.mip.normal_map;
     auto p = prepare_input(input, input_options(options, normal), exec);
     if (!p) return p.status();
@@ -163,7 +164,9 @@ Result<MakeSatReport> make_sat_file(const std::string& input, const std::string&
     auto p = prepare_input(input, input_options(options, false), exec);
     if (!p) return p.status();
     auto sat = SummedAreaTable::build(p->image.cview(), exec);
-    if (!sat) return Error{sat.error().code, input + ": " + sat.error().message};
+    if (!sat)
+        return Error{sat.error().code, input + ": " + sat.error().message,
+                     sat.error().option};
     p->image = Image();
     SatWriteOptions wo = options.write;
     OutputTags tags;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "core/filter_rows.h"
+
 namespace texkit::detail {
 
 StreamingDownsampler::StreamingDownsampler(int width, int height, int channels,

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/util.h"
+#include "mip/finish_level.h"
 #include "texkit/core/color.h"
 
 namespace texkit {

@@ -5,6 +5,8 @@
 #include <new>
 #include <string>
 
+#include "core/filter_rows.h"
+#include "mip/finish_level.h"
 #include "texkit/core/filter.h"
 
 namespace texkit {

@@ -138,7 +138,8 @@ Result<SummedAreaTable> SummedAreaTable::build(ConstImageView image, const Execu
         return Error{ErrorCode::NonFiniteData,
                      std::to_string(range.nonfinite) +
                          " NaN/Inf values: a summed-area table needs finite texels "
-                         "(repair them with --nan black|neighbors)"};
+                         "(a NaN policy of black or neighbors repairs them)",
+                     "nan"};
 
     SummedAreaTable t;
     t.m_width = W;

@@ -148,87 +148,166 @@ void detail::gradient_table(double gx[16], double gy[16], double gz[16]) {
     }
 }
 
-Result<NoisePlan> plan_noise(const NoiseOptions& o) {
-    auto bad = [](std::string m) {
-        return Error{ErrorCode::InvalidArgument, std::move(m)};
-    };
+namespace {
+
+// An InvalidArgument about NoiseOptions field `option` (Error::option).
+Error bad_noise(std::string message, std::string option = {}) {
+    return Error{ErrorCode::InvalidArgument, std::move(message), std::move(option)};
+}
+
+bool has_grid(const NoiseOptions& o) {
+    return o.width > 0 && o.height > 0 && o.depth > 0;
+}
+
+// The checks that need no octave. Messages name NoiseOptions' fields.
+Status check_noise_options(const NoiseOptions& o) {
     if (!std::isfinite(o.frequency) || o.frequency <= 0)
-        return bad("--frequency must be a positive number (got " + fmt_num(o.frequency) +
-                   ")");
+        return bad_noise(
+            "frequency must be a positive number (got " + fmt_num(o.frequency) + ")",
+            "frequency");
     if (!std::isfinite(o.lacunarity) || o.lacunarity <= 0)
-        return bad("--lacunarity must be a positive number");
-    if (!std::isfinite(o.gain)) return bad("--gain must be a finite number");
+        return bad_noise("lacunarity must be a positive number", "lacunarity");
+    if (!std::isfinite(o.gain)) return bad_noise("gain must be a finite number", "gain");
     for (double v : o.origin)
         if (!std::isfinite(v) || std::fabs(v) > kMaxPosition)
-            return bad("--origin components must be finite and below 2^40 in magnitude");
+            return bad_noise("origin components must be finite and below 2^40 in magnitude",
+                             "origin");
     const bool fractal = o.type != NoiseType::Perlin;
     const bool auto_octaves = fractal && o.octaves == 0;
     if (fractal && (o.octaves < 0 || o.octaves > kMaxNoiseOctaves))
-        return bad("--octaves must be 1.." + std::to_string(kMaxNoiseOctaves) + " or auto");
-    const bool have_grid = o.width > 0 && o.height > 0 && o.depth > 0;
+        return bad_noise(
+            "octaves must be 1.." + std::to_string(kMaxNoiseOctaves) + " or 0 (auto)",
+            "octaves");
     if (o.width < 0 || o.height < 0 || o.depth < 0)
-        return bad("grid size must be positive");
-    if (auto_octaves && !have_grid)
-        return bad(
-            "--octaves auto needs the grid size (--size); without a grid give --octaves N");
-    if (o.tileable && !have_grid) return bad("--tileable needs the grid size (--size)");
+        return bad_noise("grid size must be positive", "width");
+    if (auto_octaves && !has_grid(o))
+        return bad_noise(
+            "automatic octaves need the grid size (width, height); without a "
+            "grid give a number of octaves",
+            "width");
+    if (o.tileable && !has_grid(o))
+        return bad_noise("tileable noise needs the grid size (width, height)", "width");
     if (auto_octaves && o.lacunarity <= 1)
-        return bad("--octaves auto needs --lacunarity > 1");
+        return bad_noise("automatic octaves need a lacunarity above 1", "lacunarity");
+    return {};
+}
 
+// Per-octave shift (k >= 1): an integer part that moves to other hash values plus the R3
+// low-discrepancy fraction, so octaves' lattices never line up.
+double octave_offset(int k, int axis) {
+    static constexpr double kR3[3] = {0.8191725133961645, 0.6710436067037893,
+                                      0.5497004779019703};
+    if (k == 0) return 0;
+    double frac = k * kR3[axis];
+    frac -= std::floor(frac);
+    return 37.0 * k + frac;
+}
+
+// Octave k's lattice along every axis: step, ratio, offset, base and (tileable) period.
+// scale = lacunarity^k; p0 holds octave 0's periods (set at k = 0).
+Status plan_octave_axes(const NoiseOptions& o, int k, double scale, double p0[3],
+                        NoiseOctave* oc) {
+    const bool grid = has_grid(o);
+    const int dims[3] = {std::max(o.width, 1), std::max(o.height, 1), std::max(o.depth, 1)};
+    // Axes that the grid actually spans (a 2D image has no extent in z).
+    const bool spans[3] = {grid, grid, grid && o.depth > 1};
+    double max_step = 0;
+    for (int a = 0; a < 3; ++a) {
+        if (o.tileable && spans[a]) {
+            const double cells = o.frequency * scale * double(dims[a]) / double(o.width);
+            const double period = std::max(1.0, std::round(cells));
+            if (period > 4.0e15) return bad_noise("tileable lattice period too large");
+            (a == 0   ? oc->period.x
+             : a == 1 ? oc->period.y
+                      : oc->period.z) = int64_t(period);
+            oc->step[a] = period / dims[a];
+            if (k == 0) p0[a] = period;
+            oc->ratio[a] = period / p0[a];
+        } else {
+            oc->step[a] = o.frequency * scale * (grid ? 1.0 / o.width : 1.0);
+            oc->ratio[a] = scale;
+        }
+        oc->offset[a] = octave_offset(k, a);
+        if (!(oc->ratio[a] <= kMaxPosition))
+            return bad_noise("octave " + std::to_string(k) +
+                             " scales positions by over 2^40 (lower the lacunarity or the "
+                             "octaves)");
+        oc->base[a] = o.origin[a] * oc->ratio[a] + oc->offset[a];
+        if (spans[a]) max_step = std::max(max_step, oc->step[a]);
+        // The largest position the grid reaches must stay exact for the kernel.
+        const double reach = std::fabs(oc->base[a]) + oc->step[a] * dims[a];
+        if (!(reach < kMaxPosition))
+            return bad_noise("noise positions exceed 2^40 at octave " + std::to_string(k) +
+                             " (lower the frequency, the octaves or the origin)");
+    }
+    oc->texels_per_cell = max_step > 0 ? 1.0 / max_step : 0;
+    return {};
+}
+
+// Why plan.octaves has its size (one line for reports). dropped_at: the first octave
+// auto left out (-1: none), with next_tpc texels per cell.
+std::string octave_reason(const NoisePlan& plan, int dropped_at, double next_tpc) {
+    const NoiseOptions& o = plan.options;
+    const int n = int(plan.octaves.size());
+    char buf[256];
+    if (o.type == NoiseType::Perlin) return "type perlin: one octave";
+    if (o.octaves == 0) {
+        if (dropped_at < 0)
+            std::snprintf(buf, sizeof buf, "auto: %d octaves (the cap)", n);
+        else
+            std::snprintf(
+                buf, sizeof buf,
+                "auto: %d octave%s; octave %d would have %.3g texel%s per lattice "
+                "cell, under the Nyquist limit of 2",
+                n, n == 1 ? "" : "s", dropped_at, next_tpc, next_tpc == 1 ? "" : "s");
+        return buf;
+    }
+    std::snprintf(
+        buf, sizeof buf, "%d octave%s as requested%s", n, n == 1 ? "" : "s",
+        plan.aliasing ? "; the finest have under 2 texels per cell and alias" : "");
+    return buf;
+}
+
+// The guaranteed raw range of the sum of the planned octaves.
+void set_raw_range(NoisePlan* plan) {
+    double sum = 0;
+    for (const auto& oc : plan->octaves) sum += std::fabs(oc.amplitude);
+    switch (plan->options.type) {
+    case NoiseType::Perlin:
+    case NoiseType::Fbm:
+        plan->raw_min = -kPerlinRawBound * sum;
+        plan->raw_max = kPerlinRawBound * sum;
+        break;
+    case NoiseType::Turbulence:
+        plan->raw_min = 0;
+        plan->raw_max = kPerlinRawBound * sum;
+        break;
+    case NoiseType::Ridged:
+        plan->raw_min = 0;
+        plan->raw_max = sum;
+        break;
+    }
+}
+
+}  // namespace
+
+Result<NoisePlan> plan_noise(const NoiseOptions& o) {
+    if (Status s = check_noise_options(o); !s) return s.error();
+    const bool fractal = o.type != NoiseType::Perlin;
+    const bool auto_octaves = fractal && o.octaves == 0;
     NoisePlan plan;
     plan.options = o;
     plan.perm = NoisePermutation::from_seed(o.seed);
-    const int dims[3] = {std::max(o.width, 1), std::max(o.height, 1), std::max(o.depth, 1)};
-    // Axes that the grid actually spans (a 2D image has no extent in z).
-    const bool spans[3] = {have_grid, have_grid, have_grid && o.depth > 1};
     const int max_octaves = !fractal ? 1 : auto_octaves ? kMaxNoiseOctaves : o.octaves;
-    // Per-octave shift (o >= 1): an integer part that moves to other hash values plus
-    // the R3 low-discrepancy fraction, so octaves' lattices never line up.
-    const double r3[3] = {0.8191725133961645, 0.6710436067037893, 0.5497004779019703};
-    double amplitude = 1, scale = 1;  // gain^o, L^o
+    double amplitude = 1, scale = 1;  // gain^k, lacunarity^k
     double p0[3] = {0, 0, 0};
     int dropped_at = -1;
     double next_tpc = 0;  // texels per cell of the first octave auto left out
     for (int k = 0; k < max_octaves; ++k) {
         NoiseOctave oc;
         oc.amplitude = amplitude;
-        double max_step = 0;
-        for (int a = 0; a < 3; ++a) {
-            const double nominal = o.frequency * scale * (have_grid ? 1.0 / o.width : 1.0);
-            if (o.tileable && spans[a]) {
-                const double cells =
-                    o.frequency * scale * double(dims[a]) / double(o.width);
-                const double period = std::max(1.0, std::round(cells));
-                if (period > 4.0e15) return bad("tileable lattice period too large");
-                (a == 0   ? oc.period.x
-                 : a == 1 ? oc.period.y
-                          : oc.period.z) = int64_t(period);
-                oc.step[a] = period / dims[a];
-                if (k == 0) p0[a] = period;
-                oc.ratio[a] = period / p0[a];
-            } else {
-                oc.step[a] = nominal;
-                oc.ratio[a] = scale;
-            }
-            if (k > 0) {
-                double frac = k * r3[a];
-                frac -= std::floor(frac);
-                oc.offset[a] = 37.0 * k + frac;
-            }
-            if (!(oc.ratio[a] <= kMaxPosition))
-                return bad("octave " + std::to_string(k) +
-                           " scales positions by over 2^40 " +
-                           "(lower --lacunarity or --octaves)");
-            oc.base[a] = o.origin[a] * oc.ratio[a] + oc.offset[a];
-            if (spans[a]) max_step = std::max(max_step, oc.step[a]);
-            // The largest position the grid reaches must stay exact for the kernel.
-            const double reach = std::fabs(oc.base[a]) + oc.step[a] * dims[a];
-            if (!(reach < kMaxPosition))
-                return bad("noise positions exceed 2^40 at octave " + std::to_string(k) +
-                           " (lower --frequency, --octaves or --origin)");
-        }
-        oc.texels_per_cell = max_step > 0 ? 1.0 / max_step : 0;
-        const bool above_nyquist = have_grid && oc.texels_per_cell < 2.0;
+        if (Status s = plan_octave_axes(o, k, scale, p0, &oc); !s) return s.error();
+        const bool above_nyquist = has_grid(o) && oc.texels_per_cell < 2.0;
         if (auto_octaves && above_nyquist) {
             dropped_at = k;
             next_tpc = oc.texels_per_cell;
@@ -240,49 +319,14 @@ Result<NoisePlan> plan_noise(const NoiseOptions& o) {
         scale *= o.lacunarity;
     }
     if (plan.octaves.empty())
-        return bad("--frequency " + fmt_num(o.frequency) + " gives lattice cells under 2 " +
-                   "texels on a " + std::to_string(o.width) +
-                   " texel grid: above the Nyquist limit, nothing to render");
-
-    const int n = int(plan.octaves.size());
-    char buf[256];
-    if (!fractal) {
-        plan.octave_reason = "type perlin: one octave";
-    } else if (auto_octaves) {
-        if (dropped_at >= 0)
-            std::snprintf(
-                buf, sizeof buf,
-                "auto: %d octave%s; octave %d would have %.3g texel%s per lattice "
-                "cell, under the Nyquist limit of 2",
-                n, n == 1 ? "" : "s", dropped_at, next_tpc, next_tpc == 1 ? "" : "s");
-        else
-            std::snprintf(buf, sizeof buf, "auto: %d octaves (the cap)", n);
-        plan.octave_reason = buf;
-    } else {
-        std::snprintf(
-            buf, sizeof buf, "%d octave%s as requested%s", n, n == 1 ? "" : "s",
-            plan.aliasing ? "; the finest have under 2 texels per cell and alias" : "");
-        plan.octave_reason = buf;
-    }
-
-    double sum = 0;
-    for (const auto& oc : plan.octaves) sum += std::fabs(oc.amplitude);
-    switch (o.type) {
-    case NoiseType::Perlin:
-    case NoiseType::Fbm:
-        plan.raw_min = -kPerlinRawBound * sum;
-        plan.raw_max = kPerlinRawBound * sum;
-        break;
-    case NoiseType::Turbulence:
-        plan.raw_min = 0;
-        plan.raw_max = kPerlinRawBound * sum;
-        break;
-    case NoiseType::Ridged:
-        plan.raw_min = 0;
-        plan.raw_max = sum;
-        break;
-    }
-    if (!(plan.raw_max > plan.raw_min)) return bad("--gain 0 with one octave: empty range");
+        return bad_noise("frequency " + fmt_num(o.frequency) +
+                         " gives lattice cells under 2 " + "texels on a " +
+                         std::to_string(o.width) +
+                         " texel grid: above the Nyquist limit, nothing to render");
+    plan.octave_reason = octave_reason(plan, dropped_at, next_tpc);
+    set_raw_range(&plan);
+    if (!(plan.raw_max > plan.raw_min))
+        return bad_noise("gain 0 with one octave: an empty range", "gain");
     plan.kernel_name = detail::grid_kernel_name(o.kernel);
     return plan;
 }

@@ -287,8 +287,9 @@ Result<Image> extract_height(ConstImageView image, HeightChannel channel, int al
             if (!grey)
                 return Error{ErrorCode::UnsupportedInput,
                              src + ": is a colour image with " + std::to_string(nc) +
-                                 " channels whose R, G, B differ; choose the height with "
-                                 "--channel r|g|b|a|luminance"};
+                                 " channels whose R, G, B differ; choose the height "
+                                 "channel (r|g|b|a|luminance)",
+                             "height_channel"};
         }
         index = 0;
         break;
@@ -299,13 +300,15 @@ Result<Image> extract_height(ConstImageView image, HeightChannel channel, int al
         index = alpha_channel >= 0 ? alpha_channel : (nc == 2 || nc == 4 ? nc - 1 : -2);
         if (index == -2)
             return Error{ErrorCode::InvalidArgument,
-                         src + ": has no alpha channel for --channel a"};
+                         src + ": has no alpha channel to read the height from",
+                         "height_channel"};
         break;
     case HeightChannel::Luminance:
         if (ncolor < 3)
             return Error{ErrorCode::InvalidArgument,
-                         src + ": --channel luminance needs an RGB image, this one has " +
-                             std::to_string(ncolor) + " colour channel(s)"};
+                         src + ": a luminance height needs an RGB image, this one has " +
+                             std::to_string(ncolor) + " colour channel(s)",
+                         "height_channel"};
         index = -1;
         break;
     }

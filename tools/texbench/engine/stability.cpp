@@ -513,74 +513,81 @@ inline float byte_value(int x, int y) {
     return float(h & 255u) / 255.f;
 }
 
-}  // namespace
-
-Result<StabilityReport> run_stability(const StabilityOptions& so, const Executor& exec) {
-    StabilityReport rep;
-    rep.quick = so.quick;
-    const int Q = so.quick ? 600 : 3000;  // queries per case
-    const int N = so.quick ? 256 : 512;   // broadband texture size
-    const BroadbandTexture bb(N, 1);
-    SamplerTexture tex = SamplerTexture::from_image(bb.image(exec));
-    Status st = prepare_all(tex, WrapMode::Repeat, exec);
-    if (!st) return st;
-    const auto vars = method_variants(WrapMode::Repeat, so, false);
-
-    const double angles[] = {0, 60, 80, 85, 88, 89, 89.9};
-    const double ratios[] = {1, 4, 16, 64, 256, 1000, 10000};
-    const double mags[] = {1, 2, 8, 32, 256};
+// The texture sizes of the size and sat-precision regimes.
+std::vector<int> stability_sizes(bool quick) {
     std::vector<int> sizes = {1, 2, 3, 64, 256, 1024};
-    if (!so.quick) sizes.insert(sizes.end(), {4096, 16384});
-    std::vector<int> sat_sizes = {256, 1024, 4096};
-    if (!so.quick) sat_sizes.push_back(16384);
-    const int total = 7 + 9 + 5 + 6 + int(sizes.size()) * 1 + 1 + 2 + int(sat_sizes.size());
-    Runner run{so, rep, total};
+    if (!quick) sizes.insert(sizes.end(), {4096, 16384});
+    return sizes;
+}
+std::vector<int> stability_sat_sizes(bool quick) {
+    std::vector<int> sizes = {256, 1024, 4096};
+    if (!quick) sizes.push_back(16384);
+    return sizes;
+}
 
-    rep.notes =
-        "Truths: angle, anisotropy, magnification, derivatives and nan-texel use a " +
-        std::to_string(N) +
-        "^2 broadband texture (texkit::BroadbandTexture, repeat wrap) " +
-        "whose box average over the footprint parallelogram is exact; size uses a linear "
-        "ramp (box averages = the value at the centre) from 256^2, a constant below; "
-        "sat-precision uses random 8-bit data and exact double box sums.";
+// The sweep's shared state: the options, the report being filled, the broadband texture
+// (N^2) and its sampler set, and the progress counter. One method per regime.
+class StabilitySweep {
+public:
+    StabilitySweep(const StabilityOptions& options, const Executor& executor,
+                   StabilityReport& report, int total)
+        : so(options),
+          exec(executor),
+          rep(report),
+          Q(options.quick ? 600 : 3000),
+          N(options.quick ? 256 : 512),
+          bb(N, 1),
+          run{options, report, total} {}
+
+    Status prepare() {
+        tex = SamplerTexture::from_image(bb.image(exec));
+        if (Status st = prepare_all(tex, WrapMode::Repeat, exec); !st) return st;
+        vars = method_variants(WrapMode::Repeat, so, false);
+        return {};
+    }
+    bool cancelled() const { return run.cancelled; }
+    int broadband_size() const { return N; }
 
     // Viewing angle: a pixel 1 texel wide on a plane seen at angle theta from the
     // normal has axes 1 and 1 / cos(theta) texels (random in-plane rotation).
-    {
+    void sweep_angle() {
         std::vector<Case> cs;
         int k = 0;
-        for (double a : angles) {
+        for (double a : {0.0, 60.0, 80.0, 85.0, 88.0, 89.0, 89.9}) {
             const double major = 1 / std::cos(a * kPi / 180);
             cs.push_back(
                 broadband_case(fmt("%g deg", a), bb, uint64_t(10 + k++), Q, major, 1));
         }
         run.run("angle", cs, tex, vars);
     }
+
     // Anisotropy: major axis 64 texels, minor 64 / R (so the truth keeps its detail
     // across the footprint however thin it gets), random rotation; plus R = 16
     // axis-aligned and at 45 degrees (rip-maps and SATs only know axis-aligned boxes).
-    {
+    void sweep_anisotropy() {
         std::vector<Case> cs;
         int k = 0;
-        for (double r : ratios)
+        for (double r : {1.0, 4.0, 16.0, 64.0, 256.0, 1000.0, 10000.0})
             cs.push_back(
                 broadband_case(fmt("R=%g", r), bb, uint64_t(30 + k++), Q, 64, 64 / r));
         cs.push_back(broadband_case("R=16 axis-aligned", bb, 50, Q, 64, 4, 0));
         cs.push_back(broadband_case("R=16 at 45 deg", bb, 51, Q, 64, 4, 45));
         run.run("anisotropy", cs, tex, vars);
     }
+
     // Magnification: isotropic footprints of 1/m texels.
-    {
+    void sweep_magnification() {
         std::vector<Case> cs;
         int k = 0;
-        for (double m : mags)
+        for (double m : {1.0, 2.0, 8.0, 32.0, 256.0})
             cs.push_back(
                 broadband_case(fmt("%gx", m), bb, uint64_t(60 + k++), Q, 1 / m, 1 / m));
         run.run("magnification", cs, tex, vars);
     }
+
     // Degenerate derivatives; the truth follows the documented rule (NaN -> 0,
     // Inf -> 1e12 texels): zero/NaN footprints are point values, huge ones the mean.
-    {
+    void sweep_derivatives() {
         const double px = 1.0 / N;
         struct D {
             const char* name;
@@ -608,62 +615,66 @@ Result<StabilityReport> run_stability(const StabilityOptions& so, const Executor
         }
         run.run("derivatives", cs, tex, vars);
     }
+
     // Texture sizes: a constant 0.3 up to 64 texels (any footprint, repeat wrap), a
     // linear ramp (x + 2 y) / (W + 2 H) from 256 up with clamp wrap and footprints kept
     // 40 texels away from the edges, where every prefilter of a linear function is exact
     // (up to the half-texel offsets of point sampling).
-    for (int n : sizes) {
-        if (run.cancelled) break;
-        const bool ramp = n >= 256;
-        const WrapMode w = ramp ? WrapMode::Clamp : WrapMode::Repeat;
-        const int H = n == 3 ? 5 : n;  // 3 x 5: odd sizes
-        Image img(n, H, 1);
-        ImageView iv = img.view();
-        exec.parallel_for(0, size_t(H), 64, [&](size_t y0, size_t y1) {
-            for (size_t y = y0; y < y1; ++y)
-                for (int x = 0; x < n; ++x)
-                    iv.at(x, int(y), 0) =
-                        ramp ? float((x + 0.5 + 2 * (double(y) + 0.5)) / (n + 2.0 * H))
-                             : 0.3f;
-        });
-        SamplerTexture t = SamplerTexture::from_image(std::move(img));
-        const bool big = n >= 16384;  // the full rip-map would need 4 GiB: skipped
-        st = prepare_all(t, w, exec, !big, true);
-        if (!st) return st;
-        Case c{n == 3 ? std::string("3x5") : fmt("%g^2", n), {}};
-        for (int i = 0; i < Q; ++i) {
-            Rng r(99, 90, uint64_t(n), uint64_t(i));
-            const int kind = i % 3;  // isotropic 4 texels, 1 x 16 at 30 deg, magnified 1/4
-            const double major = kind == 0 ? 4 : kind == 1 ? 16 : 0.25;
-            const double minor = kind == 0 ? 4 : kind == 1 ? 1 : 0.25;
-            const double th = kind == 1 ? kPi / 6 : 0;
-            const double ax = major * std::cos(th), ay = major * std::sin(th),
-                         bx = -minor * std::sin(th), by = minor * std::cos(th);
-            double x, y, truth;
-            if (ramp) {
-                const double m = 40;  // > 2 x the footprint: clear of the clamped edge
-                x = m + r.next() * (n - 2 * m);
-                y = m + r.next() * (H - 2 * m);
-                truth = (x + 2 * y) / (n + 2.0 * H);
-            } else {
-                x = r.next() * n;
-                y = r.next() * H;
-                truth = 0.3f;
+    Status sweep_sizes() {
+        for (int n : stability_sizes(so.quick)) {
+            if (run.cancelled) break;
+            const bool ramp = n >= 256;
+            const WrapMode w = ramp ? WrapMode::Clamp : WrapMode::Repeat;
+            const int H = n == 3 ? 5 : n;  // 3 x 5: odd sizes
+            Image img(n, H, 1);
+            ImageView iv = img.view();
+            exec.parallel_for(0, size_t(H), 64, [&](size_t y0, size_t y1) {
+                for (size_t y = y0; y < y1; ++y)
+                    for (int x = 0; x < n; ++x)
+                        iv.at(x, int(y), 0) =
+                            ramp ? float((x + 0.5 + 2 * (double(y) + 0.5)) / (n + 2.0 * H))
+                                 : 0.3f;
+            });
+            SamplerTexture t = SamplerTexture::from_image(std::move(img));
+            const bool big = n >= 16384;  // the full rip-map would need 4 GiB: skipped
+            if (Status st = prepare_all(t, w, exec, !big, true); !st) return st;
+            Case c{n == 3 ? std::string("3x5") : fmt("%g^2", n), {}};
+            for (int i = 0; i < Q; ++i) {
+                Rng r(99, 90, uint64_t(n), uint64_t(i));
+                const int kind =
+                    i % 3;  // isotropic 4 texels, 1 x 16 at 30 deg, magnified 1/4
+                const double major = kind == 0 ? 4 : kind == 1 ? 16 : 0.25;
+                const double minor = kind == 0 ? 4 : kind == 1 ? 1 : 0.25;
+                const double th = kind == 1 ? kPi / 6 : 0;
+                const double ax = major * std::cos(th), ay = major * std::sin(th),
+                             bx = -minor * std::sin(th), by = minor * std::cos(th);
+                double x, y, truth;
+                if (ramp) {
+                    const double m = 40;  // > 2 x the footprint: clear of the clamped edge
+                    x = m + r.next() * (n - 2 * m);
+                    y = m + r.next() * (H - 2 * m);
+                    truth = (x + 2 * y) / (n + 2.0 * H);
+                } else {
+                    x = r.next() * n;
+                    y = r.next() * H;
+                    truth = 0.3f;
+                }
+                c.q.push_back({x / n, y / H, {ax / n, ay / H, bx / n, by / H}, truth});
             }
-            c.q.push_back({x / n, y / H, {ax / n, ay / H, bx / n, by / H}, truth});
+            std::map<std::string, std::string> refused;
+            if (big) refused["ripmap"] = "skipped: a 16384^2 rip-map needs 4 GiB";
+            run.run("size", {c}, t, method_variants(w, so, false), refused);
         }
-        std::map<std::string, std::string> refused;
-        if (big) refused["ripmap"] = "skipped: a 16384^2 rip-map needs 4 GiB";
-        run.run("size", {c}, t, method_variants(w, so, false), refused);
+        return {};
     }
+
     // One NaN texel in the middle of a 64^2 broadband texture.
-    {
+    Status sweep_nan_texel() {
         const BroadbandTexture small(64, 3);
         Image img = small.image(exec);
         img.at(32, 32, 0) = float(kNaN);
         SamplerTexture t = SamplerTexture::from_image(std::move(img));
-        st = prepare_all(t, WrapMode::Repeat, exec, true, false);
-        if (!st) return st;
+        if (Status st = prepare_all(t, WrapMode::Repeat, exec, true, false); !st) return st;
         std::map<std::string, std::string> refused;
         {
             auto sat = SummedAreaTable::build(t.mip(0), exec);
@@ -683,14 +694,15 @@ Result<StabilityReport> run_stability(const StabilityOptions& so, const Executor
                            small.box_average(x, y, p.ax, p.ay, p.bx, p.by)});
         }
         run.run("nan-texel", {c}, t, method_variants(WrapMode::Repeat, so, false), refused);
+        return {};
     }
+
     // HDR spike: one texel of 1000 in a 32^2 zero texture, sampled densely around it.
-    {
+    Status sweep_hdr_spike() {
         Image img(32, 32, 1);
         img.at(16, 16, 0) = 1000;
         SamplerTexture t = SamplerTexture::from_image(std::move(img));
-        st = prepare_all(t, WrapMode::Clamp, exec);
-        if (!st) return st;
+        if (Status st = prepare_all(t, WrapMode::Clamp, exec); !st) return st;
         std::vector<Case> cs;
         for (double fpt : {0.125, 1.5}) {
             Case c{fpt < 1 ? "magnified 8x" : "1.5-texel footprint", {}};
@@ -700,83 +712,126 @@ Result<StabilityReport> run_stability(const StabilityOptions& so, const Executor
             cs.push_back(std::move(c));
         }
         run.run("hdr-spike", cs, t, method_variants(WrapMode::Clamp, so, true));
+        return {};
     }
+
     // SAT precision: 1 x 1 and 3 x 2 boxes in the far corner of random 8-bit data, the
     // sat method against exact double sums and against float32 prefix sums.
-    for (int n : sat_sizes) {
-        if (run.cancelled) break;
-        Image img(n, n, 1);
-        ImageView iv = img.view();
-        exec.parallel_for(0, size_t(n), 64, [&](size_t y0, size_t y1) {
-            for (size_t y = y0; y < y1; ++y)
-                for (int x = 0; x < n; ++x) iv.at(x, int(y), 0) = byte_value(x, int(y));
-        });
-        auto sat = SummedAreaTable::build(img.cview(), exec);
-        if (!sat) return sat.status();
-        const SamplerTexture t = SamplerTexture::from_sat(std::move(sat.value()));
-        img = Image();  // the SAT texture keeps its own (dequantised) level 0
-        auto sm =
-            Sampler::create(t, options_for(SampleMethod::Sat, WrapMode::Clamp, 16, 0));
-        if (!sm) return sm.status();
-        const int corner = 64;
-        const auto fl = float_prefix_rows(n, n, n - corner, byte_value);
-        StabilityRow rs, rf;
-        rs.regime = rf.regime = "sat-precision";
-        rs.param = rf.param = fmt("%g^2", n);
-        rs.method = "sat";
-        rf.method = "float32 prefix sums";
-        double ss = 0, sf = 0, ms = 0, mf = 0, tx = 0;
-        int cnt = 0;
-        const auto t0 = std::chrono::steady_clock::now();
-        double spent = 0;
-        for (int y0 = n - corner; y0 + 2 <= n; y0 += 7)
-            for (int x0 = n - corner; x0 + 3 <= n; x0 += 5)
-                for (int shape = 0; shape < 2; ++shape) {
-                    const int w = shape ? 3 : 1, h = shape ? 2 : 1;
-                    double exact = 0;
-                    for (int y = y0; y < y0 + h; ++y)
-                        for (int x = x0; x < x0 + w; ++x) exact += byte_value(x, y);
-                    exact /= w * h;
-                    float out[1];
-                    const auto a = std::chrono::steady_clock::now();
-                    tx += sm->sample((x0 + 0.5 * w) / n, (y0 + 0.5 * h) / n,
-                                     {double(w) / n, 0, 0, double(h) / n}, out);
-                    spent +=
-                        std::chrono::duration<double>(std::chrono::steady_clock::now() - a)
-                            .count();
-                    const auto& r0 = fl[size_t(y0 - (n - corner))];
-                    const auto& r1 = fl[size_t(y0 + h - (n - corner))];
-                    const float fsum = r1[size_t(x0 + w)] - r1[size_t(x0)] -
-                                       r0[size_t(x0 + w)] + r0[size_t(x0)];
-                    const double ef = double(fsum) / (w * h) - exact, es = out[0] - exact;
-                    ss += es * es, sf += ef * ef;
-                    ms = std::max(ms, std::fabs(es));
-                    mf = std::max(mf, std::fabs(ef));
-                    if (!std::isfinite(out[0])) ++rs.nonfinite;
-                    ++cnt;
-                }
-        (void)t0;
-        rs.samples = rf.samples = uint64_t(cnt);
-        rs.rms_error = std::sqrt(ss / cnt);
-        rf.rms_error = std::sqrt(sf / cnt);
-        rs.max_error = ms;
-        rf.max_error = mf;
-        rs.min_value = rf.min_value = 0;
-        rs.max_value = rf.max_value = 1;
-        rs.texels_per_sample = tx / cnt;
-        rf.texels_per_sample = 4;
-        rs.ns_per_sample = spent * 1e9 / cnt;
-        rs.breaks = ms <= 1e-6 ? fmt("ok: max error %.2g", ms)
-                               : fmt("loses precision: max error %.3g", ms);
-        rf.breaks = mf <= 1e-6 ? fmt("ok: max error %.2g", mf)
-                               : fmt("cancellation: max error %.3g", mf);
-        rep.rows.push_back(rs);
-        rep.rows.push_back(rf);
-        ++run.done;
-        if (so.progress && !so.progress(float(run.done) / float(total)))
-            run.cancelled = true;
+    Status sweep_sat_precision() {
+        for (int n : stability_sat_sizes(so.quick)) {
+            if (run.cancelled) break;
+            Image img(n, n, 1);
+            ImageView iv = img.view();
+            exec.parallel_for(0, size_t(n), 64, [&](size_t y0, size_t y1) {
+                for (size_t y = y0; y < y1; ++y)
+                    for (int x = 0; x < n; ++x) iv.at(x, int(y), 0) = byte_value(x, int(y));
+            });
+            auto sat = SummedAreaTable::build(img.cview(), exec);
+            if (!sat) return sat.status();
+            const SamplerTexture t = SamplerTexture::from_sat(std::move(sat.value()));
+            img = Image();  // the SAT texture keeps its own (dequantised) level 0
+            auto sm =
+                Sampler::create(t, options_for(SampleMethod::Sat, WrapMode::Clamp, 16, 0));
+            if (!sm) return sm.status();
+            const int corner = 64;
+            const auto fl = float_prefix_rows(n, n, n - corner, byte_value);
+            StabilityRow rs, rf;
+            rs.regime = rf.regime = "sat-precision";
+            rs.param = rf.param = fmt("%g^2", n);
+            rs.method = "sat";
+            rf.method = "float32 prefix sums";
+            double ss = 0, sf = 0, ms = 0, mf = 0, tx = 0;
+            int cnt = 0;
+            const auto t0 = std::chrono::steady_clock::now();
+            double spent = 0;
+            for (int y0 = n - corner; y0 + 2 <= n; y0 += 7)
+                for (int x0 = n - corner; x0 + 3 <= n; x0 += 5)
+                    for (int shape = 0; shape < 2; ++shape) {
+                        const int w = shape ? 3 : 1, h = shape ? 2 : 1;
+                        double exact = 0;
+                        for (int y = y0; y < y0 + h; ++y)
+                            for (int x = x0; x < x0 + w; ++x) exact += byte_value(x, y);
+                        exact /= w * h;
+                        float out[1];
+                        const auto a = std::chrono::steady_clock::now();
+                        tx += sm->sample((x0 + 0.5 * w) / n, (y0 + 0.5 * h) / n,
+                                         {double(w) / n, 0, 0, double(h) / n}, out);
+                        spent += std::chrono::duration<double>(
+                                     std::chrono::steady_clock::now() - a)
+                                     .count();
+                        const auto& r0 = fl[size_t(y0 - (n - corner))];
+                        const auto& r1 = fl[size_t(y0 + h - (n - corner))];
+                        const float fsum = r1[size_t(x0 + w)] - r1[size_t(x0)] -
+                                           r0[size_t(x0 + w)] + r0[size_t(x0)];
+                        const double ef = double(fsum) / (w * h) - exact,
+                                     es = out[0] - exact;
+                        ss += es * es, sf += ef * ef;
+                        ms = std::max(ms, std::fabs(es));
+                        mf = std::max(mf, std::fabs(ef));
+                        if (!std::isfinite(out[0])) ++rs.nonfinite;
+                        ++cnt;
+                    }
+            (void)t0;
+            rs.samples = rf.samples = uint64_t(cnt);
+            rs.rms_error = std::sqrt(ss / cnt);
+            rf.rms_error = std::sqrt(sf / cnt);
+            rs.max_error = ms;
+            rf.max_error = mf;
+            rs.min_value = rf.min_value = 0;
+            rs.max_value = rf.max_value = 1;
+            rs.texels_per_sample = tx / cnt;
+            rf.texels_per_sample = 4;
+            rs.ns_per_sample = spent * 1e9 / cnt;
+            rs.breaks = ms <= 1e-6 ? fmt("ok: max error %.2g", ms)
+                                   : fmt("loses precision: max error %.3g", ms);
+            rf.breaks = mf <= 1e-6 ? fmt("ok: max error %.2g", mf)
+                                   : fmt("cancellation: max error %.3g", mf);
+            rep.rows.push_back(rs);
+            rep.rows.push_back(rf);
+            ++run.done;
+            if (so.progress && !so.progress(float(run.done) / float(run.total_cases)))
+                run.cancelled = true;
+        }
+        return {};
     }
-    if (run.cancelled) return Error{ErrorCode::Cancelled, "stability sweep cancelled"};
+
+private:
+    const StabilityOptions& so;
+    const Executor& exec;
+    StabilityReport& rep;
+    const int Q;  // queries per case
+    const int N;  // broadband texture size
+    const BroadbandTexture bb;
+    SamplerTexture tex;
+    std::vector<Variant> vars;
+    Runner run;
+};
+
+}  // namespace
+
+Result<StabilityReport> run_stability(const StabilityOptions& so, const Executor& exec) {
+    StabilityReport rep;
+    rep.quick = so.quick;
+    const int total = 7 + 9 + 5 + 6 + int(stability_sizes(so.quick).size()) * 1 + 1 + 2 +
+                      int(stability_sat_sizes(so.quick).size());
+    StabilitySweep sweep(so, exec, rep, total);
+    if (Status st = sweep.prepare(); !st) return st;
+    rep.notes =
+        "Truths: angle, anisotropy, magnification, derivatives and nan-texel use a " +
+        std::to_string(sweep.broadband_size()) +
+        "^2 broadband texture (texkit::BroadbandTexture, repeat wrap) " +
+        "whose box average over the footprint parallelogram is exact; size uses a linear "
+        "ramp (box averages = the value at the centre) from 256^2, a constant below; "
+        "sat-precision uses random 8-bit data and exact double box sums.";
+    sweep.sweep_angle();
+    sweep.sweep_anisotropy();
+    sweep.sweep_magnification();
+    sweep.sweep_derivatives();
+    for (auto step :
+         {&StabilitySweep::sweep_sizes, &StabilitySweep::sweep_nan_texel,
+          &StabilitySweep::sweep_hdr_spike, &StabilitySweep::sweep_sat_precision})
+        if (Status st = (sweep.*step)(); !st) return st;
+    if (sweep.cancelled()) return Error{ErrorCode::Cancelled, "stability sweep cancelled"};
     return rep;
 }
 

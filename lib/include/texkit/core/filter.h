@@ -50,12 +50,5 @@ AxisWeights make_axis_weights(int n_in, int n_out, FilterKind kind, WrapMode wra
 void resample(ConstImageView src, ImageView dst, FilterKind kind, WrapMode wrap_s,
               WrapMode wrap_t, const Executor& exec);
 
-// The two passes, for streaming callers: filter one row horizontally (src row of
-// w.n_in texels into dst row of w.n_out texels, `channels` interleaved).
-void resample_row(const float* src, float* dst, int channels, const AxisWeights& w);
-// dst = sum_k weight_k * rows_k over `length` floats.
-void weighted_row_sum(const float* const* rows, const float* weights, int taps, float* dst,
-                      size_t length);
-
 }  // namespace texkit
 TEXKIT_PUBLIC_END

@@ -33,8 +33,16 @@ enum class ErrorCode {
 std::string_view to_string(ErrorCode code);
 
 struct Error {
+    Error() = default;
+    Error(ErrorCode c, std::string m, std::string opt = {})
+        : code(c), message(std::move(m)), option(std::move(opt)) {}
+
     ErrorCode code = ErrorCode::Internal;
-    std::string message;  // one line, names the file and the problem
+    std::string message;  // one line, names the file and the problem in the library's terms
+    // The options field the failure is about, by its name in the options struct
+    // ("nan", "height_channel", "max_levels", ...), or empty. The message never names a
+    // CLI flag; a caller maps this field to its own name for it (the CLIs add the flag).
+    std::string option;
 };
 
 class [[nodiscard]] Status {
@@ -47,6 +55,7 @@ public:
     explicit operator bool() const { return ok(); }
     ErrorCode code() const { return m_error.code; }
     const std::string& message() const { return m_error.message; }
+    const std::string& option() const { return m_error.option; }
     const Error& error() const { return m_error; }
 
 private:

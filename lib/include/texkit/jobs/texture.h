@@ -39,11 +39,11 @@ struct MakeTextureOptions {
     bool update = false;           // skip when OUT carries the same texkit:hash
     int alpha_channel = -2;        // -2: from the file, -1: no alpha, else the index
     ReadLimits limits;
-    // .ktx2/.dds outputs only (texkit/io/containers.h): the block format by name
-    // ("" = chosen from the input) and the DDS header style (auto|dx10|legacy).
-    // ("auto" = the fewest bits per texel meeting min_psnr / max_angle_deg), and the DDS
-    // header style (auto|dx10|legacy). Block formats: encoder effort (fast|normal|max),
-    // KTX2 Zstandard level (0 = none), per-level error measurement (level_errors).
+    // .ktx2/.dds outputs only (texkit/io/containers.h): the format by name ("" = chosen
+    // from the input; "auto" = the fewest bits per texel meeting min_psnr / max_angle_deg),
+    // and the DDS header style (auto|dx10|legacy). Block formats: encoder effort
+    // (fast|normal|max), KTX2 Zstandard level (0 = none), per-level error measurement
+    // (level_errors).
     std::string container_format;
     std::string dds_header = "auto";
     std::string effort = "normal";

@@ -64,12 +64,6 @@ Result<std::vector<Image>> build_mip_chain(ConstImageView level0,
                                            const MipmapOptions& options,
                                            const Executor& exec);
 
-// Storage-form fix-ups applied per level (used by build_mip_chain and by the streaming
-// file writer): un-premultiply, coverage scaling, renormalisation.
-// `filtered` holds premultiplied, unnormalised filter output; `out` receives the
-// storage form. coverage_target < 0 disables coverage scaling.
-void finish_level(ConstImageView filtered, ImageView out, const MipmapOptions& options,
-                  double coverage_target, const Executor& exec);
 // Fraction of texels whose alpha (channel alpha_channel) * scale > cutoff.
 double alpha_coverage(ConstImageView image, int alpha_channel, float cutoff,
                       float scale = 1.f);

@@ -3,7 +3,7 @@
 // Coordinates are texel-space (x = u*W, y = v*H; texel (i, j) has its centre at
 // (i + 0.5, j + 0.5)). Outside the image the wrap modes apply per axis; Black reads 0.
 // `out` receives image.channels floats. Cost: nearest reads 1 texel, bilinear 4.
-// Non-finite coordinates read texel (0, 0) (documented, never NaN output).
+// A non-finite coordinate reads index 0 along its axis (never NaN output).
 #pragma once
 
 #include "texkit/core/export.h"

@@ -1,5 +1,6 @@
-// Shared helpers for texkit's tests: tiny images from ASCII rows, temporary
-// directories, and running a tool with its exit code and output captured.
+// Shared helpers for texkit's tests (tests/support/): tiny images from ASCII rows,
+// temporary directories, whole-file reads and writes, the atomic writer's leftovers,
+// and running a tool with its exit code and output captured.
 #pragma once
 
 #include <fcntl.h>
@@ -122,6 +123,39 @@ inline bool have_program(const std::string& name) {
 
 inline std::string quote(const std::string& s) {
     return "'" + s + "'";
+}
+
+// The whole file as bytes in a string ("" when it cannot be opened).
+inline std::string slurp(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+}
+
+// The whole file as bytes ({} when it cannot be opened).
+inline std::vector<uint8_t> slurp_bytes(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    return std::vector<uint8_t>(std::istreambuf_iterator<char>(f), {});
+}
+
+// Writes text to path (creating its directory), replacing what was there.
+inline void spit(const std::string& path, const std::string& text) {
+    const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+    if (!parent.empty()) std::filesystem::create_directories(parent);
+    std::ofstream f(path, std::ios::binary | std::ios::trunc);
+    f << text;
+}
+
+// The atomic writer's temporary files (".NAME.texkit-tmp-...") left in dir: a failed or
+// interrupted job must leave none.
+inline size_t count_temp_files(const std::filesystem::path& dir) {
+    size_t n = 0;
+    for (auto& e : std::filesystem::directory_iterator(dir))
+        n += e.path().filename().string().find(".texkit-tmp") != std::string::npos;
+    return n;
+}
+
+inline bool has_temp_files(const std::filesystem::path& dir) {
+    return count_temp_files(dir) > 0;
 }
 
 inline size_t count_lines(const std::string& s) {

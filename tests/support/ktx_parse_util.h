@@ -8,7 +8,7 @@
 #include <fstream>
 #include <string>
 
-#include "test_util.h"
+#include "support/test_util.h"
 
 namespace texkit_test {
 
