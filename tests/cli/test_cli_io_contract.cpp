@@ -15,7 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "test_util.h"
+#include "support/test_util.h"
 #include "texkit/core/color.h"
 #include "texkit/io/io.h"
 #include "texkit/jobs/texture.h"

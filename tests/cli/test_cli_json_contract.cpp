@@ -11,7 +11,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "test_util.h"
+#include "support/test_util.h"
 #include "texkit/io/io.h"
 
 using namespace texkit_test;

@@ -5,7 +5,7 @@
 #include <OpenImageIO/imageio.h>
 #include <dlfcn.h>
 
-#include "test_util.h"
+#include "support/test_util.h"
 #include "texkit/io/io.h"
 
 namespace fs = std::filesystem;

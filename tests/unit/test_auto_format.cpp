@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "test_util.h"
+#include "support/test_util.h"
 #include "texkit/compress/compress.h"
 
 namespace {

@@ -12,7 +12,7 @@
 
 #include "core/util.h"
 #include "io/image_io_detail.h"
-#include "test_util.h"
+#include "support/test_util.h"
 #include "texkit/io/io.h"
 
 namespace fs = std::filesystem;

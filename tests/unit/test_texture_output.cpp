@@ -4,7 +4,7 @@
 
 #include <filesystem>
 
-#include "test_util.h"
+#include "support/test_util.h"
 #include "texkit/io/texture_output.h"
 
 using namespace texkit_test;

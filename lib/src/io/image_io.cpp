@@ -615,7 +615,8 @@ Status detail::check_spec_limits(const std::string& path, const oiio_module::Spe
                          std::to_string(spec.height) + "x" +
                          std::to_string(spec.nchannels) + " needs " + kib(bytes) +
                          " KiB as float, over the limit of " + kib(limits.max_bytes) +
-                         " KiB (--max-memory is twice that)"};
+                         " KiB (half the memory limit)",
+                     "max_memory"};
     return {};
 }
 
@@ -696,7 +697,9 @@ Result<Image> read_image(const std::string& path, ImageInfo* info, const ReadLim
         if (Status s = rd.seek(subimage, miplevel); !s) return s;
     const ImageInfo& in = rd.info();
     auto img = Image::create(in.width, in.height, in.channels);
-    if (!img) return Error{img.error().code, path + ": " + img.error().message};
+    if (!img)
+        return Error{img.error().code, path + ": " + img.error().message,
+                     img.error().option};
     if (Status s = rd.read_rows(0, in.height, img->view()); !s) return s;
     if (info) *info = in;
     return img;

@@ -49,7 +49,7 @@ std::string clipped_warning(size_t count, PixelType stored) {
     return std::to_string(count) +
            " values of level 0 are outside [0, 1] and were clipped to fit " +
            std::string(to_string(stored)) +
-           " (write .exr or --type half|float to keep them)";
+           " (write .exr, or a half or float output type, to keep them)";
 }
 
 Result<WrittenTexture> check_written_texture(const std::string& path, int levels, int width,

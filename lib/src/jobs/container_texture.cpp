@@ -188,11 +188,13 @@ Result<MakeTextureReport> make_container_texture(const std::string& input,
         : container.format    ? *container.format
                               : default_container_format(C, type, in_cs == "srgb");
     if (Status s = check_container_channels(C, format); !s)
-        return Error{s.code(), output + ": " + input + ": " + s.message()};
+        return Error{s.code(), output + ": " + input + ": " + s.message(), s.option()};
     if (format == ContainerFormat::BC5 && C == 3 && !o.mip.normal_map)
         return Error{ErrorCode::InvalidArgument,
                      output + ": bc5 stores 2 channels; " + input +
-                         " has 3 (add --normal-map to store a normal map's x and y)"};
+                         " has 3 (a normal map's x and y are stored when it is read as a "
+                         "normal map)",
+                     "normal_map"};
     const std::string out_cs = stored_colorspace(format, in_cs);
 
     MakeTextureReport report;
@@ -257,7 +259,8 @@ Result<MakeTextureReport> make_container_texture(const std::string& input,
         auto chosen = pick_auto_format({level0.cview()}, format, container,
                                        o.mip.normal_map, exec, &level0_blocks, &report);
         if (!chosen)
-            return Error{chosen.error().code, output + ": " + chosen.error().message};
+            return Error{chosen.error().code, output + ": " + chosen.error().message,
+                         chosen.error().option};
         format = chosen.value();
         report.container_format = std::string(to_string(format));
         report.type = pixel_type_of(format);
@@ -273,7 +276,7 @@ Result<MakeTextureReport> make_container_texture(const std::string& input,
     ci.zstd_level = container.zstd_level;
     if (!level0_blocks.empty()) ci.blocks.push_back(std::move(level0_blocks));
     if (Status s = encode_blocks(&ci, container, o.mip.normal_map, exec, &report); !s)
-        return Error{s.code(), output + ": " + s.message()};
+        return Error{s.code(), output + ": " + s.message(), s.option()};
     if (Status s = write_container(output, ci, container.dds_header); !s) return s;
     report.outputs.push_back(output);
     report.seconds =
@@ -286,7 +289,7 @@ Status write_cube_container(const std::string& path, const EnvImage& cube,
                             MakeTextureReport* report) {
     if (cube.projection != EnvProjection::Cube)
         return {ErrorCode::InvalidArgument,
-                path + ": KTX2/DDS output holds cube maps only (use --to cube)"};
+                path + ": KTX2/DDS output holds cube maps only"};
     if (Status s = cube.validate(); !s) return s;
     // levels[l].planes[f]: level 0 is a copy of the input (it is encoded in place).
     std::vector<EnvImage> levels(1);
@@ -306,7 +309,7 @@ Status write_cube_container(const std::string& path, std::vector<EnvImage> level
                             MakeTextureReport* report) {
     if (levels.empty() || levels[0].projection != EnvProjection::Cube)
         return {ErrorCode::InvalidArgument,
-                path + ": KTX2/DDS output holds cube maps only (use --to cube)"};
+                path + ": KTX2/DDS output holds cube maps only"};
     for (const EnvImage& e : levels)
         if (Status s = e.validate(); !s) return s;
     const int C = levels[0].channels();
