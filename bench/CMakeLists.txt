@@ -19,3 +19,7 @@ if(_bench_targets)
     WORKING_DIRECTORY ${CMAKE_BINARY_DIR} USES_TERMINAL
     COMMENT "Running texkit benchmarks")
 endif()
+# The analytic environment and its error measure for bench/compare_envmap.sh.
+add_executable(envmap_truth EXCLUDE_FROM_ALL envmap_truth.cpp)
+target_compile_options(envmap_truth PRIVATE ${TEXKIT_WARNINGS})
+target_link_libraries(envmap_truth PRIVATE texkit)

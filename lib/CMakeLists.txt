@@ -24,6 +24,7 @@ set(TEXKIT_SOURCES
   src/sample/lookup.cpp
   src/sample/method_select.cpp
   src/sample/sampler.cpp
+  src/envmap/envmap_direct.cpp
   src/envmap/envmap_layout.cpp
   src/envmap/envmap_resample.cpp
   src/envmap/prefilter.cpp

@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cmath>
+#include <optional>
 
 #include "texkit/envmap/envmap.h"
 
@@ -20,6 +21,13 @@ const FaceAxes& face_axes(int face);
 // Solid angle per unit parameter area (u, v in [0,1]^2 of one plane) at (u, v):
 // the texel solid angle is about density / (w h). Zero outside a probe's disc.
 double param_density(EnvProjection p, double u, double v);
+
+// convert_env's fast path (envmap_direct.cpp): lat-long -> cube for orientations that
+// keep +Y up, and cube -> lat-long for any orientation, resampled straight from the
+// input's texels; nullopt for every other conversion (the EnvSampler path).
+std::optional<Result<EnvImage>> convert_env_direct(const EnvImage& input, EnvProjection to,
+                                                   int size, const EnvOrientation& o,
+                                                   const Executor& exec);
 
 inline double dot(Dir3 a, Dir3 b) {
     return a.x * b.x + a.y * b.y + a.z * b.z;

@@ -573,6 +573,19 @@ void env_plane_size(EnvProjection p, int size, int* width, int* height) {
     *height = p == EnvProjection::LatLong ? size / 2 : size;
 }
 
+namespace {
+Status check_env_size(EnvProjection to, int size) {
+    if (size < 1 || size > kMaxImageDimension || (to == EnvProjection::LatLong && size < 2))
+        return {ErrorCode::InvalidArgument,
+                "output size " + std::to_string(size) + " is out of range"};
+    if (to == EnvProjection::LatLong && size % 2 != 0)
+        return {
+            ErrorCode::InvalidArgument,
+            "lat-long width must be even (height = width/2), got " + std::to_string(size)};
+    return {};
+}
+}  // namespace
+
 int auto_env_size(const EnvImage& input, EnvProjection to) {
     if (input.planes.empty()) return 0;
     const double w = input.planes[0].width(), h = input.planes[0].height();
@@ -591,6 +604,10 @@ int auto_env_size(const EnvImage& input, EnvProjection to) {
 
 Result<EnvImage> convert_env(const EnvImage& input, EnvProjection to, int size,
                              const EnvConvertOptions& options, const Executor& exec) {
+    if (Status s = input.validate(); !s) return s;
+    if (Status s = check_env_size(to, size); !s) return s;
+    if (auto direct = convert_env_direct(input, to, size, options.orientation, exec))
+        return std::move(*direct);
     auto sampler = EnvSampler::create(input, exec);
     if (!sampler) return sampler.error();
     return convert_env(sampler.value(), to, size, options, exec);
@@ -600,13 +617,7 @@ Result<EnvImage> convert_env(const EnvSampler& input, EnvProjection to, int size
                              const EnvConvertOptions& options, const Executor& exec) {
     if (input.channels() <= 0)
         return Error{ErrorCode::InvalidArgument, "convert_env: empty sampler"};
-    if (size < 1 || size > kMaxImageDimension || (to == EnvProjection::LatLong && size < 2))
-        return Error{ErrorCode::InvalidArgument,
-                     "output size " + std::to_string(size) + " is out of range"};
-    if (to == EnvProjection::LatLong && size % 2 != 0)
-        return Error{
-            ErrorCode::InvalidArgument,
-            "lat-long width must be even (height = width/2), got " + std::to_string(size)};
+    if (Status s = check_env_size(to, size); !s) return s;
     int W, H;
     env_plane_size(to, size, &W, &H);
     const Chart out = Chart::make(to, W, H);

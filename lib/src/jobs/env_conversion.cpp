@@ -118,15 +118,21 @@ Result<EnvJobResult> run_env_conversion(const EnvConvertJob& job, const Executor
 
     auto out = convert_env(env.value(), job.to, res.size, job.convert, exec);
     if (!out) return out.error();
-    if (container) {  // linear, premultiplied faces: encoded by the container writer
+    env = EnvImage{};  // the input is not needed again: free it before the writers run
+    if (container) {   // linear, premultiplied faces: encoded by the container writer
         CubeContainerOptions co;
         co.container = job.container;
         co.alpha_channel = alpha;
         co.colorspace = space;
         co.input_type = job.type == PixelType::Auto ? ii.type : job.type;
         co.mipmap = job.mipmap;
-        if (Status s = write_cube_container(job.output, out.value(), co, exec); !s)
-            return s;
+        // Without mip levels the faces are handed over (encoded in place, no copy).
+        std::vector<EnvImage> level0;
+        if (!job.mipmap) level0.push_back(std::move(out.value()));
+        Status s = job.mipmap
+                       ? write_cube_container(job.output, out.value(), co, exec)
+                       : write_cube_container(job.output, std::move(level0), co, exec);
+        if (!s) return s;
         res.layout = EnvLayout::Faces;
         res.outputs = {job.output};
         return res;
