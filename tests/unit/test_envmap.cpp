@@ -664,3 +664,54 @@ TEST(EnvOrientation, BlenderLatLongNeedsRotateOnly) {
     EXPECT_LT(worst_error({UpAxis::Y, false, 90}), 5e-3);
     EXPECT_GT(worst_error({UpAxis::Z, false, 90}), 0.1);  // the old doc example
 }
+
+// The conversion's error against the analytic function at the output texel centres, on
+// the map of bench/envmap_truth.cpp (smooth terms and a Gaussian lobe of 6 degrees),
+// both directions at 1:1 angular resolution (lat-long 512 <-> faces of 128) and
+// downsizing (lat-long 512 -> faces of 64). Pinned at ~1.5x the values measured when
+// the direct conversion was written (docs/envmap.md, Performance): a change of filter
+// that blurs or shifts texels shows here.
+TEST(EnvConvert, AnalyticErrorIsPinned) {
+    Executor exec(2);
+    const Dir3 c = normalize({0.3, 0.5, 0.8});
+    const Fn lobe = [&](Dir3 d) {
+        const double a = angle(d, c), s = 6 * kPi / 180;
+        return 0.5 + 0.3 * d.x + 0.2 * d.y * d.y - 0.25 * d.z * d.y +
+               std::exp(-a * a / (2 * s * s));
+    };
+    auto error_of = [&](const EnvImage& e) {
+        Err err;
+        for (size_t k = 0; k < e.planes.size(); ++k) {
+            const Image& im = e.planes[k];
+            for (int y = 0; y < im.height(); ++y)
+                for (int x = 0; x < im.width(); ++x) {
+                    bool valid;
+                    const Dir3 d = texel_dir(e.projection, im.width(), im.height(), int(k),
+                                             x, y, &valid);
+                    err.add(im.at(x, y, 0) - lobe(d));
+                }
+        }
+        return err;
+    };
+    const EnvImage ll = make_env(EnvProjection::LatLong, 512, lobe);
+    const EnvImage cube = make_env(EnvProjection::Cube, 128, lobe);
+    auto to_cube = convert_env(ll, EnvProjection::Cube, 128, {}, exec);
+    auto to_small = convert_env(ll, EnvProjection::Cube, 64, {}, exec);
+    auto to_ll = convert_env(cube, EnvProjection::LatLong, 512, {}, exec);
+    ASSERT_TRUE(to_cube.ok() && to_small.ok() && to_ll.ok());
+    const Err a = error_of(to_cube.value()), b = error_of(to_small.value()),
+              l = error_of(to_ll.value());
+    std::printf("lat-long 512 -> cube 128: max %.3g rms %.3g\n", a.max, a.rms());
+    std::printf("lat-long 512 -> cube 64:  max %.3g rms %.3g\n", b.max, b.rms());
+    std::printf("cube 128 -> lat-long 512: max %.3g rms %.3g\n", l.max, l.rms());
+    // Measured (direct path; the EnvSampler path on the same maps in brackets):
+    // 3.06e-3 / 1.11e-4 (3.12e-3 / 1.15e-4), 6.18e-3 / 2.22e-4 (6.24e-3 / 2.28e-4),
+    // 3.01e-3 / 1.00e-4 (3.19e-3 / 1.03e-4). At this size the error is the lobe's
+    // curvature under the texel footprint and the input's own sampling.
+    EXPECT_LT(a.max, 4.5e-3);
+    EXPECT_LT(a.rms(), 1.7e-4);
+    EXPECT_LT(b.max, 9e-3);
+    EXPECT_LT(b.rms(), 3.3e-4);
+    EXPECT_LT(l.max, 4.5e-3);
+    EXPECT_LT(l.rms(), 1.5e-4);
+}
