@@ -224,13 +224,9 @@ Result<EnvImage> latlong_to_cube(const EnvImage& input, int n, const LongitudeMa
     in.img = input.planes[0].cview();
     const int W = in.img.width, H = in.img.height, C = in.img.channels;
     for (int j = 0; j < H; ++j) in.omega.push_back(latlong_texel_solid_angle(W, H, j));
-    EnvImage out;
-    out.projection = EnvProjection::Cube;
-    for (int f = 0; f < 6; ++f) {
-        auto img = Image::create(n, n, C);
-        if (!img) return img.error();
-        out.planes.push_back(std::move(img.value()));
-    }
+    auto allocated = allocate_env(EnvProjection::Cube, n, n, C);
+    if (!allocated) return allocated.error();
+    EnvImage& out = allocated.value();
     const LatLongOfCube geo{n, W, H, lm};
     const double k = 2.0 / n;
     // Side faces: a one-cell texel's columns depend on the column alone: once per face
@@ -298,7 +294,7 @@ Result<EnvImage> latlong_to_cube(const EnvImage& input, int n, const LongitudeMa
     case 4: rows(gather_latlong<4>); break;
     default: rows(gather_latlong<0>); break;
     }
-    return out;
+    return std::move(out);
 }
 
 // A cube input: faces and their texel solid angles (the same table for every face). A
@@ -451,11 +447,9 @@ Result<EnvImage> cube_to_latlong(const EnvImage& input, int W,
         sphi[x] = std::sin(phi);
         cphi[x] = std::cos(phi);
     }
-    EnvImage out;
-    out.projection = EnvProjection::LatLong;
-    auto img = Image::create(W, H, C);
-    if (!img) return img.error();
-    out.planes.push_back(std::move(img.value()));
+    auto allocated = allocate_env(EnvProjection::LatLong, W, H, C);
+    if (!allocated) return allocated.error();
+    EnvImage& out = allocated.value();
     const double kx = -2 * kPi / W, ky = -kPi / H;  // dphi/dx, dtheta/dy
     auto on_cube = [&](Dir3 d, Dir3 ddx, Dir3 ddy) {
         return cell_on_cube(n, apply_transposed(M, d), apply_transposed(M, ddx),
@@ -515,7 +509,7 @@ Result<EnvImage> cube_to_latlong(const EnvImage& input, int W,
     case 4: rows(gather_cube<4>); break;
     default: rows(gather_cube<0>); break;
     }
-    return out;
+    return std::move(out);
 }
 
 }  // namespace

@@ -507,6 +507,17 @@ std::optional<EnvLayout> detect_layout(int width, int height) {
     return std::nullopt;
 }
 
+Result<EnvImage> allocate_env(EnvProjection p, int w, int h, int channels) {
+    EnvImage e;
+    e.projection = p;
+    for (int k = 0; k < (p == EnvProjection::Cube ? 6 : 1); ++k) {
+        auto img = Image::create(w, h, channels);
+        if (!img) return img.error();
+        e.planes.push_back(std::move(img.value()));
+    }
+    return e;
+}
+
 std::array<double, 9> orientation_matrix(const EnvOrientation& o) {
     using M = std::array<double, 9>;
     auto mul = [](const M& a, const M& b) {

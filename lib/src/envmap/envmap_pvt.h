@@ -22,6 +22,10 @@ const FaceAxes& face_axes(int face);
 // the texel solid angle is about density / (w h). Zero outside a probe's disc.
 double param_density(EnvProjection p, double u, double v);
 
+// A zero-filled EnvImage of projection p: six w x h planes for Cube, one otherwise.
+// Errors: those of Image::create (ResourceLimit).
+Result<EnvImage> allocate_env(EnvProjection p, int w, int h, int channels);
+
 // convert_env's fast path (envmap_direct.cpp): lat-long -> cube for orientations that
 // keep +Y up, and cube -> lat-long for any orientation, resampled straight from the
 // input's texels; nullopt for every other conversion (the EnvSampler path).

@@ -622,13 +622,9 @@ Result<EnvImage> convert_env(const EnvSampler& input, EnvProjection to, int size
     env_plane_size(to, size, &W, &H);
     const Chart out = Chart::make(to, W, H);
     const int C = input.channels(), NC = C + 1;
-    EnvImage result;
-    result.projection = to;
-    for (int p = 0; p < out.planes; ++p) {
-        auto img = Image::create(W, H, C);
-        if (!img) return img.error();
-        result.planes.push_back(std::move(img.value()));
-    }
+    auto allocated = allocate_env(to, W, H, C);
+    if (!allocated) return allocated.error();
+    EnvImage& result = allocated.value();
     const auto M = orientation_matrix(options.orientation);
     const auto& in = EnvSamplerAccess::get(input);
     const int min_samples = std::max(1, options.min_samples);
@@ -690,7 +686,7 @@ Result<EnvImage> convert_env(const EnvSampler& input, EnvProjection to, int size
                 }
             }
         });
-    return result;
+    return std::move(result);
 }
 
 Result<std::vector<EnvImage>> build_cube_mip_chain(const EnvImage& cube,

@@ -213,14 +213,10 @@ int level_samples(const RadianceOptions& o, double r) {
 
 Result<EnvImage> filter_level(const CubePyramid& src, int n,
                               const std::vector<LobeSample>& s, const Executor& exec) {
-    EnvImage out;
-    out.projection = EnvProjection::Cube;
     const int C = src.channels();
-    for (int f = 0; f < 6; ++f) {
-        auto img = Image::create(n, n, C);
-        if (!img) return img.error();
-        out.planes.push_back(std::move(img.value()));
-    }
+    auto allocated = allocate_env(EnvProjection::Cube, n, n, C);
+    if (!allocated) return allocated.error();
+    EnvImage& out = allocated.value();
     float wsum = 0;
     for (const LobeSample& x : s) wsum += x.weight;
     const size_t rows = size_t(6) * n;
@@ -245,7 +241,7 @@ Result<EnvImage> filter_level(const CubePyramid& src, int n,
             }
         }
     });
-    return out;
+    return std::move(out);
 }
 
 }  // namespace
@@ -328,13 +324,9 @@ Result<EnvImage> prefilter_irradiance(const EnvImage& input, const IrradianceOpt
     const FlatCube& fc = src.value();
     const int C = fc.channels, n = o.face_size;
     const size_t K = fc.omega.size();
-    EnvImage out;
-    out.projection = EnvProjection::Cube;
-    for (int f = 0; f < 6; ++f) {
-        auto img = Image::create(n, n, C);
-        if (!img) return img.error();
-        out.planes.push_back(std::move(img.value()));
-    }
+    auto allocated = allocate_env(EnvProjection::Cube, n, n, C);
+    if (!allocated) return allocated.error();
+    EnvImage& out = allocated.value();
     const size_t grain = std::max<size_t>(1, (size_t(1) << 22) / (size_t(n) * K));
     exec.parallel_for(0, size_t(6) * n, grain, [&](size_t r0, size_t r1) {
         std::vector<double> acc(static_cast<size_t>(C));
@@ -359,7 +351,7 @@ Result<EnvImage> prefilter_irradiance(const EnvImage& input, const IrradianceOpt
             }
         }
     });
-    return out;
+    return std::move(out);
 }
 
 std::array<double, 9> sh9_basis(Dir3 d) {
