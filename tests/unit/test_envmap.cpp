@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <functional>
 #include <random>
 
@@ -714,4 +715,58 @@ TEST(EnvConvert, AnalyticErrorIsPinned) {
     EXPECT_LT(b.rms(), 3.3e-4);
     EXPECT_LT(l.max, 4.5e-3);
     EXPECT_LT(l.rms(), 1.5e-4);
+}
+
+// The direct lat-long <-> cube conversions give the same bits for any thread count
+// (each output texel is computed on its own), with and without a rotation or mirror.
+TEST(EnvConvert, DirectPathIsIndependentOfThreadCount) {
+    const EnvImage ll = make_env(EnvProjection::LatLong, 96, smooth, 3);
+    const EnvImage cube = make_env(EnvProjection::Cube, 24, smooth, 3);
+    EnvConvertOptions turned;
+    turned.orientation.rotate_degrees = 33;
+    turned.orientation.flip = true;
+    for (const EnvConvertOptions& o : {EnvConvertOptions{}, turned}) {
+        auto a1 = convert_env(ll, EnvProjection::Cube, 20, o, Executor(1));
+        auto a2 = convert_env(ll, EnvProjection::Cube, 20, o, Executor(2));
+        auto b1 = convert_env(cube, EnvProjection::LatLong, 90, o, Executor(1));
+        auto b2 = convert_env(cube, EnvProjection::LatLong, 90, o, Executor(2));
+        ASSERT_TRUE(a1.ok() && a2.ok() && b1.ok() && b2.ok());
+        for (int f = 0; f < 6; ++f)
+            EXPECT_EQ(0, std::memcmp(a1->planes[f].data(), a2->planes[f].data(),
+                                     a1->planes[f].size() * sizeof(float)));
+        EXPECT_EQ(0, std::memcmp(b1->planes[0].data(), b2->planes[0].data(),
+                                 b1->planes[0].size() * sizeof(float)));
+    }
+}
+
+// The direct path and the EnvSampler path are the same filter: on a smooth map they
+// agree closely for every orientation the direct path takes (rotation, mirror):
+// measured 2.6e-4 (lat-long -> cube) and 1.3e-3 (cube -> lat-long, at 45 degrees of
+// latitude the two differ most in how they cover a footprint near a cube corner).
+TEST(EnvConvert, DirectPathMatchesSamplerPath) {
+    Executor exec(2);
+    const EnvImage ll = make_env(EnvProjection::LatLong, 128, smooth);
+    const EnvImage cube = make_env(EnvProjection::Cube, 32, smooth);
+    auto sll = EnvSampler::create(ll, exec);
+    auto scube = EnvSampler::create(cube, exec);
+    ASSERT_TRUE(sll.ok() && scube.ok());
+    EnvConvertOptions o;
+    o.orientation.rotate_degrees = 33;
+    o.orientation.flip = true;
+    auto worst = [](const EnvImage& a, const EnvImage& b) {
+        float w = 0;
+        for (size_t k = 0; k < a.planes.size(); ++k)
+            for (size_t i = 0; i < a.planes[k].size(); ++i)
+                w = std::max(w, std::fabs(a.planes[k].data()[i] - b.planes[k].data()[i]));
+        return w;
+    };
+    auto d1 = convert_env(ll, EnvProjection::Cube, 24, o, exec);
+    auto s1 = convert_env(sll.value(), EnvProjection::Cube, 24, o, exec);
+    auto d2 = convert_env(cube, EnvProjection::LatLong, 128, o, exec);
+    auto s2 = convert_env(scube.value(), EnvProjection::LatLong, 128, o, exec);
+    ASSERT_TRUE(d1.ok() && s1.ok() && d2.ok() && s2.ok());
+    EXPECT_LT(worst(d1.value(), s1.value()), 2e-3);
+    EXPECT_LT(worst(d2.value(), s2.value()), 2e-3);
+    std::printf("direct vs sampler: lat-long -> cube %.2g, cube -> lat-long %.2g\n",
+                worst(d1.value(), s1.value()), worst(d2.value(), s2.value()));
 }
