@@ -741,8 +741,7 @@ TEST(EnvConvert, DirectPathIsIndependentOfThreadCount) {
 
 // The direct path and the EnvSampler path are the same filter: on a smooth map they
 // agree closely for every orientation the direct path takes (rotation, mirror):
-// measured 2.6e-4 (lat-long -> cube) and 1.3e-3 (cube -> lat-long, at 45 degrees of
-// latitude the two differ most in how they cover a footprint near a cube corner).
+// measured 2.6e-4 (lat-long -> cube) and 1.3e-3 (cube -> lat-long) at most.
 TEST(EnvConvert, DirectPathMatchesSamplerPath) {
     Executor exec(2);
     const EnvImage ll = make_env(EnvProjection::LatLong, 128, smooth);
