@@ -237,12 +237,17 @@ int auto_env_size(const EnvImage& input, EnvProjection to);
 // width, height = size/2; others: side). Each output texel is the solid-angle-weighted
 // mean of the input over the texel's own footprint (sub-samples in the output texel,
 // each weighted by the output's solid-angle density, each a footprint lookup of
-// EnvSampler). Channels pass through unchanged (callers convert colour to linear light
-// first and premultiply alpha). Errors: InvalidArgument (bad size, invalid input),
-// ResourceLimit (allocation). Cost: O(output texels x samples).
+// EnvSampler). Lat-long -> cube (orientations that keep +Y up) and cube -> lat-long
+// (any orientation) take a direct path with the same filter in closed form, read
+// straight from the input's texels (no pyramid, no copy of the input; min_samples and
+// max_aniso do not apply; docs/envmap.md). Channels pass through unchanged (callers
+// convert colour to linear light first and premultiply alpha). Errors: InvalidArgument
+// (bad size, invalid input), ResourceLimit (allocation). Cost: O(output texels x
+// samples); the direct path about 0.3-0.5 CPU seconds per output megapixel.
 Result<EnvImage> convert_env(const EnvImage& input, EnvProjection to, int size,
                              const EnvConvertOptions& options, const Executor& exec);
-// The same from a prepared sampler (reuse it for several outputs or mip levels).
+// The same from a prepared sampler (reuse it for several outputs or mip levels); always
+// the EnvSampler path.
 Result<EnvImage> convert_env(const EnvSampler& input, EnvProjection to, int size,
                              const EnvConvertOptions& options, const Executor& exec);
 
