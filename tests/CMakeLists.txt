@@ -37,14 +37,16 @@ target_precompile_headers(texkit_test_pch PRIVATE <gtest/gtest.h> <nlohmann/json
 # ctest runs each TEST in its own process. Test files whose tests all read one
 # expensive fixture computed once per process run as a single ctest test instead, so
 # the fixture is computed once: test_stability (the --quick sweep, about 2 s in Release
-# and 11 s under ASan, read by 12 tests) and test_scene_auto (five reduced charts, about
-# 10 s in Release, read by 15 tests). A failure still names the TEST in the output.
+# and 11 s under ASan, read by 12 tests) and test_scene_auto (ten reduced charts, five
+# scenes at 128^2 and 256^2, about 25 s in Release on the shared machine, read by 30
+# tests). A failure still names the TEST in the output.
 set(TEXKIT_ONE_PROCESS_TESTS test_stability test_scene_auto)
 
 # Tests of private parts of the library (lib/src headers) link texkit_private, the
 # static library of libtexkit's objects (lib/CMakeLists.txt), since libtexkit.so exports
 # only the public API; every other test sees only the public headers.
-set(TEXKIT_PRIVATE_TESTS test_bc6h test_bc7 test_codec test_compress test_mipmap)
+set(TEXKIT_PRIVATE_TESTS test_bc6h test_bc7 test_codec test_compress test_mipmap
+  test_native_readers)
 
 # Tests of the CLIs' shared text syntaxes (tools/common) link texkit_cli.
 set(TEXKIT_CLI_SYNTAX_TESTS test_noise_ramp)
@@ -98,6 +100,7 @@ texkit_add_tests(unit unit
   test_ao
   test_batch
   test_astc
+  test_auto_format
   test_bc6h
   test_bc7
   test_codec
@@ -113,6 +116,7 @@ texkit_add_tests(unit unit
   test_io
   test_method_auto
   test_mipmap
+  test_native_readers
   test_noise
   test_noise_ramp
   test_normalmap
@@ -122,9 +126,15 @@ texkit_add_tests(unit unit
   test_scene
   test_scene_auto
   test_scene_plan
-  test_stability)
+  test_stability
+  test_texture_output)
 # The block-format container test decompresses KTX2 Zstandard levels itself.
 target_link_libraries(unit_test_compress_containers PRIVATE ${ZSTD_LIBRARY})
+# test_scene_auto's 256^2 charts (about 5 minutes under the sanitizers) run in the
+# Release suite only.
+if(TEXKIT_SANITIZE)
+  target_compile_definitions(unit_test_scene_auto PRIVATE TEXKIT_SANITIZED_BUILD=1)
+endif()
 texkit_add_tests(cli cli
   test_cli_astc
   test_cli_badinput_catalogue
@@ -134,11 +144,14 @@ texkit_add_tests(cli cli
   test_cli_diskfull
   test_cli_interrupt
   test_cli_io_contract
+  test_cli_json_contract
   test_cli_mipmap
   test_cli_noise
   test_cli_normal
+  test_cli_oiio_module
   test_cli_scripting
   test_cli_texbench_chart
+  test_cli_texbench_encode
   test_cli_texbench_plan
   test_cli_texbench_stability
   test_cli_texconv

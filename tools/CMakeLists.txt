@@ -13,10 +13,12 @@ set(TEXKIT_CLI_PCH_HEADERS <CLI/CLI.hpp> <nlohmann/json.hpp> <fmt/format.h> <fil
 
 add_library(texkit_cli STATIC
   common/cli.cpp
+  common/format_choice.cpp
   common/height_scale.cpp
   common/limits.cpp
   common/noise_ramp.cpp
   common/sample_query.cpp
+  common/spawn.cpp
   common/scripting.cpp
   common/subcommand.cpp)
 target_include_directories(texkit_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -36,6 +38,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 add_library(texbench_engine STATIC
   texbench/engine/bench_chart.cpp
+  texbench/engine/bench_encode.cpp
   texbench/engine/image_metrics.cpp
   texbench/engine/scene.cpp
   texbench/engine/scene_plan.cpp
@@ -43,7 +46,7 @@ add_library(texbench_engine STATIC
 target_include_directories(texbench_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/texbench)
 target_compile_options(texbench_engine PRIVATE ${TEXKIT_WARNINGS})
 target_link_libraries(texbench_engine PUBLIC texkit::texkit
-  PRIVATE nlohmann_json::nlohmann_json PkgConfig::CAIRO)
+  PRIVATE texkit_cli nlohmann_json::nlohmann_json PkgConfig::CAIRO)
 
 add_library(texgen_commands OBJECT
   texgen/batch_runners.cpp
@@ -63,7 +66,7 @@ target_precompile_headers(texgen_commands PRIVATE ${TEXKIT_CLI_PCH_HEADERS})
 set(TEXGEN_SOURCES texgen/main.cpp)
 set(TEXCONV_SOURCES texconv/main.cpp)
 set(TEXSAMPLE_SOURCES texsample/main.cpp)
-set(TEXBENCH_SOURCES texbench/main.cpp texbench/cmd_chart.cpp texbench/cmd_plan.cpp
+set(TEXBENCH_SOURCES texbench/main.cpp texbench/cmd_chart.cpp texbench/cmd_encode.cpp texbench/cmd_plan.cpp
   texbench/cmd_stability.cpp)
 foreach(tool texgen texconv texsample texbench)
   string(TOUPPER ${tool} _up)

@@ -127,12 +127,15 @@ Result<EnvJobResult> run_env_conversion(const EnvConvertJob& job, const Executor
         co.input_type = job.type == PixelType::Auto ? ii.type : job.type;
         co.mipmap = job.mipmap;
         // Without mip levels the faces are handed over (encoded in place, no copy).
+        MakeTextureReport cr;
         std::vector<EnvImage> level0;
         if (!job.mipmap) level0.push_back(std::move(out.value()));
         Status s = job.mipmap
-                       ? write_cube_container(job.output, out.value(), co, exec)
-                       : write_cube_container(job.output, std::move(level0), co, exec);
+                       ? write_cube_container(job.output, out.value(), co, exec, &cr)
+                       : write_cube_container(job.output, std::move(level0), co, exec, &cr);
         if (!s) return s;
+        res.container_format = cr.container_format;
+        res.format_trials = std::move(cr.format_trials);
         res.layout = EnvLayout::Faces;
         res.outputs = {job.output};
         return res;
@@ -153,12 +156,18 @@ Result<EnvJobResult> run_env_conversion(const EnvConvertJob& job, const Executor
     wo.write.channel_names = ii.channel_names;
     wo.write.alpha_channel = alpha;
     wo.write.alpha_premultiplied = ii.alpha_premultiplied;
-    OutputTags tags;
-    tags.colorspace = out_space;
-    wo.write.attributes = output_attributes(tags);
+    wo.tags.colorspace = out_space;
     auto written = write_env(job.output, out.value(), wo, exec);
     if (!written) return written.error();
     res.outputs = std::move(written.value());
+    // What an 8/16-bit output clipped (HDR in, PNG out): the type the file stores.
+    if (auto stored = ImageReader::open(res.outputs[0]);
+        stored && is_integer_pixel_type(stored.value()->info().type)) {
+        size_t clipped = 0;
+        for (const Image& p : out->planes) clipped += count_clipped(p.cview(), exec);
+        if (clipped)
+            res.warnings.push_back(clipped_warning(clipped, stored.value()->info().type));
+    }
     return res;
 }
 

@@ -24,6 +24,7 @@
 #include "texkit/envmap/envmap.h"
 #include "texkit/io/containers.h"
 #include "texkit/io/io.h"
+#include "texkit/io/texture_output.h"
 #include "texkit/mip/mipmap.h"
 
 TEXKIT_PUBLIC_BEGIN
@@ -50,7 +51,14 @@ Result<EnvImage> read_env(const std::string& path, std::optional<EnvLayout> layo
 
 struct EnvWriteOptions {
     EnvLayout layout = EnvLayout::Faces;  // must fit the image's projection
-    WriteOptions write;                   // type, compression, channel names, alpha
+    WriteOptions write;  // type, compression, channel names, alpha; its attributes follow
+    // The tags every file carries (texkit/io/texture_output.h): the colour space of the
+    // values written (environment maps are linear light unless the caller says).
+    OutputTags tags = [] {
+        OutputTags t;
+        t.colorspace = "linear";
+        return t;
+    }();
     // Cube maps, faces layout only: each face file is a tiled mip-mapped texture whose
     // levels come from build_cube_mip_chain (seam-aware).
     bool mipmap = false;
@@ -93,6 +101,13 @@ struct EnvJobResult {
     EnvConversionReport report;
     std::vector<std::string> outputs;
     size_t nonfinite_repaired = 0;
+    // clipped_warning (texkit/io/texture_output.h) when an 8/16-bit output clipped
+    // values outside [0, 1], the wording of texgen mipmap.
+    std::vector<std::string> warnings;
+    // .ktx2/.dds outputs: the format written and, for the automatic format, every
+    // candidate tried (texkit/io/containers.h, write_cube_container).
+    std::string container_format;
+    std::vector<FormatTrialReport> format_trials;
 };
 Result<EnvJobResult> run_env_conversion(const EnvConvertJob& job, const Executor& exec);
 
