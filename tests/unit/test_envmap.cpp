@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <functional>
 #include <random>
 
@@ -708,4 +709,107 @@ TEST(EnvSampler, TexelSolidAngleMatchesTheLayoutFormulas) {
                     1e-12)
             << j;
     }
+
+// The conversion's error against the analytic function at the output texel centres, on
+// the map of bench/envmap_truth.cpp (smooth terms and a Gaussian lobe of 6 degrees),
+// both directions at 1:1 angular resolution (lat-long 512 <-> faces of 128) and
+// downsizing (lat-long 512 -> faces of 64). Pinned at ~1.5x the values measured when
+// the direct conversion was written (docs/envmap.md, Performance): a change of filter
+// that blurs or shifts texels shows here.
+TEST(EnvConvert, AnalyticErrorIsPinned) {
+    Executor exec(2);
+    const Dir3 c = normalize({0.3, 0.5, 0.8});
+    const Fn lobe = [&](Dir3 d) {
+        const double a = angle(d, c), s = 6 * kPi / 180;
+        return 0.5 + 0.3 * d.x + 0.2 * d.y * d.y - 0.25 * d.z * d.y +
+               std::exp(-a * a / (2 * s * s));
+    };
+    auto error_of = [&](const EnvImage& e) {
+        Err err;
+        for (size_t k = 0; k < e.planes.size(); ++k) {
+            const Image& im = e.planes[k];
+            for (int y = 0; y < im.height(); ++y)
+                for (int x = 0; x < im.width(); ++x) {
+                    bool valid;
+                    const Dir3 d = texel_dir(e.projection, im.width(), im.height(), int(k),
+                                             x, y, &valid);
+                    err.add(im.at(x, y, 0) - lobe(d));
+                }
+        }
+        return err;
+    };
+    const EnvImage ll = make_env(EnvProjection::LatLong, 512, lobe);
+    const EnvImage cube = make_env(EnvProjection::Cube, 128, lobe);
+    auto to_cube = convert_env(ll, EnvProjection::Cube, 128, {}, exec);
+    auto to_small = convert_env(ll, EnvProjection::Cube, 64, {}, exec);
+    auto to_ll = convert_env(cube, EnvProjection::LatLong, 512, {}, exec);
+    ASSERT_TRUE(to_cube.ok() && to_small.ok() && to_ll.ok());
+    const Err a = error_of(to_cube.value()), b = error_of(to_small.value()),
+              l = error_of(to_ll.value());
+    std::printf("lat-long 512 -> cube 128: max %.3g rms %.3g\n", a.max, a.rms());
+    std::printf("lat-long 512 -> cube 64:  max %.3g rms %.3g\n", b.max, b.rms());
+    std::printf("cube 128 -> lat-long 512: max %.3g rms %.3g\n", l.max, l.rms());
+    // Measured (direct path; the EnvSampler path on the same maps in brackets):
+    // 3.06e-3 / 1.11e-4 (3.12e-3 / 1.15e-4), 6.18e-3 / 2.22e-4 (6.24e-3 / 2.28e-4),
+    // 3.01e-3 / 1.00e-4 (3.19e-3 / 1.03e-4). At this size the error is the lobe's
+    // curvature under the texel footprint and the input's own sampling.
+    EXPECT_LT(a.max, 4.5e-3);
+    EXPECT_LT(a.rms(), 1.7e-4);
+    EXPECT_LT(b.max, 9e-3);
+    EXPECT_LT(b.rms(), 3.3e-4);
+    EXPECT_LT(l.max, 4.5e-3);
+    EXPECT_LT(l.rms(), 1.5e-4);
+}
+
+// The direct lat-long <-> cube conversions give the same bits for any thread count
+// (each output texel is computed on its own), with and without a rotation or mirror.
+TEST(EnvConvert, DirectPathIsIndependentOfThreadCount) {
+    const EnvImage ll = make_env(EnvProjection::LatLong, 96, smooth, 3);
+    const EnvImage cube = make_env(EnvProjection::Cube, 24, smooth, 3);
+    EnvConvertOptions turned;
+    turned.orientation.rotate_degrees = 33;
+    turned.orientation.flip = true;
+    for (const EnvConvertOptions& o : {EnvConvertOptions{}, turned}) {
+        auto a1 = convert_env(ll, EnvProjection::Cube, 20, o, Executor(1));
+        auto a2 = convert_env(ll, EnvProjection::Cube, 20, o, Executor(2));
+        auto b1 = convert_env(cube, EnvProjection::LatLong, 90, o, Executor(1));
+        auto b2 = convert_env(cube, EnvProjection::LatLong, 90, o, Executor(2));
+        ASSERT_TRUE(a1.ok() && a2.ok() && b1.ok() && b2.ok());
+        for (int f = 0; f < 6; ++f)
+            EXPECT_EQ(0, std::memcmp(a1->planes[f].data(), a2->planes[f].data(),
+                                     a1->planes[f].size() * sizeof(float)));
+        EXPECT_EQ(0, std::memcmp(b1->planes[0].data(), b2->planes[0].data(),
+                                 b1->planes[0].size() * sizeof(float)));
+    }
+}
+
+// The direct path and the EnvSampler path are the same filter: on a smooth map they
+// agree closely for every orientation the direct path takes (rotation, mirror):
+// measured 2.6e-4 (lat-long -> cube) and 1.3e-3 (cube -> lat-long) at most.
+TEST(EnvConvert, DirectPathMatchesSamplerPath) {
+    Executor exec(2);
+    const EnvImage ll = make_env(EnvProjection::LatLong, 128, smooth);
+    const EnvImage cube = make_env(EnvProjection::Cube, 32, smooth);
+    auto sll = EnvSampler::create(ll, exec);
+    auto scube = EnvSampler::create(cube, exec);
+    ASSERT_TRUE(sll.ok() && scube.ok());
+    EnvConvertOptions o;
+    o.orientation.rotate_degrees = 33;
+    o.orientation.flip = true;
+    auto worst = [](const EnvImage& a, const EnvImage& b) {
+        float w = 0;
+        for (size_t k = 0; k < a.planes.size(); ++k)
+            for (size_t i = 0; i < a.planes[k].size(); ++i)
+                w = std::max(w, std::fabs(a.planes[k].data()[i] - b.planes[k].data()[i]));
+        return w;
+    };
+    auto d1 = convert_env(ll, EnvProjection::Cube, 24, o, exec);
+    auto s1 = convert_env(sll.value(), EnvProjection::Cube, 24, o, exec);
+    auto d2 = convert_env(cube, EnvProjection::LatLong, 128, o, exec);
+    auto s2 = convert_env(scube.value(), EnvProjection::LatLong, 128, o, exec);
+    ASSERT_TRUE(d1.ok() && s1.ok() && d2.ok() && s2.ok());
+    EXPECT_LT(worst(d1.value(), s1.value()), 2e-3);
+    EXPECT_LT(worst(d2.value(), s2.value()), 2e-3);
+    std::printf("direct vs sampler: lat-long -> cube %.2g, cube -> lat-long %.2g\n",
+                worst(d1.value(), s1.value()), worst(d2.value(), s2.value()));
 }
