@@ -398,7 +398,7 @@ TEST(IoContract, TexconvWarnsWithTheClippedCountLikeMipmap) {
     // A constant 2.0 stays 2.0 in every texel of the six 4x4 faces: 6 * 16 * 3 values.
     const std::string want =
         "288 values of level 0 are outside [0, 1] and were clipped "
-        "to fit uint8 (write .exr or --type half|float to keep them)";
+        "to fit uint8 (write .exr, or a half or float output type, to keep them)";
     ASSERT_EQ(j["warnings"].size(), 1u) << r.out;
     EXPECT_EQ(j["warnings"][0].get<std::string>(), want);
     EXPECT_NE(r.err.find("texconv: warning: " + want), std::string::npos) << r.err;

@@ -709,6 +709,7 @@ TEST(EnvSampler, TexelSolidAngleMatchesTheLayoutFormulas) {
                     1e-12)
             << j;
     }
+}
 
 // The conversion's error against the analytic function at the output texel centres, on
 // the map of bench/envmap_truth.cpp (smooth terms and a Gaussian lobe of 6 degrees),

@@ -83,7 +83,7 @@ TEST(TextureOutput, TheStoredTypeIsReadBackAndClipsAreCounted) {
     EXPECT_EQ(texkit::count_clipped(img.cview(), texkit::Executor(1)), 2u);
     EXPECT_EQ(texkit::clipped_warning(2, texkit::PixelType::UInt8),
               "2 values of level 0 are outside [0, 1] and were clipped to fit uint8 (write "
-              ".exr or --type half|float to keep them)");
+              ".exr, or a half or float output type, to keep them)");
 }
 
 }  // namespace

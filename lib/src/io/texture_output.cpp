@@ -2,7 +2,14 @@
 // header check before the rename, the stored type.
 #include "texkit/io/texture_output.h"
 
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfInputFile.h>
+#include <OpenEXR/ImfTiledInputFile.h>
+#include <tiffio.h>
+
 #include <charconv>
+#include <exception>
 
 #include "core/util.h"
 #include "texkit/mip/mipmap.h"
@@ -52,23 +59,84 @@ std::string clipped_warning(size_t count, PixelType stored) {
            " (write .exr, or a half or float output type, to keep them)";
 }
 
+namespace {
+
+// The header of an OpenEXR file through OpenEXR itself (part 0): what OIIO would report,
+// without loading the OpenImageIO module for a format libtexkit writes natively.
+// Throws what OpenEXR throws.
+WrittenTexture exr_header(const std::string& path) {
+    Imf::InputFile in(path.c_str());
+    const Imf::Header& h = in.header();
+    const Imath::Box2i dw = h.dataWindow();
+    WrittenTexture w{
+        path, PixelType::Float, 1, dw.max.x - dw.min.x + 1, dw.max.y - dw.min.y + 1, 0};
+    for (auto c = h.channels().begin(); c != h.channels().end(); ++c) {
+        if (w.channels++ == 0 && c.channel().type == Imf::HALF) w.type = PixelType::Half;
+    }
+    if (h.hasTileDescription() && h.tileDescription().mode != Imf::ONE_LEVEL) {
+        Imf::TiledInputFile tiled(path.c_str());
+        w.levels = h.tileDescription().mode == Imf::MIPMAP_LEVELS ? tiled.numLevels()
+                                                                  : tiled.numXLevels();
+    }
+    return w;
+}
+
+// The same for a TIFF through libtiff: first directory's size and samples; every
+// directory is a level (texkit's TIFF writers store nothing else).
+Result<WrittenTexture> tiff_header(const std::string& path) {
+    TIFF* tif = TIFFOpen(path.c_str(), "r");
+    if (!tif) return Error{ErrorCode::InputUnreadable, path + ": libtiff cannot open it"};
+    uint32_t w = 0, h = 0;
+    uint16_t spp = 1, bps = 8, fmt = SAMPLEFORMAT_UINT;
+    TIFFGetField(tif, TIFFTAG_IMAGEWIDTH, &w);
+    TIFFGetField(tif, TIFFTAG_IMAGELENGTH, &h);
+    TIFFGetFieldDefaulted(tif, TIFFTAG_SAMPLESPERPIXEL, &spp);
+    TIFFGetFieldDefaulted(tif, TIFFTAG_BITSPERSAMPLE, &bps);
+    TIFFGetFieldDefaulted(tif, TIFFTAG_SAMPLEFORMAT, &fmt);
+    WrittenTexture out{path,   PixelType::Float, int(TIFFNumberOfDirectories(tif)),
+                       int(w), int(h),           int(spp)};
+    TIFFClose(tif);
+    if (bps == 8) out.type = PixelType::UInt8;
+    if (bps == 16)
+        out.type = fmt == SAMPLEFORMAT_IEEEFP ? PixelType::Half : PixelType::UInt16;
+    return out;
+}
+
+// The written file's header: natively for OpenEXR and TIFF, else through ImageReader.
+Result<WrittenTexture> written_header(const std::string& path) {
+    try {
+        if (detail::ends_with_ci(path, ".exr")) return exr_header(path);
+    } catch (const std::exception& e) {
+        const std::string what = e.what();
+        return Error{ErrorCode::InputUnreadable,
+                     path + ": " + what.substr(0, what.find('\n'))};
+    }
+    if (detail::ends_with_ci(path, ".tif") || detail::ends_with_ci(path, ".tiff"))
+        return tiff_header(path);
+    auto r = ImageReader::open(path);
+    if (!r) return r.error();
+    const ImageInfo& i = r.value()->info();
+    return WrittenTexture{path, i.type, i.miplevels, i.width, i.height, i.channels};
+}
+
+}  // namespace
+
 Result<WrittenTexture> check_written_texture(const std::string& path, int levels, int width,
                                              int height) {
-    auto r = ImageReader::open(path);
-    if (!r)
+    auto header = written_header(path);
+    if (!header)
         return Error{
             ErrorCode::InputUnreadable,
-            path + ": the file just written does not reopen: " + r.error().message};
-    const ImageInfo& i = r.value()->info();
-    WrittenTexture w{path, i.type, i.miplevels, i.width, i.height, i.channels};
-    if (levels > 0 && i.miplevels != levels)
+            path + ": the file just written does not reopen: " + header.error().message};
+    const WrittenTexture& w = header.value();
+    if (levels > 0 && w.levels != levels)
         return Error{ErrorCode::Internal,
-                     path + ": the file declares " + std::to_string(i.miplevels) +
+                     path + ": the file declares " + std::to_string(w.levels) +
                          " mip levels but " + std::to_string(levels) + " were written"};
-    if (i.width != width || i.height != height)
+    if (w.width != width || w.height != height)
         return Error{ErrorCode::Internal,
-                     path + ": the file declares " + std::to_string(i.width) + "x" +
-                         std::to_string(i.height) + " but " + std::to_string(width) + "x" +
+                     path + ": the file declares " + std::to_string(w.width) + "x" +
+                         std::to_string(w.height) + " but " + std::to_string(width) + "x" +
                          std::to_string(height) + " was written"};
     return w;
 }
