@@ -172,14 +172,14 @@ TEST(IO, TiledWriterWritesAMipChainOiioReads) {
 }
 
 TEST(TextureJob, TextureHashIsTheHashTheJobRecords) {
-    // texture_hash answers "would make_mipmap_texture redo this?" without the work: it is
+    // texture_hash answers "would make_mipmap_file redo this?" without the work: it is
     // the job's texkit:hash, in the report and in the file, and it follows the options.
     TempDir d;
     const std::string in = d.file("in.png"), out = d.file("out.exr");
     ASSERT_TRUE(write_image(in, texkit_test::random_image(12, 8, 3, 4).cview()).ok());
     MakeTextureOptions o;
     Executor exec(1);
-    auto made = make_mipmap_texture(in, out, o, exec);
+    auto made = make_mipmap_file(in, out, o, exec);
     ASSERT_TRUE(made.ok()) << made.error().message;
     auto h = texture_hash(in, out, o);
     ASSERT_TRUE(h.ok()) << h.error().message;
@@ -189,7 +189,7 @@ TEST(TextureJob, TextureHashIsTheHashTheJobRecords) {
     EXPECT_EQ(info.attribute("texkit:hash"), h.value());
     // With update, the same hash means nothing to do.
     o.update = true;
-    auto again = make_mipmap_texture(in, out, o, exec);
+    auto again = make_mipmap_file(in, out, o, exec);
     ASSERT_TRUE(again.ok());
     EXPECT_TRUE(again->skipped);
     // Another filter, another hash; a missing input is an error, not a hash.

@@ -1,8 +1,8 @@
 // texconv: converts environment maps between lat-long, cube (faces, strips, crosses,
 // multi-subimage files), light-probe, mirror-ball and octahedral layouts, and makes
-// prefiltered lighting. All the work is texkit::run_env_conversion /
-// run_env_prefilter; this file parses flags and reports (main.cpp is the program, and
-// texgen batch runs texconv jobs through run_in_process).
+// prefiltered lighting. All the work is texkit::make_envmap_file /
+// make_prefiltered_envmap_file; this file parses flags and reports (main.cpp is the
+// program, and texgen batch runs texconv jobs through run_in_process).
 #include "texconv_app.h"
 
 #include <cstdio>
@@ -263,7 +263,7 @@ int run_conversion(const Args& a) {
     texkit::EnvConvertJob job;
     if (int rc = parse_conversion(a, &job)) return rc;
     texkit::Executor exec(a.threads);
-    auto res = texkit::run_env_conversion(job, exec);
+    auto res = texkit::make_envmap_file(job, exec);
     if (!res) return texkit_cli::report_error(kProg, res.status());
     print_conversion(a, job, res.value());
     return texkit_cli::kExitOk;
@@ -336,7 +336,7 @@ int run_prefilter(const Args& a) {
     texkit::EnvPrefilterJob job;
     if (int rc = parse_prefilter(a, &job)) return rc;
     texkit::Executor exec(a.threads);
-    auto res = texkit::run_env_prefilter(job, exec);
+    auto res = texkit::make_prefiltered_envmap_file(job, exec);
     if (!res) return texkit_cli::report_error(kProg, res.status());
     const texkit::EnvPrefilterResult& r = res.value();
     if (a.json) {

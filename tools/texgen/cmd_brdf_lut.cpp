@@ -1,4 +1,4 @@
-// texgen brdf-lut -o lut.exr: the split-sum DFG table (texkit::write_brdf_lut,
+// texgen brdf-lut -o lut.exr: the split-sum DFG table (texkit::make_brdf_lut_file,
 // texkit/envmap/prefilter.h).
 #include <cstdio>
 #include <memory>
@@ -25,7 +25,7 @@ int run_brdf_lut(const BrdfLutArgs& a) {
     o.samples = a.samples;
     o.height_correlated = a.multiscatter;
     texkit::Executor exec(a.threads);
-    if (texkit::Status s = texkit::write_brdf_lut(a.output, o, exec); !s)
+    if (texkit::Status s = texkit::make_brdf_lut_file(a.output, o, exec); !s)
         return texkit_cli::report_error(prog, s);
     const char* vis = a.multiscatter ? "height-correlated" : "schlick-ggx";
     if (a.json) {

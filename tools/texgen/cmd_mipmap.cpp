@@ -1,5 +1,5 @@
 // texgen mipmap IN -o OUT: a tiled, mip-mapped texture (maketx's job), via
-// texkit::make_mipmap_texture.
+// texkit::make_mipmap_file.
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -117,8 +117,7 @@ int run_mipmap(const MipmapArgs& a) {
     texkit::Executor exec(a.threads);
     texkit_cli::ProgressBar bar("mipmap", !a.quiet && !a.json);
     // One call: the library picks the tiled or the KTX2/DDS writer by the extension.
-    auto result =
-        texkit::make_mipmap_texture(a.input, a.output, opts, exec, bar.callback());
+    auto result = texkit::make_mipmap_file(a.input, a.output, opts, exec, bar.callback());
     bar.finish();
     if (!result) return fail(result.status());
     const auto& r = result.value();

@@ -1,13 +1,18 @@
 // texkit/texkit.h: the whole public API of libtexkit in one include.
 //
 // Families (one folder each under texkit/):
-//   core/    images and views, results and errors, the executor, wrap modes, filters,
-//   colour mip/     mip chains, ripmaps, summed-area tables sample/  the sampler (every
-//   lookup method), method selection, lookups envmap/  lat-long, cube and probe environment
-//   maps normal/  height -> normal maps, ambient occlusion noise/   Perlin noise and
-//   fractal sums io/      image readers and writers, KTX2/DDS containers, the atomic-write
-//   registry jobs/    file-to-file jobs (read an input, call a family, write the output)
-//   and batches
+// - core/: images and views, results and errors, the executor, wrap modes, filters, colour
+// - mip/: mip chains, ripmaps, summed-area tables
+// - sample/: the sampler (every lookup method), method selection, lookups
+// - envmap/: lat-long, cube and probe environment maps
+// - normal/: height -> normal maps, ambient occlusion
+// - noise/: Perlin noise and fractal sums
+// - io/: image readers and writers, KTX2/DDS containers, the atomic-write registry
+// - jobs/: file-to-file jobs (read an input, call a family, write the output), batches
+//
+// Every file-to-file job is one call named make_<what>_file: make_mipmap_file,
+// make_ripmap_file, make_sat_file, make_normal_map_file, make_ambient_occlusion_file,
+// make_envmap_file (conversions), make_prefiltered_envmap_file, make_brdf_lut_file.
 #pragma once
 
 #include "texkit/core/color.h"

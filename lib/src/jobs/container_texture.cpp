@@ -1,4 +1,4 @@
-// make_container_texture and write_cube_container: the colour, alpha and mip-chain
+// make_container_file and write_cube_container: the colour, alpha and mip-chain
 // pipeline in front of the KTX2/DDS writers (texkit/io/containers.h).
 #include <chrono>
 
@@ -152,11 +152,11 @@ ContainerFormat auto_fallback(int C, PixelType type, bool srgb, bool normal_map)
 
 }  // namespace
 
-Result<MakeTextureReport> make_container_texture(const std::string& input,
-                                                 const std::string& output,
-                                                 const MakeTextureOptions& o,
-                                                 const ContainerTextureOptions& container,
-                                                 const Executor& exec) {
+Result<MakeTextureReport> make_container_file(const std::string& input,
+                                              const std::string& output,
+                                              const MakeTextureOptions& o,
+                                              const ContainerTextureOptions& container,
+                                              const Executor& exec) {
     const auto t_start = std::chrono::steady_clock::now();
     if (!container_kind_for_path(output))
         return Error{ErrorCode::InvalidArgument,

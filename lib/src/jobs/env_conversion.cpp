@@ -1,4 +1,4 @@
-// run_env_conversion, the job behind texconv (texkit/jobs/envmap_io.h): read through the
+// make_envmap_file, the job behind texconv (texkit/jobs/envmap_io.h): read through the
 // one input decision (texkit/jobs/input.h), convert, write with the one set of tags.
 #include <algorithm>
 
@@ -28,7 +28,7 @@ void premultiply(EnvImage& env, int alpha, int color_channels, bool inverse) {
 }
 }  // namespace
 
-Result<EnvJobResult> run_env_conversion(const EnvConvertJob& job, const Executor& exec) {
+Result<EnvJobResult> make_envmap_file(const EnvConvertJob& job, const Executor& exec) {
     EnvJobResult res;
     res.layout =
         job.layout

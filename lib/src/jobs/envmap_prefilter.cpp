@@ -1,5 +1,6 @@
-// run_env_prefilter, the job behind `texconv --prefilter` (texkit/jobs/envmap_prefilter.h):
-// read, decode to linear premultiplied light, orient, prefilter, write.
+// make_prefiltered_envmap_file, the job behind `texconv --prefilter`
+// (texkit/jobs/envmap_prefilter.h): read, decode to linear premultiplied light, orient,
+// prefilter, write.
 #include "texkit/jobs/envmap_prefilter.h"
 
 #include <algorithm>
@@ -182,8 +183,8 @@ Status write_cube_levels(const EnvPrefilterJob& job, std::vector<EnvImage> level
 
 }  // namespace
 
-Result<EnvPrefilterResult> run_env_prefilter(const EnvPrefilterJob& job,
-                                             const Executor& exec) {
+Result<EnvPrefilterResult> make_prefiltered_envmap_file(const EnvPrefilterJob& job,
+                                                        const Executor& exec) {
     if (Status s = check_prefilter_output(job); !s) return s.error();
     EnvPrefilterResult res;
     int alpha = -1;
@@ -215,8 +216,8 @@ Result<EnvPrefilterResult> run_env_prefilter(const EnvPrefilterJob& job,
     return res;
 }
 
-Status write_brdf_lut(const std::string& path, const BrdfLutOptions& options,
-                      const Executor& exec) {
+Status make_brdf_lut_file(const std::string& path, const BrdfLutOptions& options,
+                          const Executor& exec) {
     if (!is_float_image_path(path) && !detail::ends_with_ci(path, ".tif") &&
         !detail::ends_with_ci(path, ".tiff"))
         return {ErrorCode::InvalidArgument,

@@ -1,4 +1,4 @@
-// make_mipmap_texture: the streaming file pipeline described in texkit/jobs/texture.h.
+// make_mipmap_file: the streaming file pipeline described in texkit/jobs/texture.h.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -278,7 +278,7 @@ Result<MakeTextureReport> make_container_job(const std::string& input,
                          ": updating needs an output that records texkit:hash "
                          "(.exr, .tif, level files); KTX2/DDS files cannot",
                      "update"};
-    return make_container_texture(input, output, o, copts, exec);
+    return make_container_file(input, output, o, copts, exec);
 }
 
 Result<MakeTextureReport> make_tiled_texture(const std::string& input,
@@ -288,11 +288,11 @@ Result<MakeTextureReport> make_tiled_texture(const std::string& input,
                                              const ProgressCallback& progress);
 }  // namespace
 
-Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
-                                              const std::string& output,
-                                              const MakeTextureOptions& o,
-                                              const Executor& exec,
-                                              const ProgressCallback& progress) {
+Result<MakeTextureReport> make_mipmap_file(const std::string& input,
+                                           const std::string& output,
+                                           const MakeTextureOptions& o,
+                                           const Executor& exec,
+                                           const ProgressCallback& progress) {
     if (container_kind_for_path(output)) return make_container_job(input, output, o, exec);
     if (!o.container_format.empty())
         return Error{ErrorCode::InvalidArgument,

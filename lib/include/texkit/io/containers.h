@@ -250,11 +250,11 @@ struct ContainerTextureOptions {
 // atomically. Unused options: type, compression, tile, levels_as_files, update.
 // Errors: those of read_image, InvalidArgument (format/channels, bad options),
 // NonFiniteData, OutputError. Memory: the input as float plus a third for the chain.
-Result<MakeTextureReport> make_container_texture(const std::string& input,
-                                                 const std::string& output,
-                                                 const MakeTextureOptions& options,
-                                                 const ContainerTextureOptions& container,
-                                                 const Executor& exec);
+Result<MakeTextureReport> make_container_file(const std::string& input,
+                                              const std::string& output,
+                                              const MakeTextureOptions& options,
+                                              const ContainerTextureOptions& container,
+                                              const Executor& exec);
 
 // A cube map (six faces, linear light; colour premultiplied by alpha when
 // alpha_channel >= 0) as a KTX2/DDS cube: with `mipmap` the levels come from

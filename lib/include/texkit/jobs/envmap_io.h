@@ -109,7 +109,7 @@ struct EnvJobResult {
     std::string container_format;
     std::vector<FormatTrialReport> format_trials;
 };
-Result<EnvJobResult> run_env_conversion(const EnvConvertJob& job, const Executor& exec);
+Result<EnvJobResult> make_envmap_file(const EnvConvertJob& job, const Executor& exec);
 
 }  // namespace texkit
 TEXKIT_PUBLIC_END

@@ -58,16 +58,16 @@ struct EnvPrefilterResult {
 
 // Errors: those of read_env; InvalidArgument (output kind does not fit, format not
 // rgba16f/rgba32f, bad sizes); NonFiniteData; OutputError.
-Result<EnvPrefilterResult> run_env_prefilter(const EnvPrefilterJob& job,
-                                             const Executor& exec);
+Result<EnvPrefilterResult> make_prefiltered_envmap_file(const EnvPrefilterJob& job,
+                                                        const Executor& exec);
 
 // `texgen brdf-lut -o lut.exr`: brdf_lut written as a float OpenEXR (or any float format
 // OIIO writes) with channels R (scale) and G (bias), row 0 = the file's first row
 // (roughness (0.5)/size), and the attribute "texkit:brdf_lut" naming the visibility
 // term ("schlick-ggx" or "height-correlated"). Atomic. Errors: InvalidArgument (bad
 // options, output not .exr/.hdr/.tif), OutputError.
-Status write_brdf_lut(const std::string& path, const BrdfLutOptions& options,
-                      const Executor& exec);
+Status make_brdf_lut_file(const std::string& path, const BrdfLutOptions& options,
+                          const Executor& exec);
 
 }  // namespace texkit
 TEXKIT_PUBLIC_END

@@ -93,19 +93,19 @@ struct MakeTextureReport {
     std::vector<FormatTrialReport> format_trials;
 };
 
-// The output's extension chooses the writer: .ktx2/.dds go to make_container_texture
+// The output's extension chooses the writer: .ktx2/.dds go to make_container_file
 // (texkit/io/containers.h; --update is refused there: those files cannot record
 // texkit:hash), every other format to the tiled (or --levels-as-files) path above.
 // Errors: those of ImageReader::open and the writers, NonFiniteData (NaN/Inf found
 // with NanPolicy::Refuse: the message gives the count and the first position),
 // InvalidArgument (bad options), Cancelled.
-Result<MakeTextureReport> make_mipmap_texture(const std::string& input,
-                                              const std::string& output,
-                                              const MakeTextureOptions& options,
-                                              const Executor& exec,
-                                              const ProgressCallback& progress = {});
+Result<MakeTextureReport> make_mipmap_file(const std::string& input,
+                                           const std::string& output,
+                                           const MakeTextureOptions& options,
+                                           const Executor& exec,
+                                           const ProgressCallback& progress = {});
 
-// The texkit:hash make_mipmap_texture would record for this input, output name and
+// The texkit:hash make_mipmap_file would record for this input, output name and
 // options, without doing the work.
 Result<std::string> texture_hash(const std::string& input, const std::string& output,
                                  const MakeTextureOptions& options);
