@@ -94,13 +94,10 @@ std::string_view to_string(NormalSource source) {
     return source == NormalSource::Height ? "height" : "normal";
 }
 
-Result<NormalMapFileReport> make_normal_map_file(const std::string& input,
-                                                 const std::string& output,
-                                                 const NormalMapFileOptions& o,
-                                                 const Executor& exec) {
-    const auto t0 = Clock::now();
-    NormalMapFileReport report;
-    // Option checks first: cheap, and before any output path is touched.
+namespace {
+
+// Option checks: cheap, and before any output path is touched.
+Status check_normal_map_options(const std::string& output, const NormalMapFileOptions& o) {
     if (o.normal.wrap == WrapMode::Black)
         return Error{ErrorCode::InvalidArgument,
                      "the black wrap mode is not supported for normal maps "
@@ -121,71 +118,74 @@ Result<NormalMapFileReport> make_normal_map_file(const std::string& input,
             output +
                 ": a mip-mapped output needs a format that holds mip levels (.exr, .tif)",
             "mipmap"};
-    if (Status s = check_output_path(output, input); !s) return s;
-    report.type = resolve_output_type(o.type, output);
+    return {};
+}
 
-    ImageInfo info;
-    auto in = read_checked(input, o.limits, o.nan, exec, &info, &report.nonfinite_repaired);
-    if (!in) return in.error();
-    if (report.nonfinite_repaired)
-        report.warnings.push_back(
-            nonfinite_repaired_warning(report.nonfinite_repaired, o.nan));
-    report.width = in->width();
-    report.height = in->height();
-
-    // Decoded unit normals, 3 channels.
-    Image normals;
+// The input as decoded unit normals (3 channels): from a height channel, or a normal
+// map re-decoded. The input image is freed as soon as it is no longer needed.
+Result<Image> decoded_normals(const std::string& input, Image in, const ImageInfo& info,
+                              const NormalMapFileOptions& o, const Executor& exec,
+                              NormalMapFileReport* report) {
     if (o.source == NormalSource::Height) {
-        auto h = extract_height(in->cview(), o.channel, info.alpha_channel, input, exec);
+        auto h = extract_height(in.cview(), o.channel, info.alpha_channel, input, exec);
         if (!h) return h.error();
-        report.height_channel = channel_used(o.channel, info);
+        report->height_channel = channel_used(o.channel, info);
         in = Image();  // free the input before allocating the normals
-        auto n = height_to_normals(h->cview(), o.normal, exec);
-        if (!n) return n.error();
-        normals = std::move(*n);
-    } else {
-        if (in->channels() < 2)
-            return Error{ErrorCode::UnsupportedInput,
-                         input +
-                             ": re-encoding a normal map needs 2 or 3 channels, this one "
-                             "has " +
-                             std::to_string(in->channels()),
-                         "from"};
-        auto n = decode_normals(in->cview(), o.input_convention, o.normal.convention, exec);
-        if (!n) return n.error();
-        report.height_channel = "normal map";
-        in = Image();
-        normals = std::move(*n);
+        return height_to_normals(h->cview(), o.normal, exec);
     }
+    if (in.channels() < 2)
+        return Error{ErrorCode::UnsupportedInput,
+                     input +
+                         ": re-encoding a normal map needs 2 or 3 channels, this one has " +
+                         std::to_string(in.channels()),
+                     "from"};
+    auto n = decode_normals(in.cview(), o.input_convention, o.normal.convention, exec);
+    report->height_channel = "normal map";
+    return n;
+}
 
-    std::vector<Image> chain;
-    NormalMipOptions mip = o.mip;
-    mip.wrap = o.normal.wrap;
-    if (o.mipmap) {
-        auto c = build_normal_mip_chain(normals.cview(), mip, exec);
-        if (!c) return c.error();
-        chain = std::move(*c);
+// The attributes that say how the normals are stored (convention, encoding, channel
+// layout, wrap, and for height input the kernel and scale), with a readable summary.
+Attributes normal_map_attributes(const NormalMapFileOptions& o, const std::string& layout) {
+    const std::string convention(to_string(o.normal.convention));
+    const std::string origin =
+        o.source == NormalSource::Height
+            ? ", kernel " + std::string(to_string(o.normal.kernel)) + ", height scale " +
+                  format_double(o.normal.height_scale) + " texels per unit"
+            : ", re-encoded from a " + std::string(to_string(o.input_convention)) +
+                  " normal map";
+    Attributes attrs = {
+        {"texkit:normal_convention", convention},
+        {"texkit:normal_encoding", "0.5n+0.5"},
+        {"texkit:normal_channels", layout},
+        {"texkit:wrap", std::string(to_string(o.normal.wrap))},
+        {"ImageDescription", "texkit normal map: tangent space, " + convention +
+                                 " convention (green " +
+                                 (o.normal.convention == NormalConvention::OpenGL
+                                      ? "up, +y toward row 0"
+                                      : "down, +y toward the last row") +
+                                 "), stored 0.5n+0.5, channels " + layout + origin +
+                                 ", wrap " + std::string(to_string(o.normal.wrap))},
+    };
+    if (o.source == NormalSource::Height) {
+        attrs.push_back({"texkit:normal_kernel", std::string(to_string(o.normal.kernel))});
+        attrs.push_back({"texkit:height_scale", format_double(o.normal.height_scale)});
     }
-    const bool variance = o.mip.variance != NormalVariance::None;
-    const int vec_channels = o.two_channel ? 2 : 3;
-    const int channels = vec_channels + (variance ? 1 : 0);
-    report.channels = channels;
-    report.levels = 1 + int(chain.size());
+    return attrs;
+}
 
+// Decoded levels (3 channels, + a variance channel at index 3) into the stored channel
+// layout: xy or xyz, then the variance channel (rounded to the output type, not
+// dithered; a level without one gets `variance_fill`).
+struct NormalLevelEncoder {
     NormalEncodeOptions eo;
-    eo.two_channel = o.two_channel;
-    eo.quantize_bits = quantize_bits_of(report.type);
-    eo.dither = o.dither && eo.quantize_bits > 0;
-    if (o.dither && !eo.dither)
-        report.warnings.push_back("dithering ignored: the output type " +
-                                  std::string(to_string(report.type)) + " is not 8/16-bit");
-    // Encodes a decoded level (3 channels, + a variance channel at index 3) into the
-    // stored channel layout. In place when the layouts match.
-    // Encodes decoded rows (3 channels, + a variance channel at index 3) into `out`, the
-    // stored channel layout; without a variance in `level`, the variance channel gets
-    // `variance_fill`. The variance channel is rounded to the output type, not dithered.
-    auto encode_into = [&](ConstImageView level, ImageView out, float variance_fill,
-                           uint32_t seed) -> Status {
+    bool variance = false;
+    bool two_channel = false;
+    int channels = 3;
+    const Executor& exec;
+
+    Status encode_into(ConstImageView level, ImageView out, float variance_fill,
+                       uint32_t seed) {
         eo.seed = seed;
         if (Status s = encode_normals(level, out, eo, exec); !s) return s;
         if (!variance) return {};
@@ -198,11 +198,11 @@ Result<NormalMapFileReport> make_normal_map_file(const std::string& input,
                 out.at(x, y, channels - 1) = v;
             }
         return {};
-    };
+    }
+
     // A whole level; in place when the layouts match.
-    auto encode_level = [&](Image& level, float variance_fill,
-                            uint32_t seed) -> Result<Image> {
-        if (!variance && !o.two_channel) {
+    Result<Image> encode_level(Image& level, float variance_fill, uint32_t seed) {
+        if (!variance && !two_channel) {
             if (Status s = encode_into(level.cview(), level.view(), variance_fill, seed);
                 !s)
                 return s;
@@ -213,41 +213,100 @@ Result<NormalMapFileReport> make_normal_map_file(const std::string& input,
         if (Status s = encode_into(level.cview(), out->view(), variance_fill, seed); !s)
             return s;
         return out;
-    };
+    }
+};
+
+// Level 0 streamed in strips of one tile row (no second full-size image), then the
+// chain, into a temporary of the one atomic writer, checked (texkit/io/texture_output.h)
+// before the rename. Returns the type stored.
+Result<PixelType> write_normal_mip_chain(const std::string& output, Image& normals,
+                                         std::vector<Image>& chain, float var0,
+                                         const TextureWriteOptions& to, int tile,
+                                         NormalLevelEncoder& enc) {
+    const int W = normals.width(), H = normals.height();
+    AtomicFile file(output);
+    auto writer = TiledTextureWriter::create(file.temp_path(), W, H, enc.channels, to);
+    if (!writer) return writer.error();
+    {
+        auto strip = Image::create(W, std::min(tile, H), enc.channels);
+        if (!strip) return strip.error();
+        for (int y0 = 0; y0 < H; y0 += tile) {
+            const int y1 = std::min(H, y0 + tile);
+            ImageView sv = strip->view().rows(0, y1 - y0);
+            if (Status s = enc.encode_into(normals.cview().rows(y0, y1), sv, var0,
+                                           0x100000u + uint32_t(y0 / tile));
+                !s)
+                return s;
+            if (Status s = (*writer)->write_level0_rows(y0, sv); !s) return s;
+        }
+        normals = Image();
+    }
+    for (size_t l = 0; l < chain.size(); ++l) {
+        auto level = enc.encode_level(chain[l], var0, uint32_t(l + 1));
+        if (!level) return level.error();
+        if (Status s = (*writer)->append_level(level->cview()); !s) return s;
+    }
+    if (Status s = (*writer)->commit(); !s) return s;
+    auto written = check_written_texture(file.temp_path(), int(chain.size()) + 1, W, H);
+    if (!written) return written.status();
+    if (Status s = file.commit(); !s) return s;
+    return written->type;
+}
+
+}  // namespace
+
+Result<NormalMapFileReport> make_normal_map_file(const std::string& input,
+                                                 const std::string& output,
+                                                 const NormalMapFileOptions& o,
+                                                 const Executor& exec) {
+    const auto t0 = Clock::now();
+    NormalMapFileReport report;
+    if (Status s = check_normal_map_options(output, o); !s) return s;
+    if (Status s = check_output_path(output, input); !s) return s;
+    report.type = resolve_output_type(o.type, output);
+
+    ImageInfo info;
+    auto in = read_checked(input, o.limits, o.nan, exec, &info, &report.nonfinite_repaired);
+    if (!in) return in.error();
+    if (report.nonfinite_repaired)
+        report.warnings.push_back(
+            nonfinite_repaired_warning(report.nonfinite_repaired, o.nan));
+    report.width = in->width();
+    report.height = in->height();
+    auto decoded = decoded_normals(input, std::move(in.value()), info, o, exec, &report);
+    if (!decoded) return decoded.error();
+    Image normals = std::move(decoded.value());
+
+    std::vector<Image> chain;
+    NormalMipOptions mip = o.mip;
+    mip.wrap = o.normal.wrap;
+    if (o.mipmap) {
+        auto c = build_normal_mip_chain(normals.cview(), mip, exec);
+        if (!c) return c.error();
+        chain = std::move(*c);
+    }
+    NormalLevelEncoder enc{
+        {}, o.mip.variance != NormalVariance::None, o.two_channel, 3, exec};
+    enc.channels = (o.two_channel ? 2 : 3) + (enc.variance ? 1 : 0);
+    report.channels = enc.channels;
+    report.levels = 1 + int(chain.size());
+    enc.eo.two_channel = o.two_channel;
+    enc.eo.quantize_bits = quantize_bits_of(report.type);
+    enc.eo.dither = o.dither && enc.eo.quantize_bits > 0;
+    if (o.dither && !enc.eo.dither)
+        report.warnings.push_back("dithering ignored: the output type " +
+                                  std::string(to_string(report.type)) + " is not 8/16-bit");
 
     std::string layout = o.two_channel ? "xy" : "xyz";
-    if (variance) layout += "," + std::string(to_string(o.mip.variance));
-    Attributes attrs = {
-        {"texkit:normal_convention", std::string(to_string(o.normal.convention))},
-        {"texkit:normal_encoding", "0.5n+0.5"},
-        {"texkit:normal_channels", layout},
-        {"texkit:wrap", std::string(to_string(o.normal.wrap))},
-        {"ImageDescription",
-         "texkit normal map: tangent space, " +
-             std::string(to_string(o.normal.convention)) + " convention (green " +
-             (o.normal.convention == NormalConvention::OpenGL
-                  ? "up, +y toward row 0"
-                  : "down, +y toward the last row") +
-             "), stored 0.5n+0.5, channels " + layout +
-             (o.source == NormalSource::Height
-                  ? ", kernel " + std::string(to_string(o.normal.kernel)) +
-                        ", height scale " + format_double(o.normal.height_scale) +
-                        " texels per unit"
-                  : ", re-encoded from a " + std::string(to_string(o.input_convention)) +
-                        " normal map") +
-             ", wrap " + std::string(to_string(o.normal.wrap))},
-    };
-    if (o.source == NormalSource::Height) {
-        attrs.push_back({"texkit:normal_kernel", std::string(to_string(o.normal.kernel))});
-        attrs.push_back({"texkit:height_scale", format_double(o.normal.height_scale)});
-    }
+    if (enc.variance) layout += "," + std::string(to_string(o.mip.variance));
+    const Attributes attrs = normal_map_attributes(o, layout);
     std::vector<std::string> names = {"R", "G", "B", "A"};
-    names.resize(size_t(channels));
+    names.resize(size_t(enc.channels));
 
-    const float var0 = variance ? variance_at_level0(mip) : 0.f;
+    const float var0 = enc.variance ? variance_at_level0(mip) : 0.f;
     if (!o.mipmap) {
-        auto enc = encode_level(normals, var0, 0);
-        if (!enc) return enc.error();
+        auto level = enc.encode_level(normals, var0, 0);
+        if (!level) return level.error();
         TextureOutputOptions to;
         to.tags = data_output_tags();
         to.write.type = report.type;
@@ -255,7 +314,7 @@ Result<NormalMapFileReport> make_normal_map_file(const std::string& input,
         to.write.channel_names = names;
         to.write.alpha_channel = -1;
         to.write.attributes = attrs;
-        auto w = write_texture(output, {enc->cview()}, to);
+        auto w = write_texture(output, {level->cview()}, to);
         if (!w) return w.status();
         report.type = w->type;
     } else {
@@ -270,39 +329,9 @@ Result<NormalMapFileReport> make_normal_map_file(const std::string& input,
         tags.wrapmodes = w + "," + w;
         to.attributes = output_attributes(tags);
         to.attributes.insert(to.attributes.end(), attrs.begin(), attrs.end());
-        // Level 0 is streamed in strips, so the chain goes to a temporary of the one
-        // atomic writer, checked (texkit/io/texture_output.h) before the rename.
-        AtomicFile file(output);
-        auto writer = TiledTextureWriter::create(file.temp_path(), report.width,
-                                                 report.height, channels, to);
-        if (!writer) return writer.error();
-        {
-            // Level 0 in strips of one tile row: no second full-size image.
-            auto strip =
-                Image::create(report.width, std::min(o.tile, report.height), channels);
-            if (!strip) return strip.error();
-            for (int y0 = 0; y0 < report.height; y0 += o.tile) {
-                const int y1 = std::min(report.height, y0 + o.tile);
-                ImageView sv = strip->view().rows(0, y1 - y0);
-                if (Status s = encode_into(normals.cview().rows(y0, y1), sv, var0,
-                                           0x100000u + uint32_t(y0 / o.tile));
-                    !s)
-                    return s;
-                if (Status s = (*writer)->write_level0_rows(y0, sv); !s) return s;
-            }
-            normals = Image();
-        }
-        for (size_t l = 0; l < chain.size(); ++l) {
-            auto enc = encode_level(chain[l], var0, uint32_t(l + 1));
-            if (!enc) return enc.error();
-            if (Status s = (*writer)->append_level(enc->cview()); !s) return s;
-        }
-        if (Status s = (*writer)->commit(); !s) return s;
-        auto written = check_written_texture(file.temp_path(), int(chain.size()) + 1,
-                                             report.width, report.height);
-        if (!written) return written.status();
-        if (Status s = file.commit(); !s) return s;
-        report.type = written->type;
+        auto type = write_normal_mip_chain(output, normals, chain, var0, to, o.tile, enc);
+        if (!type) return type.error();
+        report.type = type.value();
     }
     report.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     return report;
