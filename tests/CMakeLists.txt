@@ -54,6 +54,10 @@ set(TEXKIT_CLI_SYNTAX_TESTS test_noise_ramp)
 # Tests of texbench's engine (tools/texbench/engine) link it; no other test does.
 set(TEXKIT_ENGINE_TESTS test_image_metrics test_method_auto test_scene test_scene_auto test_scene_plan test_stability test_cli_texbench_chart test_cli_texbench_plan)
 
+# Tests whose truncated-PNG cases reach OIIO's libpng error path, which leaks a string
+# inside Debian's OIIO: under LSan they need the full unwinder (below).
+set(TEXKIT_FULL_UNWIND_TESTS test_codec test_io test_native_readers)
+
 function(texkit_add_tests dir label)
   foreach(_name ${ARGN})
     set(_exe ${label}_${_name})
@@ -83,7 +87,7 @@ function(texkit_add_tests dir label)
       set_tests_properties(${label}.${_name} PROPERTIES LABELS ${label})
     else()
       set(_props LABELS ${label})
-      if(_name STREQUAL "test_codec" OR _name STREQUAL "test_io")
+      if(_name IN_LIST TEXKIT_FULL_UNWIND_TESTS)
         # A truncated PNG makes OIIO's libpng error path leak a string (inside Debian's
         # OIIO): LSan needs the full unwinder to see the OIIO frames that fuzz/lsan.supp
         # suppresses (as the image fuzz targets do, fuzz/run_fuzz.sh).
