@@ -74,7 +74,7 @@ built=$(date +%s)
 echo "sanitize.sh: build took $((built - start)) s"
 
 LOGS=$ROOT/$BUILD/sanitizer-logs
-rm -rf "$LOGS"
+rm -rf "$LOGS" "$LOGS.tracer"
 mkdir -p "$LOGS"
 SUPP=$ROOT/fuzz/lsan.supp
 # new_delete_type_mismatch=0: OIIO 2.4's own TextureSystem::destroy deletes through the
@@ -84,12 +84,40 @@ export ASAN_OPTIONS="new_delete_type_mismatch=0:detect_leaks=$LEAKS:halt_on_erro
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$LOGS/ubsan:log_exe_name=1"
 export LSAN_OPTIONS="suppressions=$SUPP:print_suppressions=0"
 
+# True when every log in $1 is a LeakSanitizer tracer crash and nothing else.
+lsan_tracer_crashes_only() {
+  local f
+  for f in "$1"/*; do
+    grep -q "LeakSanitizer has encountered a fatal error" "$f" || return 1
+    if grep -qE "ERROR: AddressSanitizer|runtime error|detected memory leaks" "$f"; then
+      return 1
+    fi
+  done
+  return 0
+}
+
 status=0
 if [ "${SKIP_TESTS:-0}" != 1 ]; then
   "${NORAND[@]}" ctest --test-dir "$BUILD" --output-on-failure -j"$JOBS" --timeout 900 \
     -LE fuzz || status=1
   tested=$(date +%s)
   echo "sanitize.sh: ctest under ASan+UBSan took $((tested - built)) s"
+  # LeakSanitizer's own tracer sometimes dies (SIGSEGV inside StopTheWorld, clang 14) at
+  # the exit of a process that has no finding; whether it does depends on the
+  # environment's size (seen in two texconv runs, not root-caused). Such a log says only
+  # "Tracer caught signal" / "LeakSanitizer has encountered a fatal error". When every
+  # log is of that kind, the failed tests run once more with leak checks off (ASan and
+  # UBSan stay on) and must pass; any other report fails the run as before.
+  if [ $status = 1 ] && [ -n "$(ls -A "$LOGS")" ] && lsan_tracer_crashes_only "$LOGS"; then
+    echo "sanitize.sh: LeakSanitizer's tracer crashed in: $(ls "$LOGS" | tr '\n' ' ')" >&2
+    echo "sanitize.sh: rerunning the failed tests once with detect_leaks=0" >&2
+    mkdir -p "$LOGS.tracer"
+    mv "$LOGS"/* "$LOGS.tracer"/
+    status=0
+    ASAN_OPTIONS=${ASAN_OPTIONS/detect_leaks=$LEAKS/detect_leaks=0} "${NORAND[@]}" \
+      ctest --test-dir "$BUILD" --output-on-failure -j"$JOBS" --timeout 900 \
+      --rerun-failed || status=1
+  fi
   if [ -n "$(ls -A "$LOGS")" ]; then
     echo "sanitize.sh: sanitizer reports during the test suite:" >&2
     for f in "$LOGS"/*; do echo "== $f" >&2; head -40 "$f" >&2; done
