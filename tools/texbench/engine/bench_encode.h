@@ -73,8 +73,9 @@ std::vector<compress::BlockFormat> encode_bench_default_formats(int channels,
                                                                 bool normal_map);
 
 // Everything measured; no files unless peers run (their inputs and outputs go to
-// work_dir, which must exist; "" runs no peer). The tests' entry point. Errors: InvalidArgument (no
-// image, an unknown or HDR format, repeats < 1), the images' read errors, the codecs'.
+// work_dir, which must exist; "" runs no peer). The tests' entry point. Errors:
+// InvalidArgument (no image, an unknown or HDR format, repeats < 1), the images' read
+// errors, the codecs'.
 Result<EncodeBenchReport> measure_encode_bench(const std::vector<std::string>& images,
                                                const EncodeBenchOptions& options,
                                                const std::string& work_dir = "");
