@@ -81,7 +81,9 @@ std::string scalar_text(const json& v) {
 Status render_options(const json& options, const std::string& where,
                       std::vector<std::string>* args, std::vector<std::string>* keyed) {
     for (const auto& [key, v] : options.items()) {
-        if (key == "o" || key == "output" || key == "-o" || key == "--output")
+        const std::string bare =
+            key.substr(std::min(key.find_first_not_of('-'), key.size()));
+        if (bare == "o" || bare == "output")  // "o", "-o", "output", "--output"
             return invalid(where, "the output is the job's \"output\", not an option");
         const std::string flag = option_flag(key);
         std::vector<std::string> a;

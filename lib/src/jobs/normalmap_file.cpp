@@ -38,7 +38,7 @@ std::string format_double(double v) {
 // input path (texkit/jobs/input.h), applying the NaN policy.
 Result<Image> read_checked(const std::string& input, const ReadLimits& limits,
                            NanPolicy nan, const Executor& exec, ImageInfo* info,
-                           size_t* repaired) {
+                           size_t* repaired, std::vector<std::string>* warnings) {
     InputOptions io;
     io.colorspace = "data";
     io.nan = nan;
@@ -48,6 +48,7 @@ Result<Image> read_checked(const std::string& input, const ReadLimits& limits,
     if (!p) return p.status();
     *info = p->info;
     *repaired = p->nonfinite_repaired;
+    if (*repaired) warnings->push_back(nonfinite_repaired_warning(*repaired, nan));
     return std::move(p->image);
 }
 
@@ -266,11 +267,9 @@ Result<NormalMapFileReport> make_normal_map_file(const std::string& input,
     report.type = resolve_output_type(o.type, output);
 
     ImageInfo info;
-    auto in = read_checked(input, o.limits, o.nan, exec, &info, &report.nonfinite_repaired);
+    auto in = read_checked(input, o.limits, o.nan, exec, &info, &report.nonfinite_repaired,
+                           &report.warnings);
     if (!in) return in.error();
-    if (report.nonfinite_repaired)
-        report.warnings.push_back(
-            nonfinite_repaired_warning(report.nonfinite_repaired, o.nan));
     report.width = in->width();
     report.height = in->height();
     auto decoded = decoded_normals(input, std::move(in.value()), info, o, exec, &report);
@@ -351,11 +350,9 @@ Result<AmbientOcclusionFileReport> make_ambient_occlusion_file(
     if (Status s = check_output_path(output, input); !s) return s;
     report.type = resolve_output_type(o.type, output);
     ImageInfo info;
-    auto in = read_checked(input, o.limits, o.nan, exec, &info, &report.nonfinite_repaired);
+    auto in = read_checked(input, o.limits, o.nan, exec, &info, &report.nonfinite_repaired,
+                           &report.warnings);
     if (!in) return in.error();
-    if (report.nonfinite_repaired)
-        report.warnings.push_back(
-            nonfinite_repaired_warning(report.nonfinite_repaired, o.nan));
     report.width = in->width();
     report.height = in->height();
     auto h = extract_height(in->cview(), o.channel, info.alpha_channel, input, exec);
