@@ -56,7 +56,8 @@ set(TEXKIT_SOURCES
   src/jobs/input.cpp
   src/jobs/envmap_prefilter.cpp
   src/jobs/make_texture.cpp
-  src/jobs/normalmap_file.cpp
+  src/jobs/noise_file.cpp
+  src/jobs/normal_files.cpp
   src/jobs/texture_files.cpp)
 # The sources compile once, into texkit_objects; libtexkit.so is made of them and
 # exports only the public API (hidden visibility by default, texkit/core/export.h).

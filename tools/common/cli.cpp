@@ -88,6 +88,7 @@ std::string flag_for_option(const std::string& field) {
     static const std::map<std::string, std::string> kFlags = {
         {"container_format", "--format"},
         {"dds_header", "--dds-header"},
+        {"depth", "--size"},
         {"format", "--format"},
         {"frequency", "--frequency"},
         {"from", "--from"},

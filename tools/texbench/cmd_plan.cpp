@@ -23,93 +23,77 @@ struct PlanArgs {
     int threads = 0;
 };
 
-int run_plan(const PlanArgs& a) {
-    const std::string prog = "texbench plan";
-    auto scene = texkit::load_scene(a.scene);
-    if (!scene) return texkit_cli::report_error(prog, scene.status());
-    if (a.width > 0) scene->width = a.width;
-    if (a.height > 0) scene->height = a.height;
-    texkit::ScenePlanOptions po;
-    po.tolerance = a.tolerance;
-    po.max_aniso = a.max_aniso;
-    po.reference_spp = a.reference_spp;
-    if (!a.methods.empty()) {
-        size_t b = 0;
-        while (b <= a.methods.size()) {
-            const size_t e = std::min(a.methods.find(',', b), a.methods.size());
-            const std::string name = a.methods.substr(b, e - b);
-            auto m = texkit::parse_sample_method(name);
-            if (!m)
-                return texkit_cli::report_error(prog, {texkit::ErrorCode::InvalidArgument,
-                                                       "unknown method '" + name + "'"});
-            po.methods.push_back(*m);
-            b = e + 1;
-        }
+// --methods a,b,c into the plan's method list.
+texkit::Status parse_method_list(const std::string& list,
+                                 std::vector<texkit::SampleMethod>* out) {
+    for (size_t b = 0; !list.empty() && b <= list.size();) {
+        const size_t e = std::min(list.find(',', b), list.size());
+        const std::string name = list.substr(b, e - b);
+        auto m = texkit::parse_sample_method(name);
+        if (!m)
+            return {texkit::ErrorCode::InvalidArgument, "unknown method '" + name + "'"};
+        out->push_back(*m);
+        b = e + 1;
     }
-    texkit_cli::ProgressBar bar("plan", !a.quiet && !a.json);
-    po.progress = bar.callback();
-    texkit::Executor exec(a.threads);
-    auto r = texkit::plan_scene(scene.value(), po, exec);
-    bar.finish();
-    if (!r) return texkit_cli::report_error(prog, r.status());
-    const texkit::ScenePlan& p = r.value();
-    if (a.json) {
-        nlohmann::json ms = nlohmann::json::array();
-        for (const auto& m : p.methods) {
-            nlohmann::json j = {{"method", std::string(texkit::to_string(m.method))},
-                                {"rms_error", m.rms_error},
-                                {"max_error", m.max_error},
-                                {"texels_per_pixel", m.texels_per_pixel},
-                                {"ns_per_pixel", m.ns_per_pixel},
-                                {"finest_level", m.finest_level},
-                                {"meets_tolerance", m.meets_tolerance}};
-            j["model_rms_error"] = m.model_rms_error < 0
-                                       ? nlohmann::json()
-                                       : nlohmann::json(m.model_rms_error);
-            ms.push_back(std::move(j));
-        }
-        nlohmann::json j = {
-            {"status", "ok"},
-            {"scene", a.scene},
-            {"tolerance", a.tolerance},
-            {"texture", {p.texture_width, p.texture_height}},
-            {"mip_levels", p.mip_levels},
-            {"hit_pixels", p.hit_pixels},
-            {"reference", p.reference},
-            {"level_histogram", p.level_histogram},
-            {"magnified_pixels", p.magnified_pixels},
-            {"min_D", p.min_D},
-            {"max_D", p.max_D},
-            {"trilinear_finest_level", p.trilinear_finest_level},
-            {"aniso_finest_level", p.aniso_finest_level},
-            {"anisotropy",
-             {{"p50", p.aniso_p50},
-              {"p90", p.aniso_p90},
-              {"p99", p.aniso_p99},
-              {"p99.9", p.aniso_p999},
-              {"max", p.aniso_max}}},
-            {"recommended_max_aniso", p.recommended_max_aniso},
-            {"tolerance_met", p.tolerance_met},
-            {"recommended_method", std::string(texkit::to_string(p.recommended_method))},
-            {"recommended_size", {p.recommended_width, p.recommended_height}},
-            {"upsized", p.upsized},
-            {"recommended_method_max_aniso", p.recommended_method_max_aniso},
-            {"floor_rms_error", p.floor_rms_error},
-            {"magnified_error_share", p.magnified_error_share},
-            {"verdict", p.verdict},
-            {"methods", ms}};
-        nlohmann::json trials = nlohmann::json::array();
-        for (const auto& t : p.size_trials)
-            trials.push_back(
-                {{"size", {t.width, t.height}},
-                 {"best_method", std::string(texkit::to_string(t.best.method))},
-                 {"rms_error", t.best.rms_error},
-                 {"texels_per_pixel", t.best.texels_per_pixel},
-                 {"meets_tolerance", t.meets_tolerance}});
-        j["size_trials"] = trials;
-        std::cout << j.dump(2) << "\n";
-        return texkit_cli::kExitOk;
+    return {};
+}
+
+nlohmann::json plan_to_json(const PlanArgs& a, const texkit::ScenePlan& p) {
+    nlohmann::json ms = nlohmann::json::array();
+    for (const auto& m : p.methods) {
+        nlohmann::json j = {{"method", std::string(texkit::to_string(m.method))},
+                            {"rms_error", m.rms_error},
+                            {"max_error", m.max_error},
+                            {"texels_per_pixel", m.texels_per_pixel},
+                            {"ns_per_pixel", m.ns_per_pixel},
+                            {"finest_level", m.finest_level},
+                            {"meets_tolerance", m.meets_tolerance}};
+        j["model_rms_error"] =
+            m.model_rms_error < 0 ? nlohmann::json() : nlohmann::json(m.model_rms_error);
+        ms.push_back(std::move(j));
     }
+    nlohmann::json j = {
+        {"status", "ok"},
+        {"scene", a.scene},
+        {"tolerance", a.tolerance},
+        {"texture", {p.texture_width, p.texture_height}},
+        {"mip_levels", p.mip_levels},
+        {"hit_pixels", p.hit_pixels},
+        {"reference", p.reference},
+        {"level_histogram", p.level_histogram},
+        {"magnified_pixels", p.magnified_pixels},
+        {"min_D", p.min_D},
+        {"max_D", p.max_D},
+        {"trilinear_finest_level", p.trilinear_finest_level},
+        {"aniso_finest_level", p.aniso_finest_level},
+        {"anisotropy",
+         {{"p50", p.aniso_p50},
+          {"p90", p.aniso_p90},
+          {"p99", p.aniso_p99},
+          {"p99.9", p.aniso_p999},
+          {"max", p.aniso_max}}},
+        {"recommended_max_aniso", p.recommended_max_aniso},
+        {"tolerance_met", p.tolerance_met},
+        {"recommended_method", std::string(texkit::to_string(p.recommended_method))},
+        {"recommended_size", {p.recommended_width, p.recommended_height}},
+        {"upsized", p.upsized},
+        {"recommended_method_max_aniso", p.recommended_method_max_aniso},
+        {"floor_rms_error", p.floor_rms_error},
+        {"magnified_error_share", p.magnified_error_share},
+        {"verdict", p.verdict},
+        {"methods", ms}};
+    nlohmann::json trials = nlohmann::json::array();
+    for (const auto& t : p.size_trials)
+        trials.push_back({{"size", {t.width, t.height}},
+                          {"best_method", std::string(texkit::to_string(t.best.method))},
+                          {"rms_error", t.best.rms_error},
+                          {"texels_per_pixel", t.best.texels_per_pixel},
+                          {"meets_tolerance", t.meets_tolerance}});
+    j["size_trials"] = trials;
+    return j;
+}
+
+void print_plan(const PlanArgs& a, const texkit::ScenePlan& p) {
     std::printf("scene %s: %llu hit pixels, texture %dx%d (%d mip levels), reference %s\n",
                 a.scene.c_str(), (unsigned long long)p.hit_pixels, p.texture_width,
                 p.texture_height, p.mip_levels, p.reference.c_str());
@@ -147,6 +131,30 @@ int run_plan(const PlanArgs& a) {
                     t.meets_tolerance ? " (meets the tolerance)" : "");
     std::printf("%s: %s\n", p.tolerance_met ? "answer" : "no answer meets the tolerance",
                 p.verdict.c_str());
+}
+
+int run_plan(const PlanArgs& a) {
+    const std::string prog = "texbench plan";
+    auto scene = texkit::load_scene(a.scene);
+    if (!scene) return texkit_cli::report_error(prog, scene.status());
+    if (a.width > 0) scene->width = a.width;
+    if (a.height > 0) scene->height = a.height;
+    texkit::ScenePlanOptions po;
+    po.tolerance = a.tolerance;
+    po.max_aniso = a.max_aniso;
+    po.reference_spp = a.reference_spp;
+    if (texkit::Status s = parse_method_list(a.methods, &po.methods); !s)
+        return texkit_cli::report_error(prog, s);
+    texkit_cli::ProgressBar bar("plan", !a.quiet && !a.json);
+    po.progress = bar.callback();
+    texkit::Executor exec(a.threads);
+    auto r = texkit::plan_scene(scene.value(), po, exec);
+    bar.finish();
+    if (!r) return texkit_cli::report_error(prog, r.status());
+    if (a.json)
+        std::cout << plan_to_json(a, r.value()).dump(2) << "\n";
+    else
+        print_plan(a, r.value());
     return texkit_cli::kExitOk;
 }
 

@@ -10,6 +10,7 @@
 #include "common/scripting.h"
 #include "subcommand.h"
 #include "texkit/normal/ambient_occlusion.h"
+#include "texkit/jobs/normal_files.h"
 
 namespace {
 

@@ -100,6 +100,91 @@ texkit::Status to_options(const MipmapArgs& a, texkit::MakeTextureOptions* o) {
     return {};
 }
 
+// -v: every level's size, the colour spaces and types chosen, the time.
+void print_verbose(const std::string& prog, const texkit::MakeTextureReport& r,
+                   const texkit::Executor& exec) {
+    std::string sizes;
+    for (const auto& l : r.levels)
+        sizes += " " + std::to_string(l.width) + "x" + std::to_string(l.height);
+    texkit_cli::verbose_line(prog, std::to_string(r.levels.size()) + " levels:" + sizes);
+    texkit_cli::verbose_line(
+        prog,
+        "colour " + r.input_colorspace + " -> " + r.output_colorspace + ", type " +
+            std::string(texkit::to_string(r.type)) +
+            (r.container_format.empty() ? "" : ", container format " + r.container_format) +
+            ", alpha channel " + std::to_string(r.alpha_channel));
+    texkit_cli::verbose_line(prog, "read + filter + write: " + std::to_string(r.seconds) +
+                                       " s on " + std::to_string(exec.threads()) +
+                                       " threads");
+}
+
+nlohmann::json report_json(const MipmapArgs& a, const texkit::MakeTextureOptions& opts,
+                           const texkit::MakeTextureReport& r,
+                           const texkit::Executor& exec) {
+    nlohmann::json levels = nlohmann::json::array();
+    for (const auto& l : r.levels) levels.push_back({l.width, l.height});
+    nlohmann::json j = {
+        {"status", r.skipped ? "up-to-date" : "ok"},
+        {"input", a.input},
+        {"outputs", r.outputs},
+        {"levels", levels},
+        {"filter", std::string(texkit::to_string(opts.mip.filter))},
+        {"wrap",
+         {std::string(texkit::to_string(opts.mip.wrap_s)),
+          std::string(texkit::to_string(opts.mip.wrap_t))}},
+        {"colorspace", {{"input", r.input_colorspace}, {"output", r.output_colorspace}}},
+        {"type", std::string(texkit::to_string(r.type))},
+        {"container_format", r.container_format},
+        {"alpha_channel", r.alpha_channel},
+        {"premultiplied_output", r.output_premultiplied},
+        {"nonfinite_repaired", r.nonfinite_repaired},
+        {"hash", r.hash},
+        {"seconds", r.seconds},
+        {"threads", exec.threads()},
+        {"warnings", r.warnings}};
+    if (!r.level_errors.empty()) {
+        nlohmann::json errs = nlohmann::json::array();
+        for (const auto& e : r.level_errors) {
+            nlohmann::json le = {{"max_error", e.max_error}};
+            // PSNR of an exact level is infinite: JSON null.
+            le["psnr"] = std::isinf(e.psnr) ? nlohmann::json() : nlohmann::json(e.psnr);
+            if (opts.mip.normal_map) {
+                le["mean_angle_deg"] = e.mean_angle_deg;
+                le["max_angle_deg"] = e.max_angle_deg;
+            }
+            errs.push_back(le);
+        }
+        j["effort"] = std::string(a.effort);
+        j["level_errors"] = errs;
+    }
+    if (a.format == "auto" || a.format == "auto-astc")
+        j["format_choice"] = texkit_cli::format_choice_json(
+            a.format, a.bounds, r.container_format, r.format_trials, a.normal_map);
+    return j;
+}
+
+// The one-line outcome (and with --report, a line per level).
+void print_report(const MipmapArgs& a, const texkit::MakeTextureOptions& opts,
+                  const texkit::MakeTextureReport& r) {
+    for (size_t l = 0; a.report && l < r.level_errors.size(); ++l) {
+        const auto& e = r.level_errors[l];
+        std::printf("level %zu: PSNR %.2f dB, max error %.0f", l, e.psnr, e.max_error);
+        if (opts.mip.normal_map)
+            std::printf(", angle mean %.3f max %.2f deg", e.mean_angle_deg,
+                        e.max_angle_deg);
+        std::printf("\n");
+    }
+    if (r.skipped)
+        std::printf("%s is up to date\n",
+                    r.outputs.empty() ? a.output.c_str() : r.outputs[0].c_str());
+    else
+        std::printf("wrote %s (%zu levels, %dx%d, %.2f s)%s\n",
+                    r.outputs.size() == 1 ? r.outputs[0].c_str()
+                                          : (a.output + " (one file per level)").c_str(),
+                    r.levels.size(), r.levels[0].width, r.levels[0].height, r.seconds,
+                    r.format_trials.empty() ? "" : (" as " + r.container_format).c_str());
+}
+
 int run_mipmap(const MipmapArgs& a) {
     const std::string prog = "texgen mipmap";
     texkit::MakeTextureOptions opts;
@@ -122,85 +207,11 @@ int run_mipmap(const MipmapArgs& a) {
     if (!result) return fail(result.status());
     const auto& r = result.value();
     for (const auto& w : r.warnings) texkit_cli::warn(prog, w);
-    if (texkit_cli::verbose()) {
-        std::string sizes;
-        for (const auto& l : r.levels)
-            sizes += " " + std::to_string(l.width) + "x" + std::to_string(l.height);
-        texkit_cli::verbose_line(prog,
-                                 std::to_string(r.levels.size()) + " levels:" + sizes);
-        texkit_cli::verbose_line(
-            prog,
-            "colour " + r.input_colorspace + " -> " + r.output_colorspace + ", type " +
-                std::string(texkit::to_string(r.type)) +
-                (r.container_format.empty() ? ""
-                                            : ", container format " + r.container_format) +
-                ", alpha channel " + std::to_string(r.alpha_channel));
-        texkit_cli::verbose_line(
-            prog, "read + filter + write: " + std::to_string(r.seconds) + " s on " +
-                      std::to_string(exec.threads()) + " threads");
-    }
-    if (a.json) {
-        nlohmann::json levels = nlohmann::json::array();
-        for (const auto& l : r.levels) levels.push_back({l.width, l.height});
-        nlohmann::json j = {
-            {"status", r.skipped ? "up-to-date" : "ok"},
-            {"input", a.input},
-            {"outputs", r.outputs},
-            {"levels", levels},
-            {"filter", std::string(texkit::to_string(opts.mip.filter))},
-            {"wrap",
-             {std::string(texkit::to_string(opts.mip.wrap_s)),
-              std::string(texkit::to_string(opts.mip.wrap_t))}},
-            {"colorspace",
-             {{"input", r.input_colorspace}, {"output", r.output_colorspace}}},
-            {"type", std::string(texkit::to_string(r.type))},
-            {"container_format", r.container_format},
-            {"alpha_channel", r.alpha_channel},
-            {"premultiplied_output", r.output_premultiplied},
-            {"nonfinite_repaired", r.nonfinite_repaired},
-            {"hash", r.hash},
-            {"seconds", r.seconds},
-            {"threads", exec.threads()},
-            {"warnings", r.warnings}};
-        if (!r.level_errors.empty()) {
-            nlohmann::json errs = nlohmann::json::array();
-            for (const auto& e : r.level_errors) {
-                nlohmann::json le = {{"max_error", e.max_error}};
-                // PSNR of an exact level is infinite: JSON null.
-                le["psnr"] = std::isinf(e.psnr) ? nlohmann::json() : nlohmann::json(e.psnr);
-                if (opts.mip.normal_map) {
-                    le["mean_angle_deg"] = e.mean_angle_deg;
-                    le["max_angle_deg"] = e.max_angle_deg;
-                }
-                errs.push_back(le);
-            }
-            j["effort"] = std::string(a.effort);
-            j["level_errors"] = errs;
-        }
-        if (a.format == "auto" || a.format == "auto-astc")
-            j["format_choice"] = texkit_cli::format_choice_json(
-                a.format, a.bounds, r.container_format, r.format_trials, a.normal_map);
-        std::cout << j.dump(2) << "\n";
-    } else if (!a.quiet) {
-        for (size_t l = 0; a.report && l < r.level_errors.size(); ++l) {
-            const auto& e = r.level_errors[l];
-            std::printf("level %zu: PSNR %.2f dB, max error %.0f", l, e.psnr, e.max_error);
-            if (opts.mip.normal_map)
-                std::printf(", angle mean %.3f max %.2f deg", e.mean_angle_deg,
-                            e.max_angle_deg);
-            std::printf("\n");
-        }
-        if (r.skipped)
-            std::printf("%s is up to date\n",
-                        r.outputs.empty() ? a.output.c_str() : r.outputs[0].c_str());
-        else
-            std::printf(
-                "wrote %s (%zu levels, %dx%d, %.2f s)%s\n",
-                r.outputs.size() == 1 ? r.outputs[0].c_str()
-                                      : (a.output + " (one file per level)").c_str(),
-                r.levels.size(), r.levels[0].width, r.levels[0].height, r.seconds,
-                r.format_trials.empty() ? "" : (" as " + r.container_format).c_str());
-    }
+    if (texkit_cli::verbose()) print_verbose(prog, r, exec);
+    if (a.json)
+        std::cout << report_json(a, opts, r, exec).dump(2) << "\n";
+    else if (!a.quiet)
+        print_report(a, opts, r);
     return texkit_cli::kExitOk;
 }
 

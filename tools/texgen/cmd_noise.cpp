@@ -17,7 +17,7 @@
 #include "common/scripting.h"
 #include "subcommand.h"
 #include "texkit/io/io.h"
-#include "texkit/io/texture_output.h"
+#include "texkit/jobs/noise_file.h"
 #include "texkit/noise/noise.h"
 
 namespace {
@@ -97,14 +97,6 @@ bool is_8bit_only_format(const std::string& path) {
     for (char& c : ext) c = char(std::tolower((unsigned char)c));
     return ext == "png" || ext == "jpg" || ext == "jpeg" || ext == "bmp" || ext == "tga" ||
            ext == "gif" || ext == "ppm" || ext == "pgm" || ext == "pnm" || ext == "webp";
-}
-
-bool supports_volume(const std::string& path) {
-    const size_t dot = path.rfind('.');
-    if (dot == std::string::npos) return false;
-    std::string ext = path.substr(dot + 1);
-    for (char& c : ext) c = char(std::tolower((unsigned char)c));
-    return ext == "exr" || ext == "tif" || ext == "tiff";
 }
 
 Status to_options(const NoiseArgs& a, texkit::NoiseOptions* o) {
@@ -208,103 +200,50 @@ int run_at(const NoiseArgs& a, const texkit::NoisePlan& plan, const std::string&
     return texkit_cli::kExitOk;
 }
 
-int run_noise(const NoiseArgs& a) {
-    const std::string prog = "texgen noise";
-    texkit::NoiseOptions opts;
-    if (Status s = to_options(a, &opts); !s) return texkit_cli::report_error(prog, s);
+// The flag combinations that make no sense (usage errors), before any work.
+Status check_noise_flags(const NoiseArgs& a, const texkit::NoiseOptions& opts) {
     const bool at_mode = !a.at.empty();
-    if (at_mode && !a.output.empty())
-        return texkit_cli::report_error(prog, usage("--at prints values: do not give -o"));
-    if (!at_mode && a.output.empty())
-        return texkit_cli::report_error(prog, usage("-o OUT is required (or --at X,Y,Z)"));
-    if (!at_mode && a.size.empty())
-        return texkit_cli::report_error(prog, usage("--size WxH[xD] is required"));
-    if (at_mode && !a.ramp.empty())
-        return texkit_cli::report_error(prog, usage("--ramp does not apply to --at"));
+    if (at_mode && !a.output.empty()) return usage("--at prints values: do not give -o");
+    if (!at_mode && a.output.empty()) return usage("-o OUT is required (or --at X,Y,Z)");
+    if (!at_mode && a.size.empty()) return usage("--size WxH[xD] is required");
+    if (at_mode && !a.ramp.empty()) return usage("--ramp does not apply to --at");
     if (opts.depth > 1 && a.z_given)
-        return texkit_cli::report_error(prog, usage("--z selects a slice of a 2D output; "
-                                                    "a WxHxD volume holds every slice"));
-    if (a.octaves_given && opts.type == texkit::NoiseType::Perlin)
-        texkit_cli::warn(prog, "--octaves is ignored for --type perlin (one octave)");
+        return usage(
+            "--z selects a slice of a 2D output; a WxHxD volume holds every slice");
+    if (!a.ramp.empty() && a.raw) return usage("--ramp and --raw exclude each other");
+    return {};
+}
 
-    auto plan_r = texkit::plan_noise(opts);
-    if (!plan_r) return texkit_cli::report_error(prog, plan_r.status());
-    const texkit::NoisePlan& plan = plan_r.value();
-    if (at_mode) return run_at(a, plan, prog);
-
+// The file job's options from the flags (the field's options already in opts).
+Status file_options_from_flags(const NoiseArgs& a, const texkit::NoiseOptions& opts,
+                               texkit::NoiseFileOptions* f) {
     auto ptype = texkit::parse_pixel_type(a.pixel_type);
     if (!ptype)
-        return texkit_cli::report_error(prog,
-                                        usage("unknown --pixel-type '" + a.pixel_type +
-                                              "' (auto|uint8|uint16|half|float)"));
-    if (opts.depth > 1 && !supports_volume(a.output))
-        return texkit_cli::report_error(
-            prog,
-            usage("a WxHxD volume needs an .exr or .tif output (one subimage per slice): " +
-                  a.output));
-    if (Status s = texkit::check_output_path(a.output); !s)
-        return texkit_cli::report_error(prog, s);
-
-    texkit::NoiseOutputOptions out_opts;
-    out_opts.raw = a.raw;
+        return usage("unknown --pixel-type '" + a.pixel_type +
+                     "' (auto|uint8|uint16|half|float)");
+    f->noise = opts;
+    f->z_texel = a.z;
+    f->type = *ptype;
+    f->compression = a.compression;
+    f->output.raw = a.raw;
     if (!a.ramp.empty()) {
-        if (a.raw)
-            return texkit_cli::report_error(prog,
-                                            usage("--ramp and --raw exclude each other"));
         auto ramp = texkit_cli::parse_ramp(a.ramp);
-        if (!ramp) return texkit_cli::report_error(prog, ramp.status());
-        out_opts.ramp = ramp.value();
+        if (!ramp) return ramp.status();
+        f->output.ramp = ramp.value();
     }
     const bool eight_bit =
         *ptype == texkit::PixelType::UInt8 ||
         (*ptype == texkit::PixelType::Auto && is_8bit_only_format(a.output));
-    if (eight_bit && !a.no_dither && !a.raw) out_opts.dither_bits = 8;
+    if (eight_bit && !a.no_dither && !a.raw) f->output.dither_bits = 8;
     if (a.raw && (eight_bit || *ptype == texkit::PixelType::UInt16))
-        texkit_cli::warn(prog, "--raw values outside [0,1] clip in integer output");
-    if (plan.aliasing)
-        texkit_cli::warn(prog,
-                         "octaves above the Nyquist limit alias: " + plan.octave_reason);
+        texkit_cli::warn("texgen noise",
+                         "--raw values outside [0,1] clip in integer output");
+    return {};
+}
 
-    texkit::Executor exec(a.threads);
-    const auto t0 = std::chrono::steady_clock::now();
-    auto images = texkit::render_noise(plan, a.z, out_opts, exec);
-    if (!images) return texkit_cli::report_error(prog, images.status());
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-
-    texkit::WriteOptions wopts;
-    wopts.type = *ptype;
-    wopts.compression = a.compression;
-    const int channels = images.value()[0].channels();
-    if (channels == 1) wopts.channel_names = {"Y"};
-    std::ostringstream desc;
-    desc << "type=" << texkit::to_string(opts.type) << " frequency=" << opts.frequency
-         << " octaves=" << plan.octaves.size() << " lacunarity=" << opts.lacunarity
-         << " gain=" << opts.gain << " seed=" << opts.seed
-         << " tileable=" << (opts.tileable ? 1 : 0) << (a.raw ? " raw" : " remapped");
-    wopts.attributes.push_back({"texkit:noise", desc.str()});
-    wopts.attributes.push_back({"ImageDescription", "texgen noise " + desc.str()});
-    Status ws;
-    if (opts.depth > 1) {
-        wopts.int_attributes.push_back({"texkit:volume_depth", opts.depth});
-        // Depth slices are subimages, not levels (write_subimages), with the same tags.
-        texkit::OutputTags tags;
-        tags.colorspace = "data";
-        auto attrs = texkit::output_attributes(tags);
-        wopts.attributes.insert(wopts.attributes.begin(), attrs.begin(), attrs.end());
-        std::vector<texkit::ConstImageView> views;
-        for (const auto& img : images.value()) views.push_back(img.cview());
-        ws = texkit::write_subimages(a.output, views, wopts);
-    } else {
-        // The one output path (texkit/io/texture_output.h). Noise (and a ramp's
-        // '#rrggbb' stops, stored as given) is data: no transfer function is implied.
-        texkit::TextureOutputOptions to;
-        to.tags.colorspace = "data";
-        to.write = wopts;
-        auto w = texkit::write_texture(a.output, {images.value()[0].cview()}, to);
-        ws = w ? Status{} : w.status();
-    }
-    if (!ws) return texkit_cli::report_error(prog, ws);
+void print_noise_report(const NoiseArgs& a, const texkit::NoiseOptions& opts,
+                        const texkit::NoiseFileReport& r) {
+    const texkit::NoisePlan& plan = r.plan;
     if (a.json) {
         nlohmann::json periods = nlohmann::json::array();
         for (const auto& oc : plan.octaves)
@@ -320,25 +259,48 @@ int run_noise(const NoiseArgs& a) {
             {"remapped", !a.raw},
             {"tileable_periods", opts.tileable ? periods : nlohmann::json()},
             {"kernel", plan.kernel_name},
-            {"seconds", seconds}};
+            {"seconds", r.seconds}};
         std::printf("%s\n", j.dump(2).c_str());
-    } else if (!a.quiet) {
-        std::printf("wrote %s (%dx%d%s, %s, %s; range [%g, %g] -> %s; %s kernel, %.3f s)\n",
-                    a.output.c_str(), opts.width, opts.height,
-                    opts.depth > 1 ? ("x" + std::to_string(opts.depth)).c_str() : "",
-                    std::string(texkit::to_string(opts.type)).c_str(),
-                    plan.octave_reason.c_str(), plan.raw_min, plan.raw_max,
-                    a.raw ? "raw" : "[0,1]", plan.kernel_name.c_str(), seconds);
-        if (opts.tileable) {
-            std::printf("tileable lattice periods (x,y%s) per octave:",
-                        opts.depth > 1 ? ",z" : "");
-            for (const auto& oc : plan.octaves) {
-                std::printf(" %lld,%lld", (long long)oc.period.x, (long long)oc.period.y);
-                if (opts.depth > 1) std::printf(",%lld", (long long)oc.period.z);
-            }
-            std::printf("\n");
-        }
+        return;
     }
+    if (a.quiet) return;
+    std::printf("wrote %s (%dx%d%s, %s, %s; range [%g, %g] -> %s; %s kernel, %.3f s)\n",
+                a.output.c_str(), opts.width, opts.height,
+                opts.depth > 1 ? ("x" + std::to_string(opts.depth)).c_str() : "",
+                std::string(texkit::to_string(opts.type)).c_str(),
+                plan.octave_reason.c_str(), plan.raw_min, plan.raw_max,
+                a.raw ? "raw" : "[0,1]", plan.kernel_name.c_str(), r.seconds);
+    if (!opts.tileable) return;
+    std::printf("tileable lattice periods (x,y%s) per octave:", opts.depth > 1 ? ",z" : "");
+    for (const auto& oc : plan.octaves) {
+        std::printf(" %lld,%lld", (long long)oc.period.x, (long long)oc.period.y);
+        if (opts.depth > 1) std::printf(",%lld", (long long)oc.period.z);
+    }
+    std::printf("\n");
+}
+
+int run_noise(const NoiseArgs& a) {
+    const std::string prog = "texgen noise";
+    texkit::NoiseOptions opts;
+    if (Status s = to_options(a, &opts); !s) return texkit_cli::report_error(prog, s);
+    if (Status s = check_noise_flags(a, opts); !s) return texkit_cli::report_error(prog, s);
+    if (a.octaves_given && opts.type == texkit::NoiseType::Perlin)
+        texkit_cli::warn(prog, "--octaves is ignored for --type perlin (one octave)");
+    if (!a.at.empty()) {
+        auto plan = texkit::plan_noise(opts);
+        if (!plan) return texkit_cli::report_error(prog, plan.status());
+        return run_at(a, plan.value(), prog);
+    }
+    texkit::NoiseFileOptions f;
+    if (Status s = file_options_from_flags(a, opts, &f); !s)
+        return texkit_cli::report_error(prog, s);
+    texkit::Executor exec(a.threads);
+    auto r = texkit::make_noise_file(a.output, f, exec);
+    if (!r) return texkit_cli::report_error(prog, r.status());
+    if (r->plan.aliasing)
+        texkit_cli::warn(prog,
+                         "octaves above the Nyquist limit alias: " + r->plan.octave_reason);
+    print_noise_report(a, opts, r.value());
     return texkit_cli::kExitOk;
 }
 

@@ -10,6 +10,7 @@
 #include "common/scripting.h"
 #include "subcommand.h"
 #include "texkit/normal/normalmap.h"
+#include "texkit/jobs/normal_files.h"
 
 namespace {
 

@@ -10,9 +10,11 @@
 // - io/: image readers and writers, KTX2/DDS containers, the atomic-write registry
 // - jobs/: file-to-file jobs (read an input, call a family, write the output), batches
 //
-// Every file-to-file job is one call named make_<what>_file: make_mipmap_file,
-// make_ripmap_file, make_sat_file, make_normal_map_file, make_ambient_occlusion_file,
-// make_envmap_file (conversions), make_prefiltered_envmap_file, make_brdf_lut_file.
+// Every file-to-file job is one call named make_<what>_file, declared in jobs/:
+// make_mipmap_file (texture.h), make_ripmap_file and make_sat_file (texture_files.h),
+// make_normal_map_file and make_ambient_occlusion_file (normal_files.h), make_noise_file
+// (noise_file.h), make_envmap_file (conversions, envmap_io.h),
+// make_prefiltered_envmap_file and make_brdf_lut_file (envmap_prefilter.h).
 #pragma once
 
 #include "texkit/core/color.h"
@@ -31,6 +33,8 @@
 #include "texkit/jobs/envmap_io.h"
 #include "texkit/jobs/envmap_prefilter.h"
 #include "texkit/jobs/input.h"
+#include "texkit/jobs/noise_file.h"
+#include "texkit/jobs/normal_files.h"
 #include "texkit/jobs/texture.h"
 #include "texkit/jobs/texture_files.h"
 #include "texkit/mip/mipmap.h"

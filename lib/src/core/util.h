@@ -18,4 +18,13 @@ inline bool ends_with_ci(std::string_view s, std::string_view suffix) {
            lower(s.substr(s.size() - suffix.size())) == lower(suffix);
 }
 
+// The first line of a (library's) message, without trailing spaces or CR: errors are
+// one line.
+inline std::string first_line(std::string s) {
+    const auto nl = s.find('\n');
+    if (nl != std::string::npos) s.resize(nl);
+    while (!s.empty() && (s.back() == ' ' || s.back() == '\r')) s.pop_back();
+    return s;
+}
+
 }  // namespace texkit::detail

@@ -40,12 +40,7 @@ using oiio_module::BaseType;
 using OSpec = oiio_module::Spec;
 
 // OIIO error text, first line only, so CLI errors stay one line.
-std::string first_line(std::string s) {
-    const auto nl = s.find('\n');
-    if (nl != std::string::npos) s.resize(nl);
-    while (!s.empty() && (s.back() == ' ' || s.back() == '\r')) s.pop_back();
-    return s;
-}
+using detail::first_line;
 
 std::string oiio_global_error() {
     oiio_module::Module* m = detail::oiio_module_or_null();

@@ -97,10 +97,7 @@ std::vector<std::string> channel_order(const Imf::Header& h) {
     return out;
 }
 
-std::string first_line(const std::string& s) {
-    const size_t p = s.find('\n');
-    return p == std::string::npos ? s : s.substr(0, p);
-}
+using detail::first_line;
 
 }  // namespace
 

@@ -150,6 +150,120 @@ ContainerFormat auto_fallback(int C, PixelType type, bool srgb, bool normal_map)
     return default_container_format(C, type, srgb);
 }
 
+// Level values between the input and the filters: decode() to what the filters work
+// on (linear light, or unit normals 2v - 1), encode() back for the container (sRGB or
+// linear, or 0.5n + 0.5). Data is neither decoded nor encoded.
+class ContainerColour {
+public:
+    ContainerColour(bool normal_map, int channels, int alpha, std::string in_cs)
+        : m_normal(normal_map),
+          m_C(channels),
+          m_color(normal_map ? 3 : color_channel_count(channels, alpha)),
+          m_in_cs(std::move(in_cs)) {}
+    Status prepare(const std::string& out_cs) {
+        if (m_normal || is_data_colorspace(m_in_cs)) return {};
+        auto a = ColorConverter::create(m_in_cs, "linear");
+        if (!a) return a.error();
+        auto b = ColorConverter::create("linear", out_cs);
+        if (!b) return b.error();
+        m_to_linear = std::move(a.value());
+        m_from_linear = std::move(b.value());
+        return {};
+    }
+    void decode(ImageView img, const Executor& exec) const {
+        if (m_normal)
+            map_normals(img, 2.f, -1.f);
+        else if (!is_data_colorspace(m_in_cs))
+            m_to_linear.apply(img, m_color, exec);
+    }
+    void encode(ImageView img, const Executor& exec) const {
+        if (m_normal)
+            map_normals(img, 0.5f, 0.5f);
+        else if (!is_data_colorspace(m_in_cs))
+            m_from_linear.apply(img, m_color, exec);
+    }
+
+private:
+    void map_normals(ImageView img, float scale, float offset) const {
+        for (int y = 0; y < img.height; ++y) {
+            float* r = img.row(y);
+            for (int x = 0; x < img.width; ++x)
+                for (int c = 0; c < 3; ++c) {
+                    float& v = r[size_t(x) * size_t(m_C) + size_t(c)];
+                    v = scale * v + offset;
+                }
+        }
+    }
+    bool m_normal;
+    int m_C, m_color;
+    std::string m_in_cs;
+    ColorConverter m_to_linear, m_from_linear;
+};
+
+// The container format before the automatic choice (its fallback), checked against the
+// input's channels.
+Result<ContainerFormat> initial_container_format(int C, PixelType type,
+                                                 const std::string& in_cs,
+                                                 const MakeTextureOptions& o,
+                                                 const ContainerTextureOptions& container,
+                                                 const std::string& input,
+                                                 const std::string& output) {
+    // Automatic format: every candidate has the transfer of the fallback (uncompressed)
+    // format, which stands in until level 0 is encoded and the choice made.
+    const ContainerFormat format =
+        container.auto_family ? auto_fallback(C, type, in_cs == "srgb", o.mip.normal_map)
+        : container.format    ? *container.format
+                              : default_container_format(C, type, in_cs == "srgb");
+    if (Status s = check_container_channels(C, format); !s)
+        return Error{s.code(), output + ": " + input + ": " + s.message(), s.option()};
+    if (format == ContainerFormat::BC5 && C == 3 && !o.mip.normal_map)
+        return Error{ErrorCode::InvalidArgument,
+                     output + ": bc5 stores 2 channels; " + input +
+                         " has 3 (a normal map's x and y are stored when it is read as a "
+                         "normal map)",
+                     "normal_map"};
+    return format;
+}
+
+// The report's fields known before any pixel is filtered.
+MakeTextureReport start_container_report(const InputDecision& in, ContainerFormat format,
+                                         const std::string& out_cs, const ImageInfo& info,
+                                         const std::string& input) {
+    MakeTextureReport report;
+    report.input_colorspace = in.colorspace;
+    report.output_colorspace = out_cs;
+    report.type = pixel_type_of(format);
+    report.container_format = std::string(to_string(format));
+    report.alpha_channel = in.alpha_channel;
+    report.output_premultiplied = in.premultiplied;
+    if (info.subimages > 1)
+        report.warnings.push_back(input + " has " + std::to_string(info.subimages) +
+                                  " subimages; only the first is used");
+    return report;
+}
+
+// Block-encodes (or packs) the chain and writes the container.
+Status write_chain_container(const std::string& output, const Image& level0,
+                             const std::vector<Image>& chain, ContainerFormat format,
+                             std::vector<std::vector<uint8_t>> level0_blocks,
+                             bool premultiplied, const ContainerTextureOptions& container,
+                             bool normal_map, const Executor& exec,
+                             MakeTextureReport& report) {
+    ContainerImage ci;
+    ci.format = format;
+    ci.alpha_premultiplied = premultiplied;
+    ci.levels.push_back({level0.cview()});
+    for (const Image& l : chain) ci.levels.push_back({l.cview()});
+    for (const auto& l : ci.levels) report.levels.push_back({l[0].width, l[0].height});
+    ci.effort = container.effort;
+    ci.exec = &exec;
+    ci.zstd_level = container.zstd_level;
+    if (!level0_blocks.empty()) ci.blocks.push_back(std::move(level0_blocks));
+    if (Status s = encode_blocks(&ci, container, normal_map, exec, &report); !s)
+        return Error{s.code(), output + ": " + s.message(), s.option()};
+    return write_container(output, ci, container.dds_header);
+}
+
 }  // namespace
 
 Result<MakeTextureReport> make_container_file(const std::string& input,
@@ -174,39 +288,17 @@ Result<MakeTextureReport> make_container_file(const std::string& input,
     io.normal_map = o.mip.normal_map;
     auto decided = decide_input(info, io);
     if (!decided) return decided.error();
-    const int alpha = decided->alpha_channel;
-    const bool in_premult = decided->premultiplied;
-    const std::string in_cs = decided->colorspace;
+    const InputDecision& in = decided.value();
     const PixelType type = o.type == PixelType::Auto ? info.type : o.type;
     if (container.auto_family)
         if (Status s = check_auto_options(container, o.mip.normal_map, output); !s)
             return Error{s.code(), s.message()};
-    // Automatic format: every candidate has the transfer of the fallback (uncompressed)
-    // format, which stands in until level 0 is encoded and the choice made.
-    ContainerFormat format =
-        container.auto_family ? auto_fallback(C, type, in_cs == "srgb", o.mip.normal_map)
-        : container.format    ? *container.format
-                              : default_container_format(C, type, in_cs == "srgb");
-    if (Status s = check_container_channels(C, format); !s)
-        return Error{s.code(), output + ": " + input + ": " + s.message(), s.option()};
-    if (format == ContainerFormat::BC5 && C == 3 && !o.mip.normal_map)
-        return Error{ErrorCode::InvalidArgument,
-                     output + ": bc5 stores 2 channels; " + input +
-                         " has 3 (a normal map's x and y are stored when it is read as a "
-                         "normal map)",
-                     "normal_map"};
-    const std::string out_cs = stored_colorspace(format, in_cs);
-
-    MakeTextureReport report;
-    report.input_colorspace = in_cs;
-    report.output_colorspace = out_cs;
-    report.type = pixel_type_of(format);
-    report.container_format = std::string(to_string(format));
-    report.alpha_channel = alpha;
-    report.output_premultiplied = in_premult;
-    if (info.subimages > 1)
-        report.warnings.push_back(input + " has " + std::to_string(info.subimages) +
-                                  " subimages; only the first is used");
+    auto initial =
+        initial_container_format(C, type, in.colorspace, o, container, input, output);
+    if (!initial) return initial.error();
+    ContainerFormat format = initial.value();
+    const std::string out_cs = stored_colorspace(format, in.colorspace);
+    MakeTextureReport report = start_container_report(in, format, out_cs, info, input);
 
     auto nan = apply_nan_policy(level0.view(), o.nan, input, exec);
     if (!nan) return nan.error();
@@ -214,46 +306,17 @@ Result<MakeTextureReport> make_container_file(const std::string& input,
     if (nan.value())
         report.warnings.push_back(nonfinite_repaired_warning(nan.value(), o.nan));
 
-    // Decode to what the filters work on: linear light, or unit normals (2v - 1).
-    const int color = o.mip.normal_map ? 3 : color_channel_count(C, alpha);
-    ColorConverter to_linear, from_linear;
-    if (o.mip.normal_map) {
-        float* d = level0.data();
-        for (size_t i = 0; i < level0.size(); i += size_t(C))
-            for (int c = 0; c < 3; ++c) d[i + size_t(c)] = 2.f * d[i + size_t(c)] - 1.f;
-    } else if (!is_data_colorspace(in_cs)) {
-        auto a = ColorConverter::create(in_cs, "linear");
-        if (!a) return a.error();
-        auto b = ColorConverter::create("linear", out_cs);
-        if (!b) return b.error();
-        to_linear = std::move(a.value());
-        from_linear = std::move(b.value());
-        to_linear.apply(level0.view(), color, exec);
-    }
-
+    ContainerColour colour(o.mip.normal_map, C, in.alpha_channel, in.colorspace);
+    if (Status s = colour.prepare(out_cs); !s) return s;
+    colour.decode(level0.view(), exec);
     MipmapOptions mo = o.mip;
-    mo.alpha_channel = alpha;
-    mo.premultiply = !in_premult;  // straight input: filter colour * alpha
+    mo.alpha_channel = in.alpha_channel;
+    mo.premultiply = !in.premultiplied;  // straight input: filter colour * alpha
     auto chain = build_mip_chain(level0.cview(), mo, exec);
     if (!chain) return chain.error();
+    colour.encode(level0.view(), exec);
+    for (Image& l : chain.value()) colour.encode(l.view(), exec);
 
-    // Encode every level for the container: sRGB/linear, or 0.5n + 0.5.
-    auto encode = [&](ImageView img) {
-        if (o.mip.normal_map) {
-            for (int y = 0; y < img.height; ++y) {
-                float* r = img.row(y);
-                for (int x = 0; x < img.width; ++x)
-                    for (int c = 0; c < 3; ++c) {
-                        float& v = r[size_t(x) * size_t(C) + size_t(c)];
-                        v = 0.5f * v + 0.5f;
-                    }
-            }
-        } else if (!is_data_colorspace(in_cs)) {
-            from_linear.apply(img, color, exec);
-        }
-    };
-    encode(level0.view());
-    for (Image& l : chain.value()) encode(l.view());
     std::vector<std::vector<uint8_t>> level0_blocks;
     if (container.auto_family) {
         auto chosen = pick_auto_format({level0.cview()}, format, container,
@@ -265,19 +328,11 @@ Result<MakeTextureReport> make_container_file(const std::string& input,
         report.container_format = std::string(to_string(format));
         report.type = pixel_type_of(format);
     }
-    ContainerImage ci;
-    ci.format = format;
-    ci.alpha_premultiplied = in_premult;
-    ci.levels.push_back({level0.cview()});
-    for (const Image& l : chain.value()) ci.levels.push_back({l.cview()});
-    for (const auto& l : ci.levels) report.levels.push_back({l[0].width, l[0].height});
-    ci.effort = container.effort;
-    ci.exec = &exec;
-    ci.zstd_level = container.zstd_level;
-    if (!level0_blocks.empty()) ci.blocks.push_back(std::move(level0_blocks));
-    if (Status s = encode_blocks(&ci, container, o.mip.normal_map, exec, &report); !s)
-        return Error{s.code(), output + ": " + s.message(), s.option()};
-    if (Status s = write_container(output, ci, container.dds_header); !s) return s;
+    if (Status s = write_chain_container(output, level0, chain.value(), format,
+                                         std::move(level0_blocks), in.premultiplied,
+                                         container, o.mip.normal_map, exec, report);
+        !s)
+        return s;
     report.outputs.push_back(output);
     report.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();

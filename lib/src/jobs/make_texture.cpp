@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <optional>
 #include <sstream>
 
 #include "core/util.h"
@@ -455,270 +456,399 @@ Status write_coarse_levels(detail::StreamingDownsampler& down, const Plan& p,
     return {};
 }
 
-Result<MakeTextureReport> tiled_texture_job(
-    const std::string& input, const std::string& output, const MakeTextureOptions& o,
-    const Executor& exec, const ProgressCallback& progress, std::string* temp) {
-    const auto t_start = std::chrono::steady_clock::now();
-    if (Status s = check_output_path(
-            o.levels_as_files ? level_file_name(output, 0) : output, input);
-        !s)
-        return s;
-    auto opened = ImageReader::open(input, o.limits);
-    if (!opened) return opened.error();
-    ImageReader& reader = *opened.value();
-    auto planned = make_plan(reader.info(), output, o);
-    if (!planned) return planned.error();
-    const Plan& p = planned.value();
-    const ImageInfo& info = p.info;
-    const int W = info.width, H = info.height, C = info.channels;
+// The tiled job of make_mipmap_file. Level 0 is read one strip (tile row) at a time,
+// the next strip decoded while this one is processed. With stream_all, every level's
+// finished rows feed the next level and are written a tile row at a time, so no level is
+// ever held whole; otherwise level 1 is kept whole and the coarser levels are resampled
+// in memory (write_coarse_levels). One object per run, not movable (the downsamplers'
+// row sinks point back at it); run() calls the steps in order.
+class TiledChainJob {
+public:
+    TiledChainJob(const std::string& input, const std::string& output,
+                  const MakeTextureOptions& o, const Executor& exec,
+                  const ProgressCallback& progress)
+        : m_input(input), m_output(output), m_o(o), m_exec(exec), m_progress(progress) {}
+    TiledChainJob(const TiledChainJob&) = delete;
+    TiledChainJob& operator=(const TiledChainJob&) = delete;
 
-    MakeTextureReport report = start_report(p, input);
-    auto hash = hash_file(input, p.key);
-    if (!hash) return hash.error();
-    report.hash = hash.value();
+    // *temp gets the one-file chain's temporary name as soon as it exists.
+    Result<MakeTextureReport> run(std::string* temp);
 
-    const std::string first_out = p.mipfile ? output : level_file_name(output, 0);
-    if (o.update && up_to_date(first_out, report.hash)) {
-        report.skipped = true;
-        report.outputs.push_back(first_out);
-        report.seconds = seconds_since(t_start);
-        return report;
-    }
+private:
+    const Plan& plan() const { return *m_plan; }
+    Status open_input();
+    Status prepare_conversions();
+    void describe_output();
+    Status open_outputs(std::string* temp);
+    void make_downsamplers();
+    void on_level_row(int l, int k, const float* row);
+    Status allocate_strips();
+    Status read_strip(int y0, int slot);
+    void screen_nonfinite(ImageView rows, int y0);
+    ConstImageView level0_as_stored(ConstImageView raw, ConstImageView lin,
+                                    Image& enc) const;
+    Status store_level0_rows(int y0, ConstImageView rows);
+    Status process_strip(int y0, int slot);
+    Status read_level0();
+    Status finish_level0();
+    Status write_coarser_levels_and_commit();
 
-    auto to_linear = ColorConverter::create(p.in_cs, "linear");
-    if (!to_linear) return to_linear.error();
-    auto from_linear = ColorConverter::create("linear", p.out_cs);
-    if (!from_linear) return from_linear.error();
-    const Decoder decoder(to_linear.value(), info, o.mip.normal_map, p.alpha);
-    const int color = color_channel_count(C, p.alpha);
-    const bool premultiply_in = p.alpha >= 0 && !p.in_premult;
+    const std::string& m_input;
+    const std::string& m_output;
+    const MakeTextureOptions& m_o;
+    const Executor& m_exec;
+    const ProgressCallback& m_progress;
+    std::chrono::steady_clock::time_point m_start = std::chrono::steady_clock::now();
 
-    // Level 0 goes out unchanged unless its encoding or alpha form must change.
-    const bool level0_passthrough =
-        (p.in_cs == p.out_cs || o.mip.normal_map) && (p.in_premult == p.out_premult);
+    std::unique_ptr<ImageReader> m_reader;
+    std::optional<Plan> m_plan;
+    MakeTextureReport m_report;
+    std::string m_first_out;  // the chain file, or level 0's file
 
-    // Metadata every output file carries.
-    OutputMeta meta;
-    meta.tags.colorspace = p.out_cs;
-    meta.tags.filter = std::string(to_string(o.mip.filter));
-    meta.tags.hash = report.hash;
-    meta.tags.wrapmodes = std::string(to_oiio_name(o.mip.wrap_s)) + "," +
-                          std::string(to_oiio_name(o.mip.wrap_t));
-    meta.tags.normal_map = o.mip.normal_map;
-    carry_input_metadata(info, meta.carried);
+    std::optional<ColorConverter> m_to_linear, m_from_linear;
+    std::optional<Decoder> m_decoder;
+    int m_color = 0;  // channels before alpha
+    bool m_premultiply_in = false;
+    bool m_level0_passthrough = false;  // level 0 goes out as read
 
-    const bool coverage_on = o.mip.alpha_coverage_cutoff > 0.f && p.alpha >= 0;
-    size_t coverage_above = 0;
-    TextureWriteOptions wo;
-    wo.type = p.type;
-    wo.compression = o.compression;
-    wo.tile_width = o.tile_width;
-    wo.tile_height = o.tile_height;
-    wo.mipmapped = true;
-    wo.channel_names = info.channel_names;
-    wo.alpha_channel = p.alpha;
-    wo.alpha_premultiplied = p.out_premult;
-    wo.attributes = meta.all();
-    wo.threads = exec.threads();
-    // Every level streamed when the output takes tiles of any level in any order
-    // (OpenEXR, zip/none TIFF) and no level needs a whole-level pass (coverage
-    // scaling does).
-    const bool stream_all =
-        p.mipfile && detail::streaming_mips_supported(output, wo) && !coverage_on;
+    OutputMeta m_meta;  // what every output file carries
+    TextureWriteOptions m_wo;
+    bool m_coverage_on = false;
+    size_t m_coverage_above = 0;
+    bool m_stream_all = false;
+    MipmapOptions m_fin;  // storage form of levels 1..
 
-    MipmapOptions fin = o.mip;  // storage form of levels 1..
-    fin.alpha_channel = p.alpha;
-    fin.premultiply = !p.out_premult;  // un-premultiply for straight-alpha outputs
+    std::unique_ptr<TiledTextureWriter> m_writer;
+    std::unique_ptr<StreamingMipWriter> m_stream_writer;
+    std::unique_ptr<AtomicFile> m_chain_file;  // the one-file chain's checked temporary
+    Image m_level0_copy;  // only with --levels-as-files (no streaming writer for those)
 
-    std::unique_ptr<TiledTextureWriter> writer;
-    std::unique_ptr<StreamingMipWriter> stream_writer;
-    Image level0_copy;  // only with --levels-as-files (no streaming writer for those)
-    std::unique_ptr<AtomicFile> chain_file;  // the one-file chain's checked temporary
-    if (p.mipfile) {
-        chain_file = std::make_unique<AtomicFile>(output);
-        *temp = chain_file->temp_path();
-        auto w = open_chain_writers(chain_file->temp_path(), p, wo, stream_all, exec);
-        if (!w) return w.error();
-        writer = std::move(w->tiled);
-        stream_writer = std::move(w->stream);
-    } else {
-        auto img = Image::create(W, H, C);
-        if (!img) return img.error();
-        level0_copy = std::move(img.value());
-    }
-
-    // downs[l] builds level l from level l-1. Without stream_all only level 1 exists
-    // (kept whole); with it, every level's finished rows feed the next level and are
-    // written a tile row at a time, so no level is ever held whole.
-    std::vector<std::unique_ptr<detail::StreamingDownsampler>> downs(size_t(p.levels));
+    // m_downs[l] builds level l from level l-1 (only l = 1 without stream_all).
+    std::vector<std::unique_ptr<detail::StreamingDownsampler>> m_downs;
     struct TileRows {
         std::vector<std::unique_ptr<Image>> buf;  // per tile row of the level
         std::vector<int> filled;
     };
-    std::vector<TileRows> tiles(size_t(p.levels));
-    Status stream_status;
-    std::function<void(int, int, const float*)> on_row = [&](int l, int k,
-                                                             const float* row) {
-        if (!stream_status.ok()) return;
-        const LevelSize sz = mip_level_size(W, H, l);
-        if (l + 1 < p.levels) downs[size_t(l + 1)]->push_row(k, row);
-        const int th = o.tile_height, t = k / th;
-        TileRows& tr = tiles[size_t(l)];
-        const int rows_here = std::min(th, sz.height - t * th);
-        if (!tr.buf[size_t(t)])
-            tr.buf[size_t(t)] = std::make_unique<Image>(sz.width, rows_here, C);
-        Image& b = *tr.buf[size_t(t)];
-        std::copy(row, row + size_t(sz.width) * C, b.view().row(k - t * th));
-        if (++tr.filled[size_t(t)] < rows_here) return;
-        finish_level(b.cview(), b.view(), fin, -1.0, exec);
-        encode_level(b.view(), from_linear.value(), o.mip.normal_map, p.alpha, exec);
-        stream_status = stream_writer->write_rows(l, t * th, b.cview());
-        tr.buf[size_t(t)].reset();
-    };
-    for (int l = 1; l < p.levels && (l == 1 || stream_all); ++l) {
+    std::vector<TileRows> m_tiles;
+    Status m_stream_status;
+
+    Image m_raw[2];  // raw strips: one processed while the next is decoded
+    Image m_lin;     // the linear, premultiplied working copy of a strip
+    NonFiniteStats m_nonfinite;
+    bool m_count_clip = false;
+    size_t m_clipped = 0;
+};
+
+Result<MakeTextureReport> TiledChainJob::run(std::string* temp) {
+    if (Status s = open_input(); !s) return s;
+    if (m_o.update && up_to_date(m_first_out, m_report.hash)) {
+        m_report.skipped = true;
+        m_report.outputs.push_back(m_first_out);
+        m_report.seconds = seconds_since(m_start);
+        return m_report;
+    }
+    if (Status s = prepare_conversions(); !s) return s;
+    describe_output();
+    if (Status s = open_outputs(temp); !s) return s;
+    make_downsamplers();
+    if (Status s = allocate_strips(); !s) return s;
+    if (Status s = read_level0(); !s) return s;
+    if (Status s = finish_level0(); !s) return s;
+    if (Status s = write_coarser_levels_and_commit(); !s) return s;
+    if (m_progress) m_progress(1.f);
+    m_report.seconds = seconds_since(m_start);
+    return m_report;
+}
+
+// The output path is checked, the input opened, the plan made and the input hashed.
+Status TiledChainJob::open_input() {
+    if (Status s = check_output_path(
+            m_o.levels_as_files ? level_file_name(m_output, 0) : m_output, m_input);
+        !s)
+        return s;
+    auto opened = ImageReader::open(m_input, m_o.limits);
+    if (!opened) return opened.error();
+    m_reader = std::move(opened.value());
+    auto planned = make_plan(m_reader->info(), m_output, m_o);
+    if (!planned) return planned.error();
+    m_plan = std::move(planned.value());
+    m_report = start_report(plan(), m_input);
+    auto hash = hash_file(m_input, plan().key);
+    if (!hash) return hash.error();
+    m_report.hash = hash.value();
+    m_first_out = plan().mipfile ? m_output : level_file_name(m_output, 0);
+    return {};
+}
+
+Status TiledChainJob::prepare_conversions() {
+    const Plan& p = plan();
+    auto to_linear = ColorConverter::create(p.in_cs, "linear");
+    if (!to_linear) return to_linear.error();
+    m_to_linear = std::move(to_linear.value());
+    auto from_linear = ColorConverter::create("linear", p.out_cs);
+    if (!from_linear) return from_linear.error();
+    m_from_linear = std::move(from_linear.value());
+    m_decoder.emplace(*m_to_linear, p.info, m_o.mip.normal_map, p.alpha);
+    m_color = color_channel_count(p.info.channels, p.alpha);
+    m_premultiply_in = p.alpha >= 0 && !p.in_premult;
+    // Level 0 goes out unchanged unless its encoding or alpha form must change.
+    m_level0_passthrough =
+        (p.in_cs == p.out_cs || m_o.mip.normal_map) && (p.in_premult == p.out_premult);
+    return {};
+}
+
+// The tags and write options of every output, and whether every level streams.
+void TiledChainJob::describe_output() {
+    const Plan& p = plan();
+    m_meta.tags.colorspace = p.out_cs;
+    m_meta.tags.filter = std::string(to_string(m_o.mip.filter));
+    m_meta.tags.hash = m_report.hash;
+    m_meta.tags.wrapmodes = std::string(to_oiio_name(m_o.mip.wrap_s)) + "," +
+                            std::string(to_oiio_name(m_o.mip.wrap_t));
+    m_meta.tags.normal_map = m_o.mip.normal_map;
+    carry_input_metadata(p.info, m_meta.carried);
+
+    m_coverage_on = m_o.mip.alpha_coverage_cutoff > 0.f && p.alpha >= 0;
+    m_wo.type = p.type;
+    m_wo.compression = m_o.compression;
+    m_wo.tile_width = m_o.tile_width;
+    m_wo.tile_height = m_o.tile_height;
+    m_wo.mipmapped = true;
+    m_wo.channel_names = p.info.channel_names;
+    m_wo.alpha_channel = p.alpha;
+    m_wo.alpha_premultiplied = p.out_premult;
+    m_wo.attributes = m_meta.all();
+    m_wo.threads = m_exec.threads();
+    // Every level streamed when the output takes tiles of any level in any order
+    // (OpenEXR, zip/none TIFF) and no level needs a whole-level pass (coverage
+    // scaling does).
+    m_stream_all =
+        p.mipfile && detail::streaming_mips_supported(m_output, m_wo) && !m_coverage_on;
+
+    m_fin = m_o.mip;
+    m_fin.alpha_channel = p.alpha;
+    m_fin.premultiply = !p.out_premult;  // un-premultiply for straight-alpha outputs
+}
+
+Status TiledChainJob::open_outputs(std::string* temp) {
+    const Plan& p = plan();
+    if (!p.mipfile) {
+        auto img = Image::create(p.info.width, p.info.height, p.info.channels);
+        if (!img) return img.error();
+        m_level0_copy = std::move(img.value());
+        return {};
+    }
+    m_chain_file = std::make_unique<AtomicFile>(m_output);
+    *temp = m_chain_file->temp_path();
+    auto w = open_chain_writers(m_chain_file->temp_path(), p, m_wo, m_stream_all, m_exec);
+    if (!w) return w.error();
+    m_writer = std::move(w->tiled);
+    m_stream_writer = std::move(w->stream);
+    return {};
+}
+
+void TiledChainJob::make_downsamplers() {
+    const Plan& p = plan();
+    const int W = p.info.width, H = p.info.height, C = p.info.channels;
+    m_downs.resize(size_t(p.levels));
+    m_tiles.resize(size_t(p.levels));
+    for (int l = 1; l < p.levels && (l == 1 || m_stream_all); ++l) {
         const LevelSize prev = mip_level_size(W, H, l - 1), sz = mip_level_size(W, H, l);
         detail::StreamingDownsampler::RowSink sink;
-        if (stream_all) {
-            sink = [&on_row, l](int k, const float* row) { on_row(l, k, row); };
-            const int ntiles = (sz.height + o.tile_height - 1) / o.tile_height;
-            tiles[size_t(l)].buf.resize(size_t(ntiles));
-            tiles[size_t(l)].filled.assign(size_t(ntiles), 0);
+        if (m_stream_all) {
+            sink = [this, l](int k, const float* row) { on_level_row(l, k, row); };
+            const int ntiles = (sz.height + m_o.tile_height - 1) / m_o.tile_height;
+            m_tiles[size_t(l)].buf.resize(size_t(ntiles));
+            m_tiles[size_t(l)].filled.assign(size_t(ntiles), 0);
         }
-        downs[size_t(l)] = std::make_unique<detail::StreamingDownsampler>(
-            prev.width, prev.height, C, sz.width, sz.height, o.mip.filter, o.mip.wrap_s,
-            o.mip.wrap_t, sink);
+        m_downs[size_t(l)] = std::make_unique<detail::StreamingDownsampler>(
+            prev.width, prev.height, C, sz.width, sz.height, m_o.mip.filter, m_o.mip.wrap_s,
+            m_o.mip.wrap_t, sink);
     }
-    detail::StreamingDownsampler* down = p.levels > 1 ? downs[1].get() : nullptr;
+}
 
-    // Level 0, one strip (tile row) at a time.
-    const int strip = o.tile_height;
-    // Two raw strip buffers: while one strip is processed, the next is decoded beside it
-    // (decoding is serial inside OIIO and dominates for PNG/EXR input). Both are tasks
-    // of the Executor (two chunks of one parallel_for; with one thread they run one
-    // after the other): the overlap is pure I/O pipelining and changes no value.
-    Image raw[2];
-    for (auto& r : raw) {
-        auto alloc = Image::create(W, std::min(strip, H), C);
+// Row k of level l (stream_all): fed to level l+1, gathered into its tile row, and the
+// tile row put in storage form, encoded and written once it is complete.
+void TiledChainJob::on_level_row(int l, int k, const float* row) {
+    if (!m_stream_status.ok()) return;
+    const Plan& p = plan();
+    const int C = p.info.channels;
+    const LevelSize sz = mip_level_size(p.info.width, p.info.height, l);
+    if (l + 1 < p.levels) m_downs[size_t(l + 1)]->push_row(k, row);
+    const int th = m_o.tile_height, t = k / th;
+    TileRows& tr = m_tiles[size_t(l)];
+    const int rows_here = std::min(th, sz.height - t * th);
+    if (!tr.buf[size_t(t)])
+        tr.buf[size_t(t)] = std::make_unique<Image>(sz.width, rows_here, C);
+    Image& b = *tr.buf[size_t(t)];
+    std::copy(row, row + size_t(sz.width) * C, b.view().row(k - t * th));
+    if (++tr.filled[size_t(t)] < rows_here) return;
+    finish_level(b.cview(), b.view(), m_fin, -1.0, m_exec);
+    encode_level(b.view(), *m_from_linear, m_o.mip.normal_map, p.alpha, m_exec);
+    m_stream_status = m_stream_writer->write_rows(l, t * th, b.cview());
+    tr.buf[size_t(t)].reset();
+}
+
+Status TiledChainJob::allocate_strips() {
+    const ImageInfo& info = plan().info;
+    const int rows = std::min(m_o.tile_height, info.height);
+    for (auto& r : m_raw) {
+        auto alloc = Image::create(info.width, rows, info.channels);
         if (!alloc) return alloc.error();
         r = std::move(alloc.value());
     }
-    auto read_strip = [&](int y0, int slot) {
-        const int y1 = std::min(H, y0 + strip);
-        return reader.read_rows(y0, y1, raw[slot].view().rows(0, y1 - y0));
-    };
-    Image lin(W, std::min(strip, H), C);
-    NonFiniteStats nonfinite;
+    m_lin = Image(info.width, rows, info.channels);
     // Level 0 of float input into an 8/16-bit output: values outside [0, 1] are clipped
     // by the writer; counted so the report can say how many (coarser levels only
     // average them, and filter ringing there is not the input's range).
-    const bool count_clip = is_integer_pixel_type(p.type) && info.is_float;
-    size_t clipped = 0;
-    // One strip of level 0 (its raw rows in raw[slot]): NaN policy, linearise, feed
-    // level 1, write level 0 as stored.
-    auto process_strip = [&](int y0, int slot) -> Status {
-        const int y1 = std::min(H, y0 + strip);
-        ImageView rv = raw[slot].view().rows(0, y1 - y0);
-        if (info.is_float) {
-            NonFiniteStats s = find_nonfinite(rv, exec);
-            if (s.count) {
-                if (nonfinite.count == 0) {
-                    nonfinite = s;
-                    nonfinite.first_y += y0;
-                } else {
-                    nonfinite.count += s.count;
-                }
-                if (o.nan != NanPolicy::Refuse) repair_nonfinite(rv, o.nan, exec);
-            }
-        }
-        if (nonfinite.count && o.nan == NanPolicy::Refuse) return {};  // count them all
-        if (coverage_on)
-            for (int y = 0; y < rv.height; ++y)
-                for (int x = 0; x < W; ++x)
-                    if (rv.at(x, y, p.alpha) > o.mip.alpha_coverage_cutoff)
-                        ++coverage_above;
-        // Linear, premultiplied working copy.
-        ImageView lv = lin.view().rows(0, y1 - y0);
-        std::copy(rv.data, rv.data + size_t(rv.height) * rv.row_stride, lv.data);
-        decoder.apply(lv, exec);
-        if (premultiply_in) premultiply_rows(lv, p.alpha, color);
-        if (down) down->push(lv, exec);
-        // Level 0 as stored.
-        ConstImageView out0 = rv;
-        Image enc;
-        if (!level0_passthrough) {
-            enc = Image::copy_of(lv);
-            MipmapOptions fin = o.mip;
-            fin.alpha_channel = p.alpha;
-            fin.premultiply = !p.out_premult;
-            fin.alpha_coverage_cutoff = 0.f;
-            fin.normal_map = false;  // level 0 keeps the input's vectors
-            finish_level(enc.cview(), enc.view(), fin, -1.0, exec);
-            encode_level(enc.view(), from_linear.value(), o.mip.normal_map, p.alpha, exec);
-            out0 = enc.cview();
-        }
-        if (count_clip) clipped += count_clipped(out0, exec);
-        if (stream_writer) {
-            if (Status s = stream_writer->write_rows(0, y0, out0); !s) return s;
-            if (!stream_status.ok()) return stream_status;
-        } else if (writer) {
-            if (Status s = writer->write_level0_rows(y0, out0); !s) return s;
-        } else {
-            for (int y = 0; y < out0.height; ++y)
-                std::copy(out0.row(y), out0.row(y) + size_t(W) * C,
-                          level0_copy.view().row(y0 + y));
-        }
-        if (progress && !progress(0.7f * float(y1) / float(H)))
-            return Error{ErrorCode::Cancelled, "cancelled"};
-        return {};
-    };
+    m_count_clip = is_integer_pixel_type(plan().type) && info.is_float;
+    return {};
+}
+
+Status TiledChainJob::read_strip(int y0, int slot) {
+    const int y1 = std::min(plan().info.height, y0 + m_o.tile_height);
+    return m_reader->read_rows(y0, y1, m_raw[slot].view().rows(0, y1 - y0));
+}
+
+// Counts the strip's non-finite values (rows from y0) and repairs them unless the
+// policy refuses them.
+void TiledChainJob::screen_nonfinite(ImageView rows, int y0) {
+    NonFiniteStats s = find_nonfinite(rows, m_exec);
+    if (!s.count) return;
+    if (m_nonfinite.count == 0) {
+        m_nonfinite = s;
+        m_nonfinite.first_y += y0;
+    } else {
+        m_nonfinite.count += s.count;
+    }
+    if (m_o.nan != NanPolicy::Refuse) repair_nonfinite(rows, m_o.nan, m_exec);
+}
+
+// Level 0's rows as stored: the raw rows when they pass through, else the linear rows
+// put in the output's alpha form and encoding (into enc).
+ConstImageView TiledChainJob::level0_as_stored(ConstImageView raw, ConstImageView lin,
+                                               Image& enc) const {
+    if (m_level0_passthrough) return raw;
+    enc = Image::copy_of(lin);
+    MipmapOptions fin = m_o.mip;
+    fin.alpha_channel = plan().alpha;
+    fin.premultiply = !plan().out_premult;
+    fin.alpha_coverage_cutoff = 0.f;
+    fin.normal_map = false;  // level 0 keeps the input's vectors
+    finish_level(enc.cview(), enc.view(), fin, -1.0, m_exec);
+    encode_level(enc.view(), *m_from_linear, m_o.mip.normal_map, plan().alpha, m_exec);
+    return enc.cview();
+}
+
+Status TiledChainJob::store_level0_rows(int y0, ConstImageView rows) {
+    if (m_stream_writer) {
+        if (Status s = m_stream_writer->write_rows(0, y0, rows); !s) return s;
+        return m_stream_status;
+    }
+    if (m_writer) return m_writer->write_level0_rows(y0, rows);
+    const size_t n = size_t(rows.width) * size_t(rows.channels);
+    for (int y = 0; y < rows.height; ++y)
+        std::copy(rows.row(y), rows.row(y) + n, m_level0_copy.view().row(y0 + y));
+    return {};
+}
+
+// One strip of level 0 (its raw rows in m_raw[slot]): NaN policy, linearise, feed
+// level 1, write level 0 as stored.
+Status TiledChainJob::process_strip(int y0, int slot) {
+    const Plan& p = plan();
+    const int W = p.info.width, H = p.info.height;
+    const int y1 = std::min(H, y0 + m_o.tile_height);
+    ImageView rv = m_raw[slot].view().rows(0, y1 - y0);
+    if (p.info.is_float) screen_nonfinite(rv, y0);
+    if (m_nonfinite.count && m_o.nan == NanPolicy::Refuse) return {};  // count them all
+    if (m_coverage_on)
+        for (int y = 0; y < rv.height; ++y)
+            for (int x = 0; x < W; ++x)
+                if (rv.at(x, y, p.alpha) > m_o.mip.alpha_coverage_cutoff)
+                    ++m_coverage_above;
+    ImageView lv = m_lin.view().rows(0, y1 - y0);
+    std::copy(rv.data, rv.data + size_t(rv.height) * rv.row_stride, lv.data);
+    m_decoder->apply(lv, m_exec);
+    if (m_premultiply_in) premultiply_rows(lv, p.alpha, m_color);
+    if (p.levels > 1) m_downs[1]->push(lv, m_exec);
+    Image enc;
+    const ConstImageView out0 = level0_as_stored(rv, lv, enc);
+    if (m_count_clip) m_clipped += count_clipped(out0, m_exec);
+    if (Status s = store_level0_rows(y0, out0); !s) return s;
+    if (m_progress && !m_progress(0.7f * float(y1) / float(H)))
+        return Error{ErrorCode::Cancelled, "cancelled"};
+    return {};
+}
+
+// Every strip of level 0. The read of the next strip and the processing of this one
+// are two chunks of one parallel_for of the Executor (with one thread they run one
+// after the other): the overlap is pure I/O pipelining and changes no value.
+Status TiledChainJob::read_level0() {
+    const int H = plan().info.height, strip = m_o.tile_height;
     if (Status s = read_strip(0, 0); !s) return s;
     for (int y0 = 0, slot = 0; y0 < H; y0 += strip, slot ^= 1) {
         const int next = y0 + strip;
         Status read_status, strip_status;
-        exec.parallel_for(0, 2, 1, [&](size_t task, size_t) {
+        m_exec.parallel_for(0, 2, 1, [&](size_t task, size_t) {
             if (task == 0 && next < H) read_status = read_strip(next, slot ^ 1);
             if (task == 1) strip_status = process_strip(y0, slot);
         });
         if (!strip_status) return strip_status;
         if (!read_status) return read_status;
     }
-    if (nonfinite.count && o.nan == NanPolicy::Refuse)
-        return nonfinite_error(input, nonfinite);
-    if (clipped) report.warnings.push_back(clipped_warning(clipped, p.type));
-    report.nonfinite_repaired = nonfinite.count;
-    if (nonfinite.count)
-        report.warnings.push_back(nonfinite_repaired_warning(nonfinite.count, o.nan));
+    return {};
+}
 
-    if (!p.mipfile) {
-        if (Status s = write_level_file(first_out, level0_copy.cview(), p, o, meta, report);
-            !s)
-            return s;
-        level0_copy = Image();
-    }
-    if (!stream_all && down) {
+// Level 0's verdicts (non-finite values, clipping) and, with level files, its file.
+Status TiledChainJob::finish_level0() {
+    if (m_nonfinite.count && m_o.nan == NanPolicy::Refuse)
+        return nonfinite_error(m_input, m_nonfinite);
+    if (m_clipped) m_report.warnings.push_back(clipped_warning(m_clipped, plan().type));
+    m_report.nonfinite_repaired = m_nonfinite.count;
+    if (m_nonfinite.count)
+        m_report.warnings.push_back(nonfinite_repaired_warning(m_nonfinite.count, m_o.nan));
+    if (plan().mipfile) return {};
+    if (Status s = write_level_file(m_first_out, m_level0_copy.cview(), plan(), m_o, m_meta,
+                                    m_report);
+        !s)
+        return s;
+    m_level0_copy = Image();
+    return {};
+}
+
+Status TiledChainJob::write_coarser_levels_and_commit() {
+    const Plan& p = plan();
+    if (!m_stream_all && p.levels > 1) {
         const double coverage_target =
-            coverage_on ? double(coverage_above) / double(size_t(W) * size_t(H)) : -1.0;
-        if (Status s =
-                write_coarse_levels(*down, p, o, fin, coverage_target, from_linear.value(),
-                                    writer.get(), output, meta, report, exec, progress);
+            m_coverage_on ? double(m_coverage_above) /
+                                double(size_t(p.info.width) * size_t(p.info.height))
+                          : -1.0;
+        if (Status s = write_coarse_levels(*m_downs[1], p, m_o, m_fin, coverage_target,
+                                           *m_from_linear, m_writer.get(), m_output, m_meta,
+                                           m_report, m_exec, m_progress);
             !s)
             return s;
     }
-    if (stream_writer) {
-        if (!stream_status.ok()) return stream_status;
+    if (m_stream_writer) {
+        if (!m_stream_status.ok()) return m_stream_status;
         for (int l = 1; l < p.levels; ++l)
-            if (!downs[size_t(l)]->done())
+            if (!m_downs[size_t(l)]->done())
                 return Error{ErrorCode::Internal,
                              "level " + std::to_string(l) + " incomplete"};
-        if (Status s = stream_writer->commit(); !s) return s;
+        if (Status s = m_stream_writer->commit(); !s) return s;
     }
-    if (writer)
-        if (Status s = writer->commit(); !s) return s;
-    if (chain_file)
-        if (Status s = publish_chain(*chain_file, p, report); !s) return s;
-    if (progress) progress(1.f);
-    report.seconds = seconds_since(t_start);
-    return report;
+    if (m_writer)
+        if (Status s = m_writer->commit(); !s) return s;
+    if (m_chain_file)
+        if (Status s = publish_chain(*m_chain_file, p, m_report); !s) return s;
+    return {};
+}
+
+Result<MakeTextureReport> tiled_texture_job(
+    const std::string& input, const std::string& output, const MakeTextureOptions& o,
+    const Executor& exec, const ProgressCallback& progress, std::string* temp) {
+    TiledChainJob job(input, output, o, exec, progress);
+    return job.run(temp);
 }
 
 // The chain writers' messages name the temporary; the user knows the output's name.

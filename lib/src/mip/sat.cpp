@@ -89,20 +89,15 @@ void quantise_row_n(const float* src, uint32_t* dst, const uint32_t* above, int 
     }
 }
 
-}  // namespace
-
-Result<SummedAreaTable> SummedAreaTable::build(ConstImageView image, const Executor& exec) {
-    if (image.empty())
-        return Error{ErrorCode::InvalidArgument, "summed-area table of an empty image"};
+// Per-channel value range (and a count of non-finite values), reduced per fixed row
+// chunk so the result does not depend on the thread count.
+Range value_range(ConstImageView image, const Executor& exec) {
     const int W = image.width, H = image.height, C = image.channels;
-
-    // Per-channel value range (and a count of non-finite values), reduced per fixed row
-    // chunk so the result does not depend on the thread count.
     Range init;
     init.lo.assign(size_t(C), std::numeric_limits<double>::infinity());
     init.hi.assign(size_t(C), -std::numeric_limits<double>::infinity());
     const size_t grain = Executor::row_grain(size_t(W) * size_t(C), 1 << 18);
-    Range range = exec.parallel_reduce(
+    return exec.parallel_reduce(
         0, size_t(H), grain, init,
         [&](size_t y0, size_t y1) {
             Range r = init;
@@ -134,6 +129,42 @@ Result<SummedAreaTable> SummedAreaTable::build(ConstImageView image, const Execu
             a.nonfinite += b.nonfinite;
             return a;
         });
+}
+
+// Quantise and form the block-local inclusive prefix sums into `local` (W * H * C
+// values), one block row per task. Within a block row, running column sums per texel
+// make each row one pass: local(x, y) = rowprefix_in_block(x, y) + local(x, y - 1).
+void quantise_blocks(ConstImageView image, uint32_t* local, const double* off,
+                     const double* sc, const Executor& exec) {
+    const int W = image.width, H = image.height, C = image.channels;
+    constexpr int kBlock = SummedAreaTable::kBlock;
+    const int nby = (H + kBlock - 1) / kBlock;
+    exec.parallel_for(0, size_t(nby), 1, [&](size_t b0, size_t b1) {
+        for (size_t by = b0; by < b1; ++by) {
+            const int y0 = int(by) * kBlock, y1 = std::min(H, y0 + kBlock);
+            for (int y = y0; y < y1; ++y) {
+                const float* src = image.row(y);
+                uint32_t* dst = local + size_t(y) * size_t(W) * size_t(C);
+                const uint32_t* above = y > y0 ? dst - size_t(W) * size_t(C) : nullptr;
+                switch (C) {
+                case 1: quantise_row<1>(src, dst, above, W, off, sc); break;
+                case 2: quantise_row<2>(src, dst, above, W, off, sc); break;
+                case 3: quantise_row<3>(src, dst, above, W, off, sc); break;
+                case 4: quantise_row<4>(src, dst, above, W, off, sc); break;
+                default: quantise_row_n(src, dst, above, W, C, off, sc); break;
+                }
+            }
+        }
+    });
+}
+
+}  // namespace
+
+Result<SummedAreaTable> SummedAreaTable::build(ConstImageView image, const Executor& exec) {
+    if (image.empty())
+        return Error{ErrorCode::InvalidArgument, "summed-area table of an empty image"};
+    const int W = image.width, H = image.height, C = image.channels;
+    const Range range = value_range(image, exec);
     if (range.nonfinite)
         return Error{ErrorCode::NonFiniteData,
                      std::to_string(range.nonfinite) +
@@ -158,36 +189,13 @@ Result<SummedAreaTable> SummedAreaTable::build(ConstImageView image, const Execu
                              " is too wide for a summed-area table"};
     }
     try {
-        // Uninitialised: every value is written by the quantisation pass below.
+        // Uninitialised: every value is written by the quantisation pass.
         t.m_local.reset(new uint32_t[image.pixel_count() * size_t(C)]);
     } catch (const std::bad_alloc&) {
         return Error{ErrorCode::ResourceLimit,
                      "not enough memory for the summed-area table"};
     }
-
-    // Quantise and form the block-local inclusive prefix sums, one block row per task.
-    // Within a block row, running column sums per texel make each row one pass:
-    // local(x, y) = rowprefix_in_block(x, y) + local(x, y - 1).
-    const int nby = (H + kBlock - 1) / kBlock;
-    const double* off = t.m_offset.data();
-    const double* sc = t.m_scale.data();
-    exec.parallel_for(0, size_t(nby), 1, [&](size_t b0, size_t b1) {
-        for (size_t by = b0; by < b1; ++by) {
-            const int y0 = int(by) * kBlock, y1 = std::min(H, y0 + kBlock);
-            for (int y = y0; y < y1; ++y) {
-                const float* src = image.row(y);
-                uint32_t* dst = t.m_local.get() + size_t(y) * size_t(W) * size_t(C);
-                const uint32_t* above = y > y0 ? dst - size_t(W) * size_t(C) : nullptr;
-                switch (C) {
-                case 1: quantise_row<1>(src, dst, above, W, off, sc); break;
-                case 2: quantise_row<2>(src, dst, above, W, off, sc); break;
-                case 3: quantise_row<3>(src, dst, above, W, off, sc); break;
-                case 4: quantise_row<4>(src, dst, above, W, off, sc); break;
-                default: quantise_row_n(src, dst, above, W, C, off, sc); break;
-                }
-            }
-        }
-    });
+    quantise_blocks(image, t.m_local.get(), t.m_offset.data(), t.m_scale.data(), exec);
     Status s = t.build_lines(exec);
     if (!s) return s;
     return t;

@@ -197,12 +197,15 @@ std::vector<LabelSpot> place_labels(cairo_t* cr, const ChartPlot& plot_data,
     return out;
 }
 
-void draw_chart(cairo_t* cr, const ChartPlot& plot) {
-    const double pw = kChartW - kLeft - kRight, ph = kChartH - kTop - kBottom;
-    cairo_set_source_rgb(cr, 1, 1, 1);
-    cairo_rectangle(cr, 0, 0, kChartW, kChartH);
-    cairo_fill(cr);
+// The plot area and its two log axes, fitted to the points.
+struct PlotFrame {
+    double pw = kChartW - kLeft - kRight, ph = kChartH - kTop - kBottom;
+    LogAxis ax, ay;
+    double X(double v) const { return kLeft + ax.frac(std::max(v, 1e-3)) * pw; }
+    double Y(double v) const { return kTop + (1 - ay.frac(plotted_rmse(v))) * ph; }
+};
 
+PlotFrame fit_frame(const ChartPlot& plot) {
     double xmin = 1e300, xmax = 0, ymin = 1e300, ymax = 0;
     for (const ChartPoint& e : plot.points) {
         const double x = std::max(e.x, 1e-3);
@@ -212,40 +215,41 @@ void draw_chart(cairo_t* cr, const ChartPlot& plot) {
         ymin = std::min(ymin, y);
         ymax = std::max(ymax, y);
     }
-    LogAxis ax, ay;
-    ax.fit(xmin, xmax);
-    ay.fit(ymin, ymax);
-    auto X = [&](double v) { return kLeft + ax.frac(std::max(v, 1e-3)) * pw; };
-    auto Y = [&](double v) { return kTop + (1 - ay.frac(plotted_rmse(v))) * ph; };
+    PlotFrame f;
+    f.ax.fit(xmin, xmax);
+    f.ay.fit(ymin, ymax);
+    return f;
+}
 
+// Decade grid lines with their tick labels, the frame, the axis titles and the title.
+void draw_axes(cairo_t* cr, const ChartPlot& plot, const PlotFrame& f) {
+    const double pw = f.pw, ph = f.ph;
     cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL,
                            CAIRO_FONT_WEIGHT_NORMAL);
-    // Decade grid lines and tick labels.
     cairo_set_line_width(cr, 1);
     cairo_set_font_size(cr, 11);
-    for (double d = ax.lo; d <= ax.hi + 1e-9; d += 1) {
-        const double x = kLeft + (d - ax.lo) / (ax.hi - ax.lo) * pw;
+    auto tick = [&](double d, double lx, double ly) {
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "1e%d", int(d));
+        cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
+        cairo_move_to(cr, lx, ly);
+        cairo_show_text(cr, buf);
+    };
+    for (double d = f.ax.lo; d <= f.ax.hi + 1e-9; d += 1) {
+        const double x = kLeft + (d - f.ax.lo) / (f.ax.hi - f.ax.lo) * pw;
         cairo_set_source_rgb(cr, 0.88, 0.88, 0.88);
         cairo_move_to(cr, x, kTop);
         cairo_line_to(cr, x, kTop + ph);
         cairo_stroke(cr);
-        char buf[32];
-        std::snprintf(buf, sizeof buf, "1e%d", int(d));
-        cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
-        cairo_move_to(cr, x - 10, kTop + ph + 16);
-        cairo_show_text(cr, buf);
+        tick(d, x - 10, kTop + ph + 16);
     }
-    for (double d = ay.lo; d <= ay.hi + 1e-9; d += 1) {
-        const double y = kTop + (1 - (d - ay.lo) / (ay.hi - ay.lo)) * ph;
+    for (double d = f.ay.lo; d <= f.ay.hi + 1e-9; d += 1) {
+        const double y = kTop + (1 - (d - f.ay.lo) / (f.ay.hi - f.ay.lo)) * ph;
         cairo_set_source_rgb(cr, 0.88, 0.88, 0.88);
         cairo_move_to(cr, kLeft, y);
         cairo_line_to(cr, kLeft + pw, y);
         cairo_stroke(cr);
-        char buf[32];
-        std::snprintf(buf, sizeof buf, "1e%d", int(d));
-        cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
-        cairo_move_to(cr, kLeft - 40, y + 4);
-        cairo_show_text(cr, buf);
+        tick(d, kLeft - 40, y + 4);
     }
     cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
     cairo_rectangle(cr, kLeft, kTop, pw, ph);
@@ -261,8 +265,10 @@ void draw_chart(cairo_t* cr, const ChartPlot& plot) {
     cairo_set_font_size(cr, 15);
     cairo_move_to(cr, kLeft, 30);
     cairo_show_text(cr, plot.title.c_str());
+}
 
-    // The Pareto front, joined in order of cost.
+// The Pareto front, joined in order of cost.
+void draw_front(cairo_t* cr, const ChartPlot& plot, const PlotFrame& f) {
     std::vector<const ChartPoint*> front;
     for (const ChartPoint& e : plot.points)
         if (e.front) front.push_back(&e);
@@ -271,7 +277,7 @@ void draw_chart(cairo_t* cr, const ChartPlot& plot) {
     cairo_set_source_rgb(cr, kFront[0], kFront[1], kFront[2]);
     cairo_set_line_width(cr, 2);
     for (size_t i = 0; i < front.size(); ++i) {
-        const double x = X(front[i]->x), y = Y(front[i]->y);
+        const double x = f.X(front[i]->x), y = f.Y(front[i]->y);
         if (i == 0)
             cairo_move_to(cr, x, y);
         else
@@ -279,15 +285,17 @@ void draw_chart(cairo_t* cr, const ChartPlot& plot) {
     }
     if (front.size() > 1) cairo_stroke(cr);
     cairo_new_path(cr);
+}
 
+// Leader lines (grey) from a point to a label placed away from it, then the points
+// (one filled circle each: the only red/blue fills of the chart) and the labels.
+void draw_points(cairo_t* cr, const ChartPlot& plot, const PlotFrame& f) {
     std::vector<Box> points;
     for (const ChartPoint& e : plot.points) {
-        const double x = X(e.x), y = Y(e.y);
+        const double x = f.X(e.x), y = f.Y(e.y);
         points.push_back({x - 6, y - 6, x + 6, y + 6});
     }
-    const std::vector<LabelSpot> spots = place_labels(cr, plot, points, pw, ph);
-    // Leader lines (grey) from a point to a label placed away from it, then the points
-    // (one filled circle each: the only red/blue fills of the chart) and the labels.
+    const std::vector<LabelSpot> spots = place_labels(cr, plot, points, f.pw, f.ph);
     cairo_set_line_width(cr, 0.7);
     for (size_t i = 0; i < plot.points.size(); ++i) {
         if (!spots[i].leader) continue;
@@ -300,7 +308,7 @@ void draw_chart(cairo_t* cr, const ChartPlot& plot) {
     cairo_set_font_size(cr, kLabelFont);
     for (size_t i = 0; i < plot.points.size(); ++i) {
         const ChartPoint& e = plot.points[i];
-        const double x = X(e.x), y = Y(e.y);
+        const double x = f.X(e.x), y = f.Y(e.y);
         const double* col = e.front ? kFront : kOther;
         cairo_set_source_rgb(cr, col[0], col[1], col[2]);
         cairo_new_path(cr);
@@ -310,6 +318,16 @@ void draw_chart(cairo_t* cr, const ChartPlot& plot) {
         cairo_move_to(cr, spots[i].tx, spots[i].ty);
         cairo_show_text(cr, e.label.c_str());
     }
+}
+
+void draw_chart(cairo_t* cr, const ChartPlot& plot) {
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_rectangle(cr, 0, 0, kChartW, kChartH);
+    cairo_fill(cr);
+    const PlotFrame f = fit_frame(plot);
+    draw_axes(cr, plot, f);
+    draw_front(cr, plot, f);
+    draw_points(cr, plot, f);
 }
 
 }  // namespace
@@ -433,8 +451,8 @@ namespace {
 
 // Fixed positions (the browser test looks there): the chart at (10, 60) 900 x 600 CSS
 // px, the reference image at (920, 60) 256 x 256, the two D images below it.
-std::string html_text(const ChartReport& rep) {
-    std::ostringstream h;
+// The page's head, style sheet, title and the four images at fixed positions.
+void html_head(std::ostream& h, const ChartReport& rep) {
     const double aspect = double(rep.height) / double(rep.width);
     const int tw = 240, th = std::max(1, int(std::lround(240 * aspect)));
     h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n"
@@ -467,8 +485,13 @@ std::string html_text(const ChartReport& rep) {
       << "<img id=\"chart\" src=\"chart.svg\" alt=\"chart\" width=\"900\" height=\"600\">\n"
       << "<img id=\"reference\" src=\"reference.png\" alt=\"reference\">\n"
       << "<img id=\"dcont\" src=\"mip_level_continuous.png\" alt=\"D continuous\">\n"
-      << "<img id=\"dround\" src=\"mip_level_rounded.png\" alt=\"D rounded\">\n"
-      << "<div id=\"side\"><p>Top: the reference (" << html_escape(rep.reference);
+      << "<img id=\"dround\" src=\"mip_level_rounded.png\" alt=\"D rounded\">\n";
+}
+
+// Beside the chart: what the reference and the D maps are, and the reference's
+// convergence.
+void html_side(std::ostream& h, const ChartReport& rep) {
+    h << "<div id=\"side\"><p>Top: the reference (" << html_escape(rep.reference);
     if (rep.reference_spp > 0) h << ", " << rep.reference_spp << " samples per pixel";
     h << "). Below: Williams' D per pixel, continuous and rounded (black = level 0, "
          "yellow = level "
@@ -480,6 +503,10 @@ std::string html_text(const ChartReport& rep) {
             h << "<tr><td>" << spp << "</td><td>" << fmt_g(e) << "</td></tr>\n";
         h << "</table>\n";
     }
+}
+
+// The scene's description and the table of every configuration.
+void html_entries(std::ostream& h, const ChartReport& rep) {
     h << "</div>\n<div id=\"main\">\n<p>Scene <b>" << html_escape(rep.scene_path)
       << "</b> (" << rep.scene_kind << "), " << rep.hit_pixels << " hit pixels, texture "
       << rep.texture_width << "x" << rep.texture_height << " (" << rep.texture_levels
@@ -504,6 +531,10 @@ std::string html_text(const ChartReport& rep) {
           << fmt_g(e.ns_single_max, 3) << "]</td><td>" << fmt_g(e.ns_per_pixel_multi)
           << " [" << fmt_g(e.ns_multi_min, 3) << ", " << fmt_g(e.ns_multi_max, 3)
           << "]</td><td>" << fmt_g(e.texels_per_pixel) << "</td></tr>\n";
+}
+
+// Auto against the fixed configurations, per tolerance.
+void html_auto_table(std::ostream& h, const ChartReport& rep) {
     h << "</table>\n<p>Auto against the fixed configurations, per tolerance:</p>"
          "<table><tr><th>tolerance</th><th>auto RMSE</th><th>auto texels/px</th>"
          "<th>cheapest fixed that meets it</th><th>its texels/px</th><th>auto is the "
@@ -518,6 +549,10 @@ std::string html_text(const ChartReport& rep) {
           << (c.cheapest_fixed ? fmt_g(c.cheapest_fixed->texels_per_pixel) : "-")
           << "</td><td>" << (c.ok ? "yes" : "no") << "</td></tr>\n";
     }
+}
+
+// Each image beside its error heat map.
+void html_figures(std::ostream& h, const ChartReport& rep) {
     h << "</table>\n<p>Each image beside its error heat map (max abs error per pixel, "
          "black = 0, yellow-white = "
       << fmt_g(rep.heatmap_scale) << " or more; grey = not counted).</p>\n"
@@ -529,6 +564,15 @@ std::string html_text(const ChartReport& rep) {
           << html_escape(e.config.label) << ": RMSE " << fmt_g(e.metrics.rmse) << ", "
           << fmt_g(e.ns_per_pixel_single) << " ns/px</figcaption></figure>\n";
     h << "</div>\n</div>\n</body></html>\n";
+}
+
+std::string html_text(const ChartReport& rep) {
+    std::ostringstream h;
+    html_head(h, rep);
+    html_side(h, rep);
+    html_entries(h, rep);
+    html_auto_table(h, rep);
+    html_figures(h, rep);
     return h.str();
 }
 

@@ -152,11 +152,7 @@ Status get_object(const json& obj, const char* name, const std::string& key,
         if (Status _s = (expr); !_s) return _s; \
     } while (0)
 
-Status parse_into(const json& j, const std::string& base_dir, Scene* sc) {
-    if (!j.is_object()) return key_error("(top level)", "must be an object");
-    TK_TRY(check_keys(j, "",
-                      {"kind", "width", "height", "background", "camera", "texture", "wrap",
-                       "wrap_s", "wrap_t", "plane", "sphere", "comment"}));
+Status parse_kind(const json& j, Scene* sc) {
     if (!j.contains("kind")) return key_error("kind", "missing (plane or sphere)");
     if (!j["kind"].is_string()) return key_error("kind", "must be a string");
     const std::string kind = j["kind"].get<std::string>();
@@ -169,10 +165,10 @@ Status parse_into(const json& j, const std::string& base_dir, Scene* sc) {
     } else {
         return key_error("kind", "must be plane or sphere, not '" + kind + "'");
     }
-    TK_TRY(get_int(j, "width", "width", 1, 16384, &sc->width));
-    TK_TRY(get_int(j, "height", "height", 1, 16384, &sc->height));
-    TK_TRY(get_color(j, "background", "background", &sc->background));
+    return {};
+}
 
+Status parse_camera(const json& j, Scene* sc) {
     const json* cam = nullptr;
     TK_TRY(get_object(j, "camera", "camera", &cam));
     if (cam) {
@@ -188,6 +184,12 @@ Status parse_into(const json& j, const std::string& base_dir, Scene* sc) {
     if (length(cross(f, sc->camera.up)) <= 1e-12 * length(f) * length(sc->camera.up))
         return key_error("camera.up", "is zero or parallel to the view direction");
 
+    return {};
+}
+
+// "texture": exactly one of a file (relative to the scene's directory) and a
+// procedural checkerboard.
+Status parse_texture(const json& j, const std::string& base_dir, Scene* sc) {
     if (!j.contains("texture")) return key_error("texture", "missing");
     const json* tex = nullptr;
     TK_TRY(get_object(j, "texture", "texture", &tex));
@@ -222,13 +224,10 @@ Status parse_into(const json& j, const std::string& base_dir, Scene* sc) {
             return key_error("texture.checkerboard.resolution",
                              "must be a multiple of checks");
     }
-    if (j.contains("wrap")) {
-        TK_TRY(get_wrap(j, "wrap", "wrap", &sc->texture.wrap_s));
-        sc->texture.wrap_t = sc->texture.wrap_s;
-    }
-    TK_TRY(get_wrap(j, "wrap_s", "wrap_s", &sc->texture.wrap_s));
-    TK_TRY(get_wrap(j, "wrap_t", "wrap_t", &sc->texture.wrap_t));
+    return {};
+}
 
+Status parse_plane(const json& j, Scene* sc) {
     const json* pl = nullptr;
     TK_TRY(get_object(j, "plane", "plane", &pl));
     if (pl) {
@@ -241,6 +240,10 @@ Status parse_into(const json& j, const std::string& base_dir, Scene* sc) {
                           &sc->uv_rotation));
         TK_TRY(get_extent(*pl, sc));
     }
+    return {};
+}
+
+Status parse_sphere(const json& j, Scene* sc) {
     const json* sp = nullptr;
     TK_TRY(get_object(j, "sphere", "sphere", &sp));
     if (sp) {
@@ -251,6 +254,28 @@ Status parse_into(const json& j, const std::string& base_dir, Scene* sc) {
         TK_TRY(
             get_number(*sp, "radius", "sphere.radius", 0, 1e6, true, &sc->sphere_radius));
     }
+    return {};
+}
+
+Status parse_into(const json& j, const std::string& base_dir, Scene* sc) {
+    if (!j.is_object()) return key_error("(top level)", "must be an object");
+    TK_TRY(check_keys(j, "",
+                      {"kind", "width", "height", "background", "camera", "texture", "wrap",
+                       "wrap_s", "wrap_t", "plane", "sphere", "comment"}));
+    TK_TRY(parse_kind(j, sc));
+    TK_TRY(get_int(j, "width", "width", 1, 16384, &sc->width));
+    TK_TRY(get_int(j, "height", "height", 1, 16384, &sc->height));
+    TK_TRY(get_color(j, "background", "background", &sc->background));
+    TK_TRY(parse_camera(j, sc));
+    TK_TRY(parse_texture(j, base_dir, sc));
+    if (j.contains("wrap")) {
+        TK_TRY(get_wrap(j, "wrap", "wrap", &sc->texture.wrap_s));
+        sc->texture.wrap_t = sc->texture.wrap_s;
+    }
+    TK_TRY(get_wrap(j, "wrap_s", "wrap_s", &sc->texture.wrap_s));
+    TK_TRY(get_wrap(j, "wrap_t", "wrap_t", &sc->texture.wrap_t));
+    TK_TRY(parse_plane(j, sc));
+    TK_TRY(parse_sphere(j, sc));
     return {};
 }
 

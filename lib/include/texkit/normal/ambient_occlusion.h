@@ -20,7 +20,6 @@
 #include "texkit/core/image.h"
 #include "texkit/core/result.h"
 #include "texkit/core/wrap.h"
-#include "texkit/io/io.h"
 #include "texkit/mip/mipmap.h"
 #include "texkit/normal/normalmap.h"
 
@@ -51,32 +50,6 @@ Result<Image> ambient_occlusion_reference(ConstImageView height,
                                           const AmbientOcclusionOptions& options,
                                           int azimuths, int elevations, double step,
                                           const Executor& exec);
-
-// The file pipeline behind `texgen ao`: read the height (data, as normalmap.h), pick
-// the channel (HeightChannel rules of extract_height), check NaN/Inf, bake, write one
-// channel atomically ("Y"), with texkit:ao_directions, texkit:ao_radius,
-// texkit:ao_steps, texkit:height_scale and texkit:wrap in the metadata.
-struct AmbientOcclusionFileOptions {
-    HeightChannel channel = HeightChannel::Auto;
-    AmbientOcclusionOptions ao;
-    PixelType type = PixelType::Auto;  // Auto: half for .exr, uint16 for .tif, else uint8
-    NanPolicy nan = NanPolicy::Refuse;
-    std::string compression;
-    ReadLimits limits;
-};
-struct AmbientOcclusionFileReport {
-    int width = 0, height = 0;
-    PixelType type = PixelType::Auto;
-    std::string height_channel;
-    double min_ao = 1, mean_ao = 1;
-    size_t nonfinite_repaired = 0;
-    std::vector<std::string> warnings;
-    double seconds = 0;
-};
-// Errors as make_normal_map_file.
-Result<AmbientOcclusionFileReport> make_ambient_occlusion_file(
-    const std::string& input, const std::string& output,
-    const AmbientOcclusionFileOptions& options, const Executor& exec);
 
 }  // namespace texkit
 TEXKIT_PUBLIC_END

@@ -32,7 +32,6 @@
 #include "texkit/core/image.h"
 #include "texkit/core/result.h"
 #include "texkit/core/wrap.h"
-#include "texkit/io/io.h"
 #include "texkit/mip/mipmap.h"
 
 TEXKIT_PUBLIC_BEGIN
@@ -154,58 +153,6 @@ Result<std::vector<Image>> build_normal_mip_chain(ConstImageView normals,
 float variance_at_level0(const NormalMipOptions& options);
 // The variance-channel value for a mean-normal length |Na| in [0, 1].
 float variance_value(double mean_length, const NormalMipOptions& options);
-
-// The file pipeline behind `texgen normal`: read (read_image, values as stored: height
-// is data), check NaN/Inf, extract the height channel (or decode a normal map), bake,
-// optionally build the mip chain, encode, write atomically (write_image, or
-// TiledTextureWriter with --mipmap). The output's metadata records the convention:
-//   texkit:normal_convention = "opengl" | "directx", texkit:normal_encoding =
-//   "0.5n+0.5", texkit:normal_channels = "xyz" | "xy" (+ ",toksvig" / ",roughness"),
-//   texkit:normal_kernel, texkit:height_scale, texkit:wrap, and an ImageDescription
-//   sentence saying the same (the only text PNG and TIFF keep for sure).
-enum class NormalSource { Height, Normal };
-std::optional<NormalSource> parse_normal_source(std::string_view name);  // "height"...
-std::string_view to_string(NormalSource source);
-
-struct NormalMapFileOptions {
-    NormalSource source = NormalSource::Height;
-    HeightChannel channel = HeightChannel::Auto;  // for Height
-    NormalMapOptions normal;                      // kernel, convention, wrap, scale
-    NormalConvention input_convention = NormalConvention::OpenGL;  // for Normal
-    bool two_channel = false;
-    bool dither = false;  // 8/16-bit outputs only
-    // Auto: half for .exr, uint16 for .tif/.tiff, uint8 otherwise. Integer types are
-    // quantised by texkit (round to nearest, or stochastic with dither) before writing.
-    PixelType type = PixelType::Auto;
-    bool mipmap = false;   // needs a format that holds mip levels (.exr, .tif)
-    NormalMipOptions mip;  // filter, variance channel (wrap: normal.wrap)
-    NanPolicy nan = NanPolicy::Refuse;
-    std::string compression;  // "" = the format's default
-    int tile = 64;            // tile size of --mipmap output
-    ReadLimits limits;
-};
-
-struct NormalMapFileReport {
-    int width = 0, height = 0;
-    int channels = 0;  // written
-    int levels = 1;
-    PixelType type = PixelType::Auto;  // resolved
-    std::string height_channel;        // what was used ("r", "luminance", "normal map")
-    size_t nonfinite_repaired = 0;
-    std::vector<std::string> warnings;
-    double seconds = 0;
-};
-
-// Errors: those of read_image and the writers (InputNotFound, InputUnreadable,
-// ResourceLimit, OutputError), UnsupportedInput (colour height without a channel),
-// InvalidArgument (options, a channel the file lacks, --mipmap to a single-level
-// format), NonFiniteData (NaN/Inf with NanPolicy::Refuse: count and first position).
-// Peak memory for W x H: the input as float, 3 floats per texel of normals (encoded in
-// place), plus the mip chain (a third more; two chains with a variance channel).
-Result<NormalMapFileReport> make_normal_map_file(const std::string& input,
-                                                 const std::string& output,
-                                                 const NormalMapFileOptions& options,
-                                                 const Executor& exec);
 
 }  // namespace texkit
 TEXKIT_PUBLIC_END

@@ -1,6 +1,8 @@
 // File pipelines of `texgen normal` and `texgen ao` (texkit/normal/normalmap.h,
 // texkit/normal/ambient_occlusion.h): read as data, validate, bake, encode, write
 // atomically.
+#include "texkit/jobs/normal_files.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
