@@ -136,9 +136,18 @@ void decode(const Params& P, uint8_t rgba[16][4]) {
 // Encoder
 
 // How one subset's endpoints are stored: channels [c0, c1), `bits` per channel, p-bits
-// none (0), one per endpoint (1) or one shared by both (2), and the index width.
+// none (0), one per endpoint (1) or one shared by both (2), and the index width; and how
+// many palette entries each side of a texel's projected index the assignment scores.
 struct FitSpec {
-    int c0, c1, bits, pbits, index_bits;
+    int c0, c1, bits, pbits, index_bits, neighbours;
+};
+
+// How hard one candidate is fitted: `effort` sets the least-squares rounds, the p-bit
+// search (all combinations above Fast) and the exact final assignment (Max); `passes`
+// the +-1 endpoint sweeps; `neighbours` the index search width (FitSpec).
+struct Search {
+    Effort effort;
+    int passes, neighbours;
 };
 
 struct SubsetFit {
@@ -175,15 +184,16 @@ const uint8_t* nearest_index(int index_bits) {
 
 // Assigns each texel of the subset its best index for the decoded endpoints e8 and
 // returns the squared error over the spec's channels. The projection on the endpoint
-// segment gives a first index; it and its two neighbours are scored exactly (the
-// palette is not exactly uniform and the error is per channel), or all indices when
-// `exhaustive`.
+// segment gives a first index; it and `neighbours` entries each side of it are scored
+// exactly (the palette is not exactly uniform and the error is per channel), or all
+// indices when `exhaustive`. Scoring the projected index alone (neighbours 0) costs a
+// third and loses about 0.01 dB on photographs.
 // The channel range is a template parameter so the per-channel loops unroll.
 // Stops as soon as the running error exceeds `limit` (the caller then rejects the
 // candidate: the returned error is > limit, the indices are incomplete).
 template <int C0, int C1>
-long assign_channels(const Texels& t, int index_bits, const int e8[2][4], uint8_t idx[16],
-                     bool exhaustive, long limit) {
+long assign_channels(const Texels& t, int index_bits, int neighbours, const int e8[2][4],
+                     uint8_t idx[16], bool exhaustive, long limit) {
     const int nw = 1 << index_bits;
     const uint8_t* w = weights(index_bits);
     const uint8_t* near = nearest_index(index_bits);
@@ -204,7 +214,7 @@ long assign_channels(const Texels& t, int index_bits, const int e8[2][4], uint8_
             for (int c = C0; c < C1; ++c) dot += (x[c] - e8[0][c]) * dir[c];
             const int pos = std::clamp(int(float(dot) * scale + 0.5f), 0, 64);
             const int k0 = near[pos];
-            lo = std::max(0, k0 - 1), hi = std::min(nw - 1, k0 + 1);
+            lo = std::max(0, k0 - neighbours), hi = std::min(nw - 1, k0 + neighbours);
         }
         int best = 1 << 30, bk = lo;
         for (int k = lo; k <= hi; ++k) {
@@ -222,10 +232,12 @@ long assign_channels(const Texels& t, int index_bits, const int e8[2][4], uint8_
 long assign(const Texels& t, const FitSpec& f, const int e8[2][4], uint8_t idx[16],
             bool exhaustive = false, long limit = LONG_MAX) {
     if (f.c0 == 0 && f.c1 == 4)
-        return assign_channels<0, 4>(t, f.index_bits, e8, idx, exhaustive, limit);
+        return assign_channels<0, 4>(t, f.index_bits, f.neighbours, e8, idx, exhaustive,
+                                     limit);
     if (f.c0 == 0 && f.c1 == 3)
-        return assign_channels<0, 3>(t, f.index_bits, e8, idx, exhaustive, limit);
-    return assign_channels<3, 4>(t, f.index_bits, e8, idx, exhaustive, limit);
+        return assign_channels<0, 3>(t, f.index_bits, f.neighbours, e8, idx, exhaustive,
+                                     limit);
+    return assign_channels<3, 4>(t, f.index_bits, f.neighbours, e8, idx, exhaustive, limit);
 }
 
 // The stored value (and the decoded 8-bit value) nearest to v (in [0, 255]) for p-bit p
@@ -322,39 +334,54 @@ bool least_squares(const Texels& t, const FitSpec& f, const uint8_t idx[16],
 }
 
 // Initial endpoints: the extent of the texels along their principal axis.
-void principal_endpoints(const Texels& t, const FitSpec& f, float e[2][4]) {
+// Channels [C0, C1) as template parameters so the loops unroll; sums are exact in int.
+template <int C0, int C1>
+void principal_endpoints_channels(const Texels& t, float e[2][4]) {
+    int sum[4] = {}, sq[4][4] = {};
+    for (int j = 0; j < t.n; ++j) {
+        const int* x = t.px[t.list[j]];
+        for (int a = C0; a < C1; ++a) {
+            sum[a] += x[a];
+            for (int b = C0; b < C1; ++b) sq[a][b] += x[a] * x[b];
+        }
+    }
+    const float inv_n = 1.0f / float(t.n);
     float mean[4] = {}, cov[4][4] = {};
-    for (int j = 0; j < t.n; ++j)
-        for (int c = f.c0; c < f.c1; ++c) mean[c] += float(t.px[t.list[j]][c]) / float(t.n);
-    for (int j = 0; j < t.n; ++j)
-        for (int a = f.c0; a < f.c1; ++a)
-            for (int b = f.c0; b < f.c1; ++b)
-                cov[a][b] +=
-                    (t.px[t.list[j]][a] - mean[a]) * (t.px[t.list[j]][b] - mean[b]);
+    for (int a = C0; a < C1; ++a) mean[a] = float(sum[a]) * inv_n;
+    for (int a = C0; a < C1; ++a)
+        for (int b = C0; b < C1; ++b)
+            cov[a][b] = float(sq[a][b]) - float(sum[a]) * float(sum[b]) * inv_n;
     float axis[4] = {1, 1, 1, 1};
     for (int it = 0; it < 4; ++it) {  // power iteration: converges to the top eigenvector
         float nv[4] = {}, len = 0;
-        for (int a = f.c0; a < f.c1; ++a) {
-            for (int b = f.c0; b < f.c1; ++b) nv[a] += cov[a][b] * axis[b];
+        for (int a = C0; a < C1; ++a) {
+            for (int b = C0; b < C1; ++b) nv[a] += cov[a][b] * axis[b];
             len = std::max(len, std::fabs(nv[a]));
         }
         if (len < 1e-9f) break;
-        for (int a = f.c0; a < f.c1; ++a) axis[a] = nv[a] / len;
+        const float inv = 1.0f / len;
+        for (int a = C0; a < C1; ++a) axis[a] = nv[a] * inv;
     }
-    float norm = 0;
-    for (int c = f.c0; c < f.c1; ++c) norm += axis[c] * axis[c];
-    norm = std::sqrt(norm);
-    float tmin = 0, tmax = 0;
+    float norm2 = 0;
+    for (int c = C0; c < C1; ++c) norm2 += axis[c] * axis[c];
+    float tmin = 0, tmax = 0;  // extent along the (unnormalized) axis
     for (int j = 0; j < t.n; ++j) {
+        const int* x = t.px[t.list[j]];
         float d = 0;
-        for (int c = f.c0; c < f.c1; ++c)
-            d += (t.px[t.list[j]][c] - mean[c]) * axis[c] / norm;
+        for (int c = C0; c < C1; ++c) d += (float(x[c]) - mean[c]) * axis[c];
         tmin = std::min(tmin, d), tmax = std::max(tmax, d);
     }
-    for (int c = f.c0; c < f.c1; ++c) {
-        e[0][c] = mean[c] + tmin * axis[c] / norm;
-        e[1][c] = mean[c] + tmax * axis[c] / norm;
+    const float inv2 = 1.0f / norm2;
+    for (int c = C0; c < C1; ++c) {
+        e[0][c] = mean[c] + tmin * inv2 * axis[c];
+        e[1][c] = mean[c] + tmax * inv2 * axis[c];
     }
+}
+
+void principal_endpoints(const Texels& t, const FitSpec& f, float e[2][4]) {
+    if (f.c0 == 0 && f.c1 == 4) return principal_endpoints_channels<0, 4>(t, e);
+    if (f.c0 == 0 && f.c1 == 3) return principal_endpoints_channels<0, 3>(t, e);
+    principal_endpoints_channels<3, 4>(t, e);
 }
 
 // +-1 steps on every stored endpoint channel, kept when they lower the error; `passes`
@@ -380,13 +407,15 @@ void refine_steps(const Texels& t, const FitSpec& f, int passes, SubsetFit& best
 
 // Fits one subset: principal-axis endpoints, then `rounds` of index assignment and
 // least-squares refit.
-SubsetFit fit_subset(const Texels& t, const FitSpec& f, Effort effort, int refine_passes) {
+SubsetFit fit_subset(const Texels& t, const FitSpec& f, const Search& search) {
+    const Effort effort = search.effort;
+    const int refine_passes = search.passes;
     SubsetFit best;
     float e[2][4] = {};
     principal_endpoints(t, f, e);
-    const bool all_pbits = effort != Effort::Fast;
+    const bool all_pbits = effort == Effort::Max;
     try_endpoints(t, f, e, all_pbits, best);
-    const int rounds = effort == Effort::Fast ? 1 : effort == Effort::Normal ? 2 : 4;
+    const int rounds = effort == Effort::Max ? 4 : 1;
     for (int r = 0; r < rounds && best.err > 0; ++r) {
         const long before = best.err;
         if (!least_squares(t, f, best.idx, e)) break;
@@ -420,10 +449,11 @@ struct Candidate {
 // Encodes the block in a partitioned or single-subset colour+alpha mode (0-3, 6, 7).
 // Stops early, returning a candidate whose error exceeds `bound` (and whose fields are
 // incomplete), once the subsets fitted so far already exceed it.
-Candidate encode_joint(const int px[16][4], int mode, int partition, Effort effort,
-                       int refine_passes, long bound = LONG_MAX) {
+Candidate encode_joint(const int px[16][4], int mode, int partition, const Search& search,
+                       long bound = LONG_MAX) {
     const ModeInfo& m = kModes[mode];
-    const FitSpec f{0, m.ab ? 4 : 3, m.cb, m.epb ? 1 : m.spb ? 2 : 0, m.ib};
+    const FitSpec f{0,    m.ab ? 4 : 3,     m.cb, m.epb ? 1 : m.spb ? 2 : 0,
+                    m.ib, search.neighbours};
     Candidate cand;
     cand.params.mode = mode;
     cand.params.partition = partition;
@@ -440,7 +470,7 @@ Candidate encode_joint(const int px[16][4], int mode, int partition, Effort effo
                 if (i == anchor_of(m.ns, partition, s)) anchor_pos = t.n;
                 t.list[t.n++] = uint8_t(i);
             }
-        SubsetFit fit = fit_subset(t, f, effort, refine_passes);
+        SubsetFit fit = fit_subset(t, f, search);
         fix_anchor(fit, f, anchor_pos);
         cand.err += fit.err;
         for (int e = 0; e < 2; ++e) {
@@ -457,7 +487,7 @@ Candidate encode_joint(const int px[16][4], int mode, int partition, Effort effo
 // Like encode_joint, returns early (error > bound, fields incomplete) when the colour
 // fit alone exceeds `bound`.
 Candidate encode_separate(const int px[16][4], int mode, int rotation, int isb,
-                          Effort effort, int refine_passes, long bound = LONG_MAX) {
+                          const Search& search, long bound = LONG_MAX) {
     const ModeInfo& m = kModes[mode];
     Texels t;
     std::memcpy(t.px, px, sizeof(t.px));
@@ -468,14 +498,15 @@ Candidate encode_separate(const int px[16][4], int mode, int rotation, int isb,
     t.n = 16;
     // Primary indices (m.ib bits) go with colour unless the selection bit is set.
     const int color_bits = isb ? m.ib2 : m.ib, alpha_bits = isb ? m.ib : m.ib2;
-    const FitSpec fc{0, 3, m.cb, 0, color_bits}, fa{3, 4, m.ab, 0, alpha_bits};
+    const FitSpec fc{0, 3, m.cb, 0, color_bits, search.neighbours},
+        fa{3, 4, m.ab, 0, alpha_bits, search.neighbours};
     Candidate cand;
-    SubsetFit col = fit_subset(t, fc, effort, refine_passes);
+    SubsetFit col = fit_subset(t, fc, search);
     if (col.err > bound) {
         cand.err = col.err;
         return cand;
     }
-    SubsetFit alp = fit_subset(t, fa, effort, refine_passes);
+    SubsetFit alp = fit_subset(t, fa, search);
     fix_anchor(col, fc, 0);
     fix_anchor(alp, fa, 0);
     Params& P = cand.params;
@@ -492,81 +523,101 @@ Candidate encode_separate(const int px[16][4], int mode, int rotation, int isb,
     return cand;
 }
 
-// Ranks the first `count` partitions of a table by the summed line-fit residual of their
-// subsets (trace of the covariance minus its largest eigenvalue), over `nc` channels,
-// and puts the `need` best first in `order` (ties broken by partition number, so the
-// order is fully determined). Cost: per partition, masked sums of 16 per-texel moments
-// (vectorizable int arithmetic) and one small eigenproblem per subset.
-void score_partitions(const int px[16][4], int subsets, int nc, float score[64]) {
-    // sel[subsets - 2][p][s][i]: all ones when texel i is in subset s of partition p.
+// Scores all 64 partitions of the 2- or 3-subset table by the summed line-fit residual of
+// their subsets (trace of the subset's covariance minus its largest eigenvalue: the
+// squared error of the best unquantized line) over the first NC channels; lower is
+// better. Cost: per partition, masked sums of the 16 texels' moments {1, x_a, x_a x_b}
+// (exact in int) and three power iterations per subset. Every loop runs over the 64
+// partitions innermost (structure of arrays), so the compiler vectorizes it; the
+// arithmetic per partition is fixed, so scores do not depend on threads or lanes.
+template <int NS, int NC>
+void score_partitions(const int px[16][4], float score[64]) {
+    constexpr int NM = 1 + NC + NC * (NC + 1) / 2;
+    // sel[i][s][p]: all ones when texel i is in subset s of partition p.
     static const auto sel = [] {
-        std::array<std::array<std::array<std::array<int, 16>, 3>, 64>, 2> t{};
-        for (int ns = 2; ns <= 3; ++ns)
-            for (int p = 0; p < 64; ++p)
-                for (int i = 0; i < 16; ++i) t[ns - 2][p][subset_of(ns, p, i)][i] = -1;
+        std::array<std::array<std::array<int, 64>, NS>, 16> t{};
+        for (int p = 0; p < 64; ++p)
+            for (int i = 0; i < 16; ++i) t[i][subset_of(NS, p, i)][p] = -1;
         return t;
     }();
-    // Per-texel moments {1, x_a, x_a x_b (a <= b)}, exact in int, stored moment-major
-    // so a subset's sums are masked 16-wide reductions.
-    int mom[15][16], nm = 0;
+    int mom[NM][16];  // per-texel moments: 1, x_a, then x_a x_b for a <= b
+    int sq_at[4][4] = {};
     for (int i = 0; i < 16; ++i) mom[0][i] = 1;
-    nm = 1 + nc;
-    for (int a = 0; a < nc; ++a)
+    for (int a = 0; a < NC; ++a)
         for (int i = 0; i < 16; ++i) mom[1 + a][i] = px[i][a];
-    int sq_at[4][4];
-    for (int a = 0; a < nc; ++a)
-        for (int b = a; b < nc; ++b) {
-            sq_at[a][b] = nm;
-            for (int i = 0; i < 16; ++i) mom[nm][i] = px[i][a] * px[i][b];
-            ++nm;
+    for (int a = 0, j = 1 + NC; a < NC; ++a)
+        for (int b = a; b < NC; ++b, ++j) {
+            sq_at[a][b] = sq_at[b][a] = j;
+            for (int i = 0; i < 16; ++i) mom[j][i] = px[i][a] * px[i][b];
         }
-    int whole[15];
-    for (int j = 0; j < nm; ++j) {
-        whole[j] = 0;
-        for (int i = 0; i < 16; ++i) whole[j] += mom[j][i];
-    }
-    for (int p = 0; p < 64; ++p) {
-        float total = 0;
-        int rest[15];  // the last subset's sums: the block's minus the others'
-        std::memcpy(rest, whole, sizeof(rest));
-        for (int s = 0; s < subsets; ++s) {
-            int acc[15];
-            if (s + 1 < subsets) {
-                const int* m = sel[subsets - 2][p][s].data();
-                for (int j = 0; j < nm; ++j) {
-                    int sum = 0;
-                    for (int i = 0; i < 16; ++i) sum += mom[j][i] & m[i];
-                    acc[j] = sum, rest[j] -= sum;
-                }
-            } else {
-                std::memcpy(acc, rest, sizeof(acc));
+    // sum[s][j][p]: moment j summed over subset s of partition p; the last subset's are
+    // the block's minus the others'.
+    alignas(16) int sum[NS][NM][64];
+    for (int s = 0; s + 1 < NS; ++s)
+        for (int j = 0; j < NM; ++j)
+            for (int p = 0; p < 64; ++p) sum[s][j][p] = 0;
+    for (int i = 0; i < 16; ++i)
+        for (int s = 0; s + 1 < NS; ++s)
+            for (int j = 0; j < NM; ++j) {
+                const int m = mom[j][i];
+                const int* msk = sel[i][s].data();
+                for (int p = 0; p < 64; ++p) sum[s][j][p] += msk[p] & m;
             }
-            const float n = float(acc[0]);
-            if (n < 2) continue;
-            float cov[4][4], trace = 0;
-            for (int a = 0; a < nc; ++a)
-                for (int b = a; b < nc; ++b) {
-                    cov[a][b] = cov[b][a] =
-                        float(acc[sq_at[a][b]]) - float(acc[1 + a]) * float(acc[1 + b]) / n;
-                    if (a == b) trace += cov[a][a];
-                }
-            float v[4] = {1, 1, 1, 1}, lambda = 0;
-            for (int it = 0; it < 3; ++it) {
-                float nv[4] = {}, len2 = 0, vv = 0;
-                for (int a = 0; a < nc; ++a) {
-                    for (int b = 0; b < nc; ++b) nv[a] += cov[a][b] * v[b];
-                    len2 += nv[a] * v[a], vv += v[a] * v[a];
-                }
-                lambda = vv > 0 ? len2 / vv : 0;  // Rayleigh quotient
-                float mx = 0;
-                for (int a = 0; a < nc; ++a) mx = std::max(mx, std::fabs(nv[a]));
-                if (mx < 1e-9f) break;
-                for (int a = 0; a < nc; ++a) v[a] = nv[a] / mx;
-            }
-            total += std::max(0.0f, trace - lambda);
+    for (int j = 0; j < NM; ++j) {
+        int whole = 0;
+        for (int i = 0; i < 16; ++i) whole += mom[j][i];
+        for (int p = 0; p < 64; ++p) {
+            int rest = whole;
+            for (int s = 0; s + 1 < NS; ++s) rest -= sum[s][j][p];
+            sum[NS - 1][j][p] = rest;
         }
-        score[p] = total;
     }
+    for (int p = 0; p < 64; ++p) score[p] = 0;
+    for (int s = 0; s < NS; ++s) {
+        alignas(16) float n[64], inv_n[64], cov[NC][NC][64], v[NC][64], nv[NC][64], res[64],
+            lambda[64], inv[64];
+        for (int p = 0; p < 64; ++p) n[p] = float(sum[s][0][p]);
+        for (int p = 0; p < 64; ++p) inv_n[p] = 1.0f / float(std::max(sum[s][0][p], 1));
+        for (int a = 0; a < NC; ++a)
+            for (int b = 0; b < NC; ++b)
+                for (int p = 0; p < 64; ++p)
+                    cov[a][b][p] =
+                        float(sum[s][sq_at[a][b]][p]) -
+                        float(sum[s][1 + a][p]) * float(sum[s][1 + b][p]) * inv_n[p];
+        for (int p = 0; p < 64; ++p) res[p] = 0;
+        for (int a = 0; a < NC; ++a)
+            for (int p = 0; p < 64; ++p) res[p] += cov[a][a][p], v[a][p] = 1;
+        for (int it = 0; it < 3; ++it) {
+            // mx and vv start at tiny values: a zero matrix gives v = 0 and lambda = 0.
+            alignas(16) float num[64], vv[64], mx[64];
+            for (int p = 0; p < 64; ++p) num[p] = 0, vv[p] = 1e-30f, mx[p] = 1e-9f;
+            for (int a = 0; a < NC; ++a) {
+                for (int p = 0; p < 64; ++p) nv[a][p] = 0;
+                for (int b = 0; b < NC; ++b)
+                    for (int p = 0; p < 64; ++p) nv[a][p] += cov[a][b][p] * v[b][p];
+                for (int p = 0; p < 64; ++p) {
+                    num[p] += nv[a][p] * v[a][p], vv[p] += v[a][p] * v[a][p];
+                    mx[p] = std::max(mx[p], std::fabs(nv[a][p]));
+                }
+            }
+            // The Rayleigh quotient is the eigenvalue estimate; v is renormalized to a
+            // largest entry of 1.
+            for (int p = 0; p < 64; ++p) lambda[p] = num[p] / vv[p];
+            for (int p = 0; p < 64; ++p) inv[p] = 1.0f / mx[p];
+            for (int a = 0; a < NC; ++a)
+                for (int p = 0; p < 64; ++p) v[a][p] = nv[a][p] * inv[p];
+        }
+        for (int p = 0; p < 64; ++p) {
+            const float r = std::max(0.0f, res[p] - lambda[p]);
+            score[p] += n[p] < 2.0f ? 0.0f : r;
+        }
+    }
+}
+
+void score_partitions(const int px[16][4], int subsets, int nc, float score[64]) {
+    if (subsets == 2 && nc == 3) return score_partitions<2, 3>(px, score);
+    if (subsets == 2) return score_partitions<2, 4>(px, score);
+    score_partitions<3, 3>(px, score);
 }
 
 // Puts the `need` best of the first `count` partitions by `score` first in `order`.
@@ -584,10 +635,13 @@ void keep_best(Candidate& best, const Candidate& cand) {
 }
 
 // The partitioned modes. Each mode's `scan` best-ranked partitions are encoded with the
-// Fast fit; the `refit` best of all those (over every mode) are then refitted at full
-// effort.
-void try_partitioned(const int px[16][4], bool has_alpha, Effort effort, int passes,
+// Fast fit; the `refit` best of all those (over every mode) are then refitted with
+// `search`. At Normal the scan is 4 partitions of mode 1 and the best one of modes 3, 0
+// and 2 (each of these single tries gains about 0.1 dB on photographs; more of them
+// cost more than they gain), and the best of those is refitted.
+void try_partitioned(const int px[16][4], bool has_alpha, const Search& search,
                      Candidate& best) {
+    const Effort effort = search.effort;
     const int nc = has_alpha ? 4 : 3;
     const bool fast = effort == Effort::Fast, max = effort == Effort::Max;
     std::array<uint8_t, 64> order2{}, order3{}, order3_16{};
@@ -597,11 +651,11 @@ void try_partitioned(const int px[16][4], bool has_alpha, Effort effort, int pas
     };
     // Partitions scanned per mode at Fast / Normal / Max.
     auto scan = [&](int f, int n, int m) { return fast ? f : max ? m : n; };
-    const Plan plans[] = {{1, scan(1, 8, 64), &order2},
-                          {3, scan(0, 2, 64), &order2},
+    const Plan plans[] = {{1, scan(1, 4, 64), &order2},
+                          {3, scan(0, 1, 64), &order2},
                           {7, has_alpha ? scan(1, 8, 64) : 0, &order2},
-                          {0, scan(0, 2, 16), &order3_16},
-                          {2, scan(0, 2, 64), &order3}};
+                          {0, scan(0, 1, 16), &order3_16},
+                          {2, scan(0, 1, 64), &order3}};
     // Only the ranks scanned are ordered.
     const int need2 = std::max({plans[0].scan, plans[1].scan, plans[2].scan});
     float score[64];
@@ -615,7 +669,7 @@ void try_partitioned(const int px[16][4], bool has_alpha, Effort effort, int pas
     }
     // The `refit` best Fast fits, in order of error (insertion into a short list).
     constexpr int kMaxRefit = 8;
-    const int refit = fast ? 0 : max ? kMaxRefit : 2;
+    const int refit = fast ? 0 : max ? kMaxRefit : 1;
     std::array<Candidate, kMaxRefit> top;
     int kept = 0;
     for (const Plan& pl : plans) {
@@ -626,8 +680,8 @@ void try_partitioned(const int px[16][4], bool has_alpha, Effort effort, int pas
             const long bound = refit == 0     ? best.err  // no refit list to fill
                                : kept < refit ? LONG_MAX
                                               : std::max(best.err, top[refit - 1].err);
-            const Candidate c =
-                encode_joint(px, pl.mode, (*pl.order)[k], Effort::Fast, 0, bound);
+            const Candidate c = encode_joint(px, pl.mode, (*pl.order)[k],
+                                             {Effort::Fast, 0, search.neighbours}, bound);
             keep_best(best, c);
             int at = kept;
             while (at > 0 && c.err < top[at - 1].err) --at;
@@ -639,7 +693,7 @@ void try_partitioned(const int px[16][4], bool has_alpha, Effort effort, int pas
     }
     for (int k = 0; k < kept && best.err != 0; ++k)
         keep_best(best, encode_joint(px, top[k].params.mode, top[k].params.partition,
-                                     effort, passes, best.err));
+                                     search, best.err));
 }
 
 // A solid colour, exactly: mode 5 with every colour index 1 (weight 21) and per-channel
@@ -695,30 +749,34 @@ void encode_bc7_block(const uint8_t rgba[16][4], Effort effort, uint8_t out[16])
         return;
     }
 
-    // +-1 endpoint sweeps per subset fit: to convergence at Max; at Normal, one on the
-    // winner (below); none at Fast.
-    const int passes = effort == Effort::Max ? 64 : 0;
-    Candidate best = encode_joint(px, 6, 0, effort, passes);
+    // +-1 endpoint sweeps per subset fit: to convergence at Max; at Normal, two on the
+    // winner (below); none at Fast. The index search scores the projected index alone
+    // below Max (assign_channels).
     const bool fast = effort == Effort::Fast, max = effort == Effort::Max;
-    // Modes 5 and 4: alpha (or, rotated, one colour channel) gets its own indices.
-    const int rotations = fast ? 1 : 4;
+    const Search search{effort, max ? 64 : 0, max ? 1 : 0};
+    Candidate best = encode_joint(px, 6, 0, search);
+    // Modes 5 and 4: alpha (or, rotated, one colour channel) gets its own indices. On
+    // opaque blocks at Normal only mode 5 without rotation is tried (the rotations
+    // rarely beat mode 6 and the partitions there).
+    const int rotations = fast || (!max && !has_alpha) ? 1 : 4;
     for (int rot = 0; rot < rotations && best.err != 0; ++rot) {
-        keep_best(best, encode_separate(px, 5, rot, 0, effort, passes, best.err));
+        keep_best(best, encode_separate(px, 5, rot, 0, search, best.err));
         if (max || (has_alpha && !fast))
             for (int isb = 0; isb < 2; ++isb)
-                keep_best(best, encode_separate(px, 4, rot, isb, effort, passes, best.err));
+                keep_best(best, encode_separate(px, 4, rot, isb, search, best.err));
     }
     // Below Max, a block that one subset already fits to about one level per channel
     // (squared error 4 over the block) gains too little from partitions to pay for them.
     const long good_enough = max ? 0 : 4;
-    if (best.err > good_enough) try_partitioned(px, has_alpha, effort, passes, best);
-    // At Normal the +-1 endpoint search (up to 4 sweeps) runs on the winner only.
+    if (best.err > good_enough) try_partitioned(px, has_alpha, search, best);
+    // At Normal the +-1 endpoint search (up to 2 sweeps) runs on the winner only.
     if (effort == Effort::Normal && best.err > 0) {
         const Params& P = best.params;
+        const Search refine{effort, 2, search.neighbours};
         keep_best(best,
                   P.mode == 4 || P.mode == 5
-                      ? encode_separate(px, P.mode, P.rotation, P.isb, effort, 4, best.err)
-                      : encode_joint(px, P.mode, P.partition, effort, 4, best.err));
+                      ? encode_separate(px, P.mode, P.rotation, P.isb, refine, best.err)
+                      : encode_joint(px, P.mode, P.partition, refine, best.err));
     }
     pack(best.params, out);
 }
