@@ -6,12 +6,14 @@
 //   1. candidate modes by effort (opaque blocks skip the alpha-only work);
 //   2. for partitioned modes, every partition of the mode is ranked by the residual of a
 //      least-squares line fit per subset (trace minus the largest eigenvalue of the
-//      subset's covariance: the error of the best unquantized line), and only the best
-//      few are encoded in full;
-//   3. per subset: endpoints from the principal axis, then a few rounds of
-//      "assign each texel its best index; least-squares endpoints for those indices;
-//      quantize with the best p-bits", keeping the best; at Max a +-1 search on every
-//      quantized endpoint channel follows;
+//      subset's covariance: the error of the best unquantized line; all 64 partitions
+//      at once, vectorized), and only the best few are encoded in full;
+//   3. per subset: endpoints from the principal axis, then rounds (1 below Max, 4 at
+//      Max) of "assign each texel its index; least-squares endpoints for those indices;
+//      quantize with the nearest p-bits (all p-bit combinations at Max)", keeping the
+//      best; +-1 steps on the quantized endpoint channels follow (every fit at Max, the
+//      winner at Normal). Below Max a texel gets the index nearest its projection on
+//      the endpoint segment; Max also scores the neighbouring indices, then all;
 //   4. the candidate with the least squared RGBA error is packed.
 // Error metric: sum of squared differences of the four 8-bit channels (alpha counts as
 // much as a colour channel; opaque-only modes pay for the alpha they cannot store).
@@ -163,17 +165,21 @@ struct Texels {
     int n;
 };
 
-// For each position 0..64 along the endpoint segment (in 64ths), the nearest weight
-// index of a 2-, 3- or 4-bit index set.
+// For each position 0..kNearSteps along the endpoint segment (in kNearSteps-ths), the
+// nearest weight index of a 2-, 3- or 4-bit index set. The weights are in 64ths; a
+// position in 64ths would misplace texels that lie between two midpoints (costing
+// about 0.1 dB when only the projected index is scored), so the table is 16x finer.
+constexpr int kNearSteps = 1024;
 const uint8_t* nearest_index(int index_bits) {
-    static const std::array<std::array<uint8_t, 65>, 5> tables = [] {
-        std::array<std::array<uint8_t, 65>, 5> t{};
+    static const auto tables = [] {
+        std::array<std::array<uint8_t, kNearSteps + 1>, 5> t{};
         for (int bits = 2; bits <= 4; ++bits)
-            for (int pos = 0; pos <= 64; ++pos) {
+            for (int pos = 0; pos <= kNearSteps; ++pos) {
                 int best = 0;
+                const int scale = kNearSteps / 64;
                 for (int k = 1; k < (1 << bits); ++k)
-                    if (std::abs(weights(bits)[k] - pos) <
-                        std::abs(weights(bits)[best] - pos))
+                    if (std::abs(weights(bits)[k] * scale - pos) <
+                        std::abs(weights(bits)[best] * scale - pos))
                         best = k;
                 t[bits][pos] = uint8_t(best);
             }
@@ -202,7 +208,7 @@ long assign_channels(const Texels& t, int index_bits, int neighbours, const int 
         dir[c] = e8[1][c] - e8[0][c];
         len2 += dir[c] * dir[c];
     }
-    const float scale = len2 > 0 ? 64.0f / float(len2) : 0.0f;
+    const float scale = len2 > 0 ? float(kNearSteps) / float(len2) : 0.0f;
     for (int k = 0; k < nw; ++k)
         for (int c = C0; c < C1; ++c) pal[k][c] = interpolate(e8[0][c], e8[1][c], w[k]);
     long total = 0;
@@ -212,7 +218,7 @@ long assign_channels(const Texels& t, int index_bits, int neighbours, const int 
         if (!exhaustive) {
             int dot = 0;
             for (int c = C0; c < C1; ++c) dot += (x[c] - e8[0][c]) * dir[c];
-            const int pos = std::clamp(int(float(dot) * scale + 0.5f), 0, 64);
+            const int pos = std::clamp(int(float(dot) * scale + 0.5f), 0, kNearSteps);
             const int k0 = near[pos];
             lo = std::max(0, k0 - neighbours), hi = std::min(nw - 1, k0 + neighbours);
         }
@@ -276,6 +282,18 @@ void quantize_endpoints(const float e[2][4], const FitSpec& f, int pc, SubsetFit
     }
 }
 
+// The squared distance between a float endpoint and its quantization with p-bit p.
+float quantized_distance(const float e[4], const FitSpec& f, int p) {
+    float d = 0;
+    for (int c = f.c0; c < f.c1; ++c) {
+        int q;
+        const float diff =
+            float(quantize(std::clamp(e[c], 0.0f, 255.0f), p, f.bits, q)) - e[c];
+        d += diff * diff;
+    }
+    return d;
+}
+
 void decoded_endpoints(const SubsetFit& fit, const FitSpec& f, int e8[2][4]) {
     for (int k = 0; k < 2; ++k)
         for (int c = f.c0; c < f.c1; ++c)
@@ -289,18 +307,15 @@ void try_endpoints(const Texels& t, const FitSpec& f, const float e[2][4], bool 
     const int combos = f.pbits == 0 ? 1 : f.pbits == 2 ? 2 : 4;
     int best_pc = 0;
     if (!all_pbits && combos > 1) {
-        // The p-bits whose quantized endpoints lie nearest the float ones.
-        float bd = 1e30f;
-        for (int pc = 0; pc < combos; ++pc) {
-            SubsetFit tmp;
-            int e8[2][4];
-            quantize_endpoints(e, f, pc, tmp, e8);
-            float d = 0;
-            for (int k = 0; k < 2; ++k)
-                for (int c = f.c0; c < f.c1; ++c)
-                    d += (e8[k][c] - e[k][c]) * (e8[k][c] - e[k][c]);
-            if (d < bd) bd = d, best_pc = pc;
-        }
+        // The p-bits whose quantized endpoints lie nearest the float ones (the distance
+        // is a sum over the endpoints, so each endpoint's p-bit is chosen alone).
+        float d[2][2];
+        for (int k = 0; k < 2; ++k)
+            for (int p = 0; p < 2; ++p) d[k][p] = quantized_distance(e[k], f, p);
+        if (f.pbits == 2)
+            best_pc = d[0][1] + d[1][1] < d[0][0] + d[1][0] ? 1 : 0;
+        else
+            best_pc = (d[0][1] < d[0][0] ? 1 : 0) | (d[1][1] < d[1][0] ? 2 : 0);
     }
     for (int pc = all_pbits ? 0 : best_pc; pc < (all_pbits ? combos : best_pc + 1); ++pc) {
         SubsetFit cand;
@@ -670,7 +685,11 @@ void try_partitioned(const int px[16][4], bool has_alpha, const Search& search,
     // The `refit` best Fast fits, in order of error (insertion into a short list).
     constexpr int kMaxRefit = 8;
     const int refit = fast ? 0 : max ? kMaxRefit : 1;
-    std::array<Candidate, kMaxRefit> top;
+    struct Ranked {
+        int mode, partition;
+        long err;
+    };
+    std::array<Ranked, kMaxRefit> top;
     int kept = 0;
     for (const Plan& pl : plans) {
         if (pl.mode != 7 && has_alpha && !max) continue;  // opaque-only modes
@@ -687,13 +706,12 @@ void try_partitioned(const int px[16][4], bool has_alpha, const Search& search,
             while (at > 0 && c.err < top[at - 1].err) --at;
             if (at >= refit) continue;
             for (int j = std::min(kept, refit - 1); j > at; --j) top[j] = top[j - 1];
-            top[at] = c;
+            top[at] = {pl.mode, (*pl.order)[k], c.err};
             kept = std::min(kept + 1, refit);
         }
     }
     for (int k = 0; k < kept && best.err != 0; ++k)
-        keep_best(best, encode_joint(px, top[k].params.mode, top[k].params.partition,
-                                     search, best.err));
+        keep_best(best, encode_joint(px, top[k].mode, top[k].partition, search, best.err));
 }
 
 // A solid colour, exactly: mode 5 with every colour index 1 (weight 21) and per-channel
@@ -755,10 +773,9 @@ void encode_bc7_block(const uint8_t rgba[16][4], Effort effort, uint8_t out[16])
     const bool fast = effort == Effort::Fast, max = effort == Effort::Max;
     const Search search{effort, max ? 64 : 0, max ? 1 : 0};
     Candidate best = encode_joint(px, 6, 0, search);
-    // Modes 5 and 4: alpha (or, rotated, one colour channel) gets its own indices. On
-    // opaque blocks at Normal only mode 5 without rotation is tried (the rotations
-    // rarely beat mode 6 and the partitions there).
-    const int rotations = fast || (!max && !has_alpha) ? 1 : 4;
+    // Modes 5 and 4: alpha (or, rotated, one colour channel) gets its own indices (the
+    // rotations pay on opaque blocks too: +0.2 dB on the earth photograph).
+    const int rotations = fast ? 1 : 4;
     for (int rot = 0; rot < rotations && best.err != 0; ++rot) {
         keep_best(best, encode_separate(px, 5, rot, 0, search, best.err));
         if (max || (has_alpha && !fast))
