@@ -131,6 +131,17 @@ TEST(CliCompress, TexconvCubeInBlockFormats) {
             " --to cube --face-size 16 --format bc3 --zstd 19 -o " +
             quote(d.file("c.ktx2")));
     ASSERT_EQ(r.exit_code, 0) << r.err;
+    // Cube maps hold colour: an angle bound is refused with its reason, nothing written.
+    for (const std::string fmt : {"auto", "bc7"}) {
+        r = run(kTexconv + " " + quote(d.file("sky.exr")) +
+                " --to cube --face-size 16 --format " + fmt + " --max-angle 2 -o " +
+                quote(d.file("n.ktx2")));
+        EXPECT_EQ(r.exit_code, 2) << r.err;
+        EXPECT_EQ(texkit_test::count_lines(r.err), 1u) << r.err;
+        EXPECT_NE(r.err.find("--max-angle"), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find("not normal maps"), std::string::npos) << r.err;
+        EXPECT_FALSE(std::filesystem::exists(d.file("n.ktx2")));
+    }
 }
 
 TEST(CliCompress, AutoFormatMeetsItsBoundAndPicksCheaperWhenLoose) {

@@ -19,6 +19,18 @@ void add_auto_format_options(CLI::App& app, AutoFormatBounds* b, bool normal_map
                        "--format auto|auto-astc with --normal-map: the fewest bits whose "
                        "level 0 has at most this mean angular error (degrees)")
             ->check(CLI::PositiveNumber);
+    else  // accepted only to be refused with the reason (max_angle_refusal)
+        app.add_option("--max-angle", b->max_angle,
+                       "Refused: these outputs hold colour, not normals (use --min-psnr "
+                       "or --max-error)")
+            ->check(CLI::PositiveNumber);
+}
+
+std::string max_angle_refusal(const AutoFormatBounds& b) {
+    if (b.max_angle == 0) return "";
+    return "--max-angle: texconv's outputs are environment maps (colour), not normal "
+           "maps, so there is no angle to bound; use --min-psnr or --max-error "
+           "(texgen mipmap --normal-map takes --max-angle)";
 }
 
 nlohmann::json format_choice_json(const std::string& family_name, const AutoFormatBounds& b,

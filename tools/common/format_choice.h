@@ -16,7 +16,12 @@ struct AutoFormatBounds {
     double min_psnr = 0, max_error = 0, max_angle = 0;
 };
 // --min-psnr and --max-error on `app`, and --max-angle when `normal_maps` (texgen).
+// Without `normal_maps` (texconv: environment maps, colour only) --max-angle is still
+// parsed, so that max_angle_refusal can say why it is refused.
 void add_auto_format_options(CLI::App& app, AutoFormatBounds* bounds, bool normal_maps);
+// The one-line usage error for a --max-angle given to a tool without normal maps, or ""
+// when none was given.
+std::string max_angle_refusal(const AutoFormatBounds& b);
 
 // {"family", "bound": {...}, "chosen", "met", "trials": [{"format", "bits_per_texel",
 // "psnr" (null when exact), "rmse", "max_error", ["mean_angle_deg",] "meets"}]}:

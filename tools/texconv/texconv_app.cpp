@@ -373,6 +373,8 @@ int run_prefilter(const Args& a) {
 }
 
 int run(const Args& a) {
+    if (const std::string why = texkit_cli::max_angle_refusal(a.bounds); !why.empty())
+        return usage_error(why);
     if (!a.prefilter.empty()) return run_prefilter(a);
     if (a.to.empty()) return usage_error("--to is required (or --prefilter)");
     return run_conversion(a);
