@@ -73,6 +73,62 @@ TEST(CliTexbenchEncode, RowsErrorsAndFilesWithPeersDisabled) {
     EXPECT_FALSE(std::filesystem::exists(out + "/peer_input0.png"));
 }
 
+// A float EXR with values up to ~8 (a sky-like HDR gradient with detail).
+std::string write_hdr(const TempDir& d) {
+    texkit::Image img(24, 20, 3);
+    for (int y = 0; y < 20; ++y)
+        for (int x = 0; x < 24; ++x)
+            for (int k = 0; k < 3; ++k)
+                img.view().at(x, y, k) =
+                    std::exp2(3.0f *
+                              std::sin(0.25f * float(x) + 0.4f * float(y * (k + 1)))) +
+                    0.2f * float(k);
+    texkit::WriteOptions wo;
+    wo.type = texkit::PixelType::Float;
+    const std::string p = d.file("sky.exr");
+    EXPECT_TRUE(texkit::write_image(p, img.cview(), wo).ok());
+    return p;
+}
+
+TEST(CliTexbenchEncode, HdrImagesInTheHdrFormatsWithATonemappedError) {
+    TempDir d;
+    const std::string in = write_hdr(d);
+    const auto r = run(kTexbench + " encode " + quote(in) + " -o " + quote(d.file("h")) +
+                       " --efforts fast --no-peers --threads 2 --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["hdr"], true);
+    std::map<std::string, double> psnr;
+    size_t peer_rows = 0;
+    for (const auto& row : j["rows"]) {
+        if (row["encoder"] != "texkit") {
+            ++peer_rows;
+            EXPECT_EQ(row["format"], "astc-4x4-hdr") << row.dump();
+            EXPECT_EQ(row["skipped"], "peers disabled") << row.dump();
+            continue;
+        }
+        // Tone-mapped x/(1+x): RMSE in those units, PSNR against a peak of 1.
+        const double p = row["psnr"].get<double>(), rmse = row["rmse"].get<double>();
+        EXPECT_TRUE(std::isfinite(p) && p > 15.0 && p < 90.0) << row.dump();
+        EXPECT_TRUE(rmse > 0.0 && rmse < 0.2) << row.dump();
+        EXPECT_NEAR(p, 20.0 * std::log10(1.0 / rmse), 1e-6);
+        psnr[row["format"].get<std::string>()] = p;
+    }
+    EXPECT_EQ(peer_rows, 1u);  // astcenc -ch (NVTT 2.0.8 has no BC6H)
+    ASSERT_EQ(psnr.size(), 5u);
+    for (const char* f : {"bc6h", "bc6h-signed", "astc-4x4-hdr", "astc-6x6-hdr"})
+        EXPECT_TRUE(psnr.count(f)) << f;
+    // 8 bits per texel beat 2.
+    EXPECT_GE(psnr["astc-4x4-hdr"], psnr["astc-8x8-hdr"]);
+    EXPECT_GE(psnr["bc6h"], psnr["astc-8x8-hdr"]);
+    // LDR formats do not measure an HDR image: a usage error, nothing created.
+    const auto bad = run(kTexbench + " encode " + quote(in) + " -o " + quote(d.file("x")) +
+                         " --formats bc7 --no-peers");
+    EXPECT_EQ(bad.exit_code, 2) << bad.err;
+    EXPECT_EQ(texkit_test::count_lines(bad.err), 1u) << bad.err;
+    EXPECT_FALSE(std::filesystem::exists(d.file("x")));
+}
+
 TEST(CliTexbenchEncode, BadInputIsOneLineAndExit2) {
     TempDir d;
     const std::string in = write_photo(d);

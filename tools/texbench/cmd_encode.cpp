@@ -56,7 +56,9 @@ int run_encode_cmd(const EncodeArgs& a) {
 
 std::function<int()> setup_encode(CLI::App& sub) {
     auto a = std::make_shared<EncodeArgs>();
-    sub.add_option("images", a->images, "Input images (8-bit; values taken as stored)")
+    sub.add_option("images", a->images,
+                   "Input images (8-bit, values taken as stored; or float EXR/HDR, "
+                   "measured in the HDR formats with a tone-mapped error)")
         ->required();
     sub.add_option("-o,--output", a->output,
                    "Output directory (created): results.json, index.html, and per image "

@@ -30,8 +30,15 @@ struct Peer {
     std::vector<std::string> before, after;
     const char* ext;
 };
-std::vector<Peer> peers(int threads) {
+std::vector<Peer> peers(int threads, bool hdr) {
     using F = BlockFormat;
+    if (hdr)  // Debian's NVTT 2.0.8 has no BC6H (nvcompress lists -bc1..-bc5 only)
+        return {{"astcenc",
+                 F::ASTC_4x4_HDR,
+                 "-medium",
+                 {"-ch"},
+                 {"4x4", "-medium", "-silent", "-j", std::to_string(threads)},
+                 ".astc"}};
     return {{"rgbcx", F::BC1, "-L8", {"-1", "-L8", "-g", "-q"}, {}, ".dds"},
             {"rgbcx", F::BC1, "-L18", {"-1", "-L18", "-g", "-q"}, {}, ".dds"},
             {"bc7enc", F::BC7, "-C", {"-C", "-g", "-q"}, {}, ".dds"},
@@ -104,23 +111,25 @@ EncodeRow run_peer(const Peer& p, const std::string& program, const std::string&
 }
 
 // Every peer row for one image: run, or skipped with the reason.
-Status peer_rows(const std::string& path, ConstImageView img, const EncodeBenchOptions& o,
-                 const std::string& work_dir, size_t index, const Executor& exec,
-                 std::vector<EncodeRow>* rows) {
+// HDR images go to the HDR peers as an EXR (float), LDR ones as an 8-bit PNG.
+Status peer_rows(const std::string& path, ConstImageView img, bool hdr,
+                 const EncodeBenchOptions& o, const std::string& work_dir, size_t index,
+                 const Executor& exec, std::vector<EncodeRow>* rows) {
     std::string why;
     if (!o.peers || work_dir.empty())
         why = "peers disabled";
     else if (o.normal_map || img.channels != 3)
         why = "peers run on RGB images only (this one has " + std::to_string(img.channels) +
               (o.normal_map ? " channels, a normal map)" : " channels)");
-    const std::string input =
-        (fs::path(work_dir) / ("peer_input" + std::to_string(index) + ".png")).string();
+    const std::string input = (fs::path(work_dir) / ("peer_input" + std::to_string(index) +
+                                                     (hdr ? ".exr" : ".png")))
+                                  .string();
     if (why.empty()) {
         WriteOptions wo;
-        wo.type = PixelType::UInt8;
+        wo.type = hdr ? PixelType::Float : PixelType::UInt8;
         if (Status s = write_image(input, img, wo); !s) return s;
     }
-    for (const Peer& p : peers(exec.threads())) {
+    for (const Peer& p : peers(exec.threads(), hdr)) {
         const std::string program =
             std::string(p.name) == "rgbcx" || std::string(p.name) == "bc7enc"
                 ? texkit_cli::find_program((fs::path(o.anchors_dir) / "bc7enc").string())
@@ -153,12 +162,23 @@ Result<std::vector<BlockFormat>> parse_formats(const std::vector<std::string>& n
         const auto bf = cf ? container_block_format(*cf) : std::nullopt;
         if (!bf)
             return Error{ErrorCode::InvalidArgument, "'" + n + "' is not a block format"};
-        if (compress::block_is_float(*bf))
-            return Error{ErrorCode::InvalidArgument,
-                         n + ": HDR formats are not benchmarked on 8-bit images yet"};
         out.push_back(*bf);
     }
     return out;
+}
+
+// HDR formats (BC6H, ASTC HDR) for float images, LDR ones for the others: an LDR
+// encoder would clip the HDR range, and an HDR one sees only [0, 1] of an 8-bit image.
+Status check_formats_suit(const std::vector<BlockFormat>& formats, const std::string& path,
+                          bool hdr) {
+    for (BlockFormat f : formats)
+        if (compress::block_is_float(f) != hdr)
+            return Error{ErrorCode::InvalidArgument,
+                         std::string(compress::to_string(f)) + ": " +
+                             (hdr ? "an LDR format, and " + path + " is HDR (float)"
+                                  : "an HDR format, and " + path +
+                                        " is not float (EXR/HDR input needed)")};
+    return {};
 }
 
 // The error measured on the chart: mean angle for normal maps, else RMSE.
@@ -212,8 +232,11 @@ Result<EncodeRow> measure_row(const std::string& path, ConstImageView img, Block
 
 }  // namespace
 
-std::vector<BlockFormat> encode_bench_default_formats(int channels, bool normal_map) {
+std::vector<BlockFormat> encode_bench_default_formats(int channels, bool normal_map,
+                                                      bool hdr) {
     using F = BlockFormat;
+    if (hdr)
+        return {F::BC6H, F::BC6H_SF, F::ASTC_4x4_HDR, F::ASTC_6x6_HDR, F::ASTC_8x8_HDR};
     const std::vector<F> astc{F::ASTC_4x4, F::ASTC_6x6, F::ASTC_8x8};
     std::vector<F> out;
     if (normal_map)
@@ -243,19 +266,24 @@ Result<EncodeBenchReport> measure_encode_bench(const std::vector<std::string>& i
     rep.normal_map = o.normal_map;
     rep.timed = o.timing;
     for (const std::string& path : images) {
-        auto img = read_image(path);
+        ImageInfo info;
+        auto img = read_image(path, &info);
         if (!img) return img.error();
+        const bool hdr = info.is_float;
         const size_t first = rep.rows.size();
-        const auto formats =
-            given->empty() ? encode_bench_default_formats(img->channels(), o.normal_map)
-                           : given.value();
+        const auto formats = given->empty() ? encode_bench_default_formats(
+                                                  img->channels(), o.normal_map, hdr)
+                                            : given.value();
+        if (Status s = check_formats_suit(formats, path, hdr); !s) return s;
+        rep.hdr = rep.hdr || hdr;
         for (BlockFormat f : formats)
             for (compress::Effort e : o.efforts) {
                 auto row = measure_row(path, img->cview(), f, e, o, exec);
                 if (!row) return Error{row.error().code, path + ": " + row.error().message};
                 rep.rows.push_back(std::move(row.value()));
             }
-        if (Status s = peer_rows(path, img->cview(), o, work_dir, first, exec, &rep.rows);
+        if (Status s =
+                peer_rows(path, img->cview(), hdr, o, work_dir, first, exec, &rep.rows);
             !s)
             return s;
         mark_front(rep.rows, first, rep.rows.size(), o.normal_map);
@@ -294,6 +322,7 @@ std::string encode_bench_json(const EncodeBenchReport& rep) {
                            {"repeats", rep.repeats},
                            {"timed", rep.timed},
                            {"normal_map", rep.normal_map},
+                           {"hdr", rep.hdr},
                            {"rows", rows}})
         .dump(2);
 }
@@ -346,10 +375,18 @@ Result<EncodeBenchReport> run_encode_bench(const std::vector<std::string>& image
                                            const std::string& out_dir,
                                            const EncodeBenchOptions& o) {
     // Refuse bad requests before creating anything.
-    if (auto given = parse_formats(o.formats); !given) return given.error();
-    for (const std::string& path : images)
+    const auto given = parse_formats(o.formats);
+    if (!given) return given.error();
+    for (const std::string& path : images) {
         if (std::error_code e; !fs::is_regular_file(path, e))
             return Error{ErrorCode::InputNotFound, path + ": no such file"};
+        // The header says whether the formats asked for suit the image.
+        auto reader = ImageReader::open(path);
+        if (!reader) return reader.error();
+        if (Status s = check_formats_suit(given.value(), path, (*reader)->info().is_float);
+            !s)
+            return s;
+    }
     const fs::path dir(out_dir);
     std::error_code ec;
     fs::create_directories(dir, ec);
@@ -370,6 +407,7 @@ Result<EncodeBenchReport> run_encode_bench(const std::vector<std::string>& image
         plot.title = "texbench encode: " + fs::path(images[i]).filename().string();
         plot.x_title = "ms per megapixel (log scale; encode call, wall clock)";
         plot.y_title = rep->normal_map ? "mean angular error, degrees (log scale)"
+                       : rep->hdr      ? "RMSE, tone-mapped x/(1+x) units (log scale)"
                                        : "RMSE, 8-bit steps (log scale)";
         for (const EncodeRow& r : rep->rows)
             if (r.image == images[i] && r.skipped.empty())

@@ -10,6 +10,13 @@
 // - time: the encode call alone (no I/O), the minimum of `repeats` runs on `threads`
 //   threads, as ms per megapixel of level 0. Wall-clock: it depends on the machine's
 //   load, so it is reported and charted but asserts nothing.
+// - HDR: a float input (EXR, HDR: ImageInfo::is_float) is measured in the HDR formats
+//   only (default BC6H unsigned and signed, ASTC 4x4/6x6/8x8 HDR; an LDR format asked
+//   for on it, or an HDR one on an 8-bit image, is InvalidArgument), and its error is
+//   measure_level_error's HDR metric: per channel tone-mapped x / (1 + x) (negatives
+//   -> 0), RMSE in those units, PSNR against a peak of 1. Its peer is `astcenc -ch ...
+//   4x4 -medium` on the image written as a float EXR; Debian's NVTT 2.0.8 has no BC6H
+//   (nvcompress offers -bc1..-bc5), so BC6H has no peer row.
 // Peers, on the same 8-bit image (written once as STEM/peer_input.png), each a child
 // process timed whole (start-up and file I/O included, so their ms per megapixel is an
 // upper bound), their output decoded by texkit's decoders (bit-exact to nvdecompress
@@ -64,17 +71,21 @@ struct EncodeBenchReport {
     std::vector<std::string> images;
     int threads = 1, repeats = 1;
     bool normal_map = false, timed = true;
+    bool hdr = false;             // some input was HDR: errors in tone-mapped units
     std::vector<EncodeRow> rows;  // image by image, format, then effort; peers last
 };
 
 // BC1, BC7 and ASTC 4x4 / 6x6 / 8x8 for RGB; BC1A, BC3, BC7 and the ASTC sizes with
-// alpha; BC4 for one channel; BC5, BC7 and the ASTC sizes for normal maps.
+// alpha; BC4 for one channel; BC5, BC7 and the ASTC sizes for normal maps; for HDR
+// (float) images BC6H, BC6H signed and ASTC 4x4 / 6x6 / 8x8 HDR.
 std::vector<compress::BlockFormat> encode_bench_default_formats(int channels,
-                                                                bool normal_map);
+                                                                bool normal_map,
+                                                                bool hdr = false);
 
 // Everything measured; no files unless peers run (their inputs and outputs go to
 // work_dir, which must exist; "" runs no peer). The tests' entry point. Errors:
-// InvalidArgument (no image, an unknown or HDR format, repeats < 1), the images' read
+// InvalidArgument (no image, an unknown format or one that does not suit the image's
+// range, repeats < 1), the images' read
 // errors, the codecs'.
 Result<EncodeBenchReport> measure_encode_bench(const std::vector<std::string>& images,
                                                const EncodeBenchOptions& options,
