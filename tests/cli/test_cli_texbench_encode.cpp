@@ -17,19 +17,26 @@ using texkit_test::TempDir;
 
 const std::string kTexbench = TEXBENCH_EXE;
 
-std::string write_photo(const TempDir& d) {
+// A 24x20 RGB image of texel(x, y, channel) written as `name` in `type`.
+template <class F>
+std::string write_rgb(const TempDir& d, const char* name, texkit::PixelType type, F texel) {
     texkit::Image img(24, 20, 3);
     for (int y = 0; y < 20; ++y)
         for (int x = 0; x < 24; ++x)
             for (int k = 0; k < 3; ++k)
-                img.view().at(x, y, k) =
-                    0.5f + 0.3f * std::sin(0.3f * float(x) + 0.2f * float(y) + float(k)) +
-                    0.15f * std::sin(2.1f * float(x * (k + 1)) + 1.3f * float(y));
+                img.view().at(x, y, k) = texel(float(x), float(y), k);
     texkit::WriteOptions wo;
-    wo.type = texkit::PixelType::UInt8;
-    const std::string p = d.file("photo.png");
+    wo.type = type;
+    const std::string p = d.file(name);
     EXPECT_TRUE(texkit::write_image(p, img.cview(), wo).ok());
     return p;
+}
+
+std::string write_photo(const TempDir& d) {
+    return write_rgb(d, "photo.png", texkit::PixelType::UInt8, [](float x, float y, int k) {
+        return 0.5f + 0.3f * std::sin(0.3f * x + 0.2f * y + float(k)) +
+               0.15f * std::sin(2.1f * x * float(k + 1) + 1.3f * y);
+    });
 }
 
 TEST(CliTexbenchEncode, RowsErrorsAndFilesWithPeersDisabled) {
@@ -73,21 +80,12 @@ TEST(CliTexbenchEncode, RowsErrorsAndFilesWithPeersDisabled) {
     EXPECT_FALSE(std::filesystem::exists(out + "/peer_input0.png"));
 }
 
-// A float EXR with values up to ~8 (a sky-like HDR gradient with detail).
+// A float EXR with values up to ~8 (an HDR gradient with detail).
 std::string write_hdr(const TempDir& d) {
-    texkit::Image img(24, 20, 3);
-    for (int y = 0; y < 20; ++y)
-        for (int x = 0; x < 24; ++x)
-            for (int k = 0; k < 3; ++k)
-                img.view().at(x, y, k) =
-                    std::exp2(3.0f *
-                              std::sin(0.25f * float(x) + 0.4f * float(y * (k + 1)))) +
-                    0.2f * float(k);
-    texkit::WriteOptions wo;
-    wo.type = texkit::PixelType::Float;
-    const std::string p = d.file("sky.exr");
-    EXPECT_TRUE(texkit::write_image(p, img.cview(), wo).ok());
-    return p;
+    return write_rgb(d, "sky.exr", texkit::PixelType::Float, [](float x, float y, int k) {
+        return std::exp2(3.0f * std::sin(0.25f * x + 0.4f * y * float(k + 1))) +
+               0.2f * float(k);
+    });
 }
 
 TEST(CliTexbenchEncode, HdrImagesInTheHdrFormatsWithATonemappedError) {
