@@ -660,27 +660,28 @@ void try_partitioned(const int px[16][4], bool has_alpha, const Search& search,
     const int nc = has_alpha ? 4 : 3;
     const bool fast = effort == Effort::Fast, max = effort == Effort::Max;
     std::array<uint8_t, 64> order2{}, order3{}, order3_16{};
+    float score2[64], score3[64];
     struct Plan {
         int mode, scan;
         const std::array<uint8_t, 64>* order;
+        const float* score;
     };
     // Partitions scanned per mode at Fast / Normal / Max.
     auto scan = [&](int f, int n, int m) { return fast ? f : max ? m : n; };
-    const Plan plans[] = {{1, scan(1, 4, 64), &order2},
-                          {3, scan(0, 1, 64), &order2},
-                          {7, has_alpha ? scan(1, 8, 64) : 0, &order2},
-                          {0, scan(0, 1, 16), &order3_16},
-                          {2, scan(0, 1, 64), &order3}};
+    const Plan plans[] = {{1, scan(1, 4, 64), &order2, score2},
+                          {3, scan(0, 1, 64), &order2, score2},
+                          {7, has_alpha ? scan(1, 8, 64) : 0, &order2, score2},
+                          {0, scan(0, 1, 16), &order3_16, score3},
+                          {2, scan(0, 1, 64), &order3, score3}};
     // Only the ranks scanned are ordered.
     const int need2 = std::max({plans[0].scan, plans[1].scan, plans[2].scan});
-    float score[64];
-    score_partitions(px, 2, nc, score);
-    rank_partitions(score, 64, need2, order2);
+    score_partitions(px, 2, nc, score2);
+    rank_partitions(score2, 64, need2, order2);
     if (!fast) {
-        score_partitions(px, 3, 3, score);
-        rank_partitions(score, 64, plans[4].scan, order3);
+        score_partitions(px, 3, 3, score3);
+        rank_partitions(score3, 64, plans[4].scan, order3);
         // Mode 0 reaches only partitions 0-15: the same ranking over those.
-        rank_partitions(score, 16, plans[3].scan, order3_16);
+        rank_partitions(score3, 16, plans[3].scan, order3_16);
     }
     // The `refit` best Fast fits, in order of error (insertion into a short list).
     constexpr int kMaxRefit = 8;
@@ -694,6 +695,9 @@ void try_partitioned(const int px[16][4], bool has_alpha, const Search& search,
     for (const Plan& pl : plans) {
         if (pl.mode != 7 && has_alpha && !max) continue;  // opaque-only modes
         for (int k = 0; k < pl.scan && best.err != 0; ++k) {
+            // Below Max, a partition whose unquantized line-fit residual already
+            // reaches the best error so far is not encoded (nor the worse-ranked ones).
+            if (!max && pl.score[(*pl.order)[k]] >= float(best.err)) break;
             // A fit above both the best so far and the last of a full list is dropped
             // unused, so it may stop early.
             const long bound = refit == 0     ? best.err  // no refit list to fill
