@@ -7,7 +7,8 @@
 //   2. for partitioned modes, every partition of the mode is ranked by the residual of a
 //      least-squares line fit per subset (trace minus the largest eigenvalue of the
 //      subset's covariance: the error of the best unquantized line; all 64 partitions
-//      at once, vectorized), and only the best few are encoded in full;
+//      at once, vectorized), and only the best few are encoded in full (below Max,
+//      none whose residual already reaches the best error so far);
 //   3. per subset: endpoints from the principal axis, then rounds (1 below Max, 4 at
 //      Max) of "assign each texel its index; least-squares endpoints for those indices;
 //      quantize with the nearest p-bits (all p-bit combinations at Max)", keeping the
