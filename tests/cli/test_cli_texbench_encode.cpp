@@ -17,19 +17,26 @@ using texkit_test::TempDir;
 
 const std::string kTexbench = TEXBENCH_EXE;
 
-std::string write_photo(const TempDir& d) {
+// A 24x20 RGB image of texel(x, y, channel) written as `name` in `type`.
+template <class F>
+std::string write_rgb(const TempDir& d, const char* name, texkit::PixelType type, F texel) {
     texkit::Image img(24, 20, 3);
     for (int y = 0; y < 20; ++y)
         for (int x = 0; x < 24; ++x)
             for (int k = 0; k < 3; ++k)
-                img.view().at(x, y, k) =
-                    0.5f + 0.3f * std::sin(0.3f * float(x) + 0.2f * float(y) + float(k)) +
-                    0.15f * std::sin(2.1f * float(x * (k + 1)) + 1.3f * float(y));
+                img.view().at(x, y, k) = texel(float(x), float(y), k);
     texkit::WriteOptions wo;
-    wo.type = texkit::PixelType::UInt8;
-    const std::string p = d.file("photo.png");
+    wo.type = type;
+    const std::string p = d.file(name);
     EXPECT_TRUE(texkit::write_image(p, img.cview(), wo).ok());
     return p;
+}
+
+std::string write_photo(const TempDir& d) {
+    return write_rgb(d, "photo.png", texkit::PixelType::UInt8, [](float x, float y, int k) {
+        return 0.5f + 0.3f * std::sin(0.3f * x + 0.2f * y + float(k)) +
+               0.15f * std::sin(2.1f * x * float(k + 1) + 1.3f * y);
+    });
 }
 
 TEST(CliTexbenchEncode, RowsErrorsAndFilesWithPeersDisabled) {
@@ -71,6 +78,53 @@ TEST(CliTexbenchEncode, RowsErrorsAndFilesWithPeersDisabled) {
          {"index.html", "results.json", "photo/chart.svg", "photo/chart.png"})
         EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
     EXPECT_FALSE(std::filesystem::exists(out + "/peer_input0.png"));
+}
+
+// A float EXR with values up to ~8 (an HDR gradient with detail).
+std::string write_hdr(const TempDir& d) {
+    return write_rgb(d, "sky.exr", texkit::PixelType::Float, [](float x, float y, int k) {
+        return std::exp2(3.0f * std::sin(0.25f * x + 0.4f * y * float(k + 1))) +
+               0.2f * float(k);
+    });
+}
+
+TEST(CliTexbenchEncode, HdrImagesInTheHdrFormatsWithATonemappedError) {
+    TempDir d;
+    const std::string in = write_hdr(d);
+    const auto r = run(kTexbench + " encode " + quote(in) + " -o " + quote(d.file("h")) +
+                       " --efforts fast --no-peers --threads 2 --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["hdr"], true);
+    std::map<std::string, double> psnr;
+    size_t peer_rows = 0;
+    for (const auto& row : j["rows"]) {
+        if (row["encoder"] != "texkit") {
+            ++peer_rows;
+            EXPECT_EQ(row["format"], "astc-4x4-hdr") << row.dump();
+            EXPECT_EQ(row["skipped"], "peers disabled") << row.dump();
+            continue;
+        }
+        // Tone-mapped x/(1+x): RMSE in those units, PSNR against a peak of 1.
+        const double p = row["psnr"].get<double>(), rmse = row["rmse"].get<double>();
+        EXPECT_TRUE(std::isfinite(p) && p > 15.0 && p < 90.0) << row.dump();
+        EXPECT_TRUE(rmse > 0.0 && rmse < 0.2) << row.dump();
+        EXPECT_NEAR(p, 20.0 * std::log10(1.0 / rmse), 1e-6);
+        psnr[row["format"].get<std::string>()] = p;
+    }
+    EXPECT_EQ(peer_rows, 1u);  // astcenc -ch (NVTT 2.0.8 has no BC6H)
+    ASSERT_EQ(psnr.size(), 5u);
+    for (const char* f : {"bc6h", "bc6h-signed", "astc-4x4-hdr", "astc-6x6-hdr"})
+        EXPECT_TRUE(psnr.count(f)) << f;
+    // 8 bits per texel beat 2.
+    EXPECT_GE(psnr["astc-4x4-hdr"], psnr["astc-8x8-hdr"]);
+    EXPECT_GE(psnr["bc6h"], psnr["astc-8x8-hdr"]);
+    // LDR formats do not measure an HDR image: a usage error, nothing created.
+    const auto bad = run(kTexbench + " encode " + quote(in) + " -o " + quote(d.file("x")) +
+                         " --formats bc7 --no-peers");
+    EXPECT_EQ(bad.exit_code, 2) << bad.err;
+    EXPECT_EQ(texkit_test::count_lines(bad.err), 1u) << bad.err;
+    EXPECT_FALSE(std::filesystem::exists(d.file("x")));
 }
 
 TEST(CliTexbenchEncode, BadInputIsOneLineAndExit2) {
