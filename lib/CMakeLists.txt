@@ -44,6 +44,7 @@ set(TEXKIT_SOURCES
   src/io/jpeg_reader.cpp
   src/io/ktx2_writer.cpp
   src/io/native_readers.cpp
+  src/io/exr_reader.cpp
   src/io/ocio_color.cpp
   src/io/oiio_loader.cpp
   src/io/png_reader.cpp

@@ -130,3 +130,51 @@ TEST(OiioModule, WithoutTheModuleAnOiioOutputFailsInOneLine) {
     EXPECT_NE(r.err.find("OpenImageIO module"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(d.file("l.tga")));
 }
+
+// OpenEXR in and out never needs OIIO (io/exr_reader.h reads, the Core API writes):
+// texgen mipmap and texconv work without the module, on the same pixels as with it,
+// and a truncated EXR still fails in one line (exit 3) with no output left behind.
+TEST(OiioModule, WithoutTheModuleExrToExrWorks) {
+    TempDir d;
+    const std::string env = "TEXKIT_OIIO_MODULE=/nonexistent/libtexkit_oiio.so";
+    const std::string in = d.file("in.exr");
+    {
+        OIIO::ImageSpec spec(64, 32, 4, OIIO::TypeDesc::HALF);
+        spec.attribute("compression", "zip");
+        std::vector<float> px(64 * 32 * 4);
+        for (size_t i = 0; i < px.size(); ++i) px[i] = float(i % 97) / 96.0f;
+        auto out = OIIO::ImageOutput::create(in);
+        ASSERT_TRUE(out && out->open(in, spec));
+        ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, px.data()));
+        ASSERT_TRUE(out->close());
+    }
+    const auto without = texgen("mipmap " + in + " -o " + d.file("a.exr") + " -q", env);
+    ASSERT_EQ(without.exit_code, 0) << without.err;
+    const auto with = texgen("mipmap " + in + " -o " + d.file("b.exr") + " -q");
+    ASSERT_EQ(with.exit_code, 0) << with.err;
+    if (have_program("idiff")) {
+        const auto r =
+            run("idiff -a " + quote(d.file("a.exr")) + " " + quote(d.file("b.exr")));
+        EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+    }
+    // --update reads texkit:hash back from the output natively too.
+    const auto update =
+        texgen("mipmap " + in + " -o " + d.file("a.exr") + " --update -q", env);
+    EXPECT_EQ(update.exit_code, 0) << update.err;
+    // A lat-long EXR through texconv.
+    const auto tc = run(env + " " + TEXCONV_EXE + std::string(" ") + in +
+                        " --to cube --face-size 8 -o " + d.file("cube.exr") + " -q");
+    EXPECT_EQ(tc.exit_code, 0) << tc.err;
+
+    std::ifstream f(in, std::ios::binary);
+    const std::string b((std::istreambuf_iterator<char>(f)), {});
+    std::ofstream(d.file("cut.exr"), std::ios::binary) << b.substr(0, b.size() * 7 / 10);
+    const auto cut = texgen("mipmap " + d.file("cut.exr") + " -o " + d.file("c.exr"), env);
+    EXPECT_EQ(cut.exit_code, 3) << cut.err;
+    EXPECT_EQ(count_lines(cut.err), 1u) << cut.err;
+    EXPECT_NE(cut.err.find("end of file"), std::string::npos) << cut.err;
+    EXPECT_FALSE(fs::exists(d.file("c.exr")));
+    for (const auto& e : fs::directory_iterator(d.path()))
+        EXPECT_EQ(e.path().filename().string().find(".texkit-tmp"), std::string::npos)
+            << e.path();
+}

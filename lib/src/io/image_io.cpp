@@ -671,6 +671,12 @@ Result<std::unique_ptr<ImageReader>> detail::open_oiio_reader(const std::string&
 
 Result<std::unique_ptr<ImageReader>> ImageReader::open(const std::string& path,
                                                        const ReadLimits& limits) {
+    return detail::open_image_reader(path, limits, nullptr);
+}
+
+Result<std::unique_ptr<ImageReader>> detail::open_image_reader(const std::string& path,
+                                                               const ReadLimits& limits,
+                                                               const Executor* exec) {
     if (Status s = check_input_path(path); !s) return s;
     if (Status s = detail::check_declared_size(path, limits); !s) return s;
 
@@ -682,7 +688,7 @@ Result<std::unique_ptr<ImageReader>> ImageReader::open(const std::string& path,
                          readable_format_list() + ")"};
     // The native readers first (io/native_readers.h); a null reader without an error
     // means "a file of this format they do not cover": OIIO reads it then.
-    auto native = detail::open_native_reader(path, format, limits);
+    auto native = detail::open_native_reader(path, format, limits, exec);
     if (!native) return native.error();
     if (native.value()) return std::move(native.value());
     return open_with_oiio(path, sniffed, limits);

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "io/oiio_module.h"
+#include "texkit/core/exec.h"
 #include "texkit/io/io.h"
 
 namespace texkit::detail {
@@ -26,9 +27,18 @@ Status check_spec_limits(const std::string& path, const oiio_module::Spec& spec,
 // that needs no OpenImageIO, or a null pointer when the native readers do not cover
 // this file (then OIIO reads it); an error when the file is damaged in a way the
 // native reader is sure of.
+// ImageReader::open with an Executor (may be null; else it must outlive the reader)
+// that the readers may decode with in parallel (OpenEXR chunks: io/exr_reader.h); the
+// rows are the same for any thread count.
+Result<std::unique_ptr<ImageReader>> open_image_reader(const std::string& path,
+                                                       const ReadLimits& limits,
+                                                       const Executor* exec);
+
+// `exec` (may be null) as in open_image_reader.
 Result<std::unique_ptr<ImageReader>> open_native_reader(const std::string& path,
                                                         const std::string& format,
-                                                        const ReadLimits& limits);
+                                                        const ReadLimits& limits,
+                                                        const Executor* exec = nullptr);
 
 // The reader OpenImageIO (the module) gives `path`, bypassing the native readers: what
 // the native readers must describe alike (tests).

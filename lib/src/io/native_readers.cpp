@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "io/exr_reader.h"
 #include "io/image_io_detail.h"
 #include "io/jpeg_reader.h"
 #include "io/png_reader.h"
@@ -56,9 +57,11 @@ void store_floats_as(PixelType type, const float* v, size_t n, void* out) {
 
 Result<std::unique_ptr<ImageReader>> open_native_reader(const std::string& path,
                                                         const std::string& format,
-                                                        const ReadLimits& limits) {
+                                                        const ReadLimits& limits,
+                                                        const Executor* exec) {
     if (format == "png") return open_native_png(path, limits);
     if (format == "jpeg") return open_native_jpeg(path, limits);
+    if (format == "openexr") return open_native_exr(path, limits, exec);
     return std::unique_ptr<ImageReader>();
 }
 

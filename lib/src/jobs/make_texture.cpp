@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/util.h"
+#include "io/image_io_detail.h"
 #include "io/streaming_writer.h"
 #include "mip/finish_level.h"
 #include "mip/mip_stream.h"
@@ -463,7 +464,7 @@ Result<MakeTextureReport> tiled_texture_job(
             o.levels_as_files ? level_file_name(output, 0) : output, input);
         !s)
         return s;
-    auto opened = ImageReader::open(input, o.limits);
+    auto opened = detail::open_image_reader(input, o.limits, &exec);
     if (!opened) return opened.error();
     ImageReader& reader = *opened.value();
     auto planned = make_plan(reader.info(), output, o);
