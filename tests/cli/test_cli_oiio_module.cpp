@@ -163,7 +163,7 @@ TEST(OiioModule, WithoutTheModuleExrToExrWorks) {
     EXPECT_EQ(update.exit_code, 0) << update.err;
     // A lat-long EXR through texconv.
     const auto tc = run(env + " " + TEXCONV_EXE + std::string(" ") + in +
-                        " --to cube --face-size 8 -o " + d.file("cube.exr") + " -q");
+                        " --to latlong --width 32 -o " + d.file("ll.exr") + " -q");
     EXPECT_EQ(tc.exit_code, 0) << tc.err;
 
     std::ifstream f(in, std::ios::binary);
