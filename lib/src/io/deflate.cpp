@@ -30,6 +30,17 @@ libdeflate_compressor* thread_compressor(int level) {
     return c.get();
 }
 
+struct DecompressorDeleter {
+    void operator()(libdeflate_decompressor* d) const { libdeflate_free_decompressor(d); }
+};
+
+libdeflate_decompressor* thread_decompressor() {
+    thread_local std::unique_ptr<libdeflate_decompressor, DecompressorDeleter> d(
+        libdeflate_alloc_decompressor());
+    if (!d) throw std::bad_alloc();
+    return d.get();
+}
+
 }  // namespace
 
 void zlib_compress(const uint8_t* data, size_t n, int level, std::vector<uint8_t>& out) {
@@ -84,6 +95,32 @@ void tiff_float_predict(const uint8_t* tile, int width, int rows, int spp, int b
                 dst[size_t(bytes - 1 - b) * wc + i] = src[i * size_t(bytes) + size_t(b)];
         for (size_t i = rb; i-- > size_t(spp);) dst[i] = uint8_t(dst[i] - dst[i - spp]);
     }
+}
+
+bool exr_zip_unpack(const uint8_t* packed, size_t n, uint8_t* raw, size_t unpacked,
+                    std::vector<uint8_t>& scratch) {
+    if (n == unpacked) {
+        std::memcpy(raw, packed, n);
+        return true;
+    }
+    scratch.resize(unpacked);
+    size_t got = 0;
+    if (libdeflate_zlib_decompress(thread_decompressor(), packed, n, scratch.data(),
+                                   unpacked, &got) != LIBDEFLATE_SUCCESS ||
+        got != unpacked)
+        return false;
+    // Predictor: t[i] = t[i-1] + d[i] - 128 (mod 256).
+    uint8_t* t = scratch.data();
+    for (size_t i = 1; i < unpacked; ++i) t[i] = uint8_t(int(t[i - 1]) + int(t[i]) - 128);
+    // The first half holds the even-indexed bytes, the second the odd ones.
+    const uint8_t* t1 = t;
+    const uint8_t* t2 = t + (unpacked + 1) / 2;
+    for (size_t i = 0; i + 1 < unpacked; i += 2) {
+        raw[i] = *t1++;
+        raw[i + 1] = *t2++;
+    }
+    if (unpacked % 2) raw[unpacked - 1] = *t1;
+    return true;
 }
 
 }  // namespace texkit::detail

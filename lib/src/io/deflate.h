@@ -1,7 +1,8 @@
 // Private: the deflate codec stage of the tiled writers (exr_mip_writer.cpp,
-// tiff_tile_writer.cpp). Each function packs one tile (one chunk) independently, so the
-// tiles of a tile row are packed in parallel on the Executor and the bytes depend only
-// on the tile's pixels and the level: identical for any thread count.
+// tiff_tile_writer.cpp) and of the OpenEXR reader's ZIP chunks (exr_reader.cpp). Each
+// function packs one tile (one chunk) independently, so the tiles of a tile row are packed
+// in parallel on the Executor and the bytes depend only on the tile's pixels and the level:
+// identical for any thread count.
 //
 // Deflate itself is libdeflate's (Debian libdeflate-dev): whole-buffer compression,
 // 2-3x zlib's speed at equal level and a similar ratio. The stream format is zlib's
@@ -34,6 +35,13 @@ void zlib_compress(const uint8_t* data, size_t n, int level, std::vector<uint8_t
 // `raw` is the chunk in OpenEXR's layout (per scanline, channels in name order).
 void exr_zip_pack(const uint8_t* raw, size_t n, int level, std::vector<uint8_t>& out,
                   std::vector<uint8_t>& scratch);
+
+// The inverse of exr_zip_pack: the chunk's `n` packed bytes into `unpacked` bytes at
+// `raw` (a chunk whose packed size equals its unpacked size is stored raw). False when
+// the stream is corrupt or does not inflate to exactly `unpacked` bytes. libdeflate
+// inflates a whole chunk in one call (about 2x zlib's speed, measured in docs/io.md).
+bool exr_zip_unpack(const uint8_t* packed, size_t n, uint8_t* raw, size_t unpacked,
+                    std::vector<uint8_t>& scratch);
 
 // TIFF predictor 2 (horizontal differencing) applied in place to one tile of `rows`
 // rows of `width` pixels, `spp` samples of `bytes` (1 or 2, native order) each.

@@ -1,9 +1,10 @@
 // OpenEXR input through the Core C API (see exr_reader.h).
 //
-// Decompression is the Core API's (exr_decoding_run: zlib for ZIP/ZIPS, its own RLE,
-// PIZ, PXR24, B44 and DWA), which unpacks each channel straight into our interleaved
-// float rows (half -> float is exact). Doing ZIP ourselves with libdeflate was
-// measured and rejected: see docs/io.md ("OpenEXR input").
+// ZIP and ZIPS chunks (what OIIO, maketx and texkit write by default) are read raw
+// through the Core API and inflated by libdeflate (io/deflate.h), which measured about
+// twice the speed of the Core API's zlib (docs/io.md, "OpenEXR input"); the other
+// codecs (RLE, PIZ, PXR24) decompress in the Core API (exr_decoding_run). Unpacking
+// the decompressed lines into interleaved float rows is ours either way (unpack()).
 #include "io/exr_reader.h"
 
 #include <Imath/half.h>
@@ -17,6 +18,7 @@
 #include <vector>
 
 #include "core/util.h"
+#include "io/deflate.h"
 #include "io/image_io_detail.h"
 
 namespace texkit::detail {
@@ -175,6 +177,7 @@ struct Header {
     bool tiled = false;
     int tile_w = 0, tile_h = 0, levels = 1;
     int lines_per_chunk = 1;
+    bool zip = false;               // ZIP or ZIPS: inflated by libdeflate
     std::vector<Channel> channels;  // OIIO's order
     oiio_module::Spec spec;
 };
@@ -249,6 +252,7 @@ std::optional<Header> read_header(exr_const_context_t ctx) {
           comp == EXR_COMPRESSION_ZIPS || comp == EXR_COMPRESSION_ZIP ||
           comp == EXR_COMPRESSION_PIZ || comp == EXR_COMPRESSION_PXR24))
         return std::nullopt;
+    h.zip = comp == EXR_COMPRESSION_ZIP || comp == EXR_COMPRESSION_ZIPS;
     h.tiled = storage == EXR_STORAGE_TILED;
     bool mipmapped = false;
     if (h.tiled) {
@@ -439,6 +443,8 @@ private:
         if (rv != EXR_ERR_SUCCESS) return chunk_error(band, tx, rv, nullptr);
         if (ci.data_offset + ci.packed_size > m_file_size)
             return chunk_error(band, tx, EXR_ERR_READ_IO, &ci);
+        float* at = base + size_t(tx) * size_t(m_h.tile_w) * size_t(m_info.channels);
+        if (m_h.zip) return decode_zip_chunk(band, tx, ci, at, stride);
         exr_decode_pipeline_t dec = EXR_DECODE_PIPELINE_INITIALIZER;
         rv = exr_decoding_initialize(m_ctx, 0, &ci, &dec);
         if (rv == EXR_ERR_SUCCESS)
@@ -450,26 +456,40 @@ private:
         std::string e;
         if (rv != EXR_ERR_SUCCESS)
             e = chunk_error(band, tx, rv, &ci);
-        else if (!unpack(dec, ci,
-                         base + size_t(tx) * size_t(m_h.tile_w) * size_t(m_info.channels),
-                         stride))
+        else if (!unpack(static_cast<const uint8_t*>(dec.unpacked_buffer),
+                         dec.unpacked_buffer ? ci.unpacked_size : 0, ci, at, stride))
             e = chunk_error(band, tx, EXR_ERR_CORRUPT_CHUNK, &ci);
         exr_decoding_destroy(m_ctx, &dec);
         return e;
+    }
+
+    // ZIP / ZIPS: the packed bytes read by the Core API, inflated by libdeflate
+    // (exr_zip_unpack), which is about twice as fast as the Core API's zlib here.
+    std::string decode_zip_chunk(int band, int tx, const exr_chunk_info_t& ci, float* at,
+                                 size_t stride) const {
+        thread_local std::vector<uint8_t> packed, raw, scratch;
+        packed.resize(size_t(ci.packed_size));
+        raw.resize(size_t(ci.unpacked_size));
+        const exr_result_t rv = exr_read_chunk(m_ctx, 0, &ci, packed.data());
+        if (rv != EXR_ERR_SUCCESS) return chunk_error(band, tx, rv, &ci);
+        if (!exr_zip_unpack(packed.data(), packed.size(), raw.data(), raw.size(), scratch))
+            return chunk_error(band, tx, EXR_ERR_CORRUPT_CHUNK, &ci, "corrupt zip data");
+        if (!unpack(raw.data(), raw.size(), ci, at, stride))
+            return chunk_error(band, tx, EXR_ERR_CORRUPT_CHUNK, &ci);
+        return {};
     }
 
     // The decompressed chunk (per line, each channel's samples in file order, little
     // endian) into our interleaved float rows at `at`, channels in OIIO's order: half
     // exactly, float as is, uint as OIIO converts it, float(v) * (1 / float(2^32 - 1))
     // where float(2^32 - 1) rounds to 2^32. False when the chunk is short.
-    bool unpack(const exr_decode_pipeline_t& dec, const exr_chunk_info_t& ci, float* at,
+    bool unpack(const uint8_t* src, uint64_t size, const exr_chunk_info_t& ci, float* at,
                 size_t stride) const {
-        const auto* src = static_cast<const uint8_t*>(dec.unpacked_buffer);
         const size_t w = size_t(ci.width), C = size_t(m_info.channels);
         size_t line_bytes = 0;
         for (const Channel& ch : m_h.channels)
             line_bytes += w * (ch.type == EXR_PIXEL_HALF ? 2 : 4);
-        if (!src || uint64_t(ci.height) * line_bytes > ci.unpacked_size) return false;
+        if (!src || uint64_t(ci.height) * line_bytes > size) return false;
         for (int y = 0; y < ci.height; ++y) {
             float* row = at + size_t(y) * stride;
             for (const int c : m_file_order) {  // output position, by file channel
@@ -495,8 +515,8 @@ private:
         return true;
     }
 
-    std::string chunk_error(int band, int tx, exr_result_t rv,
-                            const exr_chunk_info_t* ci) const {
+    std::string chunk_error(int band, int tx, exr_result_t rv, const exr_chunk_info_t* ci,
+                            const char* what = nullptr) const {
         std::string where = m_h.tiled ? "tile " + std::to_string(tx) + "," +
                                             std::to_string(band) + " of level " +
                                             std::to_string(m_level)
@@ -505,7 +525,7 @@ private:
             return where + ": unexpected end of file";
         // The Core API finds a truncated file when a chunk's leader points past its
         // end ("found corrupt leader: packed size N, file size M").
-        const std::string e = take_error(rv);
+        const std::string e = what ? what : take_error(rv);
         if (rv == EXR_ERR_READ_IO ||
             (rv == EXR_ERR_BAD_CHUNK_LEADER && e.find("file size") != std::string::npos))
             return where + ": unexpected end of file (" + e + ")";
