@@ -229,6 +229,34 @@ void describe_metadata(exr_const_context_t ctx, const Header& h, bool mipmapped,
     }
 }
 
+// The chunk layout: tiles (size, mip levels) or scanline blocks; false leaves the file
+// to OIIO (ripmaps, absurd tile sizes).
+bool read_layout(exr_const_context_t ctx, Header& h, bool* mipmapped) {
+    *mipmapped = false;
+    if (h.tiled) {
+        uint32_t tw = 0, th = 0;
+        exr_tile_level_mode_t mode = EXR_TILE_ONE_LEVEL;
+        exr_tile_round_mode_t round = EXR_TILE_ROUND_DOWN;
+        if (exr_get_tile_descriptor(ctx, 0, &tw, &th, &mode, &round) != EXR_ERR_SUCCESS ||
+            mode == EXR_TILE_RIPMAP_LEVELS || tw == 0 || th == 0 || tw > (1u << 30) ||
+            th > (1u << 30))
+            return false;
+        h.tile_w = int(tw);
+        h.tile_h = int(th);
+        int32_t lx = 1, ly = 1;
+        if (exr_get_tile_levels(ctx, 0, &lx, &ly) != EXR_ERR_SUCCESS) return false;
+        h.levels = std::max(1, int(lx));
+        *mipmapped = mode == EXR_TILE_MIPMAP_LEVELS;
+        if (*mipmapped) set_int(h.spec, "openexr:roundingmode", int(round));
+    } else {
+        int32_t lpc = 1;
+        if (exr_get_scanlines_per_chunk(ctx, 0, &lpc) != EXR_ERR_SUCCESS || lpc < 1)
+            return false;
+        h.lines_per_chunk = int(lpc);
+    }
+    return true;
+}
+
 // Reads the header of a file the native path covers; nullopt leaves it to OIIO.
 std::optional<Header> read_header(exr_const_context_t ctx) {
     Header h;
@@ -255,27 +283,7 @@ std::optional<Header> read_header(exr_const_context_t ctx) {
     h.zip = comp == EXR_COMPRESSION_ZIP || comp == EXR_COMPRESSION_ZIPS;
     h.tiled = storage == EXR_STORAGE_TILED;
     bool mipmapped = false;
-    if (h.tiled) {
-        uint32_t tw = 0, th = 0;
-        exr_tile_level_mode_t mode = EXR_TILE_ONE_LEVEL;
-        exr_tile_round_mode_t round = EXR_TILE_ROUND_DOWN;
-        if (exr_get_tile_descriptor(ctx, 0, &tw, &th, &mode, &round) != EXR_ERR_SUCCESS ||
-            mode == EXR_TILE_RIPMAP_LEVELS || tw == 0 || th == 0 || tw > (1u << 30) ||
-            th > (1u << 30))
-            return std::nullopt;
-        h.tile_w = int(tw);
-        h.tile_h = int(th);
-        int32_t lx = 1, ly = 1;
-        if (exr_get_tile_levels(ctx, 0, &lx, &ly) != EXR_ERR_SUCCESS) return std::nullopt;
-        h.levels = std::max(1, int(lx));
-        mipmapped = mode == EXR_TILE_MIPMAP_LEVELS;
-        if (mipmapped) set_int(h.spec, "openexr:roundingmode", int(round));
-    } else {
-        int32_t lpc = 1;
-        if (exr_get_scanlines_per_chunk(ctx, 0, &lpc) != EXR_ERR_SUCCESS || lpc < 1)
-            return std::nullopt;
-        h.lines_per_chunk = int(lpc);
-    }
+    if (!read_layout(ctx, h, &mipmapped)) return std::nullopt;
     const exr_attr_chlist_t* list = nullptr;
     if (exr_get_channels(ctx, 0, &list) != EXR_ERR_SUCCESS || !list ||
         list->num_channels < 1)
