@@ -144,24 +144,6 @@ const char* compression_name(exr_compression_t c) {
     }
 }
 
-// ImageSpec::attribute(): a name already set is replaced in place.
-void set_attr(oiio_module::Spec& s, Attribute a) {
-    for (Attribute& b : s.attributes)
-        if (b.name == a.name) {
-            b = std::move(a);
-            return;
-        }
-    s.attributes.push_back(std::move(a));
-}
-void set_string(oiio_module::Spec& s, const std::string& name, const std::string& v) {
-    set_attr(s, Attribute{Attribute::Kind::String, name, v});
-}
-void set_int(oiio_module::Spec& s, const std::string& name, int v) {
-    set_attr(s, Attribute{Attribute::Kind::Int, name, {}, v});
-}
-void set_float(oiio_module::Spec& s, const std::string& name, float v) {
-    set_attr(s, Attribute{Attribute::Kind::Float, name, {}, 0, v});
-}
 const Attribute* find(const oiio_module::Spec& s, std::string_view name) {
     for (const Attribute& a : s.attributes)
         if (a.name == name) return &a;
@@ -185,22 +167,21 @@ struct Header {
 // The metadata of the spec (OIIO's PartInfo::parse_header, in its order).
 void describe_metadata(exr_const_context_t ctx, const Header& h, bool mipmapped,
                        oiio_module::Spec& s) {
-    set_string(s, "oiio:ColorSpace", "Linear");
+    set_attr(s, "oiio:ColorSpace", "Linear");
     const exr_attribute_t* env = nullptr;
     if (exr_get_attribute_by_name(ctx, 0, "envmap", &env) == EXR_ERR_SUCCESS && env &&
         env->type == EXR_ATTR_ENVMAP) {
         const bool cube = env->uc == EXR_ENVMAP_CUBE;
-        set_string(s, "textureformat",
-                   cube ? "CubeFace Environment" : "LatLong Environment");
-        if (!cube) set_string(s, "oiio:updirection", "y");
-        set_int(s, "oiio:sampleborder", 1);
+        set_attr(s, "textureformat", cube ? "CubeFace Environment" : "LatLong Environment");
+        if (!cube) set_attr(s, "oiio:updirection", "y");
+        set_attr(s, "oiio:sampleborder", 1);
     } else if (h.tiled && mipmapped) {
-        set_string(s, "textureformat", "Plain Texture");
+        set_attr(s, "textureformat", "Plain Texture");
     }
     t_exr_error.clear();  // (a missing envmap is not an error)
     exr_compression_t comp = EXR_COMPRESSION_NONE;
     if (exr_get_compression(ctx, 0, &comp) == EXR_ERR_SUCCESS)
-        if (const char* n = compression_name(comp)) set_string(s, "compression", n);
+        if (const char* n = compression_name(comp)) set_attr(s, "compression", n);
     int32_t count = 0;
     exr_get_attribute_count(ctx, 0, &count);
     for (int32_t i = 0; i < count; ++i) {
@@ -212,11 +193,11 @@ void describe_metadata(exr_const_context_t ctx, const Header& h, bool mipmapped,
         const std::string name = oiio_name(a->name);
         if (name.empty()) continue;
         if (a->type == EXR_ATTR_STRING)
-            set_string(s, name, std::string(a->string->str, size_t(a->string->length)));
+            set_attr(s, name, std::string(a->string->str, size_t(a->string->length)));
         else if (a->type == EXR_ATTR_INT)
-            set_int(s, name, a->i);
+            set_attr(s, name, a->i);
         else if (a->type == EXR_ATTR_FLOAT)
-            set_float(s, name, a->f);
+            set_attr(s, name, a->f);
     }
     const Attribute* aspect = find(s, "PixelAspectRatio");
     const Attribute* xres = find(s, "XResolution");
@@ -224,8 +205,8 @@ void describe_metadata(exr_const_context_t ctx, const Header& h, bool mipmapped,
         const float a = aspect && aspect->kind == Attribute::Kind::Float && aspect->f != 0
                             ? aspect->f
                             : 1.0f;
-        set_float(s, "YResolution", xres->f * a);
-        set_string(s, "ResolutionUnit", "in");  // EXR densities are per inch
+        set_attr(s, "YResolution", xres->f * a);
+        set_attr(s, "ResolutionUnit", "in");  // EXR densities are per inch
     }
 }
 
@@ -247,7 +228,7 @@ bool read_layout(exr_const_context_t ctx, Header& h, bool* mipmapped) {
         if (exr_get_tile_levels(ctx, 0, &lx, &ly) != EXR_ERR_SUCCESS) return false;
         h.levels = std::max(1, int(lx));
         *mipmapped = mode == EXR_TILE_MIPMAP_LEVELS;
-        if (*mipmapped) set_int(h.spec, "openexr:roundingmode", int(round));
+        if (*mipmapped) set_attr(h.spec, "openexr:roundingmode", int(round));
     } else {
         int32_t lpc = 1;
         if (exr_get_scanlines_per_chunk(ctx, 0, &lpc) != EXR_ERR_SUCCESS || lpc < 1)
@@ -306,7 +287,7 @@ std::optional<Header> read_header(exr_const_context_t ctx) {
             s.alpha_channel = int(c);
     }
     describe_metadata(ctx, h, mipmapped, s);
-    set_int(s, "oiio:subimages", 1);
+    set_attr(s, "oiio:subimages", 1);
     return h;
 }
 

@@ -89,31 +89,7 @@ PixelType from_oiio(BaseType t, int* bits) {
     }
 }
 
-// ImageSpec::attribute() and get_*_attribute() on the plain spec: the last call for a
-// name is its value (OIIO replaces in place).
-void set_attr(OSpec& s, Attribute a) {
-    for (Attribute& b : s.attributes)
-        if (b.name == a.name) {
-            b = std::move(a);
-            return;
-        }
-    s.attributes.push_back(std::move(a));
-}
-template <class T>
-void set_attr(OSpec& s, const std::string& name, const T& v) {
-    Attribute a;
-    a.name = name;
-    if constexpr (std::is_same_v<T, int>) {
-        a.kind = Attribute::Kind::Int;
-        a.i = v;
-    } else if constexpr (std::is_same_v<T, float>) {
-        a.kind = Attribute::Kind::Float;
-        a.f = v;
-    } else {
-        a.s = v;  // a string
-    }
-    set_attr(s, std::move(a));
-}
+using detail::set_attr;  // (image_io_detail.h)
 const Attribute* find_attr(const OSpec& s, std::string_view name, Attribute::Kind kind) {
     for (const Attribute& a : s.attributes)
         if (a.name == name && a.kind == kind) return &a;

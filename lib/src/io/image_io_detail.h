@@ -5,12 +5,39 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <type_traits>
 
 #include "io/oiio_module.h"
 #include "texkit/core/exec.h"
 #include "texkit/io/io.h"
 
 namespace texkit::detail {
+
+// ImageSpec::attribute() on the plain spec (image_io.cpp, the native readers): the
+// last call for a name is its value (OIIO replaces in place); int, float or string.
+inline void set_attr(oiio_module::Spec& s, oiio_module::Attribute a) {
+    for (oiio_module::Attribute& b : s.attributes)
+        if (b.name == a.name) {
+            b = std::move(a);
+            return;
+        }
+    s.attributes.push_back(std::move(a));
+}
+template <class T>
+inline void set_attr(oiio_module::Spec& s, const std::string& name, const T& v) {
+    oiio_module::Attribute a;
+    a.name = name;
+    if constexpr (std::is_same_v<T, int>) {
+        a.kind = oiio_module::Attribute::Kind::Int;
+        a.i = v;
+    } else if constexpr (std::is_same_v<T, float>) {
+        a.kind = oiio_module::Attribute::Kind::Float;
+        a.f = v;
+    } else {
+        a.s = v;  // a string
+    }
+    set_attr(s, std::move(a));
+}
 
 // ImageInfo from a spec as OIIO describes the file (oiio_module::Spec): the native
 // readers fill a Spec the way OIIO's plugin would and go through this same code, so
