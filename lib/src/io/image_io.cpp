@@ -84,31 +84,7 @@ PixelType from_oiio(BaseType t, int* bits) {
     }
 }
 
-// ImageSpec::attribute() and get_*_attribute() on the plain spec: the last call for a
-// name is its value (OIIO replaces in place).
-void set_attr(OSpec& s, Attribute a) {
-    for (Attribute& b : s.attributes)
-        if (b.name == a.name) {
-            b = std::move(a);
-            return;
-        }
-    s.attributes.push_back(std::move(a));
-}
-template <class T>
-void set_attr(OSpec& s, const std::string& name, const T& v) {
-    Attribute a;
-    a.name = name;
-    if constexpr (std::is_same_v<T, int>) {
-        a.kind = Attribute::Kind::Int;
-        a.i = v;
-    } else if constexpr (std::is_same_v<T, float>) {
-        a.kind = Attribute::Kind::Float;
-        a.f = v;
-    } else {
-        a.s = v;  // a string
-    }
-    set_attr(s, std::move(a));
-}
+using detail::set_attr;  // (image_io_detail.h)
 const Attribute* find_attr(const OSpec& s, std::string_view name, Attribute::Kind kind) {
     for (const Attribute& a : s.attributes)
         if (a.name == name && a.kind == kind) return &a;
@@ -666,6 +642,12 @@ Result<std::unique_ptr<ImageReader>> detail::open_oiio_reader(const std::string&
 
 Result<std::unique_ptr<ImageReader>> ImageReader::open(const std::string& path,
                                                        const ReadLimits& limits) {
+    return detail::open_image_reader(path, limits, nullptr);
+}
+
+Result<std::unique_ptr<ImageReader>> detail::open_image_reader(const std::string& path,
+                                                               const ReadLimits& limits,
+                                                               const Executor* exec) {
     if (Status s = check_input_path(path); !s) return s;
     if (Status s = detail::check_declared_size(path, limits); !s) return s;
 
@@ -677,7 +659,7 @@ Result<std::unique_ptr<ImageReader>> ImageReader::open(const std::string& path,
                          readable_format_list() + ")"};
     // The native readers first (io/native_readers.h); a null reader without an error
     // means "a file of this format they do not cover": OIIO reads it then.
-    auto native = detail::open_native_reader(path, format, limits);
+    auto native = detail::open_native_reader(path, format, limits, exec);
     if (!native) return native.error();
     if (native.value()) return std::move(native.value());
     return open_with_oiio(path, sniffed, limits);

@@ -5,11 +5,39 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <type_traits>
 
 #include "io/oiio_module.h"
+#include "texkit/core/exec.h"
 #include "texkit/io/io.h"
 
 namespace texkit::detail {
+
+// ImageSpec::attribute() on the plain spec (image_io.cpp, the native readers): the
+// last call for a name is its value (OIIO replaces in place); int, float or string.
+inline void set_attr(oiio_module::Spec& s, oiio_module::Attribute a) {
+    for (oiio_module::Attribute& b : s.attributes)
+        if (b.name == a.name) {
+            b = std::move(a);
+            return;
+        }
+    s.attributes.push_back(std::move(a));
+}
+template <class T>
+inline void set_attr(oiio_module::Spec& s, const std::string& name, const T& v) {
+    oiio_module::Attribute a;
+    a.name = name;
+    if constexpr (std::is_same_v<T, int>) {
+        a.kind = oiio_module::Attribute::Kind::Int;
+        a.i = v;
+    } else if constexpr (std::is_same_v<T, float>) {
+        a.kind = oiio_module::Attribute::Kind::Float;
+        a.f = v;
+    } else {
+        a.s = v;  // a string
+    }
+    set_attr(s, std::move(a));
+}
 
 // ImageInfo from a spec as OIIO describes the file (oiio_module::Spec): the native
 // readers fill a Spec the way OIIO's plugin would and go through this same code, so
@@ -26,9 +54,18 @@ Status check_spec_limits(const std::string& path, const oiio_module::Spec& spec,
 // that needs no OpenImageIO, or a null pointer when the native readers do not cover
 // this file (then OIIO reads it); an error when the file is damaged in a way the
 // native reader is sure of.
+// ImageReader::open with an Executor (may be null; else it must outlive the reader)
+// that the readers may decode with in parallel (OpenEXR chunks: io/exr_reader.h); the
+// rows are the same for any thread count.
+Result<std::unique_ptr<ImageReader>> open_image_reader(const std::string& path,
+                                                       const ReadLimits& limits,
+                                                       const Executor* exec);
+
+// `exec` (may be null) as in open_image_reader.
 Result<std::unique_ptr<ImageReader>> open_native_reader(const std::string& path,
                                                         const std::string& format,
-                                                        const ReadLimits& limits);
+                                                        const ReadLimits& limits,
+                                                        const Executor* exec = nullptr);
 
 // The reader OpenImageIO (the module) gives `path`, bypassing the native readers: what
 // the native readers must describe alike (tests).

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/util.h"
+#include "io/image_io_detail.h"
 #include "io/streaming_writer.h"
 #include "mip/finish_level.h"
 #include "mip/mip_stream.h"
@@ -566,7 +567,7 @@ Status TiledChainJob::open_input() {
             m_o.levels_as_files ? level_file_name(m_output, 0) : m_output, m_input);
         !s)
         return s;
-    auto opened = ImageReader::open(m_input, m_o.limits);
+    auto opened = detail::open_image_reader(m_input, m_o.limits, &m_exec);
     if (!opened) return opened.error();
     m_reader = std::move(opened.value());
     auto planned = make_plan(m_reader->info(), m_output, m_o);
