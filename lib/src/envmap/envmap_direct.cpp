@@ -19,6 +19,7 @@
 // table of cube texel solid angles and per-thread tap buffers.
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 #include <vector>
 
 #include "envmap/envmap_pvt.h"
@@ -147,6 +148,9 @@ struct LongitudeMap {
 struct CellOnLatLong {
     double X, Y, Xi, Xj, Yi, Yj, ex, ey;
     double ratio = 1;  // bounding box / area of the footprint
+    // +-Y faces: the signed edges of the parallelogram, u = (dX, dY) along the face's i
+    // axis and v along j (input texels).
+    double ux = 0, uy = 0, vx = 0, vy = 0;
 };
 
 struct LatLongOfCube {
@@ -191,10 +195,18 @@ struct LatLongOfCube {
             g.ratio = 2;
             return g;
         }
-        g.Xi = sx * ki * std::fabs(tc) / rho2;
-        g.Xj = sx * kj * std::fabs(sc) / rho2;
-        g.Yi = sy * ki * std::fabs(sc) / (rho * (1 + rho2));
-        g.Yj = sy * kj * std::fabs(tc) / (rho * (1 + rho2));
+        // dphi/dsc = +-tc / rho^2, dphi/dtc = -+sc / rho^2, dpsi/d(sc, tc) = (sc, tc) /
+        // (rho (1 + rho^2)); X = -sign sx phi + const, Y = +-sy psi + const.
+        const double pole = face == 2 ? 1 : -1, xs = -lm.sign * sx * pole / rho2,
+                     ys = pole * sy / (rho * (1 + rho2));
+        g.ux = xs * ki * tc;
+        g.vx = -xs * kj * sc;
+        g.uy = ys * ki * sc;
+        g.vy = ys * kj * tc;
+        g.Xi = std::fabs(g.ux);
+        g.Xj = std::fabs(g.vx);
+        g.Yi = std::fabs(g.uy);
+        g.Yj = std::fabs(g.vy);
         const double area = sx * sy * ki * kj / (rho * (1 + rho2));
         const double bx = g.Xi + g.Xj, by = g.Yi + g.Yj;
         g.ratio = bx * by / area;
@@ -204,6 +216,80 @@ struct LatLongOfCube {
         return g;
     }
 };
+
+// The x extent [*x0, *x1] of the parallelogram {s u + t v : |s|, |t| <= 1/2} at height
+// dy above its centre (u, v: edge vectors); false where the line misses it.
+bool parallelogram_slice(double ux, double uy, double vx, double vy, double dy, double* x0,
+                         double* x1) {
+    if (std::fabs(vy) < std::fabs(uy)) {  // solve along the edge with the larger slope
+        std::swap(ux, vx);
+        std::swap(uy, vy);
+    }
+    if (vy == 0) return false;
+    // t = (dy - s uy) / vy, x = dy vx / vy + s (ux - uy vx / vy); s in [-1/2, 1/2] and
+    // |t| <= 1/2.
+    double s0 = -0.5, s1 = 0.5;
+    if (uy != 0) {
+        const double a = (dy - 0.5 * std::fabs(vy)) / uy,
+                     b = (dy + 0.5 * std::fabs(vy)) / uy;
+        s0 = std::max(s0, std::min(a, b));
+        s1 = std::min(s1, std::max(a, b));
+    } else if (std::fabs(dy) > 0.5 * std::fabs(vy)) {
+        return false;
+    }
+    if (s1 <= s0) return false;
+    const double c = dy * vx / vy, k = ux - uy * vx / vy;
+    *x0 = c + std::min(s0 * k, s1 * k);
+    *x1 = c + std::max(s0 * k, s1 * k);
+    return true;
+}
+
+// As gather_latlong over the footprint's parallelogram itself (edges u, v around (X,
+// Y), input texels) rather than its bounding box: each input row's weight is the tent
+// integral over the parallelogram's height, and the row's columns are the window of
+// the parallelogram's slice at the middle of that row's part of the height. So a
+// footprint rotated against the input's axes (the +-Y faces) needs no split into
+// cells. wx: scratch of W + 4, wy: of 2H + 4.
+template <int NC>
+void gather_slices(const LatLongIn& in, const CellOnLatLong& g, double* wx, double* wy,
+                   double* out) {
+    const int W = in.img.width, H = in.img.height, C = NC ? NC : in.img.channels;
+    const double hy = 0.5 * (std::fabs(g.uy) + std::fabs(g.vy));
+    int iy0;
+    const int ny = window_weights(g.Y, std::min(2 * hy, double(H)), wy, &iy0);
+    constexpr int kMax = NC ? NC : 16;
+    double acc[kMax];
+    std::fill_n(acc, C, 0.0);
+    double den = 0;
+    for (int b = 0; b < ny; ++b) {
+        const int r = iy0 + b;
+        // The row's tent covers [r - 0.5, r + 1.5]: the middle of its part of the height.
+        const double lo = std::max(double(r) - 0.5, g.Y - hy),
+                     hi = std::min(double(r) + 1.5, g.Y + hy);
+        double x0, x1;
+        if (!(hi > lo) ||
+            !parallelogram_slice(g.ux, g.uy, g.vx, g.vy, 0.5 * (lo + hi) - g.Y, &x0, &x1))
+            continue;
+        int row, shift;
+        in.row_of(std::clamp(r, -H, 2 * H - 1), &row, &shift);
+        const double wyb = wy[b] * in.omega[row];
+        if (!(wyb > 0)) continue;
+        const ColumnTaps cols = column_taps(g.X + 0.5 * (x0 + x1), x1 - x0, W, wx);
+        if (!(cols.sum > 0)) continue;
+        den += wyb * cols.sum;
+        const float* rp = in.img.row(row);
+        int col = ((cols.ix0 + shift) % W + W) % W;
+        double racc[kMax];
+        std::fill_n(racc, C, 0.0);
+        for (int a = 0; a < cols.nx; ++a) {
+            const float* t = rp + size_t(col) * C;
+            for (int c = 0; c < C; ++c) racc[c] += cols.w[a] * t[c];
+            if (++col == W) col = 0;
+        }
+        for (int c = 0; c < C; ++c) acc[c] += wyb * racc[c];
+    }
+    for (int c = 0; c < C; ++c) out[c] = den > 0 ? acc[c] / den : 0.0;
+}
 
 // Cells per output texel along one of its axes, whose image spans len input texels
 // (long: the longer of the two axes). A small footprint whose bounding box is close
@@ -240,7 +326,18 @@ Result<EnvImage> latlong_to_cube(const EnvImage& input, int n, const LongitudeMa
             w.resize(size_t(std::min(g.ex, double(W))) + 4);
             side_cols[size_t(f) * n + i] = column_taps(g.X, g.ex, W, w.data());
         }
-    auto rows = [&](auto gather) {
+    // One cell's mean: on the +-Y faces the parallelogram itself (gather_slices), except
+    // at the pole (odd n), which has no Jacobian (its box of every longitude); on the
+    // side faces the box (its columns from `cols` when given).
+    auto cell_mean = [&](auto nc, int f, const CellOnLatLong& c, const ColumnTaps* cols,
+                         bool cells, double* wx, double* wy, double* mean) {
+        constexpr int NC = decltype(nc)::value;
+        if ((f == 2 || f == 3) && (c.uy != 0 || c.vy != 0) && !cells)
+            return gather_slices<NC>(in, c, wx, wy, mean);
+        gather_latlong<NC>(in, cols ? *cols : column_taps(c.X, c.ex, W, wx), c.Y, c.ey, wy,
+                           mean);
+    };
+    auto rows = [&](auto nc) {
         exec.parallel_for(
             0, size_t(6) * n, Executor::row_grain(size_t(n), 8192),
             [&](size_t r0, size_t r1) {
@@ -248,6 +345,7 @@ Result<EnvImage> latlong_to_cube(const EnvImage& input, int n, const LongitudeMa
                     sum(C);
                 for (size_t r = r0; r < r1; ++r) {
                     const int f = int(r / n), j = int(r % n);
+                    const bool side = f != 2 && f != 3;
                     float* o = out.planes[f].view().row(j);
                     for (int i = 0; i < n; ++i) {
                         const CellOnLatLong g = geo.cell(f, i + 0.5, j + 0.5, k, k);
@@ -256,12 +354,11 @@ Result<EnvImage> latlong_to_cube(const EnvImage& input, int n, const LongitudeMa
                         const int ni = cells_for(li, std::max(li, lj), g.ratio);
                         const int nj = cells_for(lj, std::max(li, lj), g.ratio);
                         float* px = o + size_t(i) * C;
-                        if (ni * nj == 1) {
-                            const bool side = f != 2 && f != 3;
-                            gather(in,
-                                   side ? side_cols[size_t(f) * n + i]
-                                        : column_taps(g.X, g.ex, W, wx.data()),
-                                   g.Y, g.ey, wy.data(), mean.data());
+                        if (ni * nj == 1 ||
+                            (!side && std::max(li, lj) <= 2 && (g.uy != 0 || g.vy != 0))) {
+                            cell_mean(nc, f, g,
+                                      side ? &side_cols[size_t(f) * n + i] : nullptr, false,
+                                      wx.data(), wy.data(), mean.data());
                             for (int c = 0; c < C; ++c) px[c] = float(mean[c]);
                             continue;
                         }
@@ -274,8 +371,8 @@ Result<EnvImage> latlong_to_cube(const EnvImage& input, int n, const LongitudeMa
                                 const double ci = i + (a + 0.5) / ni,
                                              cj = j + (b + 0.5) / nj;
                                 const CellOnLatLong c = geo.cell(f, ci, cj, k / ni, k / nj);
-                                gather(in, column_taps(c.X, c.ex, W, wx.data()), c.Y, c.ey,
-                                       wy.data(), mean.data());
+                                cell_mean(nc, f, c, nullptr, true, wx.data(), wy.data(),
+                                          mean.data());
                                 const double sc = 2 * ci / n - 1, tc = 2 * cj / n - 1;
                                 const double q = 1 + sc * sc + tc * tc;
                                 const double w = 1 / (q * std::sqrt(q));
@@ -289,10 +386,10 @@ Result<EnvImage> latlong_to_cube(const EnvImage& input, int n, const LongitudeMa
     };
     // The common channel counts get their own loops (accumulators in registers).
     switch (C) {
-    case 1: rows(gather_latlong<1>); break;
-    case 3: rows(gather_latlong<3>); break;
-    case 4: rows(gather_latlong<4>); break;
-    default: rows(gather_latlong<0>); break;
+    case 1: rows(std::integral_constant<int, 1>{}); break;
+    case 3: rows(std::integral_constant<int, 3>{}); break;
+    case 4: rows(std::integral_constant<int, 4>{}); break;
+    default: rows(std::integral_constant<int, 0>{}); break;
     }
     return std::move(out);
 }

@@ -3,6 +3,7 @@
 #include <Imath/half.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -220,6 +221,25 @@ Status pack_texels(ConstImageView image, ContainerFormat format,
     const size_t start = out->size();
     out->resize(start + image.pixel_count() * size_t(B));
     uint8_t* dst = out->data() + start;
+    if (format == ContainerFormat::RGBA32F && (C == 3 || C == 4) &&
+        std::endian::native == std::endian::little) {
+        // Float texels are stored as they are in memory (little-endian): rows copied,
+        // alpha 1 appended to RGB.
+        const float one = 1.f;
+        for (int y = 0; y < image.height; ++y) {
+            const float* r = image.row(y);
+            if (C == 4) {
+                std::memcpy(dst, r, size_t(image.width) * 16);
+                dst += size_t(image.width) * 16;
+                continue;
+            }
+            for (int x = 0; x < image.width; ++x, dst += 16) {
+                std::memcpy(dst, r + size_t(x) * 3, 12);
+                std::memcpy(dst + 12, &one, 4);
+            }
+        }
+        return {};
+    }
     float px[4];
     for (int y = 0; y < image.height; ++y) {
         const float* r = image.row(y);

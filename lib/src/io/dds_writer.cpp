@@ -140,6 +140,12 @@ Result<std::vector<uint8_t>> encode_dds(const ContainerImage& image, DdsHeader h
                                f != ContainerFormat::BC6H_SIGNED;
         put(b, has_alpha ? (image.alpha_premultiplied ? 2u : 1u) : 0u);
     }
+    // The exact file size up front: growing the vector would hold two copies.
+    size_t total = b.size();
+    for (int l = 0; l < levels; ++l)
+        total += size_t(faces) * container_level_bytes(f, image.levels[size_t(l)][0].width,
+                                                       image.levels[size_t(l)][0].height);
+    b.reserve(total);
     for (int face = 0; face < faces; ++face)
         for (int l = 0; l < levels; ++l)
             if (Status s = pack_level(image, size_t(l), size_t(face), exec, &b); !s)

@@ -252,13 +252,25 @@ Result<std::vector<uint8_t>> encode_ktx2(const ContainerImage& image) {
     // (1 when supercompressed: the KTX2 specification's requiredAlignment).
     const size_t align = zstd ? 1 : size_t(std::lcm(texel, 4));
     std::vector<uint8_t> raw, packed;
+    if (!zstd) {  // the exact file size up front: growing would hold two copies
+        size_t total = b.size();
+        for (int l = 0; l < levels; ++l)
+            total += align + size_t(faces) *
+                                 container_level_bytes(image.format,
+                                                       image.levels[size_t(l)][0].width,
+                                                       image.levels[size_t(l)][0].height);
+        b.data().reserve(total);
+    }
     for (int l = levels - 1; l >= 0; --l) {
         b.pad_to(align);
         raw.clear();
-        for (int face = 0; face < faces; ++face)
-            if (Status s = pack_level(image, size_t(l), size_t(face), exec, &raw); !s)
-                return s;
         const size_t at = b.size();
+        // Uncompressed levels are packed straight into the file's bytes.
+        std::vector<uint8_t>* dst = zstd ? &raw : &b.data();
+        for (int face = 0; face < faces; ++face)
+            if (Status s = pack_level(image, size_t(l), size_t(face), exec, dst); !s)
+                return s;
+        const size_t raw_size = zstd ? raw.size() : b.size() - at;
         if (zstd) {
             packed.resize(ZSTD_compressBound(raw.size()));
             const size_t n = ZSTD_compress(packed.data(), packed.size(), raw.data(),
@@ -267,13 +279,11 @@ Result<std::vector<uint8_t>> encode_ktx2(const ContainerImage& image) {
                 return Error{ErrorCode::Internal,
                              std::string("zstd: ") + ZSTD_getErrorName(n)};
             b.data().insert(b.data().end(), packed.begin(), packed.begin() + long(n));
-        } else {
-            b.data().insert(b.data().end(), raw.begin(), raw.end());
         }
         const size_t entry = level_index_at + size_t(l) * 24;
         b.put_u64(entry, at);
         b.put_u64(entry + 8, b.size() - at);
-        b.put_u64(entry + 16, raw.size());  // uncompressedByteLength
+        b.put_u64(entry + 16, raw_size);  // uncompressedByteLength
     }
     return std::move(b.data());
 }
