@@ -1,11 +1,35 @@
 #include "texkit/core/image.h"
 
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <new>
 #include <string>
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 namespace texkit {
+
+namespace {
+// Large images ask for transparent huge pages (Linux, where THP is "madvise"): one fault
+// per 2 MiB instead of per 4 KiB, which on a virtual machine costs more than the
+// zero-fill itself (a 4096 x 2048 RGB float image: ~24,000 faults). The advice covers
+// the 2 MiB-aligned part of the allocation; it is only advice (ignored if unsupported).
+void advise_huge_pages(void* p, size_t bytes) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    constexpr uintptr_t kHuge = uintptr_t(2) << 20;
+    if (bytes < 4 * kHuge) return;
+    const uintptr_t a = (reinterpret_cast<uintptr_t>(p) + kHuge - 1) & ~(kHuge - 1);
+    const uintptr_t b = (reinterpret_cast<uintptr_t>(p) + bytes) & ~(kHuge - 1);
+    if (b > a) ::madvise(reinterpret_cast<void*>(a), b - a, MADV_HUGEPAGE);
+#else
+    (void)p;
+    (void)bytes;
+#endif
+}
+}  // namespace
 
 Image::Image(int width, int height, int channels)
     : m_width(width), m_height(height), m_channels(channels) {
@@ -31,6 +55,7 @@ Result<Image> Image::create(int width, int height, int channels) {
                      "out of memory allocating a " + std::to_string(width) + "x" +
                          std::to_string(height) + "x" + std::to_string(channels) +
                          " float image (" + std::to_string(size_t(n) * 4 >> 20) + " MiB)"};
+    advise_huge_pages(img.m_data.get(), size_t(n) * sizeof(float));
     std::memset(img.m_data.get(), 0, size_t(n) * sizeof(float));
     img.m_width = width;
     img.m_height = height;

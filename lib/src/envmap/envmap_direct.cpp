@@ -35,30 +35,29 @@ namespace {
 // light keeps its energy); a window much smaller than a texel gives the bilinear value.
 // Writes at most side + 3 weights; returns their count.
 int window_weights(double c, double side, double* wt, int* i0) {
-    // G(t): the integral of the tent over [-0.5, 1.5] up to t.
+    // G(t): the integral of the tent over [-0.5, 1.5] up to t; branch-free: with
+    // u = clamp(t + 0.5, 0, 2), a = min(u, 1), b = max(u - 1, 0), G = a^2/2 + b - b^2/2.
     auto G = [](double t) {
-        if (t <= -0.5) return 0.0;
-        if (t >= 1.5) return 1.0;
-        if (t <= 0.5) return (t + 0.5) * (t + 0.5) * 0.5;
-        return 1 - (1.5 - t) * (1.5 - t) * 0.5;
+        const double u = std::min(std::max(t + 0.5, 0.0), 2.0);
+        const double a = std::min(u, 1.0), b = std::max(u - 1, 0.0);
+        return 0.5 * a * a + b * (1 - 0.5 * b);
     };
     const double x0 = c - side / 2, x1 = c + side / 2;
     const int first = int(std::floor(x0 - 0.5)), last = int(std::floor(x1 + 0.5));
+    *i0 = first;
+    const int count = last - first + 1;
+    if (count <= 6) {  // the common small window
+        for (int n = 0; n < count; ++n) wt[n] = G(x1 - (first + n)) - G(x0 - (first + n));
+        return count;
+    }
     // Tents wholly inside the window, i in [in0, in1], weigh exactly 1.
     const int in0 = std::max(first, int(std::ceil(x0 + 0.5))),
               in1 = std::min(last, int(std::floor(x1 - 1.5)));
-    int n = 0;
-    for (int i = first; i <= last; ++i, ++n) {
-        if (i == in0 && in1 >= in0) {
-            std::fill_n(wt + n, in1 - in0 + 1, 1.0);
-            n += in1 - in0;
-            i = in1;
-            continue;
-        }
-        wt[n] = G(x1 - i) - G(x0 - i);
+    for (int n = 0; n < count; ++n) {
+        const int i = first + n;
+        wt[n] = i >= in0 && i <= in1 ? 1.0 : G(x1 - i) - G(x0 - i);
     }
-    *i0 = first;
-    return n;
+    return count;
 }
 
 // A lat-long input as rows with their solid angles; rows past a pole continue down the
