@@ -96,14 +96,12 @@ ColumnTaps column_taps(double X, double ex, int W, double* w) {
     return t;
 }
 
-// The mean of a lat-long input over one window: the columns `cols`, rows of the window
-// of side ey around Y (wy: scratch of 2H + 4). NC channels (0: in.img.channels, <= 16).
+// The mean of a lat-long input over one window: the columns `cols`, the rows iy0.. with
+// weights wy[0..ny) (window_weights). NC channels (0: in.img.channels, <= 16).
 template <int NC>
-void gather_latlong(const LatLongIn& in, const ColumnTaps& cols, double Y, double ey,
-                    double* wy, double* out) {
+void gather_rows(const LatLongIn& in, const ColumnTaps& cols, int iy0, int ny,
+                 const double* wy, double* out) {
     const int W = in.img.width, H = in.img.height, C = NC ? NC : in.img.channels;
-    int iy0;
-    const int ny = window_weights(Y, std::min(ey, double(H)), wy, &iy0);
     constexpr int kMax = NC ? NC : 16;
     double acc[kMax];
     std::fill_n(acc, C, 0.0);
@@ -129,6 +127,15 @@ void gather_latlong(const LatLongIn& in, const ColumnTaps& cols, double Y, doubl
     }
     const double den = cols.sum * wsum_y;
     for (int c = 0; c < C; ++c) out[c] = den > 0 ? acc[c] / den : 0.0;
+}
+
+// The same over the rows of the window of side ey around Y (wy: scratch of 2H + 4).
+template <int NC>
+void gather_latlong(const LatLongIn& in, const ColumnTaps& cols, double Y, double ey,
+                    double* wy, double* out) {
+    int iy0;
+    const int ny = window_weights(Y, std::min(ey, double(in.img.height)), wy, &iy0);
+    gather_rows<NC>(in, cols, iy0, ny, wy, out);
 }
 
 // How the input's longitude follows the output's for an orientation that keeps +Y:
@@ -325,26 +332,74 @@ Result<EnvImage> latlong_to_cube(const EnvImage& input, int n, const LongitudeMa
             w.resize(size_t(std::min(g.ex, double(W))) + 4);
             side_cols[size_t(f) * n + i] = column_taps(g.X, g.ex, W, w.data());
         }
-    // One cell's mean: on the +-Y faces the parallelogram itself (gather_slices), except
-    // at the pole (odd n), which has no Jacobian (its box of every longitude); on the
-    // side faces the box (its columns from `cols` when given).
-    auto cell_mean = [&](auto nc, int f, const CellOnLatLong& c, const ColumnTaps* cols,
-                         bool cells, double* wx, double* wy, double* mean) {
+    // One cell of a +-Y face: over its parallelogram (gather_slices) when asked, except
+    // at the pole (odd n), which has no Jacobian (its box of every longitude); else the
+    // box.
+    auto cell_mean = [&](auto nc, int f, const CellOnLatLong& c, bool slices, double* wx,
+                         double* wy, double* mean) {
         constexpr int NC = decltype(nc)::value;
-        if ((f == 2 || f == 3) && (c.uy != 0 || c.vy != 0) && !cells)
+        if ((f == 2 || f == 3) && slices && (c.uy != 0 || c.vy != 0))
             return gather_slices<NC>(in, c, wx, wy, mean);
-        gather_latlong<NC>(in, cols ? *cols : column_taps(c.X, c.ex, W, wx), c.Y, c.ey, wy,
-                           mean);
+        gather_latlong<NC>(in, column_taps(c.X, c.ex, W, wx), c.Y, c.ey, wy, mean);
+    };
+    // ni x nj cells of texel (i, j) of face f, each weighted by the face's solid-angle
+    // density 1 / (1 + sc^2 + tc^2)^(3/2) at its centre: into px.
+    auto cells_mean = [&](auto nc, int f, int i, int j, int ni, int nj, double* wx,
+                          double* wy, double* mean, double* sum, float* px) {
+        std::fill_n(sum, C, 0.0);
+        double wsum = 0;
+        for (int b = 0; b < nj; ++b)
+            for (int a = 0; a < ni; ++a) {
+                const double ci = i + (a + 0.5) / ni, cj = j + (b + 0.5) / nj;
+                const CellOnLatLong c = geo.cell(f, ci, cj, k / ni, k / nj);
+                cell_mean(nc, f, c, false, wx, wy, mean);
+                const double sc = 2 * ci / n - 1, tc = 2 * cj / n - 1;
+                const double q = 1 + sc * sc + tc * tc;
+                const double w = 1 / (q * std::sqrt(q));
+                for (int ch = 0; ch < C; ++ch) sum[ch] += w * mean[ch];
+                wsum += w;
+            }
+        for (int c = 0; c < C; ++c) px[c] = float(sum[c] / wsum);
+    };
+    // Row j of the side faces: their cells have the same latitude, row window and
+    // split (they differ by a quarter turn of longitude, their precomputed columns).
+    auto side_row = [&](auto nc, int j, double* wx, double* wy, double* mean, double* sum) {
+        constexpr int NC = decltype(nc)::value;
+        constexpr int kSides[4] = {0, 1, 4, 5};
+        for (int i = 0; i < n; ++i) {
+            const CellOnLatLong g = geo.cell(0, i + 0.5, j + 0.5, k, k);
+            const double li = std::hypot(g.Xi, g.Yi), lj = std::hypot(g.Xj, g.Yj);
+            const int ni = cells_for(li, std::max(li, lj), g.ratio);
+            const int nj = cells_for(lj, std::max(li, lj), g.ratio);
+            if (ni * nj != 1) {
+                for (int f : kSides)
+                    cells_mean(nc, f, i, j, ni, nj, wx, wy, mean, sum,
+                               out.planes[f].view().row(j) + size_t(i) * C);
+                continue;
+            }
+            int iy0;
+            const int ny = window_weights(g.Y, std::min(g.ey, double(H)), wy, &iy0);
+            for (int f : kSides) {
+                gather_rows<NC>(in, side_cols[size_t(f) * n + i], iy0, ny, wy, mean);
+                float* px = out.planes[f].view().row(j) + size_t(i) * C;
+                for (int c = 0; c < C; ++c) px[c] = float(mean[c]);
+            }
+        }
     };
     auto rows = [&](auto nc) {
         exec.parallel_for(
-            0, size_t(6) * n, Executor::row_grain(size_t(n), 8192),
+            0, size_t(3) * n, Executor::row_grain(size_t(n), 8192),
             [&](size_t r0, size_t r1) {
                 std::vector<double> wx(size_t(W) + 4), wy(size_t(2 * H) + 4), mean(C),
                     sum(C);
                 for (size_t r = r0; r < r1; ++r) {
-                    const int f = int(r / n), j = int(r % n);
-                    const bool side = f != 2 && f != 3;
+                    // Work items: row j of the four side faces at once (the same
+                    // latitudes: one row window for the four), then rows of +Y and -Y.
+                    if (r < size_t(n)) {
+                        side_row(nc, int(r), wx.data(), wy.data(), mean.data(), sum.data());
+                        continue;
+                    }
+                    const int f = r < size_t(2 * n) ? 2 : 3, j = int(r % n);
                     float* o = out.planes[f].view().row(j);
                     for (int i = 0; i < n; ++i) {
                         const CellOnLatLong g = geo.cell(f, i + 0.5, j + 0.5, k, k);
@@ -353,32 +408,16 @@ Result<EnvImage> latlong_to_cube(const EnvImage& input, int n, const LongitudeMa
                         const int ni = cells_for(li, std::max(li, lj), g.ratio);
                         const int nj = cells_for(lj, std::max(li, lj), g.ratio);
                         float* px = o + size_t(i) * C;
-                        if (ni * nj == 1 ||
-                            (!side && std::max(li, lj) <= 2 && (g.uy != 0 || g.vy != 0))) {
-                            cell_mean(nc, f, g,
-                                      side ? &side_cols[size_t(f) * n + i] : nullptr, false,
-                                      wx.data(), wy.data(), mean.data());
+                        // A footprint split only for its rotation (small: no curvature to
+                        // follow) is resampled over its parallelogram instead.
+                        if (ni * nj == 1 || std::max(li, lj) <= 2) {
+                            cell_mean(nc, f, g, ni * nj > 1, wx.data(), wy.data(),
+                                      mean.data());
                             for (int c = 0; c < C; ++c) px[c] = float(mean[c]);
                             continue;
                         }
-                        // ni x nj cells, each weighted by the face's solid-angle density
-                        // 1 / (1 + sc^2 + tc^2)^(3/2) at its centre.
-                        std::fill(sum.begin(), sum.end(), 0.0);
-                        double wsum = 0;
-                        for (int b = 0; b < nj; ++b)
-                            for (int a = 0; a < ni; ++a) {
-                                const double ci = i + (a + 0.5) / ni,
-                                             cj = j + (b + 0.5) / nj;
-                                const CellOnLatLong c = geo.cell(f, ci, cj, k / ni, k / nj);
-                                cell_mean(nc, f, c, nullptr, true, wx.data(), wy.data(),
-                                          mean.data());
-                                const double sc = 2 * ci / n - 1, tc = 2 * cj / n - 1;
-                                const double q = 1 + sc * sc + tc * tc;
-                                const double w = 1 / (q * std::sqrt(q));
-                                for (int ch = 0; ch < C; ++ch) sum[ch] += w * mean[ch];
-                                wsum += w;
-                            }
-                        for (int c = 0; c < C; ++c) px[c] = float(sum[c] / wsum);
+                        cells_mean(nc, f, i, j, ni, nj, wx.data(), wy.data(), mean.data(),
+                                   sum.data(), px);
                     }
                 }
             });
