@@ -96,46 +96,60 @@ ColumnTaps column_taps(double X, double ex, int W, double* w) {
     return t;
 }
 
+// Adds w times the sum of row index r (row_of) over the columns `cols` to acc (C
+// values); returns w times the row's solid angle (0: nothing added).
+template <int NC>
+double add_row(const LatLongIn& in, const ColumnTaps& cols, int r, double w, double* acc) {
+    const int W = in.img.width, H = in.img.height, C = NC ? NC : in.img.channels;
+    int row, shift;
+    in.row_of(std::clamp(r, -H, 2 * H - 1), &row, &shift);
+    const double wyb = w * in.omega[row];
+    if (!(wyb > 0)) return 0;
+    const float* rp = in.img.row(row);
+    int col = ((cols.ix0 + shift) % W + W) % W;
+    constexpr int kMax = NC ? NC : 16;
+    double racc[kMax];
+    std::fill_n(racc, C, 0.0);
+    for (int a = 0; a < cols.nx; ++a) {
+        const float* t = rp + size_t(col) * C;
+        for (int c = 0; c < C; ++c) racc[c] += cols.w[a] * t[c];
+        if (++col == W) col = 0;
+    }
+    for (int c = 0; c < C; ++c) acc[c] += wyb * racc[c];
+    return wyb;
+}
+
 // The mean of a lat-long input over one window: the columns `cols`, the rows iy0.. with
-// weights wy[0..ny) (window_weights). NC channels (0: in.img.channels, <= 16).
+// weights wy[0..ny) (window_weights), into out; and into mirror (when not null) the
+// same window mirrored through the equator (row r -> H - 1 - r: what -Y reads where +Y
+// reads the window). NC channels (0: in.img.channels, <= 16).
 template <int NC>
 void gather_rows(const LatLongIn& in, const ColumnTaps& cols, int iy0, int ny,
-                 const double* wy, double* out) {
-    const int W = in.img.width, H = in.img.height, C = NC ? NC : in.img.channels;
+                 const double* wy, double* out, double* mirror = nullptr) {
+    const int H = in.img.height, C = NC ? NC : in.img.channels;
     constexpr int kMax = NC ? NC : 16;
-    double acc[kMax];
+    double acc[kMax], acc2[kMax];
     std::fill_n(acc, C, 0.0);
-    double wsum_y = 0;
-    const int col0 = (cols.ix0 % W + W) % W;
+    std::fill_n(acc2, C, 0.0);
+    double den = 0, den2 = 0;
     for (int b = 0; b < ny; ++b) {
-        int row, shift;
-        in.row_of(std::clamp(iy0 + b, -H, 2 * H - 1), &row, &shift);
-        const double wyb = wy[b] * in.omega[row];
-        if (!(wyb > 0)) continue;
-        wsum_y += wyb;
-        const float* r = in.img.row(row);
-        int col = col0 + shift;
-        if (col >= W) col -= W;
-        double racc[kMax];
-        std::fill_n(racc, C, 0.0);
-        for (int a = 0; a < cols.nx; ++a) {
-            const float* t = r + size_t(col) * C;
-            for (int c = 0; c < C; ++c) racc[c] += cols.w[a] * t[c];
-            if (++col == W) col = 0;
-        }
-        for (int c = 0; c < C; ++c) acc[c] += wyb * racc[c];
+        den += add_row<NC>(in, cols, iy0 + b, wy[b], acc);
+        if (mirror) den2 += add_row<NC>(in, cols, H - 1 - (iy0 + b), wy[b], acc2);
     }
-    const double den = cols.sum * wsum_y;
+    den *= cols.sum;
+    den2 *= cols.sum;
     for (int c = 0; c < C; ++c) out[c] = den > 0 ? acc[c] / den : 0.0;
+    if (mirror)
+        for (int c = 0; c < C; ++c) mirror[c] = den2 > 0 ? acc2[c] / den2 : 0.0;
 }
 
 // The same over the rows of the window of side ey around Y (wy: scratch of 2H + 4).
 template <int NC>
 void gather_latlong(const LatLongIn& in, const ColumnTaps& cols, double Y, double ey,
-                    double* wy, double* out) {
+                    double* wy, double* out, double* mirror = nullptr) {
     int iy0;
     const int ny = window_weights(Y, std::min(ey, double(in.img.height)), wy, &iy0);
-    gather_rows<NC>(in, cols, iy0, ny, wy, out);
+    gather_rows<NC>(in, cols, iy0, ny, wy, out, mirror);
 }
 
 // How the input's longitude follows the output's for an orientation that keeps +Y:
@@ -258,15 +272,16 @@ bool parallelogram_slice(double ux, double uy, double vx, double vy, double dy, 
 // cells. wx: scratch of W + 4, wy: of 2H + 4.
 template <int NC>
 void gather_slices(const LatLongIn& in, const CellOnLatLong& g, double* wx, double* wy,
-                   double* out) {
+                   double* out, double* mirror = nullptr) {
     const int W = in.img.width, H = in.img.height, C = NC ? NC : in.img.channels;
     const double hy = 0.5 * (std::fabs(g.uy) + std::fabs(g.vy));
     int iy0;
     const int ny = window_weights(g.Y, std::min(2 * hy, double(H)), wy, &iy0);
     constexpr int kMax = NC ? NC : 16;
-    double acc[kMax];
+    double acc[kMax], acc2[kMax];
     std::fill_n(acc, C, 0.0);
-    double den = 0;
+    std::fill_n(acc2, C, 0.0);
+    double den = 0, den2 = 0;
     for (int b = 0; b < ny; ++b) {
         const int r = iy0 + b;
         // The row's tent covers [r - 0.5, r + 1.5]: the middle of its part of the height.
@@ -276,25 +291,14 @@ void gather_slices(const LatLongIn& in, const CellOnLatLong& g, double* wx, doub
         if (!(hi > lo) ||
             !parallelogram_slice(g.ux, g.uy, g.vx, g.vy, 0.5 * (lo + hi) - g.Y, &x0, &x1))
             continue;
-        int row, shift;
-        in.row_of(std::clamp(r, -H, 2 * H - 1), &row, &shift);
-        const double wyb = wy[b] * in.omega[row];
-        if (!(wyb > 0)) continue;
         const ColumnTaps cols = column_taps(g.X + 0.5 * (x0 + x1), x1 - x0, W, wx);
         if (!(cols.sum > 0)) continue;
-        den += wyb * cols.sum;
-        const float* rp = in.img.row(row);
-        int col = ((cols.ix0 + shift) % W + W) % W;
-        double racc[kMax];
-        std::fill_n(racc, C, 0.0);
-        for (int a = 0; a < cols.nx; ++a) {
-            const float* t = rp + size_t(col) * C;
-            for (int c = 0; c < C; ++c) racc[c] += cols.w[a] * t[c];
-            if (++col == W) col = 0;
-        }
-        for (int c = 0; c < C; ++c) acc[c] += wyb * racc[c];
+        den += cols.sum * add_row<NC>(in, cols, r, wy[b], acc);
+        if (mirror) den2 += cols.sum * add_row<NC>(in, cols, H - 1 - r, wy[b], acc2);
     }
     for (int c = 0; c < C; ++c) out[c] = den > 0 ? acc[c] / den : 0.0;
+    if (mirror)
+        for (int c = 0; c < C; ++c) mirror[c] = den2 > 0 ? acc2[c] / den2 : 0.0;
 }
 
 // Cells per output texel along one of its axes, whose image spans len input texels
@@ -336,34 +340,61 @@ Result<EnvImage> latlong_to_cube(const EnvImage& input, int n, const LongitudeMa
     // at the pole (odd n), which has no Jacobian (its box of every longitude); else the
     // box.
     auto cell_mean = [&](auto nc, int f, const CellOnLatLong& c, bool slices, double* wx,
-                         double* wy, double* mean) {
+                         double* wy, double* mean, double* mirror) {
         constexpr int NC = decltype(nc)::value;
         if ((f == 2 || f == 3) && slices && (c.uy != 0 || c.vy != 0))
-            return gather_slices<NC>(in, c, wx, wy, mean);
-        gather_latlong<NC>(in, column_taps(c.X, c.ex, W, wx), c.Y, c.ey, wy, mean);
+            return gather_slices<NC>(in, c, wx, wy, mean, mirror);
+        gather_latlong<NC>(in, column_taps(c.X, c.ex, W, wx), c.Y, c.ey, wy, mean, mirror);
     };
     // ni x nj cells of texel (i, j) of face f, each weighted by the face's solid-angle
-    // density 1 / (1 + sc^2 + tc^2)^(3/2) at its centre: into px.
+    // density 1 / (1 + sc^2 + tc^2)^(3/2) at its centre: into px, and (+Y, px2 not null)
+    // the mirrored cells into px2 (-Y). s: scratch of 4 C.
     auto cells_mean = [&](auto nc, int f, int i, int j, int ni, int nj, double* wx,
-                          double* wy, double* mean, double* sum, float* px) {
-        std::fill_n(sum, C, 0.0);
+                          double* wy, double* s, float* px, float* px2) {
+        double *mean = s, *mean2 = s + C, *sum = s + 2 * C, *sum2 = s + 3 * C;
+        std::fill_n(sum, 2 * C, 0.0);
         double wsum = 0;
         for (int b = 0; b < nj; ++b)
             for (int a = 0; a < ni; ++a) {
                 const double ci = i + (a + 0.5) / ni, cj = j + (b + 0.5) / nj;
                 const CellOnLatLong c = geo.cell(f, ci, cj, k / ni, k / nj);
-                cell_mean(nc, f, c, false, wx, wy, mean);
+                cell_mean(nc, f, c, false, wx, wy, mean, px2 ? mean2 : nullptr);
                 const double sc = 2 * ci / n - 1, tc = 2 * cj / n - 1;
                 const double q = 1 + sc * sc + tc * tc;
                 const double w = 1 / (q * std::sqrt(q));
                 for (int ch = 0; ch < C; ++ch) sum[ch] += w * mean[ch];
+                if (px2)
+                    for (int ch = 0; ch < C; ++ch) sum2[ch] += w * mean2[ch];
                 wsum += w;
             }
         for (int c = 0; c < C; ++c) px[c] = float(sum[c] / wsum);
+        if (px2)
+            for (int c = 0; c < C; ++c) px2[c] = float(sum2[c] / wsum);
+    };
+    // Row j of +Y and row n - 1 - j of -Y: mirror images through the equator (same
+    // longitudes, latitudes negated), so one geometry serves both.
+    auto polar_row = [&](auto nc, int j, double* wx, double* wy, double* s) {
+        float* o = out.planes[2].view().row(j);
+        float* o2 = out.planes[3].view().row(n - 1 - j);
+        for (int i = 0; i < n; ++i) {
+            const CellOnLatLong g = geo.cell(2, i + 0.5, j + 0.5, k, k);
+            const double li = std::hypot(g.Xi, g.Yi), lj = std::hypot(g.Xj, g.Yj);
+            const int ni = cells_for(li, std::max(li, lj), g.ratio);
+            const int nj = cells_for(lj, std::max(li, lj), g.ratio);
+            float *px = o + size_t(i) * C, *px2 = o2 + size_t(i) * C;
+            // A footprint split only for its rotation (small: no curvature to follow)
+            // is resampled over its parallelogram instead.
+            if (ni * nj == 1 || std::max(li, lj) <= 2) {
+                cell_mean(nc, 2, g, ni * nj > 1, wx, wy, s, s + C);
+                for (int c = 0; c < C; ++c) px[c] = float(s[c]), px2[c] = float(s[C + c]);
+                continue;
+            }
+            cells_mean(nc, 2, i, j, ni, nj, wx, wy, s, px, px2);
+        }
     };
     // Row j of the side faces: their cells have the same latitude, row window and
     // split (they differ by a quarter turn of longitude, their precomputed columns).
-    auto side_row = [&](auto nc, int j, double* wx, double* wy, double* mean, double* sum) {
+    auto side_row = [&](auto nc, int j, double* wx, double* wy, double* s) {
         constexpr int NC = decltype(nc)::value;
         constexpr int kSides[4] = {0, 1, 4, 5};
         for (int i = 0; i < n; ++i) {
@@ -373,52 +404,31 @@ Result<EnvImage> latlong_to_cube(const EnvImage& input, int n, const LongitudeMa
             const int nj = cells_for(lj, std::max(li, lj), g.ratio);
             if (ni * nj != 1) {
                 for (int f : kSides)
-                    cells_mean(nc, f, i, j, ni, nj, wx, wy, mean, sum,
-                               out.planes[f].view().row(j) + size_t(i) * C);
+                    cells_mean(nc, f, i, j, ni, nj, wx, wy, s,
+                               out.planes[f].view().row(j) + size_t(i) * C, nullptr);
                 continue;
             }
             int iy0;
             const int ny = window_weights(g.Y, std::min(g.ey, double(H)), wy, &iy0);
             for (int f : kSides) {
-                gather_rows<NC>(in, side_cols[size_t(f) * n + i], iy0, ny, wy, mean);
+                gather_rows<NC>(in, side_cols[size_t(f) * n + i], iy0, ny, wy, s);
                 float* px = out.planes[f].view().row(j) + size_t(i) * C;
-                for (int c = 0; c < C; ++c) px[c] = float(mean[c]);
+                for (int c = 0; c < C; ++c) px[c] = float(s[c]);
             }
         }
     };
     auto rows = [&](auto nc) {
+        // Work items: row j of the four side faces, then row j of +Y with row n - 1 - j
+        // of -Y (each texel is computed on its own: any split gives the same bits).
         exec.parallel_for(
-            0, size_t(3) * n, Executor::row_grain(size_t(n), 8192),
+            0, size_t(2) * n, Executor::row_grain(size_t(4) * n, 8192),
             [&](size_t r0, size_t r1) {
-                std::vector<double> wx(size_t(W) + 4), wy(size_t(2 * H) + 4), mean(C),
-                    sum(C);
+                std::vector<double> wx(size_t(W) + 4), wy(size_t(2 * H) + 4), s(4 * C);
                 for (size_t r = r0; r < r1; ++r) {
-                    // Work items: row j of the four side faces at once (the same
-                    // latitudes: one row window for the four), then rows of +Y and -Y.
-                    if (r < size_t(n)) {
-                        side_row(nc, int(r), wx.data(), wy.data(), mean.data(), sum.data());
-                        continue;
-                    }
-                    const int f = r < size_t(2 * n) ? 2 : 3, j = int(r % n);
-                    float* o = out.planes[f].view().row(j);
-                    for (int i = 0; i < n; ++i) {
-                        const CellOnLatLong g = geo.cell(f, i + 0.5, j + 0.5, k, k);
-                        const double li = std::hypot(g.Xi, g.Yi),
-                                     lj = std::hypot(g.Xj, g.Yj);
-                        const int ni = cells_for(li, std::max(li, lj), g.ratio);
-                        const int nj = cells_for(lj, std::max(li, lj), g.ratio);
-                        float* px = o + size_t(i) * C;
-                        // A footprint split only for its rotation (small: no curvature to
-                        // follow) is resampled over its parallelogram instead.
-                        if (ni * nj == 1 || std::max(li, lj) <= 2) {
-                            cell_mean(nc, f, g, ni * nj > 1, wx.data(), wy.data(),
-                                      mean.data());
-                            for (int c = 0; c < C; ++c) px[c] = float(mean[c]);
-                            continue;
-                        }
-                        cells_mean(nc, f, i, j, ni, nj, wx.data(), wy.data(), mean.data(),
-                                   sum.data(), px);
-                    }
+                    if (r < size_t(n))
+                        side_row(nc, int(r), wx.data(), wy.data(), s.data());
+                    else
+                        polar_row(nc, int(r) - n, wx.data(), wy.data(), s.data());
                 }
             });
     };
