@@ -523,25 +523,25 @@ CellOnCube cell_on_cube(int n, Dir3 d, Dir3 ddx, Dir3 ddy) {
     return g;
 }
 
-// The solid-angle-weighted mean of the cube over the window of cell g into out (C
-// doubles); wx, wy: scratch of 4n + 8, scratch: C floats. NC channels (0: in.C, <= 16).
+// The solid-angle-weighted mean of face `face` over the texels ix0.. x iy0.. with
+// weights wx[0..nx) x wy[0..ny) into out; flip: rows j -> n - 1 - j (the window
+// mirrored through the equator). scratch: C floats. NC channels (0: in.C, <= 16).
 template <int NC>
-void gather_cube(const CubeIn& in, const CellOnCube& g, double* wx, double* wy,
-                 float* scratch, double* out) {
+void sum_window(const CubeIn& in, int face, int ix0, int nx, int iy0, int ny,
+                const double* wx, const double* wy, bool flip, float* scratch,
+                double* out) {
     const int C = NC ? NC : in.C, n = in.n;
     constexpr int kMax = NC ? NC : 16;
-    int ix0, iy0;
-    const int nx = window_weights(g.X, g.ex, wx, &ix0);
-    const int ny = window_weights(g.Y, g.ey, wy, &iy0);
     double acc[kMax];
     std::fill_n(acc, C, 0.0);
     double wsum = 0;
+    auto row = [&](int b) { return flip ? n - 1 - (iy0 + b) : iy0 + b; };
     if (ix0 >= 0 && iy0 >= 0 && ix0 + nx <= n && iy0 + ny <= n) {
         // Inside the face: straight rows.
-        const float* base = in.face_data[g.face] + size_t(ix0) * C;
+        const float* base = in.face_data[face] + size_t(ix0) * C;
         for (int b = 0; b < ny; ++b) {
-            const float* r = base + size_t(iy0 + b) * in.row_stride;
-            const float* om = in.omega.data() + size_t(iy0 + b) * n + ix0;
+            const float* r = base + size_t(row(b)) * in.row_stride;
+            const float* om = in.omega.data() + size_t(row(b)) * n + ix0;
             for (int a = 0; a < nx; ++a) {
                 const double w = wx[a] * wy[b] * om[a];
                 for (int c = 0; c < C; ++c) acc[c] += w * r[size_t(a) * C + c];
@@ -552,13 +552,31 @@ void gather_cube(const CubeIn& in, const CellOnCube& g, double* wx, double* wy,
         for (int b = 0; b < ny; ++b)
             for (int a = 0; a < nx; ++a) {
                 double om;
-                const float* t = in.texel(g.face, ix0 + a, iy0 + b, &om, scratch);
+                const float* t = in.texel(face, ix0 + a, row(b), &om, scratch);
                 const double w = wx[a] * wy[b] * om;
                 for (int c = 0; c < C; ++c) acc[c] += w * t[c];
                 wsum += w;
             }
     }
     for (int c = 0; c < C; ++c) out[c] = wsum > 0 ? acc[c] / wsum : 0.0;
+}
+
+// The solid-angle-weighted mean of the cube over the window of cell g into out (C
+// doubles), and into mirror (when not null) the mean over the window mirrored through
+// the equator (+Y <-> -Y, the other faces to themselves, rows j <-> n - 1 - j: what the
+// lat-long row H - 1 - y reads where row y reads g, for orientations that keep +Y).
+// wx, wy: scratch of 4n + 8, scratch: C floats.
+template <int NC>
+void gather_cube(const CubeIn& in, const CellOnCube& g, double* wx, double* wy,
+                 float* scratch, double* out, double* mirror = nullptr) {
+    int ix0, iy0;
+    const int nx = window_weights(g.X, g.ex, wx, &ix0);
+    const int ny = window_weights(g.Y, g.ey, wy, &iy0);
+    sum_window<NC>(in, g.face, ix0, nx, iy0, ny, wx, wy, false, scratch, out);
+    if (mirror) {
+        const int mf = g.face == 2 ? 3 : g.face == 3 ? 2 : g.face;
+        sum_window<NC>(in, mf, ix0, nx, iy0, ny, wx, wy, true, scratch, mirror);
+    }
 }
 
 // Direction and its derivatives along x and y (per output texel, scaled by kx = dphi/dx
@@ -600,16 +618,24 @@ Result<EnvImage> cube_to_latlong(const EnvImage& input, int W,
         return cell_on_cube(n, apply_transposed(M, d), apply_transposed(M, ddx),
                             apply_transposed(M, ddy));
     };
+    // Orientations that keep +Y (M's y row and column (0, 1, 0)) commute with the mirror
+    // through the equator: row H - 1 - y is then computed with row y, from one geometry.
+    const bool sym = std::fabs(M[4] - 1) < 1e-12;
+    const size_t items = sym ? size_t(H + 1) / 2 : size_t(H);
     auto rows = [&](auto gather) {
         exec.parallel_for(
-            0, size_t(H), Executor::row_grain(size_t(W), 8192), [&](size_t y0, size_t y1) {
+            0, items, Executor::row_grain(size_t(W) * (sym ? 2 : 1), 8192),
+            [&](size_t y0, size_t y1) {
                 const size_t taps = size_t(4) * n + 8;
-                std::vector<double> wx(taps), wy(taps), mean(C), sum(C);
+                std::vector<double> wx(taps), wy(taps), mean(2 * C), sum(2 * C);
                 std::vector<float> scratch(C);
                 for (size_t y = y0; y < y1; ++y) {
+                    const bool pair = sym && H - 1 - y != y;
+                    double* mirror = pair ? mean.data() + C : nullptr;
                     const double theta = kPi * (0.5 - (y + 0.5) / H);
                     const double st = std::sin(theta), ct = std::cos(theta);
                     float* o = out.planes[0].view().row(int(y));
+                    float* o2 = out.planes[0].view().row(int(H - 1 - y));
                     for (int x = 0; x < W; ++x) {
                         Dir3 d, ddx, ddy;
                         latlong_frame(sphi[x], cphi[x], st, ct, kx, ky, &d, &ddx, &ddy);
@@ -617,15 +643,17 @@ Result<EnvImage> cube_to_latlong(const EnvImage& input, int W,
                         const double lx = std::hypot(g.a, g.c), ly = std::hypot(g.b, g.e);
                         const int nx = cells_for(lx, std::max(lx, ly), g.ratio);
                         const int ny = cells_for(ly, std::max(lx, ly), g.ratio);
-                        float* px = o + size_t(x) * C;
+                        float *px = o + size_t(x) * C, *px2 = o2 + size_t(x) * C;
                         if (nx * ny == 1) {
-                            gather(in, g, wx.data(), wy.data(), scratch.data(),
-                                   mean.data());
+                            gather(in, g, wx.data(), wy.data(), scratch.data(), mean.data(),
+                                   mirror);
                             for (int c = 0; c < C; ++c) px[c] = float(mean[c]);
+                            if (pair)
+                                for (int c = 0; c < C; ++c) px2[c] = float(mirror[c]);
                             continue;
                         }
                         // nx x ny cells, weighted by the lat-long's solid-angle density
-                        // cos(theta).
+                        // cos(theta) (the mirrored cells: the same weights).
                         std::fill(sum.begin(), sum.end(), 0.0);
                         double wsum = 0;
                         for (int b = 0; b < ny; ++b)
@@ -638,12 +666,16 @@ Result<EnvImage> cube_to_latlong(const EnvImage& input, int W,
                                               std::cos(th), kx / nx, ky / ny, &dc, &dcx,
                                               &dcy);
                                 gather(in, on_cube(dc, dcx, dcy), wx.data(), wy.data(),
-                                       scratch.data(), mean.data());
+                                       scratch.data(), mean.data(), mirror);
                                 const double w = std::cos(th);
                                 for (int c = 0; c < C; ++c) sum[c] += w * mean[c];
+                                if (pair)
+                                    for (int c = 0; c < C; ++c) sum[C + c] += w * mirror[c];
                                 wsum += w;
                             }
                         for (int c = 0; c < C; ++c) px[c] = float(sum[c] / wsum);
+                        if (pair)
+                            for (int c = 0; c < C; ++c) px2[c] = float(sum[C + c] / wsum);
                     }
                 }
             });
