@@ -168,9 +168,6 @@ struct LongitudeMap {
 struct CellOnLatLong {
     double X, Y, Xi, Xj, Yi, Yj, ex, ey;
     double ratio = 1;  // bounding box / area of the footprint
-    // +-Y faces: the signed edges of the parallelogram, u = (dX, dY) along the face's i
-    // axis and v along j (input texels).
-    double ux = 0, uy = 0, vx = 0, vy = 0;
 };
 
 struct LatLongOfCube {
@@ -215,18 +212,10 @@ struct LatLongOfCube {
             g.ratio = 2;
             return g;
         }
-        // dphi/dsc = +-tc / rho^2, dphi/dtc = -+sc / rho^2, dpsi/d(sc, tc) = (sc, tc) /
-        // (rho (1 + rho^2)); X = -sign sx phi + const, Y = +-sy psi + const.
-        const double pole = face == 2 ? 1 : -1, xs = -lm.sign * sx * pole / rho2,
-                     ys = pole * sy / (rho * (1 + rho2));
-        g.ux = xs * ki * tc;
-        g.vx = -xs * kj * sc;
-        g.uy = ys * ki * sc;
-        g.vy = ys * kj * tc;
-        g.Xi = std::fabs(g.ux);
-        g.Xj = std::fabs(g.vx);
-        g.Yi = std::fabs(g.uy);
-        g.Yj = std::fabs(g.vy);
+        g.Xi = sx * ki * std::fabs(tc) / rho2;
+        g.Xj = sx * kj * std::fabs(sc) / rho2;
+        g.Yi = sy * ki * std::fabs(sc) / (rho * (1 + rho2));
+        g.Yj = sy * kj * std::fabs(tc) / (rho * (1 + rho2));
         const double area = sx * sy * ki * kj / (rho * (1 + rho2));
         const double bx = g.Xi + g.Xj, by = g.Yi + g.Yj;
         g.ratio = bx * by / area;
@@ -236,70 +225,6 @@ struct LatLongOfCube {
         return g;
     }
 };
-
-// The x extent [*x0, *x1] of the parallelogram {s u + t v : |s|, |t| <= 1/2} at height
-// dy above its centre (u, v: edge vectors); false where the line misses it.
-bool parallelogram_slice(double ux, double uy, double vx, double vy, double dy, double* x0,
-                         double* x1) {
-    if (std::fabs(vy) < std::fabs(uy)) {  // solve along the edge with the larger slope
-        std::swap(ux, vx);
-        std::swap(uy, vy);
-    }
-    if (vy == 0) return false;
-    // t = (dy - s uy) / vy, x = dy vx / vy + s (ux - uy vx / vy); s in [-1/2, 1/2] and
-    // |t| <= 1/2.
-    double s0 = -0.5, s1 = 0.5;
-    if (uy != 0) {
-        const double a = (dy - 0.5 * std::fabs(vy)) / uy,
-                     b = (dy + 0.5 * std::fabs(vy)) / uy;
-        s0 = std::max(s0, std::min(a, b));
-        s1 = std::min(s1, std::max(a, b));
-    } else if (std::fabs(dy) > 0.5 * std::fabs(vy)) {
-        return false;
-    }
-    if (s1 <= s0) return false;
-    const double c = dy * vx / vy, k = ux - uy * vx / vy;
-    *x0 = c + std::min(s0 * k, s1 * k);
-    *x1 = c + std::max(s0 * k, s1 * k);
-    return true;
-}
-
-// As gather_latlong over the footprint's parallelogram itself (edges u, v around (X,
-// Y), input texels) rather than its bounding box: each input row's weight is the tent
-// integral over the parallelogram's height, and the row's columns are the window of
-// the parallelogram's slice at the middle of that row's part of the height. So a
-// footprint rotated against the input's axes (the +-Y faces) needs no split into
-// cells. wx: scratch of W + 4, wy: of 2H + 4.
-template <int NC>
-void gather_slices(const LatLongIn& in, const CellOnLatLong& g, double* wx, double* wy,
-                   double* out, double* mirror = nullptr) {
-    const int W = in.img.width, H = in.img.height, C = NC ? NC : in.img.channels;
-    const double hy = 0.5 * (std::fabs(g.uy) + std::fabs(g.vy));
-    int iy0;
-    const int ny = window_weights(g.Y, std::min(2 * hy, double(H)), wy, &iy0);
-    constexpr int kMax = NC ? NC : 16;
-    double acc[kMax], acc2[kMax];
-    std::fill_n(acc, C, 0.0);
-    std::fill_n(acc2, C, 0.0);
-    double den = 0, den2 = 0;
-    for (int b = 0; b < ny; ++b) {
-        const int r = iy0 + b;
-        // The row's tent covers [r - 0.5, r + 1.5]: the middle of its part of the height.
-        const double lo = std::max(double(r) - 0.5, g.Y - hy),
-                     hi = std::min(double(r) + 1.5, g.Y + hy);
-        double x0, x1;
-        if (!(hi > lo) ||
-            !parallelogram_slice(g.ux, g.uy, g.vx, g.vy, 0.5 * (lo + hi) - g.Y, &x0, &x1))
-            continue;
-        const ColumnTaps cols = column_taps(g.X + 0.5 * (x0 + x1), x1 - x0, W, wx);
-        if (!(cols.sum > 0)) continue;
-        den += cols.sum * add_row<NC>(in, cols, r, wy[b], acc);
-        if (mirror) den2 += cols.sum * add_row<NC>(in, cols, H - 1 - r, wy[b], acc2);
-    }
-    for (int c = 0; c < C; ++c) out[c] = den > 0 ? acc[c] / den : 0.0;
-    if (mirror)
-        for (int c = 0; c < C; ++c) mirror[c] = den2 > 0 ? acc2[c] / den2 : 0.0;
-}
 
 // Cells per output texel along one of its axes, whose image spans len input texels
 // (long: the longer of the two axes). A small footprint whose bounding box is close
@@ -336,15 +261,12 @@ Result<EnvImage> latlong_to_cube(const EnvImage& input, int n, const LongitudeMa
             w.resize(size_t(std::min(g.ex, double(W))) + 4);
             side_cols[size_t(f) * n + i] = column_taps(g.X, g.ex, W, w.data());
         }
-    // One cell of a +-Y face: over its parallelogram (gather_slices) when asked, except
-    // at the pole (odd n), which has no Jacobian (its box of every longitude); else the
-    // box.
-    auto cell_mean = [&](auto nc, int f, const CellOnLatLong& c, bool slices, double* wx,
-                         double* wy, double* mean, double* mirror) {
-        constexpr int NC = decltype(nc)::value;
-        if ((f == 2 || f == 3) && slices && (c.uy != 0 || c.vy != 0))
-            return gather_slices<NC>(in, c, wx, wy, mean, mirror);
-        gather_latlong<NC>(in, column_taps(c.X, c.ex, W, wx), c.Y, c.ey, wy, mean, mirror);
+    // One cell's box mean, and (mirror not null) that of the cell mirrored through the
+    // equator (what -Y reads where +Y reads c).
+    auto cell_mean = [&](auto nc, const CellOnLatLong& c, double* wx, double* wy,
+                         double* mean, double* mirror) {
+        gather_latlong<decltype(nc)::value>(in, column_taps(c.X, c.ex, W, wx), c.Y, c.ey,
+                                            wy, mean, mirror);
     };
     // ni x nj cells of texel (i, j) of face f, each weighted by the face's solid-angle
     // density 1 / (1 + sc^2 + tc^2)^(3/2) at its centre: into px, and (+Y, px2 not null)
@@ -358,7 +280,7 @@ Result<EnvImage> latlong_to_cube(const EnvImage& input, int n, const LongitudeMa
             for (int a = 0; a < ni; ++a) {
                 const double ci = i + (a + 0.5) / ni, cj = j + (b + 0.5) / nj;
                 const CellOnLatLong c = geo.cell(f, ci, cj, k / ni, k / nj);
-                cell_mean(nc, f, c, false, wx, wy, mean, px2 ? mean2 : nullptr);
+                cell_mean(nc, c, wx, wy, mean, px2 ? mean2 : nullptr);
                 const double sc = 2 * ci / n - 1, tc = 2 * cj / n - 1;
                 const double q = 1 + sc * sc + tc * tc;
                 const double w = 1 / (q * std::sqrt(q));
@@ -382,10 +304,8 @@ Result<EnvImage> latlong_to_cube(const EnvImage& input, int n, const LongitudeMa
             const int ni = cells_for(li, std::max(li, lj), g.ratio);
             const int nj = cells_for(lj, std::max(li, lj), g.ratio);
             float *px = o + size_t(i) * C, *px2 = o2 + size_t(i) * C;
-            // A footprint split only for its rotation (small: no curvature to follow)
-            // is resampled over its parallelogram instead.
-            if (ni * nj == 1 || std::max(li, lj) <= 2) {
-                cell_mean(nc, 2, g, ni * nj > 1, wx, wy, s, s + C);
+            if (ni * nj == 1) {
+                cell_mean(nc, g, wx, wy, s, s + C);
                 for (int c = 0; c < C; ++c) px[c] = float(s[c]), px2[c] = float(s[C + c]);
                 continue;
             }
