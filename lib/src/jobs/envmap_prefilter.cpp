@@ -9,6 +9,7 @@
 
 #include "core/util.h"
 #include "texkit/core/color.h"
+#include "texkit/jobs/input.h"
 #include "texkit/mip/mipmap.h"
 
 namespace texkit {
@@ -90,10 +91,15 @@ Result<EnvImage> read_linear(const EnvPrefilterJob& job, EnvPrefilterResult* res
     auto env = read_env(job.input, job.from_layout, &res->input, job.limits);
     if (!env) return env.error();
     const ImageInfo& ii = res->input.info;
-    const std::string space = job.colorspace.empty() ? default_colorspace(ii)
-                                                     : canonical_colorspace(job.colorspace);
+    // The one input decision (texkit/jobs/input.h), as make_envmap_file takes it.
+    InputOptions io;
+    io.colorspace = job.colorspace;
+    io.alpha_channel = ii.alpha_channel < env->channels() ? -2 : -1;
+    auto decided = decide_input(ii, io);
+    if (!decided) return decided.error();
+    const std::string& space = decided->colorspace;
     const int C = env->channels();
-    const int alpha = ii.alpha_channel < C ? ii.alpha_channel : -1;
+    const int alpha = decided->alpha_channel;
     const int ncolor = std::min(C, color_channel_count(C, alpha));
     if (!is_data_colorspace(space) && space != "linear") {
         auto to_linear = ColorConverter::create(space, "linear");
@@ -101,21 +107,13 @@ Result<EnvImage> read_linear(const EnvPrefilterJob& job, EnvPrefilterResult* res
         for (Image& p : env->planes) to_linear->apply(p.view(), ncolor, exec);
     }
     for (size_t k = 0; k < env->planes.size(); ++k) {
-        const NonFiniteStats nf = find_nonfinite(env->planes[k].cview(), exec);
-        if (nf.count == 0) continue;
         const std::string& file =
             res->input.paths[std::min(k, res->input.paths.size() - 1)];
-        if (job.nan == NanPolicy::Refuse)
-            return Error{ErrorCode::NonFiniteData,
-                         file + ": " + std::to_string(nf.count) +
-                             " NaN/Inf value(s), first at (" + std::to_string(nf.first_x) +
-                             ", " + std::to_string(nf.first_y) +
-                             "); a NaN policy of black or neighbors repairs them",
-                         "nan"};
-        repair_nonfinite(env->planes[k].view(), job.nan, exec);
-        res->nonfinite_repaired += nf.count;
+        auto nan = apply_nan_policy(env->planes[k].view(), job.nan, file, exec);
+        if (!nan) return nan.error();
+        res->nonfinite_repaired += nan.value();
     }
-    if (alpha >= 0 && !ii.alpha_premultiplied)
+    if (alpha >= 0 && !decided->premultiplied)
         for (Image& p : env->planes) {
             float* d = p.data();
             for (size_t i = 0; i < p.size(); i += size_t(C))
