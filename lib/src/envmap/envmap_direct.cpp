@@ -15,7 +15,10 @@
 // x (height + 2) taps; the taps are separable in weight (lat-long solid angles depend
 // on the row only), so one normalisation per texel. Cube -> lat-long: no trig per texel
 // (sin/cos per row and column), one division, and the taps of the footprint (2 x 2 to
-// 3 x 3 when the lat-long is as fine as the cube). Memory: the output, one n^2 float
+// 3 x 3 when the lat-long is as fine as the cube). Shared work: the four side faces
+// of lat-long -> cube share one geometry and row window per (i, j), +Y and -Y one
+// geometry per mirrored pair of rows (as do lat-long rows y and H - 1 - y of cube ->
+// lat-long when the orientation keeps +Y). Memory: the output, one n^2 float
 // table of cube texel solid angles and per-thread tap buffers.
 #include <algorithm>
 #include <cmath>
