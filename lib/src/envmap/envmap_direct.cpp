@@ -15,10 +15,14 @@
 // x (height + 2) taps; the taps are separable in weight (lat-long solid angles depend
 // on the row only), so one normalisation per texel. Cube -> lat-long: no trig per texel
 // (sin/cos per row and column), one division, and the taps of the footprint (2 x 2 to
-// 3 x 3 when the lat-long is as fine as the cube). Memory: the output, one n^2 float
+// 3 x 3 when the lat-long is as fine as the cube). Shared work: the four side faces
+// of lat-long -> cube share one geometry and row window per (i, j), +Y and -Y one
+// geometry per mirrored pair of rows (as do lat-long rows y and H - 1 - y of cube ->
+// lat-long when the orientation keeps +Y). Memory: the output, one n^2 float
 // table of cube texel solid angles and per-thread tap buffers.
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 #include <vector>
 
 #include "envmap/envmap_pvt.h"
@@ -34,30 +38,29 @@ namespace {
 // light keeps its energy); a window much smaller than a texel gives the bilinear value.
 // Writes at most side + 3 weights; returns their count.
 int window_weights(double c, double side, double* wt, int* i0) {
-    // G(t): the integral of the tent over [-0.5, 1.5] up to t.
+    // G(t): the integral of the tent over [-0.5, 1.5] up to t; branch-free: with
+    // u = clamp(t + 0.5, 0, 2), a = min(u, 1), b = max(u - 1, 0), G = a^2/2 + b - b^2/2.
     auto G = [](double t) {
-        if (t <= -0.5) return 0.0;
-        if (t >= 1.5) return 1.0;
-        if (t <= 0.5) return (t + 0.5) * (t + 0.5) * 0.5;
-        return 1 - (1.5 - t) * (1.5 - t) * 0.5;
+        const double u = std::min(std::max(t + 0.5, 0.0), 2.0);
+        const double a = std::min(u, 1.0), b = std::max(u - 1, 0.0);
+        return 0.5 * a * a + b * (1 - 0.5 * b);
     };
     const double x0 = c - side / 2, x1 = c + side / 2;
     const int first = int(std::floor(x0 - 0.5)), last = int(std::floor(x1 + 0.5));
+    *i0 = first;
+    const int count = last - first + 1;
+    if (count <= 6) {  // the common small window
+        for (int n = 0; n < count; ++n) wt[n] = G(x1 - (first + n)) - G(x0 - (first + n));
+        return count;
+    }
     // Tents wholly inside the window, i in [in0, in1], weigh exactly 1.
     const int in0 = std::max(first, int(std::ceil(x0 + 0.5))),
               in1 = std::min(last, int(std::floor(x1 - 1.5)));
-    int n = 0;
-    for (int i = first; i <= last; ++i, ++n) {
-        if (i == in0 && in1 >= in0) {
-            std::fill_n(wt + n, in1 - in0 + 1, 1.0);
-            n += in1 - in0;
-            i = in1;
-            continue;
-        }
-        wt[n] = G(x1 - i) - G(x0 - i);
+    for (int n = 0; n < count; ++n) {
+        const int i = first + n;
+        wt[n] = i >= in0 && i <= in1 ? 1.0 : G(x1 - i) - G(x0 - i);
     }
-    *i0 = first;
-    return n;
+    return count;
 }
 
 // A lat-long input as rows with their solid angles; rows past a pole continue down the
@@ -96,39 +99,60 @@ ColumnTaps column_taps(double X, double ex, int W, double* w) {
     return t;
 }
 
-// The mean of a lat-long input over one window: the columns `cols`, rows of the window
-// of side ey around Y (wy: scratch of 2H + 4). NC channels (0: in.img.channels, <= 16).
+// Adds w times the sum of row index r (row_of) over the columns `cols` to acc (C
+// values); returns w times the row's solid angle (0: nothing added).
+template <int NC>
+double add_row(const LatLongIn& in, const ColumnTaps& cols, int r, double w, double* acc) {
+    const int W = in.img.width, H = in.img.height, C = NC ? NC : in.img.channels;
+    int row, shift;
+    in.row_of(std::clamp(r, -H, 2 * H - 1), &row, &shift);
+    const double wyb = w * in.omega[row];
+    if (!(wyb > 0)) return 0;
+    const float* rp = in.img.row(row);
+    int col = ((cols.ix0 + shift) % W + W) % W;
+    constexpr int kMax = NC ? NC : 16;
+    double racc[kMax];
+    std::fill_n(racc, C, 0.0);
+    for (int a = 0; a < cols.nx; ++a) {
+        const float* t = rp + size_t(col) * C;
+        for (int c = 0; c < C; ++c) racc[c] += cols.w[a] * t[c];
+        if (++col == W) col = 0;
+    }
+    for (int c = 0; c < C; ++c) acc[c] += wyb * racc[c];
+    return wyb;
+}
+
+// The mean of a lat-long input over one window: the columns `cols`, the rows iy0.. with
+// weights wy[0..ny) (window_weights), into out; and into mirror (when not null) the
+// same window mirrored through the equator (row r -> H - 1 - r: what -Y reads where +Y
+// reads the window). NC channels (0: in.img.channels, <= 16).
+template <int NC>
+void gather_rows(const LatLongIn& in, const ColumnTaps& cols, int iy0, int ny,
+                 const double* wy, double* out, double* mirror = nullptr) {
+    const int H = in.img.height, C = NC ? NC : in.img.channels;
+    constexpr int kMax = NC ? NC : 16;
+    double acc[kMax], acc2[kMax];
+    std::fill_n(acc, C, 0.0);
+    std::fill_n(acc2, C, 0.0);
+    double den = 0, den2 = 0;
+    for (int b = 0; b < ny; ++b) {
+        den += add_row<NC>(in, cols, iy0 + b, wy[b], acc);
+        if (mirror) den2 += add_row<NC>(in, cols, H - 1 - (iy0 + b), wy[b], acc2);
+    }
+    den *= cols.sum;
+    den2 *= cols.sum;
+    for (int c = 0; c < C; ++c) out[c] = den > 0 ? acc[c] / den : 0.0;
+    if (mirror)
+        for (int c = 0; c < C; ++c) mirror[c] = den2 > 0 ? acc2[c] / den2 : 0.0;
+}
+
+// The same over the rows of the window of side ey around Y (wy: scratch of 2H + 4).
 template <int NC>
 void gather_latlong(const LatLongIn& in, const ColumnTaps& cols, double Y, double ey,
-                    double* wy, double* out) {
-    const int W = in.img.width, H = in.img.height, C = NC ? NC : in.img.channels;
+                    double* wy, double* out, double* mirror = nullptr) {
     int iy0;
-    const int ny = window_weights(Y, std::min(ey, double(H)), wy, &iy0);
-    constexpr int kMax = NC ? NC : 16;
-    double acc[kMax];
-    std::fill_n(acc, C, 0.0);
-    double wsum_y = 0;
-    const int col0 = (cols.ix0 % W + W) % W;
-    for (int b = 0; b < ny; ++b) {
-        int row, shift;
-        in.row_of(std::clamp(iy0 + b, -H, 2 * H - 1), &row, &shift);
-        const double wyb = wy[b] * in.omega[row];
-        if (!(wyb > 0)) continue;
-        wsum_y += wyb;
-        const float* r = in.img.row(row);
-        int col = col0 + shift;
-        if (col >= W) col -= W;
-        double racc[kMax];
-        std::fill_n(racc, C, 0.0);
-        for (int a = 0; a < cols.nx; ++a) {
-            const float* t = r + size_t(col) * C;
-            for (int c = 0; c < C; ++c) racc[c] += cols.w[a] * t[c];
-            if (++col == W) col = 0;
-        }
-        for (int c = 0; c < C; ++c) acc[c] += wyb * racc[c];
-    }
-    const double den = cols.sum * wsum_y;
-    for (int c = 0; c < C; ++c) out[c] = den > 0 ? acc[c] / den : 0.0;
+    const int ny = window_weights(Y, std::min(ey, double(in.img.height)), wy, &iy0);
+    gather_rows<NC>(in, cols, iy0, ny, wy, out, mirror);
 }
 
 // How the input's longitude follows the output's for an orientation that keeps +Y:
@@ -240,59 +264,103 @@ Result<EnvImage> latlong_to_cube(const EnvImage& input, int n, const LongitudeMa
             w.resize(size_t(std::min(g.ex, double(W))) + 4);
             side_cols[size_t(f) * n + i] = column_taps(g.X, g.ex, W, w.data());
         }
-    auto rows = [&](auto gather) {
+    // One cell's box mean, and (mirror not null) that of the cell mirrored through the
+    // equator (what -Y reads where +Y reads c).
+    auto cell_mean = [&](auto nc, const CellOnLatLong& c, double* wx, double* wy,
+                         double* mean, double* mirror) {
+        gather_latlong<decltype(nc)::value>(in, column_taps(c.X, c.ex, W, wx), c.Y, c.ey,
+                                            wy, mean, mirror);
+    };
+    // ni x nj cells of texel (i, j) of face f, each weighted by the face's solid-angle
+    // density 1 / (1 + sc^2 + tc^2)^(3/2) at its centre: into px, and (+Y, px2 not null)
+    // the mirrored cells into px2 (-Y). s: scratch of 4 C.
+    auto cells_mean = [&](auto nc, int f, int i, int j, int ni, int nj, double* wx,
+                          double* wy, double* s, float* px, float* px2) {
+        double *mean = s, *mean2 = s + C, *sum = s + 2 * C, *sum2 = s + 3 * C;
+        std::fill_n(sum, 2 * C, 0.0);
+        double wsum = 0;
+        for (int b = 0; b < nj; ++b)
+            for (int a = 0; a < ni; ++a) {
+                const double ci = i + (a + 0.5) / ni, cj = j + (b + 0.5) / nj;
+                const CellOnLatLong c = geo.cell(f, ci, cj, k / ni, k / nj);
+                cell_mean(nc, c, wx, wy, mean, px2 ? mean2 : nullptr);
+                const double sc = 2 * ci / n - 1, tc = 2 * cj / n - 1;
+                const double q = 1 + sc * sc + tc * tc;
+                const double w = 1 / (q * std::sqrt(q));
+                for (int ch = 0; ch < C; ++ch) sum[ch] += w * mean[ch];
+                if (px2)
+                    for (int ch = 0; ch < C; ++ch) sum2[ch] += w * mean2[ch];
+                wsum += w;
+            }
+        for (int c = 0; c < C; ++c) px[c] = float(sum[c] / wsum);
+        if (px2)
+            for (int c = 0; c < C; ++c) px2[c] = float(sum2[c] / wsum);
+    };
+    // Row j of +Y and row n - 1 - j of -Y: mirror images through the equator (same
+    // longitudes, latitudes negated), so one geometry serves both.
+    auto polar_row = [&](auto nc, int j, double* wx, double* wy, double* s) {
+        float* o = out.planes[2].view().row(j);
+        float* o2 = out.planes[3].view().row(n - 1 - j);
+        for (int i = 0; i < n; ++i) {
+            const CellOnLatLong g = geo.cell(2, i + 0.5, j + 0.5, k, k);
+            const double li = std::hypot(g.Xi, g.Yi), lj = std::hypot(g.Xj, g.Yj);
+            const int ni = cells_for(li, std::max(li, lj), g.ratio);
+            const int nj = cells_for(lj, std::max(li, lj), g.ratio);
+            float *px = o + size_t(i) * C, *px2 = o2 + size_t(i) * C;
+            if (ni * nj == 1) {
+                cell_mean(nc, g, wx, wy, s, s + C);
+                for (int c = 0; c < C; ++c) px[c] = float(s[c]), px2[c] = float(s[C + c]);
+                continue;
+            }
+            cells_mean(nc, 2, i, j, ni, nj, wx, wy, s, px, px2);
+        }
+    };
+    // Row j of the side faces: their cells have the same latitude, row window and
+    // split (they differ by a quarter turn of longitude, their precomputed columns).
+    auto side_row = [&](auto nc, int j, double* wx, double* wy, double* s) {
+        constexpr int NC = decltype(nc)::value;
+        constexpr int kSides[4] = {0, 1, 4, 5};
+        for (int i = 0; i < n; ++i) {
+            const CellOnLatLong g = geo.cell(0, i + 0.5, j + 0.5, k, k);
+            const double li = std::hypot(g.Xi, g.Yi), lj = std::hypot(g.Xj, g.Yj);
+            const int ni = cells_for(li, std::max(li, lj), g.ratio);
+            const int nj = cells_for(lj, std::max(li, lj), g.ratio);
+            if (ni * nj != 1) {
+                for (int f : kSides)
+                    cells_mean(nc, f, i, j, ni, nj, wx, wy, s,
+                               out.planes[f].view().row(j) + size_t(i) * C, nullptr);
+                continue;
+            }
+            int iy0;
+            const int ny = window_weights(g.Y, std::min(g.ey, double(H)), wy, &iy0);
+            for (int f : kSides) {
+                gather_rows<NC>(in, side_cols[size_t(f) * n + i], iy0, ny, wy, s);
+                float* px = out.planes[f].view().row(j) + size_t(i) * C;
+                for (int c = 0; c < C; ++c) px[c] = float(s[c]);
+            }
+        }
+    };
+    auto rows = [&](auto nc) {
+        // Work items: row j of the four side faces, then row j of +Y with row n - 1 - j
+        // of -Y (each texel is computed on its own: any split gives the same bits).
         exec.parallel_for(
-            0, size_t(6) * n, Executor::row_grain(size_t(n), 8192),
+            0, size_t(2) * n, Executor::row_grain(size_t(4) * n, 8192),
             [&](size_t r0, size_t r1) {
-                std::vector<double> wx(size_t(W) + 4), wy(size_t(2 * H) + 4), mean(C),
-                    sum(C);
+                std::vector<double> wx(size_t(W) + 4), wy(size_t(2 * H) + 4), s(4 * C);
                 for (size_t r = r0; r < r1; ++r) {
-                    const int f = int(r / n), j = int(r % n);
-                    float* o = out.planes[f].view().row(j);
-                    for (int i = 0; i < n; ++i) {
-                        const CellOnLatLong g = geo.cell(f, i + 0.5, j + 0.5, k, k);
-                        const double li = std::hypot(g.Xi, g.Yi),
-                                     lj = std::hypot(g.Xj, g.Yj);
-                        const int ni = cells_for(li, std::max(li, lj), g.ratio);
-                        const int nj = cells_for(lj, std::max(li, lj), g.ratio);
-                        float* px = o + size_t(i) * C;
-                        if (ni * nj == 1) {
-                            const bool side = f != 2 && f != 3;
-                            gather(in,
-                                   side ? side_cols[size_t(f) * n + i]
-                                        : column_taps(g.X, g.ex, W, wx.data()),
-                                   g.Y, g.ey, wy.data(), mean.data());
-                            for (int c = 0; c < C; ++c) px[c] = float(mean[c]);
-                            continue;
-                        }
-                        // ni x nj cells, each weighted by the face's solid-angle density
-                        // 1 / (1 + sc^2 + tc^2)^(3/2) at its centre.
-                        std::fill(sum.begin(), sum.end(), 0.0);
-                        double wsum = 0;
-                        for (int b = 0; b < nj; ++b)
-                            for (int a = 0; a < ni; ++a) {
-                                const double ci = i + (a + 0.5) / ni,
-                                             cj = j + (b + 0.5) / nj;
-                                const CellOnLatLong c = geo.cell(f, ci, cj, k / ni, k / nj);
-                                gather(in, column_taps(c.X, c.ex, W, wx.data()), c.Y, c.ey,
-                                       wy.data(), mean.data());
-                                const double sc = 2 * ci / n - 1, tc = 2 * cj / n - 1;
-                                const double q = 1 + sc * sc + tc * tc;
-                                const double w = 1 / (q * std::sqrt(q));
-                                for (int ch = 0; ch < C; ++ch) sum[ch] += w * mean[ch];
-                                wsum += w;
-                            }
-                        for (int c = 0; c < C; ++c) px[c] = float(sum[c] / wsum);
-                    }
+                    if (r < size_t(n))
+                        side_row(nc, int(r), wx.data(), wy.data(), s.data());
+                    else
+                        polar_row(nc, int(r) - n, wx.data(), wy.data(), s.data());
                 }
             });
     };
     // The common channel counts get their own loops (accumulators in registers).
     switch (C) {
-    case 1: rows(gather_latlong<1>); break;
-    case 3: rows(gather_latlong<3>); break;
-    case 4: rows(gather_latlong<4>); break;
-    default: rows(gather_latlong<0>); break;
+    case 1: rows(std::integral_constant<int, 1>{}); break;
+    case 3: rows(std::integral_constant<int, 3>{}); break;
+    case 4: rows(std::integral_constant<int, 4>{}); break;
+    default: rows(std::integral_constant<int, 0>{}); break;
     }
     return std::move(out);
 }
@@ -378,25 +446,25 @@ CellOnCube cell_on_cube(int n, Dir3 d, Dir3 ddx, Dir3 ddy) {
     return g;
 }
 
-// The solid-angle-weighted mean of the cube over the window of cell g into out (C
-// doubles); wx, wy: scratch of 4n + 8, scratch: C floats. NC channels (0: in.C, <= 16).
+// The solid-angle-weighted mean of face `face` over the texels ix0.. x iy0.. with
+// weights wx[0..nx) x wy[0..ny) into out; flip: rows j -> n - 1 - j (the window
+// mirrored through the equator). scratch: C floats. NC channels (0: in.C, <= 16).
 template <int NC>
-void gather_cube(const CubeIn& in, const CellOnCube& g, double* wx, double* wy,
-                 float* scratch, double* out) {
+void sum_window(const CubeIn& in, int face, int ix0, int nx, int iy0, int ny,
+                const double* wx, const double* wy, bool flip, float* scratch,
+                double* out) {
     const int C = NC ? NC : in.C, n = in.n;
     constexpr int kMax = NC ? NC : 16;
-    int ix0, iy0;
-    const int nx = window_weights(g.X, g.ex, wx, &ix0);
-    const int ny = window_weights(g.Y, g.ey, wy, &iy0);
     double acc[kMax];
     std::fill_n(acc, C, 0.0);
     double wsum = 0;
+    auto row = [&](int b) { return flip ? n - 1 - (iy0 + b) : iy0 + b; };
     if (ix0 >= 0 && iy0 >= 0 && ix0 + nx <= n && iy0 + ny <= n) {
         // Inside the face: straight rows.
-        const float* base = in.face_data[g.face] + size_t(ix0) * C;
+        const float* base = in.face_data[face] + size_t(ix0) * C;
         for (int b = 0; b < ny; ++b) {
-            const float* r = base + size_t(iy0 + b) * in.row_stride;
-            const float* om = in.omega.data() + size_t(iy0 + b) * n + ix0;
+            const float* r = base + size_t(row(b)) * in.row_stride;
+            const float* om = in.omega.data() + size_t(row(b)) * n + ix0;
             for (int a = 0; a < nx; ++a) {
                 const double w = wx[a] * wy[b] * om[a];
                 for (int c = 0; c < C; ++c) acc[c] += w * r[size_t(a) * C + c];
@@ -407,13 +475,31 @@ void gather_cube(const CubeIn& in, const CellOnCube& g, double* wx, double* wy,
         for (int b = 0; b < ny; ++b)
             for (int a = 0; a < nx; ++a) {
                 double om;
-                const float* t = in.texel(g.face, ix0 + a, iy0 + b, &om, scratch);
+                const float* t = in.texel(face, ix0 + a, row(b), &om, scratch);
                 const double w = wx[a] * wy[b] * om;
                 for (int c = 0; c < C; ++c) acc[c] += w * t[c];
                 wsum += w;
             }
     }
     for (int c = 0; c < C; ++c) out[c] = wsum > 0 ? acc[c] / wsum : 0.0;
+}
+
+// The solid-angle-weighted mean of the cube over the window of cell g into out (C
+// doubles), and into mirror (when not null) the mean over the window mirrored through
+// the equator (+Y <-> -Y, the other faces to themselves, rows j <-> n - 1 - j: what the
+// lat-long row H - 1 - y reads where row y reads g, for orientations that keep +Y).
+// wx, wy: scratch of 4n + 8, scratch: C floats.
+template <int NC>
+void gather_cube(const CubeIn& in, const CellOnCube& g, double* wx, double* wy,
+                 float* scratch, double* out, double* mirror = nullptr) {
+    int ix0, iy0;
+    const int nx = window_weights(g.X, g.ex, wx, &ix0);
+    const int ny = window_weights(g.Y, g.ey, wy, &iy0);
+    sum_window<NC>(in, g.face, ix0, nx, iy0, ny, wx, wy, false, scratch, out);
+    if (mirror) {
+        const int mf = g.face == 2 ? 3 : g.face == 3 ? 2 : g.face;
+        sum_window<NC>(in, mf, ix0, nx, iy0, ny, wx, wy, true, scratch, mirror);
+    }
 }
 
 // Direction and its derivatives along x and y (per output texel, scaled by kx = dphi/dx
@@ -455,16 +541,24 @@ Result<EnvImage> cube_to_latlong(const EnvImage& input, int W,
         return cell_on_cube(n, apply_transposed(M, d), apply_transposed(M, ddx),
                             apply_transposed(M, ddy));
     };
+    // Orientations that keep +Y (M's y row and column (0, 1, 0)) commute with the mirror
+    // through the equator: row H - 1 - y is then computed with row y, from one geometry.
+    const bool sym = std::fabs(M[4] - 1) < 1e-12;
+    const size_t items = sym ? size_t(H + 1) / 2 : size_t(H);
     auto rows = [&](auto gather) {
         exec.parallel_for(
-            0, size_t(H), Executor::row_grain(size_t(W), 8192), [&](size_t y0, size_t y1) {
+            0, items, Executor::row_grain(size_t(W) * (sym ? 2 : 1), 8192),
+            [&](size_t y0, size_t y1) {
                 const size_t taps = size_t(4) * n + 8;
-                std::vector<double> wx(taps), wy(taps), mean(C), sum(C);
+                std::vector<double> wx(taps), wy(taps), mean(2 * C), sum(2 * C);
                 std::vector<float> scratch(C);
                 for (size_t y = y0; y < y1; ++y) {
+                    const bool pair = sym && H - 1 - y != y;
+                    double* mirror = pair ? mean.data() + C : nullptr;
                     const double theta = kPi * (0.5 - (y + 0.5) / H);
                     const double st = std::sin(theta), ct = std::cos(theta);
                     float* o = out.planes[0].view().row(int(y));
+                    float* o2 = out.planes[0].view().row(int(H - 1 - y));
                     for (int x = 0; x < W; ++x) {
                         Dir3 d, ddx, ddy;
                         latlong_frame(sphi[x], cphi[x], st, ct, kx, ky, &d, &ddx, &ddy);
@@ -472,15 +566,17 @@ Result<EnvImage> cube_to_latlong(const EnvImage& input, int W,
                         const double lx = std::hypot(g.a, g.c), ly = std::hypot(g.b, g.e);
                         const int nx = cells_for(lx, std::max(lx, ly), g.ratio);
                         const int ny = cells_for(ly, std::max(lx, ly), g.ratio);
-                        float* px = o + size_t(x) * C;
+                        float *px = o + size_t(x) * C, *px2 = o2 + size_t(x) * C;
                         if (nx * ny == 1) {
-                            gather(in, g, wx.data(), wy.data(), scratch.data(),
-                                   mean.data());
+                            gather(in, g, wx.data(), wy.data(), scratch.data(), mean.data(),
+                                   mirror);
                             for (int c = 0; c < C; ++c) px[c] = float(mean[c]);
+                            if (pair)
+                                for (int c = 0; c < C; ++c) px2[c] = float(mirror[c]);
                             continue;
                         }
                         // nx x ny cells, weighted by the lat-long's solid-angle density
-                        // cos(theta).
+                        // cos(theta) (the mirrored cells: the same weights).
                         std::fill(sum.begin(), sum.end(), 0.0);
                         double wsum = 0;
                         for (int b = 0; b < ny; ++b)
@@ -493,12 +589,16 @@ Result<EnvImage> cube_to_latlong(const EnvImage& input, int W,
                                               std::cos(th), kx / nx, ky / ny, &dc, &dcx,
                                               &dcy);
                                 gather(in, on_cube(dc, dcx, dcy), wx.data(), wy.data(),
-                                       scratch.data(), mean.data());
+                                       scratch.data(), mean.data(), mirror);
                                 const double w = std::cos(th);
                                 for (int c = 0; c < C; ++c) sum[c] += w * mean[c];
+                                if (pair)
+                                    for (int c = 0; c < C; ++c) sum[C + c] += w * mirror[c];
                                 wsum += w;
                             }
                         for (int c = 0; c < C; ++c) px[c] = float(sum[c] / wsum);
+                        if (pair)
+                            for (int c = 0; c < C; ++c) px2[c] = float(sum[C + c] / wsum);
                     }
                 }
             });
