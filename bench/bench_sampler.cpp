@@ -176,6 +176,37 @@ void BM_AutoSelect(benchmark::State& state, bool table) {
                            benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
+// Sampler::create per method (issue 17: it used to build Auto's selector table, ~1 ms,
+// for every method; now only Auto reads it, from MethodSelector::shared's cache, so a
+// repeated tolerance costs a lookup). The first Auto create of a tolerance builds the
+// table: BM_AutoSelectorBuild times that alone.
+void BM_SamplerCreate(benchmark::State& state, SampleMethod method) {
+    static const SamplerTexture tex = [] {
+        SamplerTexture t = SamplerTexture::from_image(make_texture(64));
+        if (!t.prepare(SampleMethod::Trilinear, {}, Executor(1)).ok()) std::abort();
+        return t;
+    }();
+    SampleOptions o;
+    o.method = method;
+    for (auto _ : state) {
+        auto s = Sampler::create(tex, o);
+        benchmark::DoNotOptimize(s);
+    }
+}
+BENCHMARK_CAPTURE(BM_SamplerCreate, trilinear, SampleMethod::Trilinear)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_SamplerCreate, ewa, SampleMethod::Ewa)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_SamplerCreate, auto, SampleMethod::Auto)
+    -> Unit(benchmark::kMicrosecond);
+
+void BM_AutoSelectorBuild(benchmark::State& state) {
+    for (auto _ : state) {
+        const MethodSelector sel(0.01f, 16);
+        benchmark::DoNotOptimize(sel);
+    }
+}
+BENCHMARK(BM_AutoSelectorBuild)->Unit(benchmark::kMicrosecond);
+
 // SAT generation and a plain copy of the same bytes (RGBA float, n x n).
 Image& big_image(int n) {
     static std::unique_ptr<Image> img;

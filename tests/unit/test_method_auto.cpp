@@ -293,3 +293,45 @@ TEST(ErrorModel, TexelCountsFollowEachMethodsReads) {
                            SampleMethod::Sat, SampleMethod::Ripmap})
         EXPECT_EQ(model_texels(m, 4, 4), -1) << to_string(m);
 }
+
+// Sampler::create takes Auto's table from MethodSelector::shared (issue 17: it used to
+// build one, ~1 ms, for every sampler whatever its method): one table per (tolerance,
+// max_aniso), whose choices are those of a freshly built selector, and an Auto sampler
+// samples the same after the cache has evicted its entry.
+TEST(MethodAuto, SharedSelectorChoosesAsAFreshOneAndSurvivesEviction) {
+    const auto a = MethodSelector::shared(0.01f, 16), b = MethodSelector::shared(0.01f, 16);
+    EXPECT_EQ(a.get(), b.get());
+    EXPECT_NE(a.get(), MethodSelector::shared(0.02f, 16).get());
+    EXPECT_NE(a.get(), MethodSelector::shared(0.01f, 8).get());
+    for (float tol : {0.f, 0.005f, 0.01f, 0.02f}) {
+        const MethodSelector fresh(tol, 16);
+        const auto shared = MethodSelector::shared(tol, 16);
+        for (const Q& q : footprints(300, 0.05, 40, 1, 300, 7)) {
+            const double la = std::hypot(q.ax, q.ay), lb = std::hypot(q.bx, q.by);
+            const MethodChoice x = fresh.choose(std::max(la, lb), std::min(la, lb));
+            const MethodChoice y = shared->choose(std::max(la, lb), std::min(la, lb));
+            ASSERT_EQ(x.method, y.method) << tol;
+            ASSERT_EQ(x.probes, y.probes) << tol;
+            ASSERT_EQ(x.error, y.error) << tol;
+            ASSERT_EQ(x.texels, y.texels) << tol;
+        }
+    }
+    const Sampler before = make(SampleMethod::Auto, 0.0123f);
+    for (int i = 0; i < 70; ++i) (void)MethodSelector::shared(0.5f + float(i), 16);
+    const Sampler after = make(SampleMethod::Auto, 0.0123f);  // rebuilt: evicted
+    for (const Q& q : footprints(200, 0.2, 16, 1, 64, 9)) {
+        const Footprint fp{q.ax / kSize, q.ay / kSize, q.bx / kSize, q.by / kSize};
+        float x[1], y[1];
+        ASSERT_EQ(before.sample(q.x / kSize, q.y / kSize, fp, x),
+                  after.sample(q.x / kSize, q.y / kSize, fp, y));
+        ASSERT_EQ(x[0], y[0]);
+    }
+    // Every other method works without a table.
+    for (SampleMethod m : all_sample_methods()) {
+        if (m == SampleMethod::Auto) continue;
+        const Sampler s = make(m);
+        float out[1];
+        s.sample(0.5, 0.5, {0.01, 0, 0, 0.01}, out);
+        EXPECT_TRUE(std::isfinite(out[0])) << to_string(m);
+    }
+}

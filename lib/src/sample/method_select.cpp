@@ -21,6 +21,9 @@
 #include <cstring>
 #include <limits>
 #include <memory>
+#include <mutex>
+#include <utility>
+#include <vector>
 
 #include "texkit/sample/sampler.h"
 
@@ -282,6 +285,24 @@ MethodSelector::MethodSelector(float tolerance, float max_aniso)
         t->magnify[k] = search(major, major);
     }
     m_table = std::move(t);
+}
+
+std::shared_ptr<const MethodSelector> MethodSelector::shared(float tolerance,
+                                                             float max_aniso) {
+    // Keyed by the values as given (the constructor's clamping makes distinct keys
+    // share a value at worst, never a wrong one); insertion order for the eviction.
+    static std::mutex mutex;
+    static std::vector<
+        std::pair<std::pair<float, float>, std::shared_ptr<const MethodSelector>>>
+        cache;
+    constexpr size_t kMaxEntries = 64;
+    const std::pair<float, float> key{tolerance, max_aniso};
+    std::lock_guard<std::mutex> lock(mutex);
+    for (const auto& [k, sel] : cache)
+        if (std::memcmp(&k, &key, sizeof key) == 0) return sel;
+    if (cache.size() == kMaxEntries) cache.erase(cache.begin());
+    cache.emplace_back(key, std::make_shared<const MethodSelector>(tolerance, max_aniso));
+    return cache.back().second;
 }
 
 MethodChoice MethodSelector::choose(double major, double minor) const {

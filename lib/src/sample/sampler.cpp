@@ -429,7 +429,9 @@ Result<Sampler> Sampler::create(const SamplerTexture& texture,
     Sampler sm;
     sm.m_tex = &texture;
     sm.m_opt = options;
-    sm.m_auto = MethodSelector(options.tolerance, options.max_aniso);
+    // Only Auto reads the selector's table (~1 ms to build): other methods skip it.
+    if (options.method == SampleMethod::Auto)
+        sm.m_auto = MethodSelector::shared(options.tolerance, options.max_aniso);
     return sm;
 }
 
@@ -771,7 +773,7 @@ uint32_t Sampler::sample(double u, double v, const Footprint& fp, float* out) co
         // The same axes as aniso: major = max(|a|, |b|), minor = min(|a|, |b|).
         double la = std::sqrt(ax * ax + ay * ay), lb = std::sqrt(bx * bx + by * by);
         if (la < lb) std::swap(la, lb);
-        const MethodChoice c = m_auto.choose(la, lb);
+        const MethodChoice c = m_auto->choose(la, lb);
         switch (c.method) {
         case SampleMethod::Bilinear: add_bilinear(L0, x, y, e.k, 1, out); return 4;
         case SampleMethod::Bicubic: return sample_bicubic(e, x, y, out);

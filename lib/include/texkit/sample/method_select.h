@@ -56,6 +56,14 @@ public:
     // max_aniso: the sampler's probe limit (>= 1).
     MethodSelector(float tolerance = 0.01f, float max_aniso = 16);
 
+    // The selector for (tolerance, max_aniso), built on the first call with these exact
+    // values and kept for the process (a small cache: at most 64 entries, the oldest
+    // dropped first; a dropped selector lives on in the samplers that hold it).
+    // Sampler::create takes its Auto table from here, so samplers of one tolerance share
+    // one table and only Auto samplers pay for it. Thread-safe (one mutex around the
+    // lookup; a miss builds the table, ~1 ms, under it).
+    static std::shared_ptr<const MethodSelector> shared(float tolerance, float max_aniso);
+
     // The candidate minimising e^2 + lambda * texels, e its expected RMS error and
     // lambda = 0.05 * tolerance^2 (a Lagrangian choice: texels go where they remove the
     // most squared error, so a scene's RMS error lands near the tolerance at the least

@@ -18,6 +18,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string_view>
 #include <vector>
@@ -154,7 +155,8 @@ public:
 private:
     const SamplerTexture* m_tex = nullptr;
     SampleOptions m_opt;
-    MethodSelector m_auto;  // Auto's precomputed choice thresholds
+    // Auto's precomputed choices (MethodSelector::shared); null for every other method.
+    std::shared_ptr<const MethodSelector> m_auto;
 };
 
 }  // namespace texkit
