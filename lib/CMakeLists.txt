@@ -15,6 +15,7 @@ set(TEXKIT_SOURCES
   src/core/exec.cpp
   src/core/filter.cpp
   src/core/image.cpp
+  src/core/pixel_stats.cpp
   src/core/result.cpp
   src/core/version.cpp
   src/core/wrap.cpp
@@ -49,11 +50,13 @@ set(TEXKIT_SOURCES
   src/io/png_reader.cpp
   src/io/texture_files.cpp
   src/io/texture_output.cpp
+  src/io/header_update.cpp
   src/io/tiff_tile_writer.cpp
   src/jobs/batch.cpp
   src/jobs/container_texture.cpp
   src/jobs/env_conversion.cpp
   src/jobs/input.cpp
+  src/jobs/input_detect.cpp
   src/jobs/envmap_prefilter.cpp
   src/jobs/make_texture.cpp
   src/jobs/normalmap_file.cpp

@@ -488,6 +488,62 @@ TEST(IoContract, AverageAndConstantColourAsMaketxWritesThem) {
     const std::string avg = oiio_attribute(d.file("f.mip0.exr"), "oiio:AverageColor");
     EXPECT_NEAR(std::stod(avg.substr(0, avg.find(','))), texkit::srgb_to_linear(0.2), 1e-6)
         << avg;
+    // The one-file chain (streamed: its header is written before level 0 is read, the
+    // statistics are added when the chain is complete): OpenEXR (the Core writer; piz:
+    // the C++ writer), TIFF (the streaming writer; lzw and --alpha-coverage: OIIO's
+    // tiled writer). AverageColor is the mean of level 0 as read back by OIIO (float
+    // storage: float rounding; 8-bit TIFF: the stored codes), ConstantColor only for
+    // the constant input.
+    const std::string rgba = d.file("rgba.png");
+    {
+        texkit::Image img(37, 21, 4);
+        for (int y = 0; y < 21; ++y)
+            for (int x = 0; x < 37; ++x)
+                for (int c = 0; c < 4; ++c)
+                    img.at(x, y, c) = float((x * 13 + y * 7 + c * 50) % 256) / 255.f;
+        texkit::WriteOptions o;
+        o.type = texkit::PixelType::UInt8;
+        o.alpha_channel = 3;
+        ASSERT_TRUE(texkit::write_image(rgba, img.cview(), o).ok());
+    }
+    for (const std::string args :
+         {"-o C.exr --type float", "-o C.exr --type float --compression piz",
+          "-o C.exr --type float --alpha-coverage 0.5", "-o C.tif", "-o C.tif --type float",
+          "-o C.tif --compression lzw", "-o C.tif --alpha-coverage 0.5"}) {
+        const std::string out = d.file(args.substr(3, 5));
+        fs::remove(out);
+        ASSERT_EQ(texgen("mipmap " + rgba + " " + args.substr(0, 3) + out + args.substr(8) +
+                         " -q")
+                      .exit_code,
+                  0)
+            << args;
+        const std::string avg = oiio_attribute(out, "oiio:AverageColor");
+        EXPECT_EQ(oiio_attribute(out, "oiio:ConstantColor"), "") << args;
+        auto level0 = texkit::read_image(out);
+        ASSERT_TRUE(level0) << args;
+        std::istringstream in(avg);
+        std::string v;
+        int c = 0;
+        for (; std::getline(in, v, ','); ++c) {
+            const double m = image_mean(level0->cview(), c);
+            EXPECT_NEAR(std::stod(v), m, 1e-6 * std::max(1.0, std::fabs(m)))
+                << args << " channel " << c << ": " << avg;
+        }
+        EXPECT_EQ(c, 4) << args << ": '" << avg << "'";
+        // The chain is still whole and every level reads.
+        int declared = 0;
+        EXPECT_TRUE(every_declared_level_reads(out, &declared)) << args;
+        EXPECT_EQ(declared, texkit::mip_level_count(37, 21)) << args;
+        ASSERT_EQ(texgen("mipmap " + flat + " " + args.substr(0, 3) + out + args.substr(8) +
+                         " -q")
+                      .exit_code,
+                  0)
+            << args;
+        EXPECT_NE(oiio_attribute(out, "oiio:ConstantColor"), "") << args;
+        EXPECT_EQ(oiio_attribute(out, "oiio:ConstantColor"),
+                  oiio_attribute(out, "oiio:AverageColor"))
+            << args;
+    }
     // texconv's faces go through the same path.
     const std::string sky = d.file("sky.png");
     write_constant_png(sky, 8, 4, 51);
@@ -495,4 +551,154 @@ TEST(IoContract, AverageAndConstantColourAsMaketxWritesThem) {
         texconv(sky + " --to cube --face-size 2 -o " + d.file("c.exr") + " -q").exit_code,
         0);
     EXPECT_FALSE(oiio_attribute(d.file("c_px.exr"), "oiio:AverageColor").empty());
+}
+
+namespace {
+
+// A w x h image of `channels` channels, every texel `value`, written as `path` (8-bit
+// PNG, or float OpenEXR for .exr).
+texkit::Image flat_image(int w, int h, std::vector<float> value) {
+    texkit::Image img(w, h, int(value.size()));
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            for (size_t c = 0; c < value.size(); ++c) img.at(x, y, int(c)) = value[c];
+    return img;
+}
+void write_test_image(const std::string& path, const texkit::Image& img) {
+    texkit::WriteOptions o;
+    const bool exr = path.size() > 4 && path.substr(path.size() - 4) == ".exr";
+    o.type = exr ? texkit::PixelType::Float : texkit::PixelType::UInt8;
+    if (img.channels() == 4) o.alpha_channel = 3;
+    ASSERT_TRUE(texkit::write_image(path, img.cview(), o).ok()) << path;
+}
+
+struct Shape {
+    int width = 0, height = 0, channels = 0, levels = 0;
+    std::string names, constant;
+};
+Shape shape_of(const std::string& path) {
+    Shape s;
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) return s;
+    const OIIO::ImageSpec spec = in->spec();
+    s.width = spec.width;
+    s.height = spec.height;
+    s.channels = spec.nchannels;
+    for (const auto& n : spec.channelnames) s.names += (s.names.empty() ? "" : ",") + n;
+    s.constant = spec.get_string_attribute("oiio:ConstantColor");
+    while (in->seek_subimage(0, s.levels)) ++s.levels;
+    return s;
+}
+
+}  // namespace
+
+// maketx's --constant-color-detect / --opaque-detect / --monochrome-detect (issue 15):
+// the same channel counts, sizes and names as maketx on the same tiny inputs, and the
+// near misses (one texel a code or an ulp off, alpha 254/255) left alone. "Equal" is
+// exact equality of the decoded input values: 8-bit codes, float bits.
+TEST(IoContract, DetectionFlagsAsMaketxDoes) {
+    TempDir d;
+    const float k = 128.f / 255.f, a254 = 254.f / 255.f, off = 129.f / 255.f;
+    struct Case {
+        std::string name;
+        texkit::Image img;
+        std::string flags;
+        int width, height, channels;  // expected, also maketx's
+        std::string names;
+    };
+    std::vector<Case> cases;
+    auto add = [&](std::string name, texkit::Image img, std::string flags, int w, int h,
+                   int c, std::string names) {
+        cases.push_back(
+            {std::move(name), std::move(img), std::move(flags), w, h, c, names});
+    };
+    // 20 x 12 with 16 x 16 tiles: a constant input becomes min(16, 20) x min(16, 12).
+    add("const.png", flat_image(20, 12, {0.2f, 0.4f, k, 1.f}), "--constant-color-detect",
+        16, 12, 4, "R,G,B,A");
+    texkit::Image near = flat_image(20, 12, {0.2f, 0.4f, k, 1.f});
+    near.at(19, 11, 2) = off;  // one texel one code off
+    add("near.png", texkit::Image::copy_of(near.cview()), "--constant-color-detect", 20, 12,
+        4, "R,G,B,A");
+    add("opaque.png", flat_image(20, 12, {0.2f, 0.4f, k, 1.f}), "--opaque-detect", 20, 12,
+        3, "R,G,B");
+    texkit::Image semi = flat_image(20, 12, {0.2f, 0.4f, k, 1.f});
+    semi.at(5, 5, 3) = a254;
+    add("semi.png", texkit::Image::copy_of(semi.cview()), "--opaque-detect", 20, 12, 4,
+        "R,G,B,A");
+    texkit::Image grey(20, 12, 3);
+    for (int y = 0; y < 12; ++y)
+        for (int x = 0; x < 20; ++x)
+            for (int c = 0; c < 3; ++c) grey.at(x, y, c) = float((x * 7 + y) % 256) / 255.f;
+    add("grey.png", texkit::Image::copy_of(grey.cview()), "--monochrome-detect", 20, 12, 1,
+        "Y");
+    texkit::Image tint = texkit::Image::copy_of(grey.cview());
+    tint.at(0, 0, 1) += 1.f / 255.f;
+    add("tint.png", texkit::Image::copy_of(tint.cview()), "--monochrome-detect", 20, 12, 3,
+        "R,G,B");
+    // Grey with alpha is not monochrome (maketx: RGB only) until the alpha is dropped.
+    texkit::Image ga = flat_image(20, 12, {k, k, k, 1.f});
+    for (int x = 0; x < 20; ++x)
+        for (int c = 0; c < 3; ++c) ga.at(x, 3, c) = float(x) / 255.f;
+    add("ga.png", texkit::Image::copy_of(ga.cview()), "--monochrome-detect", 20, 12, 4,
+        "R,G,B,A");
+    add("ga2.png", texkit::Image::copy_of(ga.cview()),
+        "--opaque-detect --monochrome-detect", 20, 12, 1, "Y");
+    // Float input: bits decide. An ulp off is not constant; alpha one ulp under 1 stays.
+    add("fconst.exr", flat_image(20, 12, {0.3f, 0.7f, 2.5f, 1.f}),
+        "--constant-color-detect --opaque-detect", 16, 12, 3, "R,G,B");
+    texkit::Image fnear = flat_image(20, 12, {0.3f, 0.7f, 2.5f, 1.f});
+    fnear.at(7, 2, 0) = std::nextafter(0.3f, 1.f);
+    fnear.at(7, 2, 3) = std::nextafter(1.f, 0.f);
+    add("fnear.exr", texkit::Image::copy_of(fnear.cview()),
+        "--constant-color-detect --opaque-detect", 20, 12, 4, "R,G,B,A");
+    const bool maketx = have_program("maketx");
+    for (const Case& c : cases) {
+        const std::string in = d.file(c.name);
+        write_test_image(in, c.img);
+        for (const std::string ext : {".exr", ".tif"}) {
+            const std::string out = d.file(c.name + ext);
+            const RunResult r =
+                texgen("mipmap " + in + " -o " + out + " --tile 16 -q " + c.flags);
+            ASSERT_EQ(r.exit_code, 0) << c.name << ": " << r.err;
+            const Shape s = shape_of(out);
+            EXPECT_EQ(s.width, c.width) << c.name << ext;
+            EXPECT_EQ(s.height, c.height) << c.name << ext;
+            EXPECT_EQ(s.channels, c.channels) << c.name << ext;
+            EXPECT_EQ(s.names, c.names) << c.name << ext;
+            EXPECT_EQ(s.levels, texkit::mip_level_count(c.width, c.height)) << c.name;
+            if (!maketx || ext != ".exr") continue;
+            const std::string mx = d.file(c.name + ".maketx.exr");
+            ASSERT_EQ(
+                run("maketx --tile 16 16 " + c.flags + " " + in + " -o " + mx).exit_code,
+                0);
+            const Shape m = shape_of(mx);
+            EXPECT_EQ(m.width, s.width) << c.name << " maketx";
+            EXPECT_EQ(m.height, s.height) << c.name << " maketx";
+            EXPECT_EQ(m.channels, s.channels) << c.name << " maketx";
+            EXPECT_EQ(m.names, s.names) << c.name << " maketx";
+            EXPECT_EQ(m.constant.empty(), s.constant.empty()) << c.name << " maketx";
+        }
+    }
+    // The constant texture holds the value at every level (float in, float out).
+    auto lv = texkit::read_image(d.file("fconst.exr.exr"), nullptr, {}, 0, 4);
+    ASSERT_TRUE(lv) << lv.error().message;
+    EXPECT_EQ(lv->width(), 1);
+    EXPECT_FLOAT_EQ(lv->at(0, 0, 2), 2.5f);
+    // The JSON report says what was found; KTX2 and normal maps refuse what does not apply.
+    const RunResult j = texgen("mipmap " + d.file("ga2.png") + " -o " + d.file("j.exr") +
+                               " --opaque-detect --monochrome-detect --json");
+    ASSERT_EQ(j.exit_code, 0) << j.err;
+    const auto report = nlohmann::json::parse(j.out);
+    EXPECT_EQ(report["detected"]["opaque"], true);
+    EXPECT_EQ(report["detected"]["monochrome"], true);
+    EXPECT_EQ(report["detected"]["constant_color"], false);
+    const RunResult k2 = texgen("mipmap " + d.file("opaque.png") + " -o " +
+                                d.file("o.ktx2") + " --opaque-detect -q");
+    EXPECT_EQ(k2.exit_code, 2);
+    EXPECT_NE(k2.err.find("--opaque-detect"), std::string::npos) << k2.err;
+    EXPECT_FALSE(fs::exists(d.file("o.ktx2")));
+    EXPECT_EQ(texgen("mipmap " + d.file("grey.png") + " -o " + d.file("n.exr") +
+                     " --normal-map --monochrome-detect -q")
+                  .exit_code,
+              2);
 }

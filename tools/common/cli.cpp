@@ -86,6 +86,7 @@ int exit_code_for(texkit::ErrorCode code) {
 // (texkit::Error::option): the library speaks of its fields, the user typed flags.
 std::string flag_for_option(const std::string& field) {
     static const std::map<std::string, std::string> kFlags = {
+        {"constant_color_detect", "--constant-color-detect"},
         {"container_format", "--format"},
         {"dds_header", "--dds-header"},
         {"format", "--format"},
@@ -100,9 +101,11 @@ std::string flag_for_option(const std::string& field) {
         {"max_levels", "--max-levels"},
         {"max_memory", "--max-memory"},
         {"mipmap", "--mipmap"},
+        {"monochrome_detect", "--monochrome-detect"},
         {"nan", "--nan black|neighbors"},
         {"normal_map", "--normal-map"},
         {"octaves", "--octaves"},
+        {"opaque_detect", "--opaque-detect"},
         {"origin", "--origin"},
         {"output", "-o"},
         {"output_colorspace", "--output-colorspace"},

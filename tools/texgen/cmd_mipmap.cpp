@@ -31,6 +31,7 @@ struct MipmapArgs {
     texkit::ReadLimits limits;  // --max-pixels / --max-memory (common/limits.h)
     bool normal_map = false, levels_as_files = false, update = false, json = false;
     bool quiet = false;
+    bool constant_detect = false, opaque_detect = false, mono_detect = false;
     std::string format, dds_header = "auto";  // KTX2/DDS outputs (docs/containers.md)
     std::string effort = "normal";            // block formats
     int zstd = 0;                             // KTX2 supercompression level
@@ -89,6 +90,9 @@ texkit::Status to_options(const MipmapArgs& a, texkit::MakeTextureOptions* o) {
     o->update = a.update;
     o->alpha_channel = a.alpha_channel;
     o->limits = a.limits;
+    o->constant_color_detect = a.constant_detect;
+    o->opaque_detect = a.opaque_detect;
+    o->monochrome_detect = a.mono_detect;
     o->container_format = a.format;
     o->dds_header = a.dds_header;
     o->effort = a.effort;
@@ -134,7 +138,10 @@ int run_mipmap(const MipmapArgs& a) {
                 std::string(texkit::to_string(r.type)) +
                 (r.container_format.empty() ? ""
                                             : ", container format " + r.container_format) +
-                ", alpha channel " + std::to_string(r.alpha_channel));
+                ", alpha channel " + std::to_string(r.alpha_channel) +
+                (r.constant_color ? ", constant colour: written as a constant tile" : "") +
+                (r.dropped_alpha ? ", opaque: alpha dropped" : "") +
+                (r.monochrome ? ", monochrome: one channel" : ""));
         texkit_cli::verbose_line(
             prog, "read + filter + write: " + std::to_string(r.seconds) + " s on " +
                       std::to_string(exec.threads()) + " threads");
@@ -158,6 +165,10 @@ int run_mipmap(const MipmapArgs& a) {
             {"alpha_channel", r.alpha_channel},
             {"premultiplied_output", r.output_premultiplied},
             {"nonfinite_repaired", r.nonfinite_repaired},
+            {"detected",
+             {{"constant_color", r.constant_color},
+              {"opaque", r.dropped_alpha},
+              {"monochrome", r.monochrome}}},
             {"hash", r.hash},
             {"seconds", r.seconds},
             {"threads", exec.threads()},
@@ -256,6 +267,13 @@ std::function<int()> setup_mipmap(CLI::App& sub) {
     sub.add_flag("--update", a->update,
                  "Do nothing if OUT was made from the same input bytes with the same "
                  "options (texkit:hash metadata)");
+    sub.add_flag("--constant-color-detect", a->constant_detect,
+                 "An input of one value everywhere (exactly: decoded values) becomes a "
+                 "tile-sized constant texture, as maketx writes it");
+    sub.add_flag("--opaque-detect", a->opaque_detect,
+                 "Drop an alpha channel (the last one) that is exactly 1 everywhere");
+    sub.add_flag("--monochrome-detect", a->mono_detect,
+                 "Write one channel (Y) when a 3-channel input has R = G = B everywhere");
     texkit_cli::add_limit_options(sub, &a->limits);
     sub.add_option("--format", a->format,
                    "KTX2/DDS outputs: auto|auto-astc|" + texkit::container_format_names() +

@@ -19,6 +19,7 @@
 #include "texkit/core/exec.h"
 #include "texkit/core/filter.h"
 #include "texkit/core/image.h"
+#include "texkit/core/pixel_stats.h"
 #include "texkit/core/result.h"
 #include "texkit/core/wrap.h"
 #include "texkit/envmap/envmap.h"

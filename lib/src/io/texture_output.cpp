@@ -177,34 +177,14 @@ std::string float_list(const std::vector<double>& v) {
     return s;
 }
 
-// maketx's oiio:AverageColor (the mean of every channel of level 0 as stored) and,
-// for an image of one value per channel, oiio:ConstantColor (that value). One pass;
-// sums in double in row order, so the text does not depend on threads.
-std::vector<std::pair<std::string, std::string>> color_stats(ConstImageView v) {
-    const size_t C = size_t(v.channels);
-    std::vector<double> sum(C, 0.0);
-    std::vector<double> first(v.pixel(0, 0), v.pixel(0, 0) + C);
-    bool constant = true;
-    for (int y = 0; y < v.height; ++y) {
-        const float* r = v.row(y);
-        for (size_t i = 0; i < size_t(v.width) * C; ++i) {
-            sum[i % C] += r[i];
-            constant = constant && double(r[i]) == first[i % C];
-        }
-    }
-    for (double& s : sum) s /= double(v.pixel_count());
-    std::vector<std::pair<std::string, std::string>> a;
-    if (constant) a.emplace_back("oiio:ConstantColor", float_list(first));
-    a.emplace_back("oiio:AverageColor", float_list(sum));
-    return a;
-}
-
 // TIFF keeps no string attribute of its own: there, as maketx does, the statistics go
 // into the ImageDescription as "oiio:AverageColor=..." lines, which OIIO's TIFF reader
 // turns back into the attributes.
 void add_color_stats(const std::string& path, ConstImageView level0,
                      std::vector<std::pair<std::string, std::string>>& attrs) {
-    auto stats = color_stats(level0);
+    PixelStats ps(level0.channels);
+    ps.add(level0, Executor(1));
+    auto stats = color_stat_attributes(ps);
     const bool tiff = detail::ends_with_ci(path, ".tif") ||
                       detail::ends_with_ci(path, ".tiff") ||
                       detail::ends_with_ci(path, ".tx");
@@ -252,6 +232,17 @@ Status write_chain(const std::string& temp, const std::vector<ConstImageView>& l
 }
 
 }  // namespace
+
+std::vector<std::pair<std::string, std::string>> color_stat_attributes(
+    const PixelStats& stats) {
+    std::vector<std::pair<std::string, std::string>> a;
+    if (!stats.count()) return a;
+    if (stats.constant())
+        a.emplace_back("oiio:ConstantColor",
+                       float_list({stats.first().begin(), stats.first().end()}));
+    a.emplace_back("oiio:AverageColor", float_list(stats.mean()));
+    return a;
+}
 
 Result<WrittenTexture> write_texture(const std::string& path,
                                      const std::vector<ConstImageView>& levels,

@@ -10,10 +10,12 @@
 
 #include "core/util.h"
 #include "io/streaming_writer.h"
+#include "jobs/input_detect.h"
 #include "mip/finish_level.h"
 #include "mip/mip_stream.h"
 #include "texkit/compress/compress.h"
 #include "texkit/core/color.h"
+#include "texkit/core/pixel_stats.h"
 #include "texkit/io/containers.h"
 #include "texkit/jobs/input.h"
 #include "texkit/jobs/texture.h"
@@ -51,6 +53,10 @@ std::string options_key(const MakeTextureOptions& o, const std::string& in_cs,
     k += ";nan=" + std::string(to_string(o.nan));
     k += ";levels=" + std::to_string(o.mip.max_levels);
     k += ";files=" + std::to_string(int(o.levels_as_files));
+    if (o.constant_color_detect || o.opaque_detect || o.monochrome_detect)
+        k += ";detect=" + std::to_string(int(o.constant_color_detect)) +
+             std::to_string(int(o.opaque_detect)) +
+             std::to_string(int(o.monochrome_detect));
     return k;
 }
 
@@ -272,6 +278,14 @@ Result<MakeTextureReport> make_container_job(const std::string& input,
                      "unknown DDS header style '" + o.dds_header + "' (auto|dx10|legacy)",
                      "dds_header"};
     copts.dds_header = *header;
+    if (o.constant_color_detect || o.opaque_detect || o.monochrome_detect)
+        return Error{ErrorCode::InvalidArgument,
+                     output +
+                         ": constant-colour, opaque and monochrome detection apply to "
+                         ".exr, .tif and level-file outputs, not KTX2/DDS",
+                     o.constant_color_detect ? "constant_color_detect"
+                     : o.opaque_detect       ? "opaque_detect"
+                                             : "monochrome_detect"};
     if (o.update)
         return Error{ErrorCode::InvalidArgument,
                      output +
@@ -382,10 +396,13 @@ Status write_level_file(const std::string& name, ConstImageView level, const Pla
 }
 
 // The one-file chain is written into a temporary of the one atomic writer
-// (texture_output.h): once the chain writer has closed it, its header must declare every
-// level written, and only then is it renamed into place; the report gets the type it
-// stores.
-Status publish_chain(AtomicFile& file, const Plan& p, MakeTextureReport& report) {
+// (texture_output.h): once the chain writer has closed it, it gets maketx's colour
+// statistics of level 0 as stored (`level0`: its header was written before level 0 was
+// read), its header must declare every level written, and only then is it renamed into
+// place; the report gets the type it stores.
+Status publish_chain(AtomicFile& file, const Plan& p, const PixelStats& level0,
+                     MakeTextureReport& report) {
+    if (Status s = add_color_stats_to_file(file.temp_path(), level0); !s) return s;
     auto w = check_written_texture(file.temp_path(), p.levels, p.info.width, p.info.height);
     if (!w) return w.status();
     if (Status s = file.commit(); !s) return s;
@@ -455,6 +472,48 @@ Status write_coarse_levels(detail::StreamingDownsampler& down, const Plan& p,
     return {};
 }
 
+// maketx's detection flags (jobs/input_detect.h): one pass over the input may replace
+// `reader` by a reader of the reduced image (no alpha, one channel, a constant tile);
+// the plan and the report then follow the reduced image, and the texkit:hash stays the
+// input's (texture_hash's: computed before, so --update never pays for the pass).
+Status apply_detection(std::unique_ptr<ImageReader>& reader, Plan& plan,
+                       const std::string& output, const MakeTextureOptions& o,
+                       const Executor& exec, MakeTextureReport& report) {
+    detail::DetectRequest req;
+    req.constant = o.constant_color_detect;
+    req.opaque = o.opaque_detect;
+    req.monochrome = o.monochrome_detect;
+    if (!req.any()) return {};
+    if (o.monochrome_detect && o.mip.normal_map)
+        return Error{ErrorCode::InvalidArgument,
+                     "monochrome detection does not apply to a normal map (its channels "
+                     "are vector components)",
+                     "monochrome_detect"};
+    req.alpha = plan.alpha;
+    req.tile_width = o.tile_width;
+    req.tile_height = o.tile_height;
+    detail::Detection found;
+    auto r = detail::detect_reductions(std::move(reader), req, exec, &found);
+    if (!r) return r.status();
+    reader = std::move(r.value());
+    if (!found.any()) return {};
+    MakeTextureOptions reduced = o;
+    if (found.opaque) reduced.alpha_channel = -1;
+    auto replanned = make_plan(reader->info(), output, reduced);
+    if (!replanned) return replanned.status();
+    replanned->key = plan.key;
+    plan = std::move(replanned.value());
+    report.levels.clear();
+    for (int l = 0; l < plan.levels; ++l)
+        report.levels.push_back(mip_level_size(plan.info.width, plan.info.height, l));
+    report.alpha_channel = plan.alpha;
+    report.output_premultiplied = plan.out_premult;
+    report.constant_color = found.constant;
+    report.dropped_alpha = found.opaque;
+    report.monochrome = found.monochrome;
+    return {};
+}
+
 Result<MakeTextureReport> tiled_texture_job(
     const std::string& input, const std::string& output, const MakeTextureOptions& o,
     const Executor& exec, const ProgressCallback& progress, std::string* temp) {
@@ -465,12 +524,9 @@ Result<MakeTextureReport> tiled_texture_job(
         return s;
     auto opened = ImageReader::open(input, o.limits);
     if (!opened) return opened.error();
-    ImageReader& reader = *opened.value();
-    auto planned = make_plan(reader.info(), output, o);
+    auto planned = make_plan(opened.value()->info(), output, o);
     if (!planned) return planned.error();
     const Plan& p = planned.value();
-    const ImageInfo& info = p.info;
-    const int W = info.width, H = info.height, C = info.channels;
 
     MakeTextureReport report = start_report(p, input);
     auto hash = hash_file(input, p.key);
@@ -484,6 +540,13 @@ Result<MakeTextureReport> tiled_texture_job(
         report.seconds = seconds_since(t_start);
         return report;
     }
+    if (Status s =
+            apply_detection(opened.value(), planned.value(), output, o, exec, report);
+        !s)
+        return s;
+    ImageReader& reader = *opened.value();
+    const ImageInfo& info = p.info;
+    const int W = info.width, H = info.height, C = info.channels;
 
     auto to_linear = ColorConverter::create(p.in_cs, "linear");
     if (!to_linear) return to_linear.error();
@@ -613,6 +676,7 @@ Result<MakeTextureReport> tiled_texture_job(
     // average them, and filter ringing there is not the input's range).
     const bool count_clip = is_integer_pixel_type(p.type) && info.is_float;
     size_t clipped = 0;
+    PixelStats level0_stats(C);  // level 0 as stored: the one-file chain's statistics
     // One strip of level 0 (its raw rows in raw[slot]): NaN policy, linearise, feed
     // level 1, write level 0 as stored.
     auto process_strip = [&](int y0, int slot) -> Status {
@@ -657,6 +721,7 @@ Result<MakeTextureReport> tiled_texture_job(
             out0 = enc.cview();
         }
         if (count_clip) clipped += count_clipped(out0, exec);
+        if (chain_file) level0_stats.add(out0, exec);
         if (stream_writer) {
             if (Status s = stream_writer->write_rows(0, y0, out0); !s) return s;
             if (!stream_status.ok()) return stream_status;
@@ -715,7 +780,7 @@ Result<MakeTextureReport> tiled_texture_job(
     if (writer)
         if (Status s = writer->commit(); !s) return s;
     if (chain_file)
-        if (Status s = publish_chain(*chain_file, p, report); !s) return s;
+        if (Status s = publish_chain(*chain_file, p, level0_stats, report); !s) return s;
     if (progress) progress(1.f);
     report.seconds = seconds_since(t_start);
     return report;

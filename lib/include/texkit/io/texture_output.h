@@ -23,6 +23,7 @@
 #include "texkit/core/exec.h"
 #include "texkit/core/export.h"
 #include "texkit/core/image.h"
+#include "texkit/core/pixel_stats.h"
 #include "texkit/core/result.h"
 #include "texkit/io/io.h"
 
@@ -64,6 +65,26 @@ struct WrittenTexture {
     int levels = 1;                    // mip levels of subimage 0
     int width = 0, height = 0, channels = 0;
 };
+
+// maketx's colour statistics of level 0 as stored: oiio:ConstantColor (when
+// stats.constant(): the value of each channel) then oiio:AverageColor (the mean of
+// each channel), each "v0,v1,..." in shortest round-trip float text (maketx's form).
+// Empty when no texel was added.
+std::vector<std::pair<std::string, std::string>> color_stat_attributes(
+    const PixelStats& stats);
+
+// Adds color_stat_attributes(stats) to the header of a finished tiled (mip-mapped)
+// OpenEXR or TIFF at `path`: for writers that stream level 0 into a header written
+// before its pixels were read (texgen mipmap's one-file chain). Call it on the
+// temporary before check_written_texture and the rename.
+//   OpenEXR: the header cannot grow in place (the chunk table and chunks follow it), so
+//   the file is copied chunk by chunk, still compressed (OpenEXR's Core API; no pixel
+//   is decoded), behind a new header; cost: one read and one write of the file.
+//   TIFF: the lines go into directory 0's ImageDescription as write_texture puts them;
+//   libtiff rewrites that directory at the end of the file (a few hundred bytes).
+// Errors: OutputError (cannot read or rewrite; the file is left as it was),
+// InvalidArgument (neither a tiled OpenEXR nor a TIFF).
+Status add_color_stats_to_file(const std::string& path, const PixelStats& stats);
 
 // Values of `image` outside [0, 1] (every channel; NaN counts too): what an 8/16-bit
 // output clips. Cost: one pass, parallel through `exec`.

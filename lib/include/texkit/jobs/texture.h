@@ -39,6 +39,20 @@ struct MakeTextureOptions {
     bool update = false;           // skip when OUT carries the same texkit:hash
     int alpha_channel = -2;        // -2: from the file, -1: no alpha, else the index
     ReadLimits limits;
+    // maketx's detection flags (docs/mipmap.md), each checked in one more pass over the
+    // input before anything is written (one more decode, only when a flag is set; it
+    // stops at the first texel that rules out every flag given). "Equal" is exact
+    // equality of the decoded input values (texkit/core/pixel_stats.h: 8/16-bit codes;
+    // half/float bits): one texel a code off, or alpha 254/255, is not a match. .exr,
+    // .tif and level files; KTX2/DDS outputs refuse them (InvalidArgument).
+    // Every texel the same value: written as a min(tile, width) x min(tile, height)
+    // texture of that value (maketx's constant texture; oiio:ConstantColor says so).
+    bool constant_color_detect = false;
+    // Alpha (the last channel, maketx's rule) 1 everywhere: dropped, no alpha written.
+    bool opaque_detect = false;
+    // Exactly 3 channels and no alpha (after opaque_detect) with R == G == B
+    // everywhere: one channel, "Y". Refused with mip.normal_map (vectors, not grey).
+    bool monochrome_detect = false;
     // .ktx2/.dds outputs only (texkit/io/containers.h): the container format by name
     // ("" = chosen from the input; "auto" = the BC format with the fewest bits per
     // texel meeting the bounds below, "auto-astc" the same among the ASTC block sizes;
@@ -79,6 +93,10 @@ struct MakeTextureReport {
     int alpha_channel = -1;
     bool output_premultiplied = false;
     size_t nonfinite_repaired = 0;
+    // What the detection flags found and applied (MakeTextureOptions::*_detect).
+    bool constant_color = false;  // written as a constant tile
+    bool dropped_alpha = false;   // opaque alpha dropped
+    bool monochrome = false;      // written as one channel
     double seconds = 0;
     std::vector<std::string> warnings;
     // Block-compressed containers with error measurement (texkit/compress/compress.h
