@@ -2,6 +2,7 @@
 // rename, the stored type, maketx's statistics; on tiny hand-made images.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "support/test_util.h"
@@ -87,3 +88,55 @@ TEST(TextureOutput, TheStoredTypeIsReadBackAndClipsAreCounted) {
 }
 
 }  // namespace
+
+// PixelStats (texkit/core/pixel_stats.h), the one statistics pass of the output path and
+// of maketx's detection flags: exact equality, strip- and thread-independent means.
+TEST(PixelStats, ExactEqualityStripAndThreadIndependentMean) {
+    texkit::Image img(5, 7, 4);
+    for (int y = 0; y < 7; ++y)
+        for (int x = 0; x < 5; ++x) {
+            const float g = float((x * 3 + y * 5) % 256) / 255.f;
+            img.at(x, y, 0) = img.at(x, y, 1) = img.at(x, y, 2) = g;
+            img.at(x, y, 3) = 1.f;
+        }
+    texkit::PixelStats whole(4), strips(4);
+    whole.add(img.cview(), texkit::Executor(1));
+    for (int y = 0; y < 7; y += 3)
+        strips.add(img.cview().rows(y, std::min(7, y + 3)), texkit::Executor(2));
+    EXPECT_EQ(whole.count(), 35u);
+    EXPECT_EQ(whole.mean(), strips.mean());  // bit-identical
+    double sum = 0;
+    for (int y = 0; y < 7; ++y)
+        for (int x = 0; x < 5; ++x) sum += img.at(x, y, 0);
+    EXPECT_NEAR(whole.mean()[0], sum / 35, 1e-15);
+    EXPECT_TRUE(whole.monochrome());
+    EXPECT_TRUE(whole.constant_channel(3));
+    EXPECT_FALSE(whole.constant_channel(0));
+    EXPECT_FALSE(whole.constant());
+    // Near misses: green one 8-bit code up in one texel; alpha 254/255 in one texel.
+    img.at(4, 6, 1) += 1.f / 255.f;
+    img.at(0, 3, 3) = 254.f / 255.f;
+    texkit::PixelStats near(4);
+    near.add(img.cview(), texkit::Executor(1));
+    EXPECT_FALSE(near.monochrome());
+    EXPECT_FALSE(near.constant_channel(3));
+    // One value everywhere is constant; one ulp off, or a NaN, is not.
+    texkit::Image flat(3, 2, 2);
+    for (size_t i = 0; i < flat.size(); ++i) flat.data()[i] = i % 2 ? 0.25f : 3.5f;
+    texkit::PixelStats f(2);
+    f.add(flat.cview(), texkit::Executor(1));
+    EXPECT_TRUE(f.constant());
+    EXPECT_EQ(f.first(), (std::vector<float>{3.5f, 0.25f}));
+    EXPECT_FALSE(f.monochrome());  // two channels
+    flat.at(2, 1, 0) = std::nextafter(3.5f, 4.f);
+    texkit::PixelStats g(2);
+    g.add(flat.cview(), texkit::Executor(1));
+    EXPECT_FALSE(g.constant());
+    EXPECT_TRUE(g.constant_channel(1));
+    flat.at(2, 1, 0) = std::nanf("");
+    texkit::PixelStats h(2);
+    h.add(flat.cview(), texkit::Executor(1));
+    EXPECT_FALSE(h.constant_channel(0));
+    EXPECT_TRUE(texkit::PixelStats(3).mean().empty());
+    EXPECT_FALSE(texkit::PixelStats(3).constant());
+}
