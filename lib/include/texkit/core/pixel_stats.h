@@ -48,6 +48,9 @@ public:
     bool monochrome() const { return m_count && m_channels >= 3 && m_mono; }
 
 private:
+    // One row's sums and flags into out[0 .. 2C]: C sums, C constant flags, grey.
+    void scan_row(const float* row, size_t width, bool check_same, bool check_grey,
+                  double* out) const;
     int m_channels;
     size_t m_count = 0;
     std::vector<double> m_sum;
