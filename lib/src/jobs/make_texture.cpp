@@ -12,10 +12,12 @@
 #include "core/util.h"
 #include "io/image_io_detail.h"
 #include "io/streaming_writer.h"
+#include "jobs/input_detect.h"
 #include "mip/finish_level.h"
 #include "mip/mip_stream.h"
 #include "texkit/compress/compress.h"
 #include "texkit/core/color.h"
+#include "texkit/core/pixel_stats.h"
 #include "texkit/io/containers.h"
 #include "texkit/jobs/input.h"
 #include "texkit/jobs/texture.h"
@@ -53,6 +55,10 @@ std::string options_key(const MakeTextureOptions& o, const std::string& in_cs,
     k += ";nan=" + std::string(to_string(o.nan));
     k += ";levels=" + std::to_string(o.mip.max_levels);
     k += ";files=" + std::to_string(int(o.levels_as_files));
+    if (o.constant_color_detect || o.opaque_detect || o.monochrome_detect)
+        k += ";detect=" + std::to_string(int(o.constant_color_detect)) +
+             std::to_string(int(o.opaque_detect)) +
+             std::to_string(int(o.monochrome_detect));
     return k;
 }
 
@@ -274,6 +280,14 @@ Result<MakeTextureReport> make_container_job(const std::string& input,
                      "unknown DDS header style '" + o.dds_header + "' (auto|dx10|legacy)",
                      "dds_header"};
     copts.dds_header = *header;
+    if (o.constant_color_detect || o.opaque_detect || o.monochrome_detect)
+        return Error{ErrorCode::InvalidArgument,
+                     output +
+                         ": constant-colour, opaque and monochrome detection apply to "
+                         ".exr, .tif and level-file outputs, not KTX2/DDS",
+                     o.constant_color_detect ? "constant_color_detect"
+                     : o.opaque_detect       ? "opaque_detect"
+                                             : "monochrome_detect"};
     if (o.update)
         return Error{ErrorCode::InvalidArgument,
                      output +
@@ -384,10 +398,13 @@ Status write_level_file(const std::string& name, ConstImageView level, const Pla
 }
 
 // The one-file chain is written into a temporary of the one atomic writer
-// (texture_output.h): once the chain writer has closed it, its header must declare every
-// level written, and only then is it renamed into place; the report gets the type it
-// stores.
-Status publish_chain(AtomicFile& file, const Plan& p, MakeTextureReport& report) {
+// (texture_output.h): once the chain writer has closed it, it gets maketx's colour
+// statistics of level 0 as stored (`level0`: its header was written before level 0 was
+// read), its header must declare every level written, and only then is it renamed into
+// place; the report gets the type it stores.
+Status publish_chain(AtomicFile& file, const Plan& p, const PixelStats& level0,
+                     MakeTextureReport& report) {
+    if (Status s = add_color_stats_to_file(file.temp_path(), level0); !s) return s;
     auto w = check_written_texture(file.temp_path(), p.levels, p.info.width, p.info.height);
     if (!w) return w.status();
     if (Status s = file.commit(); !s) return s;
@@ -454,6 +471,48 @@ Status write_coarse_levels(detail::StreamingDownsampler& down, const Plan& p,
         if (progress && !progress(0.7f + 0.3f * float(l) / float(p.levels)))
             return Error{ErrorCode::Cancelled, "cancelled"};
     }
+    return {};
+}
+
+// maketx's detection flags (jobs/input_detect.h): one pass over the input may replace
+// `reader` by a reader of the reduced image (no alpha, one channel, a constant tile);
+// the plan and the report then follow the reduced image, and the texkit:hash stays the
+// input's (texture_hash's: computed before, so --update never pays for the pass).
+Status apply_detection(std::unique_ptr<ImageReader>& reader, Plan& plan,
+                       const std::string& output, const MakeTextureOptions& o,
+                       const Executor& exec, MakeTextureReport& report) {
+    detail::DetectRequest req;
+    req.constant = o.constant_color_detect;
+    req.opaque = o.opaque_detect;
+    req.monochrome = o.monochrome_detect;
+    if (!req.any()) return {};
+    if (o.monochrome_detect && o.mip.normal_map)
+        return Error{ErrorCode::InvalidArgument,
+                     "monochrome detection does not apply to a normal map (its channels "
+                     "are vector components)",
+                     "monochrome_detect"};
+    req.alpha = plan.alpha;
+    req.tile_width = o.tile_width;
+    req.tile_height = o.tile_height;
+    detail::Detection found;
+    auto r = detail::detect_reductions(std::move(reader), req, exec, &found);
+    if (!r) return r.status();
+    reader = std::move(r.value());
+    if (!found.any()) return {};
+    MakeTextureOptions reduced = o;
+    if (found.opaque) reduced.alpha_channel = -1;
+    auto replanned = make_plan(reader->info(), output, reduced);
+    if (!replanned) return replanned.status();
+    replanned->key = plan.key;
+    plan = std::move(replanned.value());
+    report.levels.clear();
+    for (int l = 0; l < plan.levels; ++l)
+        report.levels.push_back(mip_level_size(plan.info.width, plan.info.height, l));
+    report.alpha_channel = plan.alpha;
+    report.output_premultiplied = plan.out_premult;
+    report.constant_color = found.constant;
+    report.dropped_alpha = found.opaque;
+    report.monochrome = found.monochrome;
     return {};
 }
 
@@ -538,6 +597,7 @@ private:
     NonFiniteStats m_nonfinite;
     bool m_count_clip = false;
     size_t m_clipped = 0;
+    std::optional<PixelStats> m_level0_stats;  // level 0 as stored: the chain's statistics
 };
 
 Result<MakeTextureReport> TiledChainJob::run(std::string* temp) {
@@ -548,6 +608,8 @@ Result<MakeTextureReport> TiledChainJob::run(std::string* temp) {
         m_report.seconds = seconds_since(m_start);
         return m_report;
     }
+    if (Status s = apply_detection(m_reader, *m_plan, m_output, m_o, m_exec, m_report); !s)
+        return s;
     if (Status s = prepare_conversions(); !s) return s;
     describe_output();
     if (Status s = open_outputs(temp); !s) return s;
@@ -703,6 +765,7 @@ Status TiledChainJob::allocate_strips() {
     // by the writer; counted so the report can say how many (coarser levels only
     // average them, and filter ringing there is not the input's range).
     m_count_clip = is_integer_pixel_type(plan().type) && info.is_float;
+    m_level0_stats.emplace(info.channels);
     return {};
 }
 
@@ -775,6 +838,7 @@ Status TiledChainJob::process_strip(int y0, int slot) {
     Image enc;
     const ConstImageView out0 = level0_as_stored(rv, lv, enc);
     if (m_count_clip) m_clipped += count_clipped(out0, m_exec);
+    if (m_chain_file) m_level0_stats->add(out0, m_exec);
     if (Status s = store_level0_rows(y0, out0); !s) return s;
     if (m_progress && !m_progress(0.7f * float(y1) / float(H)))
         return Error{ErrorCode::Cancelled, "cancelled"};
@@ -841,7 +905,8 @@ Status TiledChainJob::write_coarser_levels_and_commit() {
     if (m_writer)
         if (Status s = m_writer->commit(); !s) return s;
     if (m_chain_file)
-        if (Status s = publish_chain(*m_chain_file, p, m_report); !s) return s;
+        if (Status s = publish_chain(*m_chain_file, p, *m_level0_stats, m_report); !s)
+            return s;
     return {};
 }
 
