@@ -44,7 +44,8 @@ set(TEXKIT_SOURCES
   src/io/jpeg_reader.cpp
   src/io/ktx2_writer.cpp
   src/io/native_readers.cpp
-  src/io/ocio_color.cpp
+  src/io/module_loader.cpp
+  src/io/ocio_bridge.cpp
   src/io/oiio_loader.cpp
   src/io/png_reader.cpp
   src/io/texture_files.cpp
@@ -62,8 +63,9 @@ set(TEXKIT_SOURCES
 # exports only the public API (hidden visibility by default, texkit/core/export.h).
 # Tests of private parts (lib/src headers) link texkit_private instead: a static
 # library of the same objects, in which hidden symbols link like any other.
-# OpenImageIO is not among them: it is linked by the module texkit_oiio only (below).
-set(TEXKIT_PRIVATE_DEPS OpenEXR::OpenEXR OpenEXR::OpenEXRCore Imath::Imath OpenColorIO::OpenColorIO TBB::tbb
+# OpenImageIO is not among them: it is linked by the module texkit_oiio only (below);
+# nor OpenColorIO: the module texkit_ocio.
+set(TEXKIT_PRIVATE_DEPS OpenEXR::OpenEXR OpenEXR::OpenEXRCore Imath::Imath TBB::tbb
   glm::glm nlohmann_json::nlohmann_json ${XXHASH_LIBRARY} ${ZSTD_LIBRARY} ${ASTCENC_LIBRARY}
   PkgConfig::LIBDEFLATE PkgConfig::LIBTIFF PkgConfig::LIBSPNG PkgConfig::LIBTURBOJPEG
   ${CMAKE_DL_LIBS})
@@ -83,7 +85,8 @@ target_link_libraries(texkit_objects PRIVATE ${TEXKIT_PRIVATE_DEPS})
 # The build tree's module, the loader's last resort (src/io/oiio_loader.h): programs
 # linking the static texkit_private have no libtexkit.so to find it next to.
 target_compile_definitions(texkit_objects PRIVATE
-  TEXKIT_OIIO_MODULE_BUILD_PATH="$<TARGET_FILE:texkit_oiio>")
+  TEXKIT_OIIO_MODULE_BUILD_PATH="$<TARGET_FILE:texkit_oiio>"
+  TEXKIT_OCIO_MODULE_BUILD_PATH="$<TARGET_FILE:texkit_ocio>")
 
 # texkit_oiio: every OpenImageIO call, in a module libtexkit dlopen()s on the first
 # file that needs OIIO (src/io/oiio_module.h). Debian's OIIO pulls ~260 shared
@@ -100,6 +103,19 @@ set_target_properties(texkit_oiio PROPERTIES
   VISIBILITY_INLINES_HIDDEN ON
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
+# texkit_ocio: every OpenColorIO call (src/io/ocio_module.h), dlopen()ed on the first
+# conversion to or from a colour space of an $OCIO config; OCIO, yaml-cpp, expat and
+# pystring cost every process ~4 ms of start-up, and the built-in spaces need none of
+# them. Found like texkit_oiio (src/io/module_loader.h).
+add_library(texkit_ocio MODULE src/io/ocio_module.cpp)
+target_include_directories(texkit_ocio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_options(texkit_ocio PRIVATE ${TEXKIT_WARNINGS})
+target_link_libraries(texkit_ocio PRIVATE OpenColorIO::OpenColorIO)
+set_target_properties(texkit_ocio PROPERTIES
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+
 add_library(texkit SHARED $<TARGET_OBJECTS:texkit_objects>)
 add_library(texkit::texkit ALIAS texkit)
 set_target_properties(texkit PROPERTIES
@@ -110,14 +126,14 @@ target_include_directories(texkit
          $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(texkit PRIVATE ${TEXKIT_PRIVATE_DEPS})
-add_dependencies(texkit texkit_oiio)
+add_dependencies(texkit texkit_oiio texkit_ocio)
 
 add_library(texkit_private STATIC EXCLUDE_FROM_ALL $<TARGET_OBJECTS:texkit_objects>)
 target_include_directories(texkit_private
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_BINARY_DIR}/include
          ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(texkit_private PUBLIC ${TEXKIT_PRIVATE_DEPS})
-add_dependencies(texkit_private texkit_oiio)
+add_dependencies(texkit_private texkit_oiio texkit_ocio)
 # A sanitizer build of libtexkit needs the sanitizer runtime in every program that
 # links it: the exported target says so, so an installed instrumented texkit (the
 # CMake asset-step test in scripts/sanitize.sh) links in a consumer built with the same
@@ -132,7 +148,7 @@ install(TARGETS texkit EXPORT texkitTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS texkit_oiio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/texkit)
+install(TARGETS texkit_oiio texkit_ocio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/texkit)
 install(DIRECTORY include/texkit DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
   FILES_MATCHING PATTERN "*.h")
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/texkit/version.h

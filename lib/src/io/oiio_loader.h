@@ -13,10 +13,9 @@ namespace texkit::detail {
 // line naming every path tried, the loader's error and the formats texkit still reads
 // and writes without it. Thread-safe (std::call_once); the first call costs the
 // dynamic loading of OIIO and its dependencies (~0.3 s, ~100 MiB on Debian 12), later
-// calls nothing. Search order: $TEXKIT_OIIO_MODULE alone when set; else, next to the
-// binary that holds libtexkit (found by dladdr), DIR/texkit/libtexkit_oiio.so
-// (installed) then DIR/libtexkit_oiio.so (build tree); then the build tree's path
-// compiled in (tests and tools linking the static texkit_private).
+// calls nothing. Search order (module_loader.h): $TEXKIT_OIIO_MODULE alone when set;
+// else libtexkit_oiio.so in DIR/texkit/ then DIR/, DIR holding libtexkit; then the
+// build tree's path compiled in.
 oiio_module::Module* oiio_module_or_null(std::string* why = nullptr);
 
 // The module, or `code` (InputUnreadable for a reader, OutputError for a writer) with
