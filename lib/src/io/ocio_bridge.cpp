@@ -60,8 +60,8 @@ Result<std::shared_ptr<const OcioProcessor>> make_ocio_processor(const std::stri
                      "colour space '" + unknown + "' needs OpenColorIO: " + l.why};
     std::string why;
     if (!l.module->load_config(config, &why))
-        return Error{ErrorCode::InvalidArgument,
-                     "unknown colour space '" + unknown + "' (" + why + "; " + kBuiltin + ")"};
+        return Error{ErrorCode::InvalidArgument, "unknown colour space '" + unknown +
+                                                     "' (" + why + "; " + kBuiltin + ")"};
     auto p = l.module->make_processor(config, from, to, &why);
     if (!p)
         return Error{ErrorCode::InvalidArgument,
