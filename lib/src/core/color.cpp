@@ -3,8 +3,13 @@
 // to_linear(A) then from_linear(B), each either built-in or OCIO.
 #include "texkit/core/color.h"
 
+#include <algorithm>
+#include <array>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
+#include <mutex>
 #include <string>
 
 #include "core/util.h"
@@ -92,10 +97,78 @@ inline double encode(const Side& s, double v) {
 }
 }  // namespace
 
+namespace {
+// texkit's 8-bit writers' rounding of one float (tiff_tile_writer.cpp, OIIO's rule).
+inline int round_8bit(float v) {
+    const float s = std::clamp(v, 0.f, 1.f) * 255.f + 0.5f;
+    return s == s ? int(s) : 0;  // NaN -> 0
+}
+
+// code(x) = round_8bit(float(encode(decode(x)))) for a per-channel conversion, exactly,
+// without evaluating it: the conversion is non-decreasing (sRGB, gamma and identity
+// curves are), so code(x) is a step function of x and is found from the 255 smallest
+// floats at which it steps up. For x in (0, 1) the bucket of x's top 16 bits gives the
+// code at the bucket's start (a step in y of 1/255 is wider than a bucket, 1/128 of an
+// octave, except where the curve is steeper than 255/128 per octave: the scan below
+// then passes more than one threshold, still exactly). The curves are odd (negative
+// values map to values <= 0: code 0) and reach 1 at 1.
+class Encode8 {
+public:
+    template <class F>
+    explicit Encode8(F&& convert) {
+        auto code = [&](uint32_t bits) {
+            return round_8bit(float(convert(double(std::bit_cast<float>(bits)))));
+        };
+        m_low = code(0);
+        m_high = code(kOne);
+        for (int k = 0; k <= m_low; ++k) m_thr[k] = 0;
+        for (int k = m_low + 1; k <= 255; ++k) {
+            // The smallest bit pattern in (0, 1] whose code is >= k (kOne if none).
+            uint32_t lo = 0, hi = kOne;
+            while (hi - lo > 1) {
+                const uint32_t mid = lo + (hi - lo) / 2;
+                (code(mid) >= k ? hi : lo) = mid;
+            }
+            m_thr[k] = hi;
+        }
+        m_thr[256] = UINT32_MAX;
+        for (uint32_t b = 0; b < kBuckets; ++b) {
+            int k = m_low;
+            while (k < 255 && m_thr[k + 1] <= (b << 16)) ++k;
+            m_bucket[b] = uint8_t(k);
+        }
+    }
+    int code(float x) const {
+        if (!(x > 0.f)) return x == x ? m_low : 0;  // (NaN -> 0, as the writers do)
+        const uint32_t bits = std::bit_cast<uint32_t>(x);
+        if (bits >= kOne) return m_high;
+        int k = m_bucket[bits >> 16];
+        while (bits >= m_thr[k + 1]) ++k;
+        return k;
+    }
+
+private:
+    static constexpr uint32_t kOne = 0x3F800000u;  // 1.0f
+    static constexpr uint32_t kBuckets = kOne >> 16;
+    int m_low = 0, m_high = 255;
+    uint32_t m_thr[257];  // m_thr[k]: smallest bits with code >= k (k = 1..255)
+    uint8_t m_bucket[kBuckets];
+};
+
+// k / 255 for every 8-bit code k.
+const std::array<float, 256> kCodeValue = [] {
+    std::array<float, 256> t{};
+    for (int k = 0; k < 256; ++k) t[size_t(k)] = float(k) / 255.f;
+    return t;
+}();
+}  // namespace
+
 struct ColorConverter::Impl {
     std::string from, to;
     Side in, out;  // in: to linear; out: from linear
     bool identity = true;
+    std::once_flag encode8_once;  // apply_8bit's table, made on its first call
+    std::unique_ptr<Encode8> encode8;
 };
 
 ColorConverter::ColorConverter() : m_impl(std::make_unique<Impl>()) {}
@@ -209,6 +282,34 @@ void ColorConverter::apply(float* pixels, size_t count, int channels,
         float* p = pixels + i * size_t(channels);
         for (int c = 0; c < cc; ++c) p[c] = float(encode(m.out, decode(m.in, p[c])));
     }
+}
+
+void ColorConverter::apply_8bit(ImageView image, int color_channels,
+                                const Executor& exec) const {
+    Impl& m = *m_impl;
+    if (color_channels <= 0) return;
+    const bool ocio = m.in.curve == Curve::Ocio || m.out.curve == Curve::Ocio;
+    if (!ocio)
+        std::call_once(m.encode8_once, [&m] {
+            m.encode8 = std::make_unique<Encode8>(
+                [&m](double v) { return m.identity ? v : encode(m.out, decode(m.in, v)); });
+        });
+    const int cc = color_channels >= 3 ? 3 : 1;
+    exec.parallel_for(0, size_t(image.height), Executor::row_grain(size_t(image.width)),
+                      [&](size_t y0, size_t y1) {
+                          for (size_t y = y0; y < y1; ++y) {
+                              float* r = image.row(int(y));
+                              const size_t w = size_t(image.width);
+                              if (ocio) apply(r, w, image.channels, color_channels);
+                              for (size_t x = 0; x < w; ++x)
+                                  for (int c = 0; c < cc; ++c) {
+                                      float& v = r[x * size_t(image.channels) + size_t(c)];
+                                      const int k =
+                                          ocio ? round_8bit(v) : m.encode8->code(v);
+                                      v = kCodeValue[k];
+                                  }
+                          }
+                      });
 }
 
 void ColorConverter::apply(ImageView image, int color_channels,

@@ -554,9 +554,15 @@ Result<MakeTextureReport> tiled_texture_job(
     struct TileRows {
         std::vector<std::unique_ptr<Image>> buf;  // per tile row of the level
         std::vector<int> filled;
+        // The last tile row's buffer, for the next one: allocating and zeroing a fresh
+        // one per tile row was 7% of a 4096^2 PNG -> TIFF job (page faults, memset).
+        std::unique_ptr<Image> spare;
     };
     std::vector<TileRows> tiles(size_t(p.levels));
     Status stream_status;
+    // 8-bit levels 1..: encoded straight to the codes the writer stores.
+    const bool encode_8bit =
+        p.type == PixelType::UInt8 && !o.mip.normal_map && !from_linear->is_identity();
     std::function<void(int, int, const float*)> on_row = [&](int l, int k,
                                                              const float* row) {
         if (!stream_status.ok()) return;
@@ -565,15 +571,23 @@ Result<MakeTextureReport> tiled_texture_job(
         const int th = o.tile_height, t = k / th;
         TileRows& tr = tiles[size_t(l)];
         const int rows_here = std::min(th, sz.height - t * th);
-        if (!tr.buf[size_t(t)])
-            tr.buf[size_t(t)] = std::make_unique<Image>(sz.width, rows_here, C);
+        if (!tr.buf[size_t(t)]) {
+            if (tr.spare && tr.spare->height() == rows_here)
+                tr.buf[size_t(t)] = std::move(tr.spare);  // every row is overwritten
+            else
+                tr.buf[size_t(t)] =
+                    std::make_unique<Image>(Image::uninitialized(sz.width, rows_here, C));
+        }
         Image& b = *tr.buf[size_t(t)];
         std::copy(row, row + size_t(sz.width) * C, b.view().row(k - t * th));
         if (++tr.filled[size_t(t)] < rows_here) return;
         finish_level(b.cview(), b.view(), fin, -1.0, exec);
-        encode_level(b.view(), from_linear.value(), o.mip.normal_map, p.alpha, exec);
+        if (encode_8bit)  // (the same bytes as encode_level, without pow per texel)
+            from_linear->apply_8bit(b.view(), color, exec);
+        else
+            encode_level(b.view(), from_linear.value(), o.mip.normal_map, p.alpha, exec);
         stream_status = stream_writer->write_rows(l, t * th, b.cview());
-        tr.buf[size_t(t)].reset();
+        tr.spare = std::move(tr.buf[size_t(t)]);
     };
     for (int l = 1; l < p.levels && (l == 1 || stream_all); ++l) {
         const LevelSize prev = mip_level_size(W, H, l - 1), sz = mip_level_size(W, H, l);

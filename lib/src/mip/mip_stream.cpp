@@ -44,8 +44,11 @@ void StreamingDownsampler::emit(const std::vector<int>& ready_in, const Executor
     std::sort(ready.begin(), ready.end());
     const size_t out_len = size_t(m_wx.n_out) * size_t(m_channels);
     // With a sink the sums go to a scratch block first, then to the sink in order.
-    std::unique_ptr<float[]> scratch;
-    if (m_sink) scratch.reset(new float[ready.size() * out_len]);
+    if (m_sink && m_scratch_len < ready.size() * out_len) {
+        m_scratch_len = ready.size() * out_len;
+        m_scratch.reset(new float[m_scratch_len]);
+    }
+    float* const scratch = m_scratch.get();
     auto sum_rows = [&](size_t i0, size_t i1) {
         std::vector<const float*> taps;
         for (size_t i = i0; i < i1; ++i) {
@@ -54,7 +57,7 @@ void StreamingDownsampler::emit(const std::vector<int>& ready_in, const Executor
             taps.resize(size_t(c));
             for (int t = 0; t < c; ++t)
                 taps[size_t(t)] = m_rows[size_t(m_wy.index[size_t(f + t)])].get();
-            float* dst = m_sink ? scratch.get() + i * out_len : m_out.view().row(k);
+            float* dst = m_sink ? scratch + i * out_len : m_out.view().row(k);
             weighted_row_sum(taps.data(), m_wy.weight.data() + f, c, dst, out_len);
         }
     };
@@ -65,8 +68,7 @@ void StreamingDownsampler::emit(const std::vector<int>& ready_in, const Executor
         sum_rows(0, ready.size());
     release(ready);
     if (m_sink)
-        for (size_t i = 0; i < ready.size(); ++i)
-            m_sink(ready[i], scratch.get() + i * out_len);
+        for (size_t i = 0; i < ready.size(); ++i) m_sink(ready[i], scratch + i * out_len);
 }
 
 void StreamingDownsampler::release(const std::vector<int>& ready) {
@@ -75,21 +77,27 @@ void StreamingDownsampler::release(const std::vector<int>& ready) {
         for (int t = 0; t < c; ++t) {
             const int j = m_wy.index[size_t(f + t)];
             if (--m_pending_users[size_t(j)] == 0 && m_rows[size_t(j)]) {
-                m_rows[size_t(j)].reset();
+                m_free_rows.push_back(std::move(m_rows[size_t(j)]));
                 --m_held;
             }
         }
     }
 }
 
+std::unique_ptr<float[]> StreamingDownsampler::take_row_buffer() {
+    if (m_free_rows.empty())
+        return std::unique_ptr<float[]>(new float[size_t(m_wx.n_out) * size_t(m_channels)]);
+    std::unique_ptr<float[]> b = std::move(m_free_rows.back());
+    m_free_rows.pop_back();
+    return b;
+}
+
 void StreamingDownsampler::push(ConstImageView rows, const Executor& exec) {
     const int y0 = m_next_row;
     const int n = rows.height;
-    const size_t out_len = size_t(m_wx.n_out) * size_t(m_channels);
     // Horizontal pass on the new rows (only those some output row reads).
     for (int r = 0; r < n; ++r)
-        if (m_pending_users[size_t(y0 + r)] > 0)
-            m_rows[size_t(y0 + r)].reset(new float[out_len]);
+        if (m_pending_users[size_t(y0 + r)] > 0) m_rows[size_t(y0 + r)] = take_row_buffer();
     exec.parallel_for(0, size_t(n), Executor::row_grain(size_t(m_width)),
                       [&](size_t r0, size_t r1) {
                           for (size_t r = r0; r < r1; ++r) {
@@ -105,9 +113,8 @@ void StreamingDownsampler::push(ConstImageView rows, const Executor& exec) {
 }
 
 void StreamingDownsampler::push_row(int j, const float* row) {
-    const size_t out_len = size_t(m_wx.n_out) * size_t(m_channels);
     if (m_pending_users[size_t(j)] > 0) {
-        m_rows[size_t(j)].reset(new float[out_len]);
+        m_rows[size_t(j)] = take_row_buffer();
         resample_row(row, m_rows[size_t(j)].get(), m_channels, m_wx);
     }
     std::vector<int> ready;

@@ -43,6 +43,11 @@ private:
     void arrive(int j, std::vector<int>& ready);
     void emit(const std::vector<int>& ready, const Executor* exec);
     void release(const std::vector<int>& ready);
+    // A row buffer (out_width * channels floats): a released one when there is one.
+    // Allocating and freeing one per row (and the emit scratch per call) made the
+    // allocator return and refetch pages from the kernel: 7% of a 4096^2 mip job in
+    // page faults.
+    std::unique_ptr<float[]> take_row_buffer();
 
     int m_width, m_height, m_channels;
     AxisWeights m_wx, m_wy;
@@ -50,7 +55,10 @@ private:
     std::vector<std::vector<int>> m_users;  // input row -> output rows that read it
     std::vector<int> m_missing;             // output row -> input rows not yet arrived
     std::vector<int> m_pending_users;       // input row -> output rows not yet emitted
-    std::vector<std::unique_ptr<float[]>> m_rows;  // horizontally filtered input rows
+    std::vector<std::unique_ptr<float[]>> m_rows;       // horizontally filtered input rows
+    std::vector<std::unique_ptr<float[]>> m_free_rows;  // released row buffers
+    std::unique_ptr<float[]> m_scratch;                 // emit's sums, with a sink
+    size_t m_scratch_len = 0;
     Image m_out;
     int m_next_row = 0, m_arrived = 0;
     size_t m_held = 0, m_peak_held = 0;

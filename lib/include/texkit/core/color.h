@@ -57,6 +57,16 @@ public:
     void apply(float* pixels, size_t count, int channels, int color_channels) const;
     // Whole image, rows in parallel.
     void apply(ImageView image, int color_channels, const Executor& exec) const;
+    // apply(image, ...) followed by the rounding of texkit's 8-bit writers (clamp to
+    // [0, 1], times 255, round half up: code k), the colour channels stored as k / 255,
+    // the float every writer turns into code k again; other channels are left alone.
+    // So an 8-bit file written from the result is byte-identical to one written from
+    // apply()'s, but the transfer function is not evaluated per texel: for per-channel
+    // conversions the 255 code thresholds are found once (bisection over floats, ~8000
+    // evaluations, on the first call) and each texel costs a table lookup. Conversions
+    // that are not per channel (OCIO) run apply() and round. NaN gives code 0, as in
+    // the writers. Thread-safe.
+    void apply_8bit(ImageView image, int color_channels, const Executor& exec) const;
     // The conversion of i / (levels - 1) for i in [0, levels): a decode table for
     // 8-bit (levels = 256) or 16-bit (65536) data. Empty when the conversion is not
     // per-channel (an OCIO transform that mixes channels).
