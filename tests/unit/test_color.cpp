@@ -1,8 +1,13 @@
 // Colour conversion: exact sRGB curves, 8-bit round trips, data passthrough, errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
+#include <limits>
+#include <vector>
 
 #include "texkit/core/color.h"
 
@@ -106,4 +111,78 @@ TEST(Color, OcioConfigSpacesConvert) {
     mixed->apply(g, 1, 3, 3);
     EXPECT_NEAR(g[0], linear_to_srgb(0.5), 1e-5);
     unsetenv("OCIO");
+}
+
+namespace {
+// texkit's 8-bit writers' rounding (clamp, times 255, round half up; NaN -> 0).
+int writer_code(float v) {
+    const float s = std::clamp(v, 0.f, 1.f) * 255.f + 0.5f;
+    return s == s ? int(s) : 0;
+}
+float next_up(float v) {
+    return std::nextafter(v, 2.f);
+}
+}  // namespace
+
+// apply_8bit gives, for every texel, the code the writer would store from apply()'s
+// float: checked on every 251st float in [0, 1], one ulp either side of each code
+// step, and the special values.
+TEST(Color, Apply8bitEqualsApplyThenWriterRounding) {
+    for (const char* to : {"srgb", "gamma2.2", "linear"}) {
+        auto cc = ColorConverter::create("linear", to);
+        ASSERT_TRUE(cc);
+        std::vector<float> xs;
+        for (uint32_t b = 0; b <= 0x3F800000u; b += 251)
+            xs.push_back(std::bit_cast<float>(b));
+        // One ulp around each step of the reference (found on a fine grid).
+        int prev = writer_code(xs[0]);
+        const size_t grid = xs.size();
+        for (size_t i = 1; i < grid; ++i) {
+            float v = xs[i];
+            cc->apply(&v, 1, 1, 1);
+            const int code = writer_code(v);
+            if (code != prev)
+                for (float x = xs[i - 1]; x <= xs[i]; x = next_up(x)) xs.push_back(x);
+            prev = code;
+        }
+        const float special[] = {0.f,
+                                 -0.f,
+                                 -1e-30f,
+                                 -1.f,
+                                 1.f,
+                                 next_up(1.f),
+                                 7.f,
+                                 std::numeric_limits<float>::infinity(),
+                                 -std::numeric_limits<float>::infinity(),
+                                 std::numeric_limits<float>::quiet_NaN(),
+                                 std::numeric_limits<float>::denorm_min()};
+        xs.insert(xs.end(), std::begin(special), std::end(special));
+        std::vector<float> want = xs;
+        cc->apply(want.data(), want.size(), 1, 1);
+        std::vector<float> got = xs;
+        cc->apply_8bit(ImageView(got.data(), int(got.size()), 1, 1), 1, Executor(1));
+        size_t bad = 0;
+        for (size_t i = 0; i < xs.size(); ++i) {
+            if (got[i] != float(writer_code(want[i])) / 255.f) ++bad;
+            if (writer_code(got[i]) != writer_code(want[i]) && bad < 5)
+                ADD_FAILURE() << to << ": x=" << xs[i] << " code " << writer_code(got[i])
+                              << " want " << writer_code(want[i]);
+        }
+        EXPECT_EQ(bad, 0u) << to;
+    }
+}
+
+// Only the colour channels are encoded; alpha and any thread count change nothing.
+TEST(Color, Apply8bitLeavesAlphaAndIsThreadCountIndependent) {
+    auto cc = ColorConverter::create("linear", "srgb");
+    ASSERT_TRUE(cc);
+    const int W = 301, H = 67;
+    std::vector<float> a(size_t(W) * H * 4);
+    for (size_t i = 0; i < a.size(); ++i) a[i] = float((i * 2654435761u) % 1000) / 999.f;
+    std::vector<float> b = a, ref = a;
+    cc->apply_8bit(ImageView(a.data(), W, H, 4), 3, Executor(1));
+    cc->apply_8bit(ImageView(b.data(), W, H, 4), 3, Executor(2));
+    EXPECT_EQ(a, b);
+    for (size_t i = 3; i < a.size(); i += 4) ASSERT_EQ(a[i], ref[i]) << i;  // alpha
+    EXPECT_NEAR(a[0], float(writer_code(float(linear_to_srgb(ref[0])))) / 255.f, 0.f);
 }
