@@ -20,10 +20,12 @@ namespace {
 
 struct Slot {
     std::atomic<int> state{0};
-    char path[kMaxTempPathLength];
+    char path[kMaxTempPathLength]{};
 };
 
-Slot g_slots[kMaxPendingTempFiles];
+// Constant-initialised (zero, in .bss): no static initialiser touching its 17 pages at
+// every process start.
+constinit Slot g_slots[kMaxPendingTempFiles];
 std::atomic<int> g_signal{0};
 std::atomic<bool> g_installed{false};
 char g_note[kMaxInterruptNoteLength];
