@@ -50,6 +50,7 @@ set(TEXKIT_SOURCES
   src/io/png_reader.cpp
   src/io/texture_files.cpp
   src/io/texture_output.cpp
+  src/io/tiff_api.cpp
   src/io/tiff_tile_writer.cpp
   src/jobs/batch.cpp
   src/jobs/container_texture.cpp
@@ -67,7 +68,7 @@ set(TEXKIT_SOURCES
 # nor OpenColorIO: the module texkit_ocio.
 set(TEXKIT_PRIVATE_DEPS OpenEXR::OpenEXR OpenEXR::OpenEXRCore Imath::Imath TBB::tbb
   glm::glm nlohmann_json::nlohmann_json ${XXHASH_LIBRARY} ${ZSTD_LIBRARY} ${ASTCENC_LIBRARY}
-  PkgConfig::LIBDEFLATE PkgConfig::LIBTIFF PkgConfig::LIBSPNG PkgConfig::LIBTURBOJPEG
+  PkgConfig::LIBDEFLATE PkgConfig::LIBSPNG PkgConfig::LIBTURBOJPEG
   ${CMAKE_DL_LIBS})
 add_library(texkit_objects OBJECT ${TEXKIT_SOURCES})
 set_target_properties(texkit_objects PROPERTIES
@@ -82,6 +83,10 @@ target_include_directories(texkit_objects
   ${ASTCENC_INCLUDE_DIR})
 target_compile_options(texkit_objects PRIVATE ${TEXKIT_WARNINGS})
 target_link_libraries(texkit_objects PRIVATE ${TEXKIT_PRIVATE_DEPS})
+# libtiff is dlopen()ed on the first TIFF output (src/io/tiff_api.h), not linked: only
+# its headers, and its soname (libtiff.so.6 on Debian 12, from libtiff-4's major 4.5+).
+target_include_directories(texkit_objects PRIVATE ${LIBTIFF_INCLUDE_DIRS})
+target_compile_definitions(texkit_objects PRIVATE TEXKIT_LIBTIFF_SONAME="libtiff.so.6")
 # The build tree's module, the loader's last resort (src/io/oiio_loader.h): programs
 # linking the static texkit_private have no libtexkit.so to find it next to.
 target_compile_definitions(texkit_objects PRIVATE

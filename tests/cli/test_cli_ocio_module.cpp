@@ -106,3 +106,22 @@ TEST(OcioModule, WithoutTheModuleAConfigSpaceFailsInOneLine) {
     EXPECT_EQ(ok.exit_code, 0) << ok.err;
     EXPECT_TRUE(fs::exists(d.file("p.exr")));
 }
+
+// libtiff (and webp, lzma, Lerc, jbig, libjpeg behind it) is dlopen()ed on the first
+// TIFF output (lib/src/io/tiff_api.h), not linked; a TIFF chain is still written.
+TEST(DeferredLibraries, LibtexkitDoesNotLinkLibtiffAndStillWritesTiff) {
+    const std::string lib = libtexkit_path();
+    if (!have_program("readelf")) GTEST_SKIP() << "readelf (binutils) not installed";
+    const auto r = run("readelf -d " + quote(lib));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("(NEEDED)"), std::string::npos) << r.out;
+    EXPECT_EQ(r.out.find("libtiff"), std::string::npos) << r.out;
+    TempDir d;
+    const auto t = texgen("mipmap " + kCorpus + "rgb8.png -o " + d.file("t.tif") + " -q");
+    ASSERT_EQ(t.exit_code, 0) << t.err;
+    auto in = OIIO::ImageInput::open(d.file("t.tif"));
+    ASSERT_TRUE(in);
+    int levels = 0;
+    while (in->seek_subimage(0, levels)) ++levels;
+    EXPECT_GT(levels, 1);
+}

@@ -6,12 +6,12 @@
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfInputFile.h>
 #include <OpenEXR/ImfTiledInputFile.h>
-#include <tiffio.h>
 
 #include <charconv>
 #include <exception>
 
 #include "core/util.h"
+#include "io/tiff_api.h"
 #include "texkit/mip/mipmap.h"
 #include "texkit/version.h"
 
@@ -84,18 +84,21 @@ WrittenTexture exr_header(const std::string& path) {
 // The same for a TIFF through libtiff: first directory's size and samples; every
 // directory is a level (texkit's TIFF writers store nothing else).
 Result<WrittenTexture> tiff_header(const std::string& path) {
-    TIFF* tif = TIFFOpen(path.c_str(), "r");
+    std::string why;
+    const detail::TiffApi* api = detail::tiff_api(&why);
+    if (!api) return Error{ErrorCode::InputUnreadable, path + ": " + why};
+    TIFF* tif = api->Open(path.c_str(), "r");
     if (!tif) return Error{ErrorCode::InputUnreadable, path + ": libtiff cannot open it"};
     uint32_t w = 0, h = 0;
     uint16_t spp = 1, bps = 8, fmt = SAMPLEFORMAT_UINT;
-    TIFFGetField(tif, TIFFTAG_IMAGEWIDTH, &w);
-    TIFFGetField(tif, TIFFTAG_IMAGELENGTH, &h);
-    TIFFGetFieldDefaulted(tif, TIFFTAG_SAMPLESPERPIXEL, &spp);
-    TIFFGetFieldDefaulted(tif, TIFFTAG_BITSPERSAMPLE, &bps);
-    TIFFGetFieldDefaulted(tif, TIFFTAG_SAMPLEFORMAT, &fmt);
-    WrittenTexture out{path,   PixelType::Float, int(TIFFNumberOfDirectories(tif)),
+    api->GetField(tif, TIFFTAG_IMAGEWIDTH, &w);
+    api->GetField(tif, TIFFTAG_IMAGELENGTH, &h);
+    api->GetFieldDefaulted(tif, TIFFTAG_SAMPLESPERPIXEL, &spp);
+    api->GetFieldDefaulted(tif, TIFFTAG_BITSPERSAMPLE, &bps);
+    api->GetFieldDefaulted(tif, TIFFTAG_SAMPLEFORMAT, &fmt);
+    WrittenTexture out{path,   PixelType::Float, int(api->NumberOfDirectories(tif)),
                        int(w), int(h),           int(spp)};
-    TIFFClose(tif);
+    api->Close(tif);
     if (bps == 8) out.type = PixelType::UInt8;
     if (bps == 16)
         out.type = fmt == SAMPLEFORMAT_IEEEFP ? PixelType::Half : PixelType::UInt16;

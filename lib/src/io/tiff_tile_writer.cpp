@@ -12,8 +12,6 @@
 // whatever the image size; disk: the spill holds about a third of the output.
 #include "io/tiff_tile_writer.h"
 
-#include <tiffio.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdarg>
@@ -24,6 +22,7 @@
 
 #include "core/util.h"
 #include "io/deflate.h"
+#include "io/tiff_api.h"
 #include "texkit/mip/mipmap.h"
 
 namespace texkit::detail {
@@ -49,7 +48,7 @@ class TiffMipWriter final : public StreamingMipWriter {
 public:
     explicit TiffMipWriter(const Executor& exec) : m_exec(exec) {}
     ~TiffMipWriter() override {
-        if (m_tif) TIFFClose(m_tif);
+        if (m_tif) m_api->Close(m_tif);
         if (m_spill) std::fclose(m_spill);
     }
 
@@ -69,6 +68,7 @@ private:
     }
 
     const Executor& m_exec;
+    const TiffApi* m_api = nullptr;  // set by open()
     std::string m_path, m_error;
     std::unique_ptr<AtomicFile> m_file, m_spill_file;
     TIFF* m_tif = nullptr;
@@ -87,6 +87,9 @@ Status TiffMipWriter::open(const std::string& path, int width, int height, int c
                            const TextureWriteOptions& opt) {
     m_path = path;
     m_opt = opt;
+    std::string why;
+    m_api = tiff_api(&why);
+    if (!m_api) return {ErrorCode::OutputError, path + ": " + why};
     m_channels = channels;
     m_tw = opt.tile_width;
     m_th = opt.tile_height;
@@ -108,23 +111,24 @@ Status TiffMipWriter::open(const std::string& path, int width, int height, int c
     m_spill_file = std::make_unique<AtomicFile>(path + ".levels");
     m_spill = std::fopen(m_spill_file->temp_path().c_str(), "w+b");
     if (!m_spill) return fail("cannot create the temporary level file");
-    TIFFOpenOptions* o = TIFFOpenOptionsAlloc();
-    TIFFOpenOptionsSetErrorHandlerExtR(o, tiff_error_handler, &m_error);
-    TIFFOpenOptionsSetWarningHandlerExtR(o, tiff_warning_handler, nullptr);
+    TIFFOpenOptions* o = m_api->OpenOptionsAlloc();
+    m_api->OpenOptionsSetErrorHandlerExtR(o, tiff_error_handler, &m_error);
+    m_api->OpenOptionsSetWarningHandlerExtR(o, tiff_warning_handler, nullptr);
     // Classic TIFF below 4 GiB of raw pixels, BigTIFF above (as OIIO decides).
     const double raw = double(width) * height * channels * m_bytes * 4.0 / 3.0;
-    m_tif = TIFFOpenExt(m_file->temp_path().c_str(), raw > 4.0e9 ? "w8" : "w", o);
-    TIFFOpenOptionsFree(o);
+    m_tif = m_api->OpenExt(m_file->temp_path().c_str(), raw > 4.0e9 ? "w8" : "w", o);
+    m_api->OpenOptionsFree(o);
     if (!m_tif) return fail("cannot create");
     if (m_srgb) {
         // OIIO's sRGB tag: an EXIF directory with ColorSpace = 1, written before the
         // first image directory, which points at it.
         uint64_t exif = 0;
         // (TIFFCreate*Directory return 0 on success, the other calls 1.)
-        if (TIFFCreateEXIFDirectory(m_tif) != 0 ||
-            !TIFFSetField(m_tif, EXIFTAG_COLORSPACE, 1) ||
-            !TIFFWriteCustomDirectory(m_tif, &exif) || TIFFCreateDirectory(m_tif) != 0 ||
-            !TIFFSetField(m_tif, TIFFTAG_EXIFIFD, exif))
+        if (m_api->CreateEXIFDirectory(m_tif) != 0 ||
+            !m_api->SetField(m_tif, EXIFTAG_COLORSPACE, 1) ||
+            !m_api->WriteCustomDirectory(m_tif, &exif) ||
+            m_api->CreateDirectory(m_tif) != 0 ||
+            !m_api->SetField(m_tif, TIFFTAG_EXIFIFD, exif))
             return fail("cannot create (EXIF directory)");
     }
     if (!set_tags(0)) return fail("cannot create (tags)");
@@ -135,31 +139,31 @@ Status TiffMipWriter::open(const std::string& path, int width, int height, int c
 bool TiffMipWriter::set_tags(int level) {
     const LevelSize s = m_sizes[size_t(level)];
     const int color = m_channels >= 3 ? 3 : 1;
-    bool ok = TIFFSetField(m_tif, TIFFTAG_IMAGEWIDTH, uint32_t(s.width)) &&
-              TIFFSetField(m_tif, TIFFTAG_IMAGELENGTH, uint32_t(s.height)) &&
-              TIFFSetField(m_tif, TIFFTAG_TILEWIDTH, uint32_t(m_tw)) &&
-              TIFFSetField(m_tif, TIFFTAG_TILELENGTH, uint32_t(m_th)) &&
-              TIFFSetField(m_tif, TIFFTAG_BITSPERSAMPLE, uint16_t(m_bytes * 8)) &&
-              TIFFSetField(m_tif, TIFFTAG_SAMPLESPERPIXEL, uint16_t(m_channels)) &&
-              TIFFSetField(m_tif, TIFFTAG_SAMPLEFORMAT,
-                           m_float ? SAMPLEFORMAT_IEEEFP : SAMPLEFORMAT_UINT) &&
-              TIFFSetField(m_tif, TIFFTAG_PHOTOMETRIC,
-                           color == 3 ? PHOTOMETRIC_RGB : PHOTOMETRIC_MINISBLACK) &&
-              TIFFSetField(m_tif, TIFFTAG_ORIENTATION, ORIENTATION_TOPLEFT) &&
-              TIFFSetField(m_tif, TIFFTAG_PLANARCONFIG, PLANARCONFIG_CONTIG) &&
-              TIFFSetField(m_tif, TIFFTAG_COMPRESSION,
-                           m_zip ? COMPRESSION_ADOBE_DEFLATE : COMPRESSION_NONE);
+    bool ok = m_api->SetField(m_tif, TIFFTAG_IMAGEWIDTH, uint32_t(s.width)) &&
+              m_api->SetField(m_tif, TIFFTAG_IMAGELENGTH, uint32_t(s.height)) &&
+              m_api->SetField(m_tif, TIFFTAG_TILEWIDTH, uint32_t(m_tw)) &&
+              m_api->SetField(m_tif, TIFFTAG_TILELENGTH, uint32_t(m_th)) &&
+              m_api->SetField(m_tif, TIFFTAG_BITSPERSAMPLE, uint16_t(m_bytes * 8)) &&
+              m_api->SetField(m_tif, TIFFTAG_SAMPLESPERPIXEL, uint16_t(m_channels)) &&
+              m_api->SetField(m_tif, TIFFTAG_SAMPLEFORMAT,
+                              m_float ? SAMPLEFORMAT_IEEEFP : SAMPLEFORMAT_UINT) &&
+              m_api->SetField(m_tif, TIFFTAG_PHOTOMETRIC,
+                              color == 3 ? PHOTOMETRIC_RGB : PHOTOMETRIC_MINISBLACK) &&
+              m_api->SetField(m_tif, TIFFTAG_ORIENTATION, ORIENTATION_TOPLEFT) &&
+              m_api->SetField(m_tif, TIFFTAG_PLANARCONFIG, PLANARCONFIG_CONTIG) &&
+              m_api->SetField(m_tif, TIFFTAG_COMPRESSION,
+                              m_zip ? COMPRESSION_ADOBE_DEFLATE : COMPRESSION_NONE);
     if (ok && m_zip)
-        ok = TIFFSetField(m_tif, TIFFTAG_PREDICTOR,
-                          m_float ? PREDICTOR_FLOATINGPOINT : PREDICTOR_HORIZONTAL);
+        ok = m_api->SetField(m_tif, TIFFTAG_PREDICTOR,
+                             m_float ? PREDICTOR_FLOATINGPOINT : PREDICTOR_HORIZONTAL);
     if (ok && m_channels > color) {
         std::vector<uint16_t> extra(size_t(m_channels - color), EXTRASAMPLE_UNSPECIFIED);
         const int a = m_opt.alpha_channel - color;
         if (a >= 0 && a < int(extra.size()))
             extra[size_t(a)] =
                 m_opt.alpha_premultiplied ? EXTRASAMPLE_ASSOCALPHA : EXTRASAMPLE_UNASSALPHA;
-        ok =
-            TIFFSetField(m_tif, TIFFTAG_EXTRASAMPLES, uint16_t(extra.size()), extra.data());
+        ok = m_api->SetField(m_tif, TIFFTAG_EXTRASAMPLES, uint16_t(extra.size()),
+                             extra.data());
     }
     // The caller's "DateTime" (as OIIO takes it), else now, local time (OIIO's form).
     char date[20];
@@ -170,24 +174,26 @@ bool TiffMipWriter::set_tags(int level) {
     std::string datetime = date;
     for (const auto& [k, v] : m_opt.attributes)
         if (k == "DateTime") datetime = v;
-    ok = ok && TIFFSetField(m_tif, TIFFTAG_DATETIME, datetime.c_str());
+    ok = ok && m_api->SetField(m_tif, TIFFTAG_DATETIME, datetime.c_str());
     std::string description;
     for (const auto& [k, v] : m_opt.attributes)
         if (k == "ImageDescription") description = v;
     description = tiff_description_with_tags(description, m_opt.attributes);
     if (ok && !description.empty())
-        ok = TIFFSetField(m_tif, TIFFTAG_IMAGEDESCRIPTION, description.c_str());
+        ok = m_api->SetField(m_tif, TIFFTAG_IMAGEDESCRIPTION, description.c_str());
     for (const auto& [k, v] : m_opt.attributes) {
         if (!ok) break;
-        if (k == "Software") ok = TIFFSetField(m_tif, TIFFTAG_SOFTWARE, v.c_str());
-        if (k == "wrapmodes") ok = TIFFSetField(m_tif, TIFFTAG_PIXAR_WRAPMODES, v.c_str());
+        if (k == "Software") ok = m_api->SetField(m_tif, TIFFTAG_SOFTWARE, v.c_str());
+        if (k == "wrapmodes")
+            ok = m_api->SetField(m_tif, TIFFTAG_PIXAR_WRAPMODES, v.c_str());
         // Carried-over input metadata (the tags OIIO's TIFF writer maps the same way).
-        if (k == "Artist") ok = TIFFSetField(m_tif, TIFFTAG_ARTIST, v.c_str());
-        if (k == "Copyright") ok = TIFFSetField(m_tif, TIFFTAG_COPYRIGHT, v.c_str());
-        if (k == "DocumentName") ok = TIFFSetField(m_tif, TIFFTAG_DOCUMENTNAME, v.c_str());
+        if (k == "Artist") ok = m_api->SetField(m_tif, TIFFTAG_ARTIST, v.c_str());
+        if (k == "Copyright") ok = m_api->SetField(m_tif, TIFFTAG_COPYRIGHT, v.c_str());
+        if (k == "DocumentName")
+            ok = m_api->SetField(m_tif, TIFFTAG_DOCUMENTNAME, v.c_str());
     }
     if (ok && m_opt.mipmapped)
-        ok = TIFFSetField(m_tif, TIFFTAG_PIXAR_TEXTUREFORMAT, "Plain Texture");
+        ok = m_api->SetField(m_tif, TIFFTAG_PIXAR_TEXTUREFORMAT, "Plain Texture");
     return ok;
 }
 
@@ -249,7 +255,7 @@ Status TiffMipWriter::write_rows(int level, int y0, ConstImageView rows) {
         SpilledTile& st = m_tiles[size_t(level)][index];
         st.written = true;
         if (level == 0) {
-            if (TIFFWriteRawTile(m_tif, index, b.data(), tmsize_t(b.size())) < 0)
+            if (m_api->WriteRawTile(m_tif, index, b.data(), tmsize_t(b.size())) < 0)
                 return fail("write failed");
             continue;
         }
@@ -286,12 +292,13 @@ Status TiffMipWriter::commit() {
             if (::fseeko(m_spill, off_t(st.offset), SEEK_SET) != 0 ||
                 std::fread(buf.data(), 1, buf.size(), m_spill) != buf.size())
                 return fail("read failed (temporary level file)");
-            if (TIFFWriteRawTile(m_tif, uint32_t(i), buf.data(), tmsize_t(buf.size())) < 0)
+            if (m_api->WriteRawTile(m_tif, uint32_t(i), buf.data(), tmsize_t(buf.size())) <
+                0)
                 return fail("write failed");
         }
-        if (!TIFFWriteDirectory(m_tif)) return fail("write failed");
+        if (!m_api->WriteDirectory(m_tif)) return fail("write failed");
     }
-    TIFFClose(m_tif);
+    m_api->Close(m_tif);
     m_tif = nullptr;
     std::fclose(m_spill);
     m_spill = nullptr;
