@@ -26,4 +26,20 @@ struct ModuleSpec {
 void* load_module_entry(const ModuleSpec& spec, std::string* why,
                         std::string* path = nullptr);
 
+// load_module_entry, then the entry called and the module's interface version checked:
+// the module, or nullptr with *why set ("... is not texkit's WHAT module (interface
+// version N expected)" for a stale one). Module has `int abi_version() const`.
+template <class Module>
+Module* load_module(const ModuleSpec& spec, int abi_version, const char* what,
+                    std::string* why) {
+    std::string path;
+    void* entry = load_module_entry(spec, why, &path);
+    if (!entry) return nullptr;
+    Module* m = reinterpret_cast<Module* (*)()>(entry)();
+    if (m && m->abi_version() == abi_version) return m;
+    *why = path + " is not texkit's " + what + " module (interface version " +
+           std::to_string(abi_version) + " expected)";
+    return nullptr;
+}
+
 }  // namespace texkit::detail

@@ -27,15 +27,9 @@ const Loaded& loaded_module() {
     std::call_once(once, [] {
         const ModuleSpec spec{"libtexkit_ocio.so", "TEXKIT_OCIO_MODULE",
                               TEXKIT_OCIO_MODULE_BUILD_PATH, "texkit_ocio_module"};
-        std::string why, path;
-        void* entry = load_module_entry(spec, &why, &path);
-        ocio_module::Module* m =
-            entry ? reinterpret_cast<texkit_ocio_module_fn>(entry)() : nullptr;
-        if (entry && (!m || m->abi_version() != ocio_module::kAbiVersion))
-            why = path + " is not texkit's OCIO module (interface version " +
-                  std::to_string(ocio_module::kAbiVersion) + " expected)";
-        else
-            loaded.module = m;
+        std::string why;
+        loaded.module =
+            load_module<ocio_module::Module>(spec, ocio_module::kAbiVersion, "OCIO", &why);
         if (!loaded.module)
             loaded.why = "cannot load texkit's OpenColorIO module (" + why + "); the " +
                          kBuiltin + " and still work without it";

@@ -26,15 +26,9 @@ Loaded load() {
     Loaded r;
     const ModuleSpec spec{"libtexkit_oiio.so", "TEXKIT_OIIO_MODULE",
                           TEXKIT_OIIO_MODULE_BUILD_PATH, "texkit_oiio_module"};
-    std::string why, path;
-    void* entry = load_module_entry(spec, &why, &path);
-    oiio_module::Module* m =
-        entry ? reinterpret_cast<texkit_oiio_module_fn>(entry)() : nullptr;
-    if (entry && (!m || m->abi_version() != oiio_module::kAbiVersion))
-        why = path + " is not texkit's OIIO module (interface version " +
-              std::to_string(oiio_module::kAbiVersion) + " expected)";
-    else
-        r.module = m;
+    std::string why;
+    r.module =
+        load_module<oiio_module::Module>(spec, oiio_module::kAbiVersion, "OIIO", &why);
     if (!r.module)
         r.why = "cannot load texkit's OpenImageIO module (" + why + "); " + kNativeFormats;
     return r;
