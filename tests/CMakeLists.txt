@@ -153,7 +153,6 @@ texkit_add_tests(cli cli
   test_cli_noise
   test_cli_normal
   test_cli_oiio_module
-  test_cli_ocio_module
   test_cli_scripting
   test_cli_texbench_chart
   test_cli_texbench_encode

@@ -1,7 +1,9 @@
 // texkit_oiio, the runtime-loaded OpenImageIO module (lib/src/io/oiio_module.h):
 // libtexkit does not link OIIO (nor cairo and the rest of OIIO's ~260 libraries), a
 // format only OIIO reads still works through the module, and without the module the
-// native formats still work while the others fail with one clear line.
+// native formats still work while the others fail with one clear line. The same for
+// texkit_ocio, the OpenColorIO module (lib/src/io/ocio_module.h; OcioModule.*), and
+// libtiff, opened on first use (lib/src/io/tiff_api.h; DeferredLibraries.*).
 #include <OpenImageIO/imageio.h>
 #include <dlfcn.h>
 
@@ -35,6 +37,31 @@ void write_plain_jpeg(const std::string& path) {
     std::ifstream f(full, std::ios::binary);
     const std::string in((std::istreambuf_iterator<char>(f)), {});
     std::ofstream(path, std::ios::binary) << strip_jpeg_app_markers(in);
+}
+
+// A tiny OCIO config: "lin" (the reference, scene_linear) and "half" = lin * 0.5.
+std::string write_config(const TempDir& d) {
+    const std::string path = d.file("config.ocio");
+    std::ofstream(path)
+        << "ocio_profile_version: 2\n"
+           "roles:\n  scene_linear: lin\n  default: lin\n"
+           "displays:\n  sRGB:\n    - !<View> {name: Raw, colorspace: lin}\n"
+           "colorspaces:\n"
+           "  - !<ColorSpace>\n    name: lin\n    isdata: false\n"
+           "  - !<ColorSpace>\n    name: half\n    isdata: false\n"
+           "    to_scene_reference: !<MatrixTransform> {matrix: "
+           "[2,0,0,0, 0,2,0,0, 0,0,2,0, 0,0,0,1]}\n";
+    return path;
+}
+
+// A 4x4 RGB float EXR of one value (input in the config's "half" space).
+void write_flat_exr(const std::string& path, float v) {
+    OIIO::ImageSpec spec(4, 4, 3, OIIO::TypeDesc::FLOAT);
+    std::vector<float> px(4 * 4 * 3, v);
+    auto out = OIIO::ImageOutput::create(path);
+    ASSERT_TRUE(out && out->open(path, spec));
+    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, px.data()));
+    ASSERT_TRUE(out->close());
 }
 
 RunResult texgen(const std::string& args, const std::string& env = {}) {
@@ -129,4 +156,77 @@ TEST(OiioModule, WithoutTheModuleAnOiioOutputFailsInOneLine) {
     EXPECT_EQ(count_lines(r.err), 1u) << r.err;
     EXPECT_NE(r.err.find("OpenImageIO module"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(d.file("l.tga")));
+}
+
+TEST(OcioModule, LibtexkitDoesNotLinkOpenColorIO) {
+    const std::string lib = libtexkit_path();
+    ASSERT_NE(lib.find("libtexkit.so"), std::string::npos) << lib;
+    if (!have_program("readelf")) GTEST_SKIP() << "readelf (binutils) not installed";
+    const auto r = run("readelf -d " + quote(lib));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("(NEEDED)"), std::string::npos) << r.out;  // parsed at all
+    EXPECT_EQ(r.out.find("OpenColorIO"), std::string::npos) << r.out;
+    const auto l = run("ldd " + quote(lib));
+    ASSERT_EQ(l.exit_code, 0) << l.err;
+    for (const char* dep : {"OpenColorIO", "yaml-cpp", "pystring"})
+        EXPECT_EQ(l.out.find(dep), std::string::npos) << dep << " in\n" << l.out;
+    const fs::path dir = fs::path(lib).parent_path();
+    EXPECT_TRUE(fs::exists(dir / "libtexkit_ocio.so") ||
+                fs::exists(dir / "texkit" / "libtexkit_ocio.so"))
+        << dir;
+}
+
+TEST(OcioModule, ConfigColourSpaceConvertsThroughTheModule) {
+    TempDir d;
+    const std::string env = "OCIO=" + quote(write_config(d));
+    write_flat_exr(d.file("in.exr"), 0.25f);
+    const auto r = texgen(
+        "mipmap " + d.file("in.exr") + " -o " + d.file("out.exr") + " --colorspace half -q",
+        env);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    auto in = OIIO::ImageInput::open(d.file("out.exr"));
+    ASSERT_TRUE(in);
+    std::vector<float> px(4 * 4 * 3);
+    ASSERT_TRUE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, px.data()));
+    for (float v : px) EXPECT_NEAR(v, 0.5f, 1e-3f);  // half 0.25 -> linear 0.5
+}
+
+TEST(OcioModule, WithoutTheModuleAConfigSpaceFailsInOneLine) {
+    TempDir d;
+    const std::string env = "OCIO=" + quote(write_config(d)) +
+                            " TEXKIT_OCIO_MODULE=/nonexistent/libtexkit_ocio.so";
+    write_flat_exr(d.file("in.exr"), 0.25f);
+    const auto r = texgen(
+        "mipmap " + d.file("in.exr") + " -o " + d.file("out.exr") + " --colorspace half",
+        env);
+    EXPECT_EQ(r.exit_code, 2) << r.err;  // invalid argument: the space cannot be used
+    EXPECT_EQ(count_lines(r.err), 1u) << r.err;
+    EXPECT_NE(r.err.find("OpenColorIO module"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("/nonexistent/libtexkit_ocio.so"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("'half'"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(d.file("out.exr")));
+    // The built-in spaces need no module.
+    const auto ok =
+        texgen("mipmap " + kCorpus + "rgb8.png -o " + d.file("p.exr") + " -q", env);
+    EXPECT_EQ(ok.exit_code, 0) << ok.err;
+    EXPECT_TRUE(fs::exists(d.file("p.exr")));
+}
+
+// libtiff (and webp, lzma, Lerc, jbig, libjpeg behind it) is dlopen()ed on the first
+// TIFF output (lib/src/io/tiff_api.h), not linked; a TIFF chain is still written.
+TEST(DeferredLibraries, LibtexkitDoesNotLinkLibtiffAndStillWritesTiff) {
+    const std::string lib = libtexkit_path();
+    if (!have_program("readelf")) GTEST_SKIP() << "readelf (binutils) not installed";
+    const auto r = run("readelf -d " + quote(lib));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("(NEEDED)"), std::string::npos) << r.out;
+    EXPECT_EQ(r.out.find("libtiff"), std::string::npos) << r.out;
+    TempDir d;
+    const auto t = texgen("mipmap " + kCorpus + "rgb8.png -o " + d.file("t.tif") + " -q");
+    ASSERT_EQ(t.exit_code, 0) << t.err;
+    auto in = OIIO::ImageInput::open(d.file("t.tif"));
+    ASSERT_TRUE(in);
+    int levels = 0;
+    while (in->seek_subimage(0, levels)) ++levels;
+    EXPECT_GT(levels, 1);
 }
