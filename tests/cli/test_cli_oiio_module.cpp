@@ -25,6 +25,17 @@ std::string libtexkit_path() {
     return dl.dli_fname;
 }
 
+// `readelf -d` of libtexkit.so (checked: it is libtexkit and its NEEDED list was
+// parsed), or exit code -1 when readelf is not installed (the caller skips).
+RunResult readelf_dynamic(const std::string& lib) {
+    EXPECT_NE(lib.find("libtexkit.so"), std::string::npos) << lib;
+    if (!have_program("readelf")) return RunResult{-1, {}, {}};
+    RunResult r = run("readelf -d " + quote(lib));
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("(NEEDED)"), std::string::npos) << r.out;  // parsed at all
+    return r;
+}
+
 // A plain JFIF JPEG (what the native reader takes): OIIO's, Exif and IPTC removed.
 void write_plain_jpeg(const std::string& path) {
     const std::string full = path + ".full.jpg";
@@ -72,11 +83,8 @@ RunResult texgen(const std::string& args, const std::string& env = {}) {
 
 TEST(OiioModule, LibtexkitDoesNotLinkOpenImageIO) {
     const std::string lib = libtexkit_path();
-    ASSERT_NE(lib.find("libtexkit.so"), std::string::npos) << lib;
-    if (!have_program("readelf")) GTEST_SKIP() << "readelf (binutils) not installed";
-    const auto r = run("readelf -d " + quote(lib));
-    ASSERT_EQ(r.exit_code, 0) << r.err;
-    EXPECT_NE(r.out.find("(NEEDED)"), std::string::npos) << r.out;  // parsed at all
+    const RunResult r = readelf_dynamic(lib);
+    if (r.exit_code < 0) GTEST_SKIP() << "readelf (binutils) not installed";
     EXPECT_NE(r.out.find("libOpenEXR"), std::string::npos) << r.out;
     EXPECT_EQ(r.out.find("OpenImageIO"), std::string::npos) << r.out;
     // Nor anything of OIIO's dependencies, directly or not.
@@ -160,11 +168,8 @@ TEST(OiioModule, WithoutTheModuleAnOiioOutputFailsInOneLine) {
 
 TEST(OcioModule, LibtexkitDoesNotLinkOpenColorIO) {
     const std::string lib = libtexkit_path();
-    ASSERT_NE(lib.find("libtexkit.so"), std::string::npos) << lib;
-    if (!have_program("readelf")) GTEST_SKIP() << "readelf (binutils) not installed";
-    const auto r = run("readelf -d " + quote(lib));
-    ASSERT_EQ(r.exit_code, 0) << r.err;
-    EXPECT_NE(r.out.find("(NEEDED)"), std::string::npos) << r.out;  // parsed at all
+    const RunResult r = readelf_dynamic(lib);
+    if (r.exit_code < 0) GTEST_SKIP() << "readelf (binutils) not installed";
     EXPECT_EQ(r.out.find("OpenColorIO"), std::string::npos) << r.out;
     const auto l = run("ldd " + quote(lib));
     ASSERT_EQ(l.exit_code, 0) << l.err;
@@ -216,10 +221,8 @@ TEST(OcioModule, WithoutTheModuleAConfigSpaceFailsInOneLine) {
 // TIFF output (lib/src/io/tiff_api.h), not linked; a TIFF chain is still written.
 TEST(DeferredLibraries, LibtexkitDoesNotLinkLibtiffAndStillWritesTiff) {
     const std::string lib = libtexkit_path();
-    if (!have_program("readelf")) GTEST_SKIP() << "readelf (binutils) not installed";
-    const auto r = run("readelf -d " + quote(lib));
-    ASSERT_EQ(r.exit_code, 0) << r.err;
-    EXPECT_NE(r.out.find("(NEEDED)"), std::string::npos) << r.out;
+    const RunResult r = readelf_dynamic(lib);
+    if (r.exit_code < 0) GTEST_SKIP() << "readelf (binutils) not installed";
     EXPECT_EQ(r.out.find("libtiff"), std::string::npos) << r.out;
     TempDir d;
     const auto t = texgen("mipmap " + kCorpus + "rgb8.png -o " + d.file("t.tif") + " -q");
