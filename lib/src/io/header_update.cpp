@@ -9,6 +9,7 @@
 #include <cstring>
 #include <vector>
 
+#include "io/tiff_api.h"
 #include "texkit/io/texture_output.h"
 
 namespace texkit {
@@ -103,20 +104,22 @@ int tiff_quiet(TIFF*, void*, const char*, const char*, va_list) {
 Status add_to_tiff(const std::string& path,
                    const std::vector<std::pair<std::string, std::string>>& attrs) {
     std::string error;
-    TIFFOpenOptions* o = TIFFOpenOptionsAlloc();
-    TIFFOpenOptionsSetErrorHandlerExtR(o, tiff_error, &error);
-    TIFFOpenOptionsSetWarningHandlerExtR(o, tiff_quiet, nullptr);
-    TIFF* tif = TIFFOpenExt(path.c_str(), "r+", o);
-    TIFFOpenOptionsFree(o);
+    const detail::TiffApi* t = detail::tiff_api(&error);
+    if (!t) return {ErrorCode::OutputError, path + ": " + error};
+    TIFFOpenOptions* o = t->OpenOptionsAlloc();
+    t->OpenOptionsSetErrorHandlerExtR(o, tiff_error, &error);
+    t->OpenOptionsSetWarningHandlerExtR(o, tiff_quiet, nullptr);
+    TIFF* tif = t->OpenExt(path.c_str(), "r+", o);
+    t->OpenOptionsFree(o);
     if (!tif) return {ErrorCode::OutputError, path + ": cannot reopen: " + error};
     char* old = nullptr;
     std::string description;
-    if (TIFFGetField(tif, TIFFTAG_IMAGEDESCRIPTION, &old) && old) description = old;
+    if (t->GetField(tif, TIFFTAG_IMAGEDESCRIPTION, &old) && old) description = old;
     for (const auto& [k, v] : attrs)
         description += (description.empty() ? "" : "\n") + k + "=" + v;
-    const bool ok = TIFFSetField(tif, TIFFTAG_IMAGEDESCRIPTION, description.c_str()) &&
-                    TIFFRewriteDirectory(tif);
-    TIFFClose(tif);
+    const bool ok = t->SetField(tif, TIFFTAG_IMAGEDESCRIPTION, description.c_str()) &&
+                    t->RewriteDirectory(tif);
+    t->Close(tif);
     if (!ok)
         return {ErrorCode::OutputError,
                 path + ": cannot add the colour statistics: " + error};

@@ -588,8 +588,12 @@ private:
     struct TileRows {
         std::vector<std::unique_ptr<Image>> buf;  // per tile row of the level
         std::vector<int> filled;
+        // The last tile row's buffer, for the next one: allocating and zeroing a fresh
+        // one per tile row was 7% of a 4096^2 PNG -> TIFF job (page faults, memset).
+        std::unique_ptr<Image> spare;
     };
     std::vector<TileRows> m_tiles;
+    bool m_encode_8bit = false;  // 8-bit levels 1..: encoded straight to the stored codes
     Status m_stream_status;
 
     Image m_raw[2];  // raw strips: one processed while the next is decoded
@@ -688,6 +692,8 @@ void TiledChainJob::describe_output() {
     m_stream_all =
         p.mipfile && detail::streaming_mips_supported(m_output, m_wo) && !m_coverage_on;
 
+    m_encode_8bit =
+        p.type == PixelType::UInt8 && !m_o.mip.normal_map && !m_from_linear->is_identity();
     m_fin = m_o.mip;
     m_fin.alpha_channel = p.alpha;
     m_fin.premultiply = !p.out_premult;  // un-premultiply for straight-alpha outputs
@@ -741,15 +747,23 @@ void TiledChainJob::on_level_row(int l, int k, const float* row) {
     const int th = m_o.tile_height, t = k / th;
     TileRows& tr = m_tiles[size_t(l)];
     const int rows_here = std::min(th, sz.height - t * th);
-    if (!tr.buf[size_t(t)])
-        tr.buf[size_t(t)] = std::make_unique<Image>(sz.width, rows_here, C);
+    if (!tr.buf[size_t(t)]) {
+        if (tr.spare && tr.spare->height() == rows_here)
+            tr.buf[size_t(t)] = std::move(tr.spare);  // every row is overwritten
+        else
+            tr.buf[size_t(t)] =
+                std::make_unique<Image>(Image::uninitialized(sz.width, rows_here, C));
+    }
     Image& b = *tr.buf[size_t(t)];
     std::copy(row, row + size_t(sz.width) * C, b.view().row(k - t * th));
     if (++tr.filled[size_t(t)] < rows_here) return;
     finish_level(b.cview(), b.view(), m_fin, -1.0, m_exec);
-    encode_level(b.view(), *m_from_linear, m_o.mip.normal_map, p.alpha, m_exec);
+    if (m_encode_8bit)  // (the same bytes as encode_level, without pow per texel)
+        m_from_linear->apply_8bit(b.view(), m_color, m_exec);
+    else
+        encode_level(b.view(), *m_from_linear, m_o.mip.normal_map, p.alpha, m_exec);
     m_stream_status = m_stream_writer->write_rows(l, t * th, b.cview());
-    tr.buf[size_t(t)].reset();
+    tr.spare = std::move(tr.buf[size_t(t)]);
 }
 
 Status TiledChainJob::allocate_strips() {
