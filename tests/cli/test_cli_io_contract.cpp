@@ -361,7 +361,7 @@ TEST(IoContract, InputMetadataIsCarriedOver) {
                         {"ImageDescription", "a scanned brick wall"}};
         ASSERT_TRUE(texkit::write_image(in, img.cview(), o).ok());
     }
-    for (const std::string out : {d.file("o.exr"), d.file("o.tif")}) {
+    for (const std::string& out : {d.file("o.exr"), d.file("o.tif")}) {
         ASSERT_EQ(texgen("mipmap " + in + " -o " + out + " -q").exit_code, 0) << out;
         const texkit::ImageInfo info = texkit_info(out);
         EXPECT_EQ(info.attribute("Copyright"), "(c) 2026 texkit tests") << out;

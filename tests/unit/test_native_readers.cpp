@@ -565,9 +565,10 @@ TEST(NativeExr, TruncatedOrCorruptChunksAreAnErrorNamingTheRows) {
         EXPECT_NE(s.error().message.find("truncated or corrupt"), std::string::npos)
             << s.error().message;
         EXPECT_EQ(s.error().message.find('\n'), std::string::npos) << s.error().message;
-        if (std::string(name) != "corrupt")
+        if (std::string(name) != "corrupt") {
             EXPECT_NE(s.error().message.find("end of file"), std::string::npos)
                 << s.error().message;
+        }
     }
 }
 

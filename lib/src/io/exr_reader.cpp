@@ -149,9 +149,6 @@ const Attribute* find(const oiio_module::Spec& s, std::string_view name) {
         if (a.name == name) return &a;
     return nullptr;
 }
-void erase(oiio_module::Spec& s, std::string_view name) {
-    std::erase_if(s.attributes, [&](const Attribute& a) { return a.name == name; });
-}
 
 // The header as OpenEXR describes it, and the Spec OIIO 2.4 makes of it.
 struct Header {

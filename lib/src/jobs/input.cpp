@@ -3,8 +3,11 @@
 
 #include <xxhash.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <memory>
 
 #include "core/util.h"
 #include "texkit/core/color.h"
@@ -61,11 +64,16 @@ Result<std::string> hash_file(const std::string& path, std::string_view key) {
     if (!f) return Error{ErrorCode::InputUnreadable, path + ": cannot open for hashing"};
     XXH3_state_t* st = XXH3_createState();
     XXH3_64bits_reset(st);
-    std::vector<char> buf(1 << 20);
+    // Up to 1 MiB at a time, uninitialised: zeroing a 1 MiB buffer (page faults) cost a
+    // small job more than hashing its input.
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(path, ec);
+    const size_t n = ec ? size_t(1) << 20 : std::clamp<size_t>(size_t(size), 1, 1 << 20);
+    std::unique_ptr<char[]> buf(new char[n]);
     while (f) {
-        f.read(buf.data(), std::streamsize(buf.size()));
+        f.read(buf.get(), std::streamsize(n));
         const auto got = f.gcount();
-        if (got > 0) XXH3_64bits_update(st, buf.data(), size_t(got));
+        if (got > 0) XXH3_64bits_update(st, buf.get(), size_t(got));
     }
     XXH3_64bits_update(st, key.data(), key.size());
     const uint64_t h = XXH3_64bits_digest(st);
