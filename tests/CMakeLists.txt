@@ -134,6 +134,7 @@ texkit_add_tests(unit unit
   test_texture_output)
 # The block-format container test decompresses KTX2 Zstandard levels itself.
 target_link_libraries(unit_test_compress_containers PRIVATE ${ZSTD_LIBRARY})
+target_link_libraries(unit_test_ripmap PRIVATE OpenEXR::OpenEXR)  # Imf::globalThreadCount
 # test_scene_auto's 256^2 charts (about 5 minutes under the sanitizers) run in the
 # Release suite only.
 if(TEXKIT_SANITIZE)

@@ -1,5 +1,6 @@
 // Rip-maps: floor-rule level sizes, box levels equal SAT boxes for aligned power-of-two
 // rectangles, the --max-aniso band, and the OpenEXR files (texkit and OIIO read them).
+#include <OpenEXR/ImfThreading.h>
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
@@ -171,6 +172,28 @@ TEST(Ripmap, ExrRoundTripReadableByTexkitAndOiio) {
     auto h = read_ripmap_exr(tmp.file("h.exr"));
     ASSERT_TRUE(h.ok());
     EXPECT_NEAR(h->level(2, 1).at(3, 2, 1), r->level(2, 1).at(3, 2, 1), 1e-3);
+}
+
+// Issue 15, defect 11: OpenEXR's process-wide compression pool follows the job's thread
+// count by the Executor's rule (1 = inline, no pool), where it used to be sized from
+// hardware_concurrency() on the first write whatever --threads said. (Each test runs in
+// its own process, so the pool starts empty.)
+TEST(Ripmap, OpenExrThreadPoolFollowsTheJobsThreadCount) {
+    ASSERT_EQ(Imf::globalThreadCount(), 0);
+    TempDir tmp;
+    const Image img = random_image(40, 24, 3, 7);
+    auto r = Ripmap::build(img.cview(), RipmapOptions{}, Executor(1));
+    ASSERT_TRUE(r.ok());
+    RipmapWriteOptions wo;
+    wo.threads = 1;
+    ASSERT_TRUE(write_ripmap_exr(tmp.file("one.exr"), r.value(), wo).ok());
+    EXPECT_EQ(Imf::globalThreadCount(), 0);
+    wo.threads = 3;
+    ASSERT_TRUE(write_ripmap_exr(tmp.file("three.exr"), r.value(), wo).ok());
+    EXPECT_EQ(Imf::globalThreadCount(), 3);
+    wo.threads = 1;  // never shrunk: another writer may still use the pool
+    ASSERT_TRUE(write_ripmap_exr(tmp.file("again.exr"), r.value(), wo).ok());
+    EXPECT_EQ(Imf::globalThreadCount(), 3);
 }
 
 TEST(Ripmap, ReadersRefuseOtherFiles) {
