@@ -9,8 +9,8 @@
 #include "common/limits.h"
 #include "common/scripting.h"
 #include "subcommand.h"
-#include "texkit/normal/normalmap.h"
 #include "texkit/jobs/normal_files.h"
+#include "texkit/normal/normalmap.h"
 
 namespace {
 
