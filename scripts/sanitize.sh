@@ -80,7 +80,7 @@ SUPP=$ROOT/fuzz/lsan.supp
 # new_delete_type_mismatch=0: OIIO 2.4's own TextureSystem::destroy deletes through the
 # base type (seen in cli.TexgenMipmap.SampleBecomesATiledMipmappedTextureOiioReads); it
 # is inside Debian's library, not texkit.
-export ASAN_OPTIONS="new_delete_type_mismatch=0:detect_leaks=$LEAKS:halt_on_error=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=0:check_initialization_order=1:log_path=$LOGS/asan:log_exe_name=1"
+export ASAN_OPTIONS="new_delete_type_mismatch=0:intercept_tls_get_addr=0:detect_leaks=$LEAKS:halt_on_error=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=0:check_initialization_order=1:log_path=$LOGS/asan:log_exe_name=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$LOGS/ubsan:log_exe_name=1"
 export LSAN_OPTIONS="suppressions=$SUPP:print_suppressions=0"
 
@@ -102,12 +102,15 @@ if [ "${SKIP_TESTS:-0}" != 1 ]; then
     -LE fuzz || status=1
   tested=$(date +%s)
   echo "sanitize.sh: ctest under ASan+UBSan took $((tested - built)) s"
-  # LeakSanitizer's own tracer sometimes dies (SIGSEGV inside StopTheWorld, clang 14) at
-  # the exit of a process that has no finding; whether it does depends on the
-  # environment's size (seen in two texconv runs, not root-caused). Such a log says only
-  # "Tracer caught signal" / "LeakSanitizer has encountered a fatal error". When every
-  # log is of that kind, the failed tests run once more with leak checks off (ASan and
-  # UBSan stay on) and must pass; any other report fails the run as before.
+  # LeakSanitizer's own tracer could die (SIGSEGV inside StopTheWorld) at the exit of a
+  # process with no finding. The cause (found by Mudlet, github.com/Mudlet/Mudlet #9809,
+  # #9930): up to LLVM 16 the __tls_get_addr interceptor takes a dynamic TLS block (our
+  # dlopen()ed modules, TBB) whose address % 4096 happens to equal the size of glibc
+  # 2.19's TLS header for such a header, and hands the tracer a garbage range; malloc
+  # placement (the environment's size) decides. intercept_tls_get_addr=0 above removes
+  # it: the three tests that crashed every time pass with it. Kept as a fallback: when
+  # every log is only such a crash, the failed tests run once more with leak checks off
+  # (ASan and UBSan stay on) and must pass; any other report fails the run as before.
   if [ $status = 1 ] && [ -n "$(ls -A "$LOGS")" ] && lsan_tracer_crashes_only "$LOGS"; then
     echo "sanitize.sh: LeakSanitizer's tracer crashed in: $(ls "$LOGS" | tr '\n' ' ')" >&2
     echo "sanitize.sh: rerunning the failed tests once with detect_leaks=0" >&2
@@ -128,7 +131,7 @@ fi
 if [ "${SKIP_FUZZ:-0}" != 1 ]; then
   # The fuzz.* ctest tests (fuzz/run_fuzz.sh): each target's seed corpus, then
   # FUZZ_SECONDS of mutation. libFuzzer prints its own reports; keep them in its log.
-  export ASAN_OPTIONS="detect_leaks=$LEAKS:halt_on_error=1:abort_on_error=0"
+  export ASAN_OPTIONS="intercept_tls_get_addr=0:detect_leaks=$LEAKS:halt_on_error=1:abort_on_error=0"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
   "${NORAND[@]}" ctest --test-dir "$BUILD" -L fuzz -j"$JOBS" -V >"$BUILD/fuzz-ctest.log" 2>&1 ||
     status=1

@@ -386,41 +386,54 @@ namespace {
 // the file, before texkit sees the spec, so a bomb is refused here first. Returns false
 // when the file is neither format or the header is not in the first 64 KiB (then the
 // checks after OIIO's open apply as usual).
-bool declared_size(const std::string& path, int64_t* w, int64_t* h) {
+// The image size a TIFF or OpenEXR header declares, read from the file's first 64 KiB
+// (false when it cannot be told). For OpenEXR also *corrupt: an attribute that declares
+// more bytes than the file holds (OpenEXR's C++ reader allocates and clears what a
+// header declares: a 784-byte fuzzed file declaring a 1.7 GB string took 13 s).
+bool declared_size(const std::string& path, int64_t* w, int64_t* h, std::string* corrupt) {
     std::FILE* f = std::fopen(path.c_str(), "rb");
     if (!f) return false;
     std::vector<unsigned char> b(65536);
     b.resize(std::fread(b.data(), 1, b.size(), f));
     std::fclose(f);
     const size_t n = b.size();
+    std::error_code ec;
+    const uint64_t file_size = std::filesystem::file_size(path, ec);
     auto u32le = [&](size_t at) {
         return uint32_t(b[at]) | uint32_t(b[at + 1]) << 8 | uint32_t(b[at + 2]) << 16 |
                uint32_t(b[at + 3]) << 24;
     };
     if (n >= 8 && b[0] == 0x76 && b[1] == 0x2f && b[2] == 0x31 && b[3] == 0x01) {
         // OpenEXR: attributes "name\0type\0" int32 size, value; an empty name ends them.
+        bool found = false;
         size_t at = 8;
         while (at < n && b[at] != 0) {
             const size_t name_end = std::find(b.begin() + long(at), b.end(), 0) - b.begin();
-            if (name_end >= n) return false;
+            if (name_end >= n) break;  // beyond what was read
             const size_t type_end =
                 std::find(b.begin() + long(name_end) + 1, b.end(), 0) - b.begin();
-            if (type_end + 4 >= n) return false;
+            if (type_end + 4 >= n) break;
             const uint32_t size = u32le(type_end + 1);
             const size_t value = type_end + 5;
-            if (size > n || value + size > n) return false;
             const std::string name(b.begin() + long(at), b.begin() + long(name_end));
+            if (!ec && (int32_t(size) < 0 || uint64_t(value) + size > file_size)) {
+                *corrupt = "attribute '" + name + "' declares " +
+                           std::to_string(int32_t(size)) + " bytes in a " +
+                           std::to_string(file_size) + "-byte file";
+                return false;
+            }
+            if (value + size > n) break;
             if (name == "dataWindow" && size == 16) {
                 const auto i32 = [&](size_t k) {
                     return int64_t(int32_t(u32le(value + k)));
                 };
                 *w = i32(8) - i32(0) + 1;  // xMax - xMin + 1
                 *h = i32(12) - i32(4) + 1;
-                return true;
+                found = true;
             }
             at = value + size;
         }
-        return false;
+        return found;
     }
     const bool le = n >= 8 && b[0] == 'I' && b[1] == 'I' && b[2] == 42 && b[3] == 0;
     const bool be = n >= 8 && b[0] == 'M' && b[1] == 'M' && b[2] == 0 && b[3] == 42;
@@ -546,7 +559,12 @@ const std::vector<std::string>& readable_image_formats() {
 
 Status detail::check_declared_size(const std::string& path, const ReadLimits& limits) {
     int64_t dw = 0, dh = 0;
-    if (declared_size(path, &dw, &dh) && dw > 0 && dh > 0 &&
+    std::string corrupt;
+    const bool declared = declared_size(path, &dw, &dh, &corrupt);
+    if (!corrupt.empty())
+        return Error{ErrorCode::InputUnreadable,
+                     path + ": corrupt OpenEXR header (" + corrupt + ")"};
+    if (declared && dw > 0 && dh > 0 &&
         (uint64_t(dw) * uint64_t(dh) > limits.max_pixels || dw > kMaxImageDimension ||
          dh > kMaxImageDimension))
         return Error{ErrorCode::ResourceLimit,
