@@ -216,6 +216,24 @@ TEST(Ripmap, ReadersRefuseOtherFiles) {
     EXPECT_FALSE(read_ripmap_exr(tmp.file("trunc.exr")).ok());
 }
 
+// Found by fuzz_texture_files: a 784-byte OpenEXR whose "textureformat" string declares
+// 1694498829 bytes. OpenEXR's C++ reader allocated and cleared that much (13 s under
+// ASan); the header pre-check refuses it before any reader runs, naming the attribute.
+TEST(Ripmap, AnAttributeLargerThanTheFileIsACorruptHeader) {
+    const std::string path = std::string(TEXKIT_SOURCE_DIR) +
+                             "/tests/corpus/texture_files/huge_string_attribute.exr";
+    for (const texkit::Status& s :
+         {read_ripmap_exr(path).status(), read_sat_exr(path).status(),
+          texkit::read_image(path).status()}) {
+        ASSERT_FALSE(s.ok());
+        EXPECT_EQ(s.code(), ErrorCode::InputUnreadable) << s.message();
+        EXPECT_NE(s.message().find("corrupt OpenEXR header (attribute 'textureformat' "
+                                   "declares 1694498829 bytes in a 784-byte file)"),
+                  std::string::npos)
+            << s.message();
+    }
+}
+
 TEST(SatFile, RoundTripIsBitExact) {
     TempDir tmp;
     const Image img = random_image(33, 19, 4, 8, -2.f, 7.f);
