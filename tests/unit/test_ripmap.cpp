@@ -227,9 +227,11 @@ TEST(Ripmap, AnAttributeLargerThanTheFileIsACorruptHeader) {
           texkit::read_image(path).status()}) {
         ASSERT_FALSE(s.ok());
         EXPECT_EQ(s.code(), ErrorCode::InputUnreadable) << s.message();
-        EXPECT_NE(s.message().find("corrupt OpenEXR header (attribute 'textureformat' "
-                                   "declares 1694498829 bytes in a 784-byte file)"),
-                  std::string::npos)
+        EXPECT_NE(
+            s.message().find("truncated or corrupt OpenEXR header: attribute "
+                             "'textureformat' declares 1694498829 bytes, past the end "
+                             "of file (784 bytes)"),
+            std::string::npos)
             << s.message();
     }
 }

@@ -418,8 +418,9 @@ bool declared_size(const std::string& path, int64_t* w, int64_t* h, std::string*
             const std::string name(b.begin() + long(at), b.begin() + long(name_end));
             if (!ec && (int32_t(size) < 0 || uint64_t(value) + size > file_size)) {
                 *corrupt = "attribute '" + name + "' declares " +
-                           std::to_string(int32_t(size)) + " bytes in a " +
-                           std::to_string(file_size) + "-byte file";
+                           std::to_string(int32_t(size)) +
+                           " bytes, past the end of file (" + std::to_string(file_size) +
+                           " bytes)";
                 return false;
             }
             if (value + size > n) break;
@@ -563,7 +564,7 @@ Status detail::check_declared_size(const std::string& path, const ReadLimits& li
     const bool declared = declared_size(path, &dw, &dh, &corrupt);
     if (!corrupt.empty())
         return Error{ErrorCode::InputUnreadable,
-                     path + ": corrupt OpenEXR header (" + corrupt + ")"};
+                     path + ": truncated or corrupt OpenEXR header: " + corrupt};
     if (declared && dw > 0 && dh > 0 &&
         (uint64_t(dw) * uint64_t(dh) > limits.max_pixels || dw > kMaxImageDimension ||
          dh > kMaxImageDimension))
