@@ -256,6 +256,23 @@ Result<PixelType> write_normal_mip_chain(const std::string& output, Image& norma
     return written->type;
 }
 
+// The start both jobs share, once their own options are checked: the output path
+// checked, the stored type resolved and the input read (read_checked) into the
+// report's type, size, repaired count and warnings.
+template <class Report>
+Result<Image> start_height_job(const std::string& input, const std::string& output,
+                               PixelType type, const ReadLimits& limits, NanPolicy nan,
+                               const Executor& exec, ImageInfo* info, Report* report) {
+    if (Status s = check_output_path(output, input); !s) return s;
+    report->type = resolve_output_type(type, output);
+    auto in = read_checked(input, limits, nan, exec, info, &report->nonfinite_repaired,
+                           &report->warnings);
+    if (!in) return in.error();
+    report->width = in->width();
+    report->height = in->height();
+    return in;
+}
+
 }  // namespace
 
 Result<NormalMapFileReport> make_normal_map_file(const std::string& input,
@@ -265,15 +282,10 @@ Result<NormalMapFileReport> make_normal_map_file(const std::string& input,
     const auto t0 = Clock::now();
     NormalMapFileReport report;
     if (Status s = check_normal_map_options(output, o); !s) return s;
-    if (Status s = check_output_path(output, input); !s) return s;
-    report.type = resolve_output_type(o.type, output);
-
     ImageInfo info;
-    auto in = read_checked(input, o.limits, o.nan, exec, &info, &report.nonfinite_repaired,
-                           &report.warnings);
+    auto in =
+        start_height_job(input, output, o.type, o.limits, o.nan, exec, &info, &report);
     if (!in) return in.error();
-    report.width = in->width();
-    report.height = in->height();
     auto decoded = decoded_normals(input, std::move(in.value()), info, o, exec, &report);
     if (!decoded) return decoded.error();
     Image normals = std::move(decoded.value());
@@ -349,14 +361,10 @@ Result<AmbientOcclusionFileReport> make_ambient_occlusion_file(
         auto r = ambient_occlusion(probe.cview(), o.ao, exec);
         if (!r) return r.error();
     }
-    if (Status s = check_output_path(output, input); !s) return s;
-    report.type = resolve_output_type(o.type, output);
     ImageInfo info;
-    auto in = read_checked(input, o.limits, o.nan, exec, &info, &report.nonfinite_repaired,
-                           &report.warnings);
+    auto in =
+        start_height_job(input, output, o.type, o.limits, o.nan, exec, &info, &report);
     if (!in) return in.error();
-    report.width = in->width();
-    report.height = in->height();
     auto h = extract_height(in->cview(), o.channel, info.alpha_channel, input, exec);
     if (!h) return h.error();
     report.height_channel = channel_used(o.channel, info);
