@@ -54,6 +54,9 @@ set(TEXKIT_SOURCES
   src/io/texture_output.cpp
   src/io/header_update.cpp
   src/io/tiff_api.cpp
+  src/io/shared_library.cpp
+  src/io/jpeg_api.cpp
+  src/io/astc_api.cpp
   src/io/tiff_tile_writer.cpp
   src/jobs/batch.cpp
   src/jobs/container_texture.cpp
@@ -72,8 +75,8 @@ set(TEXKIT_SOURCES
 # OpenImageIO is not among them: it is linked by the module texkit_oiio only (below);
 # nor OpenColorIO: the module texkit_ocio.
 set(TEXKIT_PRIVATE_DEPS OpenEXR::OpenEXR OpenEXR::OpenEXRCore Imath::Imath TBB::tbb
-  glm::glm nlohmann_json::nlohmann_json ${XXHASH_LIBRARY} ${ZSTD_LIBRARY} ${ASTCENC_LIBRARY}
-  PkgConfig::LIBDEFLATE PkgConfig::LIBSPNG PkgConfig::LIBTURBOJPEG
+  glm::glm nlohmann_json::nlohmann_json ${XXHASH_LIBRARY} ${ZSTD_LIBRARY}
+  PkgConfig::LIBDEFLATE PkgConfig::LIBSPNG
   ${CMAKE_DL_LIBS})
 add_library(texkit_objects OBJECT ${TEXKIT_SOURCES})
 set_target_properties(texkit_objects PROPERTIES
@@ -92,6 +95,11 @@ target_link_libraries(texkit_objects PRIVATE ${TEXKIT_PRIVATE_DEPS})
 # its headers, and its soname (libtiff.so.6 on Debian 12, from libtiff-4's major 4.5+).
 target_include_directories(texkit_objects PRIVATE ${LIBTIFF_INCLUDE_DIRS})
 target_compile_definitions(texkit_objects PRIVATE TEXKIT_LIBTIFF_SONAME="libtiff.so.6")
+# libturbojpeg (the native JPEG reader, src/io/jpeg_api.h) and libastcenc (ASTC,
+# src/io/astc_api.h) likewise: dlopen()ed on first use, headers only, Debian 12 sonames.
+target_include_directories(texkit_objects PRIVATE ${LIBTURBOJPEG_INCLUDE_DIRS})
+target_compile_definitions(texkit_objects PRIVATE
+  TEXKIT_TURBOJPEG_SONAME="libturbojpeg.so.0" TEXKIT_ASTCENC_SONAME="libastcenc.so.3d")
 # The build tree's module, the loader's last resort (src/io/oiio_loader.h): programs
 # linking the static texkit_private have no libtexkit.so to find it next to.
 target_compile_definitions(texkit_objects PRIVATE

@@ -46,7 +46,7 @@ set(TEXKIT_ONE_PROCESS_TESTS test_stability test_scene_auto)
 # static library of libtexkit's objects (lib/CMakeLists.txt), since libtexkit.so exports
 # only the public API; every other test sees only the public headers.
 set(TEXKIT_PRIVATE_TESTS test_bc6h test_bc7 test_codec test_compress test_mipmap
-  test_native_readers)
+  test_native_readers test_shared_library)
 
 # Tests of the CLIs' shared text syntaxes (tools/common) link texkit_cli.
 set(TEXKIT_CLI_SYNTAX_TESTS test_noise_ramp)
@@ -130,6 +130,7 @@ texkit_add_tests(unit unit
   test_scene
   test_scene_auto
   test_scene_plan
+  test_shared_library
   test_stability
   test_texture_output)
 # The block-format container test decompresses KTX2 Zstandard levels itself.

@@ -3,9 +3,12 @@
 // format only OIIO reads still works through the module, and without the module the
 // native formats still work while the others fail with one clear line. The same for
 // texkit_ocio, the OpenColorIO module (lib/src/io/ocio_module.h; OcioModule.*), and
-// libtiff, opened on first use (lib/src/io/tiff_api.h; DeferredLibraries.*).
+// libtiff, libturbojpeg and libastcenc, opened on first use (lib/src/io/tiff_api.h,
+// jpeg_api.h, astc_api.h; DeferredLibraries.*).
 #include <OpenImageIO/imageio.h>
 #include <dlfcn.h>
+
+#include <cmath>
 
 #include "support/test_util.h"
 #include "texkit/io/io.h"
@@ -280,4 +283,74 @@ TEST(DeferredLibraries, LibtexkitDoesNotLinkLibtiffAndStillWritesTiff) {
     int levels = 0;
     while (in->seek_subimage(0, levels)) ++levels;
     EXPECT_GT(levels, 1);
+}
+
+namespace {
+
+// Level 0 of an OpenEXR texgen wrote, as float RGB (OIIO reads it).
+std::vector<float> read_level0(const std::string& path, int* w, int* h) {
+    auto in = OIIO::ImageInput::open(path);
+    EXPECT_TRUE(in) << path;
+    if (!in) return {};
+    const OIIO::ImageSpec& s = in->spec();
+    *w = s.width;
+    *h = s.height;
+    std::vector<float> px(size_t(s.width) * size_t(s.height) * size_t(s.nchannels));
+    EXPECT_TRUE(in->read_image(0, 0, 0, s.nchannels, OIIO::TypeDesc::FLOAT, px.data()));
+    return px;
+}
+
+float srgb_to_linear(float v) {
+    return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
+}
+
+}  // namespace
+
+// libturbojpeg is opened on the first native JPEG read (lib/src/io/jpeg_api.h): not
+// in libtexkit's NEEDED list, and a plain JFIF file is still read natively (the OIIO
+// module is made unloadable, so only the native reader can read it) with OIIO's pixels.
+TEST(DeferredLibraries, LibtexkitDoesNotLinkTurbojpegAndStillReadsJpeg) {
+    const std::string lib = libtexkit_path();
+    const RunResult r = readelf_dynamic(lib);
+    if (r.exit_code < 0) GTEST_SKIP() << "readelf (binutils) not installed";
+    EXPECT_EQ(r.out.find("turbojpeg"), std::string::npos) << r.out;
+    EXPECT_EQ(r.out.find("libjpeg"), std::string::npos) << r.out;
+    TempDir d;
+    write_plain_jpeg(d.file("plain.jpg"));
+    const auto t =
+        texgen("mipmap " + d.file("plain.jpg") + " -o " + d.file("j.exr") + " -q",
+               "TEXKIT_OIIO_MODULE=/nonexistent/libtexkit_oiio.so");
+    ASSERT_EQ(t.exit_code, 0) << t.err;
+    int w = 0, h = 0, jw = 0, jh = 0;
+    const std::vector<float> out = read_level0(d.file("j.exr"), &w, &h);
+    const std::vector<float> jpg = read_level0(d.file("plain.jpg"), &jw, &jh);
+    ASSERT_EQ(w, 32);
+    ASSERT_EQ(h, 16);
+    ASSERT_EQ(out.size(), jpg.size());
+    for (size_t i = 0; i < out.size(); ++i)  // sRGB decoded to linear, stored as half
+        ASSERT_NEAR(out[i], srgb_to_linear(jpg[i]), 1e-3f) << "sample " << i;
+}
+
+// libastcenc is opened on the first ASTC encode or decode (lib/src/io/astc_api.h): not
+// in libtexkit's NEEDED list, and texgen still writes an ASTC KTX2 chain whose level 0
+// is 5 x 3 blocks of 16 bytes (a 20 x 12 input at 4x4) after the 80-byte header.
+TEST(DeferredLibraries, LibtexkitDoesNotLinkAstcencAndStillEncodesAstc) {
+    const std::string lib = libtexkit_path();
+    const RunResult r = readelf_dynamic(lib);
+    if (r.exit_code < 0) GTEST_SKIP() << "readelf (binutils) not installed";
+    EXPECT_EQ(r.out.find("astcenc"), std::string::npos) << r.out;
+    TempDir d;
+    texkit::WriteOptions wo;
+    wo.type = texkit::PixelType::UInt8;
+    texkit::Image img(20, 12, 3);
+    for (int y = 0; y < 12; ++y)
+        for (int x = 0; x < 20; ++x)
+            for (int c = 0; c < 3; ++c)
+                img.at(x, y, c) = float((x + 3 * y + c) % 17) / 16.f;
+    ASSERT_TRUE(texkit::write_image(d.file("in.png"), img.cview(), wo).ok());
+    const auto t = texgen("mipmap " + d.file("in.png") + " -o " + d.file("a.ktx2") +
+                          " --format astc-4x4 --report");
+    ASSERT_EQ(t.exit_code, 0) << t.err;
+    EXPECT_NE(t.out.find("level 0: PSNR"), std::string::npos) << t.out;
+    EXPECT_GT(fs::file_size(d.file("a.ktx2")), 80u + 5u * 3u * 16u);
 }

@@ -7,10 +7,6 @@
 // so a chunk of whole block rows gives the same bytes as the whole image: the output
 // is identical for any thread count (tests/unit/test_astc.cpp checks it).
 #include <Imath/half.h>
-// The shared libastcenc exports C symbols; the header declares them extern "C" only
-// with ASTCENC_DYNAMIC_LIBRARY defined.
-#define ASTCENC_DYNAMIC_LIBRARY 1
-#include <astcenc.h>
 
 #include <memory>
 #include <mutex>
@@ -18,6 +14,7 @@
 #include <vector>
 
 #include "compress/block_codec.h"
+#include "io/astc_api.h"
 #include "texkit/compress/compress.h"
 
 namespace texkit::compress {
@@ -29,6 +26,19 @@ struct AstcSize {
 constexpr AstcSize kSizes[kAstcBlockSizes] = {{4, 4},  {5, 4},   {5, 5},   {6, 5},  {6, 6},
                                               {8, 5},  {8, 6},   {8, 8},   {10, 5}, {10, 6},
                                               {10, 8}, {10, 10}, {12, 10}, {12, 12}};
+
+// libastcenc's table (io/astc_api.h, loaded on first use): valid once an entry point's
+// load_astc() succeeded, which every path to the calls below passes first.
+const detail::AstcApi& astc() {
+    return *detail::astc_api(nullptr);
+}
+
+// The one-line error when libastcenc cannot be loaded at run time.
+Status load_astc() {
+    std::string why;
+    if (detail::astc_api(&why)) return {};
+    return {ErrorCode::UnsupportedInput, "ASTC needs libastcenc: " + why};
+}
 
 int astc_offset(BlockFormat f) {
     return int(f) - int(BlockFormat::ASTC_4x4);
@@ -57,11 +67,11 @@ class ContextPool {
 public:
     ContextPool(BlockFormat f, float preset, unsigned flags) {
         m_error =
-            astcenc_config_init(astc_profile(f), unsigned(block_width(f)),
-                                unsigned(block_height(f)), 1, preset, flags, &m_config);
+            astc().config_init(astc_profile(f), unsigned(block_width(f)),
+                               unsigned(block_height(f)), 1, preset, flags, &m_config);
     }
     ~ContextPool() {
-        for (astcenc_context* c : m_free) astcenc_context_free(c);
+        for (astcenc_context* c : m_free) astc().context_free(c);
     }
     astcenc_error error() const { return m_error; }  // of the configuration
     // Null when astcenc cannot allocate a context (then *err says why; the pool stays
@@ -76,7 +86,7 @@ public:
             }
         }
         astcenc_context* c = nullptr;
-        const astcenc_error e = astcenc_context_alloc(&m_config, 1, &c);
+        const astcenc_error e = astc().context_alloc(&m_config, 1, &c);
         if (e != ASTCENC_SUCCESS) {
             *err = e;
             return nullptr;
@@ -151,7 +161,7 @@ void gather_rows(ConstImageView img, int y0, int y1, bool hdr, std::vector<uint8
 
 Status astc_failure(const char* what, astcenc_error e) {
     return {ErrorCode::InvalidArgument,
-            std::string("astcenc ") + what + ": " + astcenc_get_error_string(e)};
+            std::string("astcenc ") + what + ": " + astc().get_error_string(e)};
 }
 
 }  // namespace
@@ -181,6 +191,7 @@ Status encode_astc_level(ConstImageView level, BlockFormat f, Effort effort,
     const int bw = block_width(f), bh = block_height(f);
     const size_t cols = size_t((level.width + bw - 1) / bw);
     const size_t rows = size_t((level.height + bh - 1) / bh), row_bytes = cols * 16;
+    if (Status s = load_astc(); !s) return s;
     const std::shared_ptr<ContextPool> shared = cached_pool(f, astc_preset(effort), 0);
     ContextPool& pool = *shared;
     if (pool.error() != ASTCENC_SUCCESS) return astc_failure("config", pool.error());
@@ -200,9 +211,9 @@ Status encode_astc_level(ConstImageView level, BlockFormat f, Effort effort,
         astcenc_error e = ASTCENC_SUCCESS;
         astcenc_context* ctx = pool.acquire(&e);
         if (ctx) {
-            e = astcenc_compress_image(ctx, &img, &kRgba, dst + r0 * row_bytes,
-                                       (r1 - r0) * row_bytes, 0);
-            astcenc_compress_reset(ctx);
+            e = astc().compress_image(ctx, &img, &kRgba, dst + r0 * row_bytes,
+                                      (r1 - r0) * row_bytes, 0);
+            astc().compress_reset(ctx);
             pool.release(ctx);
         }
         if (e != ASTCENC_SUCCESS) {
@@ -223,6 +234,7 @@ Status decode_astc_level(const uint8_t* blocks, BlockFormat f, const Executor& e
     const int bw = block_width(f), bh = block_height(f);
     const size_t cols = size_t((out.width + bw - 1) / bw);
     const size_t rows = size_t((out.height + bh - 1) / bh), row_bytes = cols * 16;
+    if (Status s = load_astc(); !s) return s;
     const std::shared_ptr<ContextPool> shared =
         cached_pool(f, ASTCENC_PRE_FASTEST, ASTCENC_FLG_DECOMPRESS_ONLY);
     ContextPool& pool = *shared;
@@ -240,9 +252,9 @@ Status decode_astc_level(const uint8_t* blocks, BlockFormat f, const Executor& e
         astcenc_error e = ASTCENC_SUCCESS;
         astcenc_context* ctx = pool.acquire(&e);
         if (ctx) {
-            e = astcenc_decompress_image(ctx, blocks + r0 * row_bytes,
-                                         (r1 - r0) * row_bytes, &img, &kRgba, 0);
-            astcenc_decompress_reset(ctx);
+            e = astc().decompress_image(ctx, blocks + r0 * row_bytes, (r1 - r0) * row_bytes,
+                                        &img, &kRgba, 0);
+            astc().decompress_reset(ctx);
             pool.release(ctx);
         }
         if (e != ASTCENC_SUCCESS) {

@@ -1,8 +1,6 @@
 // JPEG input through TurboJPEG (see jpeg_reader.h).
 #include "io/jpeg_reader.h"
 
-#include <turbojpeg.h>
-
 #include <array>
 #include <cstdio>
 #include <cstring>
@@ -10,6 +8,7 @@
 #include <vector>
 
 #include "io/image_io_detail.h"
+#include "io/jpeg_api.h"
 
 namespace texkit::detail {
 namespace {
@@ -104,15 +103,16 @@ public:
 private:
     Status decode(int y0, int y1) {
         if (!m_pixels.empty()) return {};
-        tjhandle tj = tjInitDecompress();
+        const JpegApi& tjapi = *jpeg_api(nullptr);  // loaded by open_native_jpeg
+        tjhandle tj = tjapi.InitDecompress();
         if (!tj) return error(y0, y1, "cannot start libjpeg-turbo");
         const int n = m_info.channels;
         m_pixels.resize(size_t(m_info.width) * size_t(m_info.height) * size_t(n));
-        const int rv = tjDecompress2(tj, m_file.data(), (unsigned long)m_file.size(),
-                                     m_pixels.data(), m_info.width, 0, m_info.height,
-                                     n == 1 ? TJPF_GRAY : TJPF_RGB, TJFLAG_STOPONWARNING);
-        const std::string why = rv != 0 ? tjGetErrorStr2(tj) : "";
-        tjDestroy(tj);
+        const int rv = tjapi.Decompress2(
+            tj, m_file.data(), (unsigned long)m_file.size(), m_pixels.data(), m_info.width,
+            0, m_info.height, n == 1 ? TJPF_GRAY : TJPF_RGB, TJFLAG_STOPONWARNING);
+        const std::string why = rv != 0 ? tjapi.GetErrorStr2(tj) : "";
+        tjapi.Destroy(tj);
         if (rv != 0) {
             m_pixels.clear();
             return error(y0, y1, why.c_str());
@@ -136,12 +136,15 @@ Result<std::unique_ptr<ImageReader>> open_native_jpeg(const std::string& path,
     auto file = slurp(path);
     int units = 0;
     if (!file || !plain_markers(*file, &units)) return std::unique_ptr<ImageReader>();
-    tjhandle tj = tjInitDecompress();
+    std::string why;
+    const JpegApi* tjapi = jpeg_api(&why);
+    if (!tjapi) return Error{ErrorCode::UnsupportedInput, path + ": " + why};
+    tjhandle tj = tjapi->InitDecompress();
     if (!tj) return std::unique_ptr<ImageReader>();
     int w = 0, h = 0, sub = 0, cs = 0;
-    const int rv = tjDecompressHeader3(tj, file->data(), (unsigned long)file->size(), &w,
-                                       &h, &sub, &cs);
-    tjDestroy(tj);
+    const int rv = tjapi->DecompressHeader3(tj, file->data(), (unsigned long)file->size(),
+                                            &w, &h, &sub, &cs);
+    tjapi->Destroy(tj);
     // CMYK/YCCK (OIIO converts those itself) and what the header check refuses: OIIO.
     if (rv != 0 || !(cs == TJCS_GRAY || cs == TJCS_YCbCr || cs == TJCS_RGB))
         return std::unique_ptr<ImageReader>();
