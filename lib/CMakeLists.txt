@@ -40,6 +40,7 @@ set(TEXKIT_SOURCES
   src/io/dds_writer.cpp
   src/io/envmap_io.cpp
   src/io/exr_mip_writer.cpp
+  src/io/exr_core.cpp
   src/io/image_io.cpp
   src/io/interrupt.cpp
   src/io/jpeg_reader.cpp
@@ -74,6 +75,8 @@ set(TEXKIT_SOURCES
 # library of the same objects, in which hidden symbols link like any other.
 # OpenImageIO is not among them: it is linked by the module texkit_oiio only (below);
 # nor OpenColorIO: the module texkit_ocio.
+# OpenEXR through its Core C API (src/io/exr_core.h), but for the rip-map files
+# (src/io/texture_files.cpp): OpenEXR 3.1.5's Core API cannot index RIPMAP chunks.
 set(TEXKIT_PRIVATE_DEPS OpenEXR::OpenEXR OpenEXR::OpenEXRCore Imath::Imath TBB::tbb
   glm::glm nlohmann_json::nlohmann_json ${XXHASH_LIBRARY} ${ZSTD_LIBRARY}
   PkgConfig::LIBDEFLATE PkgConfig::LIBSPNG

@@ -4,13 +4,6 @@
 #include "texkit/jobs/envmap_io.h"
 
 #include <Imath/half.h>
-#include <OpenEXR/ImfChannelList.h>
-#include <OpenEXR/ImfCompression.h>
-#include <OpenEXR/ImfEnvmapAttribute.h>
-#include <OpenEXR/ImfFrameBuffer.h>
-#include <OpenEXR/ImfHeader.h>
-#include <OpenEXR/ImfOutputFile.h>
-#include <OpenEXR/ImfStringAttribute.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -19,6 +12,7 @@
 #include <memory>
 
 #include "core/util.h"
+#include "io/exr_core.h"
 #include "io/exr_util.h"
 #include "texkit/core/color.h"
 #include "texkit/io/texture_output.h"
@@ -130,9 +124,9 @@ std::vector<std::string> default_channel_names(int channels, int alpha) {
     return n;
 }
 
-// A scanline lat-long OpenEXR written through OpenEXR itself, so that the `envmap`
-// attribute (which OIIO writes only into mip-mapped textures) can be set: the one
-// writer beside write_texture (texkit/io/texture_output.h), with its tags and its
+// A scanline lat-long OpenEXR written through OpenEXR's Core API (io/exr_core.h), so that
+// the `envmap` attribute (which OIIO writes only into mip-mapped textures) can be set: the
+// one writer beside write_texture (texkit/io/texture_output.h), with its tags and its
 // header check before the rename. Atomic.
 Status write_latlong_exr(const std::string& path, ConstImageView img,
                          const WriteOptions& opt, const OutputTags& tags,
@@ -144,6 +138,13 @@ Status write_latlong_exr(const std::string& path, ConstImageView img,
     if (!comp)
         return {ErrorCode::InvalidArgument,
                 path + ": unknown OpenEXR compression '" + opt.compression + "'"};
+    // OpenEXR 3.1.5's Core API has no DWA compressor and its B44 one writes wrong pixels.
+    if (*comp == EXR_COMPRESSION_B44 || *comp == EXR_COMPRESSION_B44A ||
+        *comp == EXR_COMPRESSION_DWAA || *comp == EXR_COMPRESSION_DWAB)
+        return {ErrorCode::InvalidArgument,
+                path + ": lat-long OpenEXR maps are written with none, rle, zips, zip, piz "
+                       "or pxr24, not '" +
+                    opt.compression + "'"};
     const bool full = opt.type == PixelType::Float;
     if (opt.type != PixelType::Auto && opt.type != PixelType::Half && !full)
         return {ErrorCode::InvalidArgument, path + ": OpenEXR holds half or float, not " +
@@ -152,40 +153,25 @@ Status write_latlong_exr(const std::string& path, ConstImageView img,
     if (names.size() != size_t(img.channels))
         names = default_channel_names(img.channels, opt.alpha_channel);
     AtomicFile file(path);
-    try {
-        Imf::Header header(img.width, img.height);
-        header.compression() = *comp;
-        const Imf::PixelType pt = full ? Imf::FLOAT : Imf::HALF;
-        for (const auto& n : names) header.channels().insert(n, Imf::Channel(pt));
-        header.insert("envmap", Imf::EnvmapAttribute(Imf::ENVMAP_LATLONG));
-        for (const auto& [k, v] : attrs) header.insert(k, Imf::StringAttribute(v));
-        for (const auto& [k, v] : opt.attributes) header.insert(k, Imf::StringAttribute(v));
-        std::vector<Imath::half> halfbuf;
-        Imf::FrameBuffer fb;
-        const size_t C = size_t(img.channels);
-        if (full) {
-            for (size_t c = 0; c < C; ++c)
-                fb.insert(names[c],
-                          Imf::Slice(Imf::FLOAT, (char*)(img.data + c), sizeof(float) * C,
-                                     sizeof(float) * img.row_stride));
-        } else {
-            halfbuf.resize(img.pixel_count() * C);
-            for (int y = 0; y < img.height; ++y) {
-                const float* r = img.row(y);
-                Imath::half* d = halfbuf.data() + size_t(y) * img.width * C;
-                for (size_t i = 0; i < size_t(img.width) * C; ++i) d[i] = Imath::half(r[i]);
-            }
-            for (size_t c = 0; c < C; ++c)
-                fb.insert(names[c],
-                          Imf::Slice(Imf::HALF, (char*)(halfbuf.data() + c),
-                                     sizeof(Imath::half) * C,
-                                     sizeof(Imath::half) * C * size_t(img.width)));
-        }
-        Imf::OutputFile out(file.temp_path().c_str(), header);
-        out.setFrameBuffer(fb);
-        out.writePixels(img.height);
-    } catch (const std::exception& e) {
-        return {ErrorCode::OutputError, path + ": write failed: " + e.what()};
+    {
+        detail::ExrCoreWriter w;
+        detail::ExrCoreWriter::Layout L;
+        L.width = img.width;
+        L.height = img.height;
+        L.compression = *comp;
+        L.type = full ? EXR_PIXEL_FLOAT : EXR_PIXEL_HALF;
+        Status s = w.open(file.temp_path(), path, L, names);
+        if (s) s = w.set_envmap(EXR_ENVMAP_LATLONG);
+        for (const auto& [k, v] : attrs)
+            if (s) s = w.set_string(k.c_str(), v);
+        for (const auto& [k, v] : opt.attributes)
+            if (s) s = w.set_string(k.c_str(), v);
+        if (s) s = w.write_header();
+        if (s)
+            s = detail::write_level(w, img.data, img.row_stride, img.width, img.height, 0,
+                                    0, Executor(1));
+        if (s) s = w.finish();
+        if (!s) return s;
     }
     if (auto w = check_written_texture(file.temp_path(), 1, img.width, img.height); !w)
         return {w.error().code, path + ": " + w.error().message};

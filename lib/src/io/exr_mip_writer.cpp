@@ -1,10 +1,11 @@
 // StreamingMipWriter for OpenEXR (TIFF: tiff_tile_writer.cpp). Tiles of any level may be
 // written in any order (line order RANDOM_Y), so no level is ever held whole.
 //
-// none / zip / zips: the Core C API (openexr.h) takes chunks we packed ourselves: each
-// tile row's tiles are converted, laid out and deflated in parallel on the Executor
-// (io/deflate.h), then written in tile order. The other codecs (piz, pxr24, b44, dwa,
-// rle) go through the C++ API, which compresses a writeTiles call on OpenEXR's pool.
+// none / zip / zips / rle / piz / pxr24: OpenEXR's Core C API (io/exr_core.h): each tile
+// row's tiles are converted, laid out and compressed in parallel on the Executor, then
+// written in tile order. zip / zips are deflated by us (io/deflate.h, libdeflate,
+// decoded by OpenEXR as ordinary ZIP); rle, piz and pxr24 by the Core API's own
+// compressors (exr_encoding_run). b44 and dwa: the C++ API (ImfStreamingMipWriter).
 #include <Imath/half.h>
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfCompression.h>
@@ -14,17 +15,15 @@
 #include <OpenEXR/ImfThreading.h>
 #include <OpenEXR/ImfTileDescription.h>
 #include <OpenEXR/ImfTiledOutputFile.h>
-#include <OpenEXR/openexr.h>
 
 #include <algorithm>
-#include <cstring>
 #include <mutex>
-#include <numeric>
 #include <thread>
 #include <vector>
 
 #include "core/util.h"
 #include "io/deflate.h"
+#include "io/exr_core.h"
 #include "io/exr_util.h"
 #include "io/streaming_writer.h"
 #include "io/tiff_tile_writer.h"
@@ -43,6 +42,9 @@ Status check_level_complete(const std::string& path, int level, int rows, int he
                 " rows; the file would declare a level it does not hold"};
 }
 
+// b44, b44a, dwaa, dwab: OpenEXR's C++ library, which compresses a writeTiles call on
+// its own pool. OpenEXR 3.1.5's Core API has no DWA compressor and its B44 one writes
+// wrong pixels (measured: every texel of a 200x120 chain off by up to 1.0).
 class ImfStreamingMipWriter final : public StreamingMipWriter {
 public:
     std::unique_ptr<AtomicFile> file;
@@ -113,148 +115,96 @@ public:
     }
 };
 
-// Captures the Core library's last error message for the one-line error.
-void exr_error_handler(exr_const_context_t ctxt, exr_result_t code, const char* msg) {
-    void* user = nullptr;
-    if (exr_get_user_data(ctxt, &user) == EXR_ERR_SUCCESS && user)
-        *static_cast<std::string*>(user) =
-            std::string(exr_get_error_code_as_string(code)) + ": " + msg;
-}
-
 class CoreStreamingMipWriter final : public StreamingMipWriter {
 public:
     CoreStreamingMipWriter(const Executor& exec) : m_exec(exec) {}
-    ~CoreStreamingMipWriter() override {
-        if (m_ctx) exr_finish(&m_ctx);  // an abandoned file: the AtomicFile removes it
-    }
 
     Status open(const std::string& path, int width, int height,
-                const std::vector<std::string>& names, bool half, bool zip,
-                const TextureWriteOptions& opt) {
+                const std::vector<std::string>& names, exr_pixel_type_t type,
+                exr_compression_t comp, const TextureWriteOptions& opt) {
         m_path = path;
-        m_half = half;
-        m_zip = zip;
-        m_channels = int(names.size());
-        m_tw = opt.tile_width;
-        m_th = opt.tile_height;
+        m_zip = comp == EXR_COMPRESSION_ZIP || comp == EXR_COMPRESSION_ZIPS;
         m_height = height;
-        // A chunk stores channels in name order: m_order[k] is the k-th stored channel.
-        m_order.resize(names.size());
-        std::iota(m_order.begin(), m_order.end(), 0);
-        std::sort(m_order.begin(), m_order.end(),
-                  [&](int a, int b) { return names[size_t(a)] < names[size_t(b)]; });
         m_file = std::make_unique<AtomicFile>(path);
-        exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
-        init.error_handler_fn = exr_error_handler;
-        init.user_data = &m_error;
-        int part = 0;
-        const auto mode = opt.mipmapped ? EXR_TILE_MIPMAP_LEVELS : EXR_TILE_ONE_LEVEL;
-        const auto ptype = half ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT;
-        const auto comp = !zip                                       ? EXR_COMPRESSION_NONE
-                          : detail::lower(opt.compression) == "zips" ? EXR_COMPRESSION_ZIPS
-                                                                     : EXR_COMPRESSION_ZIP;
-        bool ok = exr_start_write(&m_ctx, m_file->temp_path().c_str(),
-                                  EXR_WRITE_FILE_DIRECTLY, &init) == EXR_ERR_SUCCESS &&
-                  exr_add_part(m_ctx, nullptr, EXR_STORAGE_TILED, &part) == 0 &&
-                  exr_initialize_required_attr_simple(m_ctx, 0, width, height, comp) == 0 &&
-                  exr_set_tile_descriptor(m_ctx, 0, uint32_t(m_tw), uint32_t(m_th), mode,
-                                          EXR_TILE_ROUND_DOWN) == 0 &&
-                  exr_set_lineorder(m_ctx, 0, EXR_LINEORDER_RANDOM_Y) == 0;
-        // pLinear = 0, as the C++ API's Channel() writes it.
-        for (const auto& n : names)
-            ok = ok && exr_add_channel(m_ctx, 0, n.c_str(), ptype,
-                                       EXR_PERCEPTUALLY_LOGARITHMIC, 1, 1) == 0;
-        if (ok && opt.mipmapped)
-            ok = exr_attr_set_string(m_ctx, 0, "textureformat", "Plain Texture") == 0;
+        detail::ExrCoreWriter::Layout L;
+        L.width = width;
+        L.height = height;
+        L.tiled = true;
+        L.tile_w = opt.tile_width;
+        L.tile_h = opt.tile_height;
+        L.levels = opt.mipmapped ? EXR_TILE_MIPMAP_LEVELS : EXR_TILE_ONE_LEVEL;
+        L.order = EXR_LINEORDER_RANDOM_Y;
+        L.compression = comp;
+        L.type = type;
+        if (Status s = m_w.open(m_file->temp_path(), path, L, names); !s) return s;
+        if (opt.mipmapped)
+            if (Status s = m_w.set_string("textureformat", "Plain Texture"); !s) return s;
         // oiio:ColorSpace too: OIIO reads it back from the header ("Raw" for data).
         for (const auto& [k, v] : opt.attributes)
-            if (ok) ok = exr_attr_set_string(m_ctx, 0, k.c_str(), v.c_str()) == 0;
-        ok = ok && exr_write_header(m_ctx) == 0 &&
-             exr_get_tile_levels(m_ctx, 0, &m_levels, nullptr) == 0;
-        m_rows_written.assign(size_t(std::max(m_levels, 0)), 0);
-        if (!ok) return {ErrorCode::OutputError, path + ": cannot create: " + m_error};
+            if (Status s = m_w.set_string(k.c_str(), v); !s) return s;
+        if (Status s = m_w.write_header(); !s) return s;
+        m_rows_written.assign(size_t(m_w.levels_x()), 0);
         return {};
     }
 
-    int levels() const override { return m_levels; }
+    int levels() const override { return m_w.levels_x(); }
 
     // Packs the tiles of one tile row in parallel, then writes them left to right.
-    // Cost: one pass over the rows plus deflate (~30-60 MB/s of raw data per core).
+    // Cost: one pass over the rows plus the codec (deflate: ~30-60 MB/s of raw data
+    // per core).
     Status write_rows(int level, int y0, ConstImageView rows) override {
-        if (y0 % m_th != 0 || rows.channels != m_channels)
+        const auto& L = m_w.layout();
+        if (y0 % L.tile_h != 0 || rows.channels != m_w.channels())
             return {ErrorCode::Internal, "write_rows: rows not tile-aligned"};
-        const int ntx = (rows.width + m_tw - 1) / m_tw;
+        const int ntx = (rows.width + L.tile_w - 1) / L.tile_w, ty = y0 / L.tile_h;
         m_packed.resize(size_t(ntx));
+        m_status.assign(size_t(ntx), Status{});
         m_exec.parallel_for(0, size_t(ntx), 1, [&](size_t t0, size_t t1) {
             std::vector<uint8_t> raw, scratch;
-            for (size_t t = t0; t < t1; ++t) pack_tile(rows, int(t), raw, scratch);
+            for (size_t t = t0; t < t1; ++t) {
+                const int x0 = int(t) * L.tile_w, w = std::min(L.tile_w, rows.width - x0);
+                detail::pack_rows(rows.row(0) + size_t(x0) * size_t(rows.channels),
+                                  rows.row_stride, w, rows.height, m_w.order(), L.type,
+                                  &raw);
+                if (m_zip)
+                    detail::exr_zip_pack(raw.data(), raw.size(), detail::kDeflateLevel,
+                                         m_packed[t], scratch);
+                else
+                    m_status[t] =
+                        m_w.encode_tile(int(t), ty, level, level, raw, &m_packed[t]);
+            }
         });
         for (int tx = 0; tx < ntx; ++tx) {
-            const auto& b = m_packed[size_t(tx)];
-            if (exr_write_tile_chunk(m_ctx, 0, tx, y0 / m_th, level, level, b.data(),
-                                     b.size()) != EXR_ERR_SUCCESS)
-                return {ErrorCode::OutputError, m_path + ": write failed: " + m_error};
+            if (!m_status[size_t(tx)]) return m_status[size_t(tx)];
+            if (Status s = m_w.write_tile(tx, ty, level, level, m_packed[size_t(tx)]); !s)
+                return s;
         }
         m_rows_written[size_t(level)] += rows.height;
         return {};
     }
 
+    // The file declares every level of its chain (MIPMAP_LEVELS) or one (ONE_LEVEL):
+    // each must be whole before the file is published.
     Status commit() override {
-        for (int l = 0; l < m_levels; ++l)
+        for (int l = 0; l < m_w.levels_x(); ++l)
             if (Status s = check_level_complete(m_path, l, m_rows_written[size_t(l)],
                                                 std::max(1, m_height >> l));
                 !s)
                 return s;
-        const exr_result_t rv = exr_finish(&m_ctx);  // writes the chunk offset table
-        m_ctx = nullptr;
-        if (rv != EXR_ERR_SUCCESS)
-            return {ErrorCode::OutputError, m_path + ": write failed: " + m_error};
+        if (Status s = m_w.finish(); !s) return s;
         return m_file->commit();
     }
 
 private:
-    // Tile tx of the row in OpenEXR's chunk layout (per scanline, each channel's run of
-    // little-endian samples in name order; halfs round to nearest even), then packed.
-    void pack_tile(ConstImageView rows, int tx, std::vector<uint8_t>& raw,
-                   std::vector<uint8_t>& scratch) {
-        const int x0 = tx * m_tw, w = std::min(m_tw, rows.width - x0);
-        const size_t elem = m_half ? 2 : 4, run = size_t(w) * elem;
-        raw.resize(run * size_t(m_channels) * size_t(rows.height));
-        uint8_t* dst = raw.data();
-        for (int y = 0; y < rows.height; ++y) {
-            const float* src = rows.row(y) + size_t(x0) * size_t(m_channels);
-            for (int c : m_order) {
-                if (m_half) {
-                    for (int x = 0; x < w; ++x) {
-                        const uint16_t h =
-                            Imath::half(src[size_t(x) * m_channels + c]).bits();
-                        std::memcpy(dst + size_t(x) * 2, &h, 2);
-                    }
-                } else {
-                    for (int x = 0; x < w; ++x)
-                        std::memcpy(dst + size_t(x) * 4, &src[size_t(x) * m_channels + c],
-                                    4);
-                }
-                dst += run;
-            }
-        }
-        auto& out = m_packed[size_t(tx)];
-        if (m_zip)
-            detail::exr_zip_pack(raw.data(), raw.size(), detail::kDeflateLevel, out,
-                                 scratch);
-        else
-            out = raw;
-    }
-
     const Executor& m_exec;
     std::unique_ptr<AtomicFile> m_file;
-    exr_context_t m_ctx = nullptr;
-    std::string m_path, m_error;
-    bool m_half = true, m_zip = true;
-    int m_channels = 0, m_tw = 64, m_th = 64, m_levels = 1, m_height = 0;
+    detail::ExrCoreWriter m_w;  // declared after m_file: closed before it is removed
+    std::string m_path;
+    bool m_zip = true;
+    int m_height = 0;
     std::vector<int> m_rows_written;  // per level: commit refuses a level left incomplete
-    std::vector<int> m_order;
     std::vector<std::vector<uint8_t>> m_packed;  // per tile of the current tile row
+    std::vector<Status> m_status;
 };
 
 std::vector<std::string> exr_channel_names(int channels, const TextureWriteOptions& opt) {
@@ -319,25 +269,24 @@ Result<std::unique_ptr<StreamingMipWriter>> detail::create_streaming_mip_writer(
         return detail::create_tiff_mip_writer(path, width, height, channels, opt, exec);
     auto comp = detail::exr_compression(opt.compression);
     if (!comp)
-        return Error{ErrorCode::InvalidArgument,
-                     "unknown OpenEXR compression '" + opt.compression +
-                         "' (none, rle, zips, zip, piz, pxr24, b44, b44a, dwaa, dwab)"};
-    Imf::PixelType pt;
+        return Error{ErrorCode::InvalidArgument, "unknown OpenEXR compression '" +
+                                                     opt.compression + "' (" +
+                                                     detail::exr_compression_names() + ")"};
+    exr_pixel_type_t pt;
     switch (opt.type) {
-    case PixelType::Float: pt = Imf::FLOAT; break;
+    case PixelType::Float: pt = EXR_PIXEL_FLOAT; break;
     case PixelType::Half:
-    case PixelType::Auto: pt = Imf::HALF; break;
+    case PixelType::Auto: pt = EXR_PIXEL_HALF; break;
     default:
         return Error{ErrorCode::InvalidArgument,
                      path + ": OpenEXR stores half or float, not " +
                          std::string(to_string(opt.type))};
     }
-    const std::vector<std::string> names = exr_channel_names(channels, opt);
-    if (*comp == Imf::NO_COMPRESSION || *comp == Imf::ZIP_COMPRESSION ||
-        *comp == Imf::ZIPS_COMPRESSION) {
+    if (*comp != EXR_COMPRESSION_B44 && *comp != EXR_COMPRESSION_B44A &&
+        *comp != EXR_COMPRESSION_DWAA && *comp != EXR_COMPRESSION_DWAB) {
         auto w = std::make_unique<CoreStreamingMipWriter>(exec);
-        if (Status s = w->open(path, width, height, names, pt == Imf::HALF,
-                               *comp != Imf::NO_COMPRESSION, opt);
+        if (Status s = w->open(path, width, height, exr_channel_names(channels, opt), pt,
+                               *comp, opt);
             !s)
             return s;
         return std::unique_ptr<StreamingMipWriter>(std::move(w));
@@ -345,16 +294,17 @@ Result<std::unique_ptr<StreamingMipWriter>> detail::create_streaming_mip_writer(
     auto w = std::make_unique<ImfStreamingMipWriter>();
     w->path = path;
     w->channels = channels;
-    w->half_channels = pt == Imf::HALF;
-    w->names = names;
+    w->half_channels = pt == EXR_PIXEL_HALF;
+    w->names = exr_channel_names(channels, opt);
     try {
         Imf::Header header(width, height);
-        header.compression() = *comp;
+        header.compression() = Imf::Compression(*comp);  // the same values as the Core enum
         header.lineOrder() = Imf::RANDOM_Y;
         header.setTileDescription(Imf::TileDescription(
             unsigned(opt.tile_width), unsigned(opt.tile_height),
             opt.mipmapped ? Imf::MIPMAP_LEVELS : Imf::ONE_LEVEL, Imf::ROUND_DOWN));
-        for (const auto& n : w->names) header.channels().insert(n, Imf::Channel(pt));
+        for (const auto& n : w->names)
+            header.channels().insert(n, Imf::Channel(Imf::PixelType(pt)));
         if (opt.mipmapped)
             header.insert("textureformat", Imf::StringAttribute("Plain Texture"));
         // oiio:ColorSpace too: OIIO reads it back from the header ("Raw" for data).

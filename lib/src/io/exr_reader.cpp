@@ -19,6 +19,7 @@
 
 #include "core/util.h"
 #include "io/deflate.h"
+#include "io/exr_core.h"
 #include "io/image_io_detail.h"
 
 namespace texkit::detail {
@@ -528,15 +529,6 @@ private:
     int m_cached_band = -1;
     std::vector<int> m_file_order;  // [file channel] = its position in our rows
 };
-
-bool has_exr_magic(const std::string& path) {
-    unsigned char b[4] = {};
-    std::FILE* f = std::fopen(path.c_str(), "rb");
-    if (!f) return false;
-    const size_t n = std::fread(b, 1, 4, f);
-    std::fclose(f);
-    return n == 4 && b[0] == 0x76 && b[1] == 0x2f && b[2] == 0x31 && b[3] == 0x01;
-}
 
 }  // namespace
 

@@ -1,8 +1,8 @@
-// Private helpers shared by the files that write OpenEXR through the OpenEXR API
-// (exr_mip_writer.cpp, texture_files.cpp, envmap_io.cpp).
+// Private helpers shared by the files that write OpenEXR through OpenEXR's Core API
+// (exr_mip_writer.cpp, texture_files.cpp, envmap_io.cpp; io/exr_core.h).
 #pragma once
 
-#include <OpenEXR/ImfCompression.h>
+#include <OpenEXR/openexr.h>
 
 #include <optional>
 #include <string>
@@ -14,18 +14,18 @@
 namespace texkit::detail {
 
 // OpenEXR compression by the names OIIO and maketx use ("" means zip).
-inline std::optional<Imf::Compression> exr_compression(const std::string& name) {
+inline std::optional<exr_compression_t> exr_compression(const std::string& name) {
     const std::string n = lower(name);
-    if (n.empty() || n == "zip") return Imf::ZIP_COMPRESSION;
-    if (n == "none") return Imf::NO_COMPRESSION;
-    if (n == "rle") return Imf::RLE_COMPRESSION;
-    if (n == "zips") return Imf::ZIPS_COMPRESSION;
-    if (n == "piz") return Imf::PIZ_COMPRESSION;
-    if (n == "pxr24") return Imf::PXR24_COMPRESSION;
-    if (n == "b44") return Imf::B44_COMPRESSION;
-    if (n == "b44a") return Imf::B44A_COMPRESSION;
-    if (n == "dwaa") return Imf::DWAA_COMPRESSION;
-    if (n == "dwab") return Imf::DWAB_COMPRESSION;
+    if (n.empty() || n == "zip") return EXR_COMPRESSION_ZIP;
+    if (n == "none") return EXR_COMPRESSION_NONE;
+    if (n == "rle") return EXR_COMPRESSION_RLE;
+    if (n == "zips") return EXR_COMPRESSION_ZIPS;
+    if (n == "piz") return EXR_COMPRESSION_PIZ;
+    if (n == "pxr24") return EXR_COMPRESSION_PXR24;
+    if (n == "b44") return EXR_COMPRESSION_B44;
+    if (n == "b44a") return EXR_COMPRESSION_B44A;
+    if (n == "dwaa") return EXR_COMPRESSION_DWAA;
+    if (n == "dwab") return EXR_COMPRESSION_DWAB;
     return std::nullopt;
 }
 
@@ -40,7 +40,8 @@ Status check_declared_size(const std::string& path, const ReadLimits& limits);
 // threads <= 0 means one per core, 1 means none (compress inline). Grows the global
 // pool to at least that size (never shrinks it: another writer may be using it) and
 // returns the numThreads to give an Imf output file (0 for inline). Defined in
-// exr_mip_writer.cpp.
+// exr_mip_writer.cpp. Only the files still written through OpenEXR's C++ library use
+// it (rip-maps, b44/dwa chains); the Core API writers compress on the job's Executor.
 int exr_threads(int threads);
 
 inline const char* exr_compression_names() {

@@ -7,9 +7,7 @@
 #include <OpenEXR/ImfCompression.h>
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
-#include <OpenEXR/ImfInputFile.h>
 #include <OpenEXR/ImfIntAttribute.h>
-#include <OpenEXR/ImfOutputFile.h>
 #include <OpenEXR/ImfStringAttribute.h>
 #include <OpenEXR/ImfTestFile.h>
 #include <OpenEXR/ImfTiledInputFile.h>
@@ -20,10 +18,13 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <mutex>
 #include <new>
 #include <sstream>
+#include <thread>
 
 #include "core/util.h"
+#include "io/exr_core.h"
 #include "io/exr_util.h"
 #include "texkit/core/color.h"
 #include "texkit/io/texture_output.h"
@@ -70,19 +71,12 @@ std::vector<std::string> split(const std::string& s, char sep) {
     return v;
 }
 
-const std::string* string_attr(const Imf::Header& h, const char* name) {
-    const auto* a = h.findTypedAttribute<Imf::StringAttribute>(name);
-    return a ? &a->value() : nullptr;
-}
-
-// The channel order to read: the file's texkit:channels attribute, else the usual
-// R, G, B, A / Y, A order, else the file's (alphabetical) order.
-std::vector<std::string> channel_order(const Imf::Header& h) {
-    std::vector<std::string> names;
-    for (auto it = h.channels().begin(); it != h.channels().end(); ++it)
-        names.push_back(it.name());
-    if (const std::string* a = string_attr(h, "texkit:channels")) {
-        std::vector<std::string> want = split(*a, ',');
+// The channel order to read: the file's texkit:channels attribute (or null), else the
+// usual R, G, B, A / Y, A order, else the file's (alphabetical) order `names`.
+std::vector<std::string> channel_order(const std::vector<std::string>& names,
+                                       const char* texkit_channels) {
+    if (const char* a = texkit_channels) {
+        std::vector<std::string> want = split(a, ',');
         bool all = want.size() == names.size();
         for (const auto& w : want)
             all = all && std::find(names.begin(), names.end(), w) != names.end();
@@ -95,6 +89,18 @@ std::vector<std::string> channel_order(const Imf::Header& h) {
     for (const auto& n : names)
         if (std::find(out.begin(), out.end(), n) == out.end()) out.push_back(n);
     return out;
+}
+
+std::vector<std::string> channel_order(const detail::ExrCoreReader& in) {
+    return channel_order(in.channel_names(), in.string_attr("texkit:channels"));
+}
+
+std::vector<std::string> channel_order(const Imf::Header& h) {
+    std::vector<std::string> names;
+    for (auto it = h.channels().begin(); it != h.channels().end(); ++it)
+        names.push_back(it.name());
+    const auto* a = h.findTypedAttribute<Imf::StringAttribute>("texkit:channels");
+    return channel_order(names, a ? a->value().c_str() : nullptr);
 }
 
 using detail::first_line;
@@ -131,7 +137,7 @@ Status write_ripmap_exr(const std::string& path, const Ripmap& rip,
     AtomicFile file(path);
     try {
         Imf::Header h(rip.width(), rip.height());
-        h.compression() = *comp;
+        h.compression() = Imf::Compression(*comp);  // the Core enum has the same values
         h.setTileDescription(
             Imf::TileDescription(opt.tile, opt.tile, Imf::RIPMAP_LEVELS, Imf::ROUND_DOWN));
         for (const auto& n : names) h.channels().insert(n, Imf::Channel(type));
@@ -289,14 +295,42 @@ bool parse_doubles(const std::string& s, size_t n, std::vector<double>& out) {
 }
 }  // namespace
 
+namespace {
+
+// The table's header: scanline, UINT channels, the texkit:sat* attributes read back by
+// read_sat_exr, the caller's string attributes.
+Status open_sat_file(detail::ExrCoreWriter& w, const std::string& temp,
+                     const std::string& path, const SummedAreaTable& sat,
+                     exr_compression_t comp, const SatWriteOptions& opt,
+                     const std::vector<std::string>& names) {
+    detail::ExrCoreWriter::Layout L;
+    L.width = sat.width();
+    L.height = sat.height();
+    L.compression = comp;
+    L.type = EXR_PIXEL_UINT;
+    if (Status s = w.open(temp, path, L, names); !s) return s;
+    Status s = w.set_string("texkit:kind", "sat");
+    if (s) s = w.set_int("texkit:satVersion", 1);
+    if (s) s = w.set_int("texkit:satBlock", SummedAreaTable::kBlock);
+    if (s) s = w.set_int("texkit:satQuantBits", 24);
+    if (s) s = w.set_string("texkit:channels", join(names));
+    if (s) s = w.set_string("texkit:satOffsets", doubles_to_string(sat.offsets()));
+    if (s) s = w.set_string("texkit:satScales", doubles_to_string(sat.scales()));
+    for (const auto& [k, v] : opt.attributes)
+        if (s) s = w.set_string(k.c_str(), v);
+    return s ? w.write_header() : s;
+}
+
+}  // namespace
+
 Status write_sat_exr(const std::string& path, const SummedAreaTable& sat,
                      const SatWriteOptions& opt) {
     if (sat.empty())
         return {ErrorCode::InvalidArgument, path + ": empty summed-area table"};
     const auto comp = detail::exr_compression(opt.compression);
-    if (!comp || *comp == Imf::PXR24_COMPRESSION || *comp == Imf::B44_COMPRESSION ||
-        *comp == Imf::B44A_COMPRESSION || *comp == Imf::DWAA_COMPRESSION ||
-        *comp == Imf::DWAB_COMPRESSION)
+    if (!comp || *comp == EXR_COMPRESSION_PXR24 || *comp == EXR_COMPRESSION_B44 ||
+        *comp == EXR_COMPRESSION_B44A || *comp == EXR_COMPRESSION_DWAA ||
+        *comp == EXR_COMPRESSION_DWAB)
         return {ErrorCode::InvalidArgument,
                 "summed-area tables need lossless compression (none, rle, zips, zip, piz), "
                 "not '" +
@@ -308,33 +342,14 @@ Status write_sat_exr(const std::string& path, const SummedAreaTable& sat,
         return {ErrorCode::InvalidArgument, "channel name count does not match channels"};
     if (Status s = check_output_path(path); !s) return s;
     AtomicFile file(path);
-    try {
-        Imf::Header h(sat.width(), sat.height());
-        h.compression() = *comp;
-        for (const auto& n : names) h.channels().insert(n, Imf::Channel(Imf::UINT));
-        h.insert("texkit:kind", Imf::StringAttribute("sat"));
-        h.insert("texkit:satVersion", Imf::IntAttribute(1));
-        h.insert("texkit:satBlock", Imf::IntAttribute(SummedAreaTable::kBlock));
-        h.insert("texkit:satQuantBits", Imf::IntAttribute(24));
-        h.insert("texkit:channels", Imf::StringAttribute(join(names)));
-        h.insert("texkit:satOffsets",
-                 Imf::StringAttribute(doubles_to_string(sat.offsets())));
-        h.insert("texkit:satScales", Imf::StringAttribute(doubles_to_string(sat.scales())));
-        for (const auto& [k, v] : opt.attributes) h.insert(k, Imf::StringAttribute(v));
-        Imf::OutputFile out(file.temp_path().c_str(), h, detail::exr_threads(opt.threads));
-        Imf::FrameBuffer fb;
-        const Imath::Box2i dw = h.dataWindow();
-        for (int c = 0; c < C; ++c)
-            fb.insert(names[size_t(c)],
-                      Imf::Slice::Make(Imf::UINT, sat.local() + c, dw,
-                                       sizeof(uint32_t) * size_t(C),
-                                       sizeof(uint32_t) * size_t(C) * size_t(sat.width())));
-        out.setFrameBuffer(fb);
-        out.writePixels(sat.height());
-    } catch (const std::bad_alloc&) {
-        return {ErrorCode::ResourceLimit, path + ": out of memory while writing"};
-    } catch (const std::exception& e) {
-        return {ErrorCode::OutputError, path + ": cannot write: " + first_line(e.what())};
+    {
+        detail::ExrCoreWriter w;
+        const Executor exec(opt.threads);
+        Status s = open_sat_file(w, file.temp_path(), path, sat, *comp, opt, names);
+        if (s)
+            s = detail::write_uint_image(w, sat.local(), sat.width(), sat.height(), exec);
+        if (s) s = w.finish();
+        if (!s) return s;
     }
     // The one output path's header check (texkit/io/texture_output.h) before the rename;
     // one level of the table's size.
@@ -343,62 +358,69 @@ Status write_sat_exr(const std::string& path, const SummedAreaTable& sat,
     return file.commit();
 }
 
+namespace {
+
+// The header checks of an open summed-area table file: "" or why it is refused
+// (*code set).
+std::string check_sat_header(const detail::ExrCoreReader& in, ErrorCode* code) {
+    const char* kind = in.string_attr("texkit:kind");
+    *code = ErrorCode::UnsupportedInput;
+    if (!kind || std::string(kind) != "sat")
+        return "not a summed-area table (no texkit:kind=sat)";
+    int ver = 0, blk = 0;
+    if (!in.int_attr("texkit:satVersion", &ver) || ver != 1 ||
+        !in.int_attr("texkit:satBlock", &blk) || blk != SummedAreaTable::kBlock)
+        return "unsupported summed-area table version or block size";
+    *code = ErrorCode::InputUnreadable;
+    for (const auto& n : in.channel_names())
+        if (in.channel_type(n) != EXR_PIXEL_UINT)
+            return "summed-area channel " + n + " is not UINT";
+    return {};
+}
+
+}  // namespace
+
 Result<SummedAreaTable> read_sat_exr(const std::string& path, const ReadLimits& limits) {
     if (Status s = check_input_path(path); !s) return s;
     if (Status s = detail::check_declared_size(path, limits); !s) return s;
     try {
-        bool tiled = false;
-        if (!Imf::isOpenExrFile(path.c_str(), tiled))
+        if (!detail::has_exr_magic(path))
             return Error{ErrorCode::UnsupportedInput,
                          path + ": not a summed-area table (not an OpenEXR file)"};
-        Imf::InputFile in(path.c_str());
-        const Imf::Header& h = in.header();
-        const std::string* kind = string_attr(h, "texkit:kind");
-        if (!kind || *kind != "sat")
-            return Error{ErrorCode::UnsupportedInput,
-                         path + ": not a summed-area table (no texkit:kind=sat)"};
-        const auto* ver = h.findTypedAttribute<Imf::IntAttribute>("texkit:satVersion");
-        const auto* blk = h.findTypedAttribute<Imf::IntAttribute>("texkit:satBlock");
-        if (!ver || ver->value() != 1 || !blk || blk->value() != SummedAreaTable::kBlock)
-            return Error{ErrorCode::UnsupportedInput,
-                         path + ": unsupported summed-area table version or block size"};
-        const Imath::Box2i dw = h.dataWindow();
-        const int W = dw.max.x - dw.min.x + 1, H = dw.max.y - dw.min.y + 1;
-        const std::vector<std::string> names = channel_order(h);
+        detail::ExrCoreReader in;
+        if (!in.open(path))
+            return Error{
+                ErrorCode::InputUnreadable,
+                path + ": cannot read summed-area table: " + first_line(in.error())};
+        ErrorCode code{};
+        if (std::string why = check_sat_header(in, &code); !why.empty())
+            return Error{code, path + ": " + why};
+        int W = 0, H = 0;
+        in.level_size(0, 0, &W, &H);
+        const std::vector<std::string> names = channel_order(in);
         const int C = int(names.size());
         if (C < 1 || C > limits.max_channels)
             return Error{ErrorCode::ResourceLimit, path + ": too many channels"};
         if (uint64_t(W) * uint64_t(H) > limits.max_pixels)
             return Error{ErrorCode::ResourceLimit, path + ": over the pixel limit"};
-        for (const auto& n : names)
-            if (h.channels().find(n).channel().type != Imf::UINT)
-                return Error{ErrorCode::InputUnreadable,
-                             path + ": summed-area channel " + n + " is not UINT"};
         std::vector<double> offsets, scales;
-        const std::string* so = string_attr(h, "texkit:satOffsets");
-        const std::string* ss = string_attr(h, "texkit:satScales");
-        if (!so || !ss || !parse_doubles(*so, size_t(C), offsets) ||
-            !parse_doubles(*ss, size_t(C), scales))
+        const char* so = in.string_attr("texkit:satOffsets");
+        const char* ss = in.string_attr("texkit:satScales");
+        if (!so || !ss || !parse_doubles(so, size_t(C), offsets) ||
+            !parse_doubles(ss, size_t(C), scales))
             return Error{ErrorCode::InputUnreadable,
                          path + ": missing or malformed texkit:satOffsets/satScales"};
         std::vector<uint32_t> local(size_t(W) * size_t(H) * size_t(C));
-        Imf::FrameBuffer fb;
-        for (int c = 0; c < C; ++c)
-            fb.insert(names[size_t(c)],
-                      Imf::Slice::Make(Imf::UINT, local.data() + c, dw,
-                                       sizeof(uint32_t) * size_t(C),
-                                       sizeof(uint32_t) * size_t(C) * size_t(W)));
-        in.setFrameBuffer(fb);
-        in.readPixels(dw.min.y, dw.max.y);
+        if (!in.read_level(0, 0, names, local.data(), Executor(1)))
+            return Error{
+                ErrorCode::InputUnreadable,
+                path + ": cannot read summed-area table: " + first_line(in.error())};
         auto t = SummedAreaTable::from_local(W, H, C, std::move(local), std::move(offsets),
                                              std::move(scales));
         if (!t) return Error{ErrorCode::InputUnreadable, path + ": " + t.error().message};
         return t;
     } catch (const std::bad_alloc&) {
         return Error{ErrorCode::ResourceLimit, path + ": out of memory while reading"};
-    } catch (const std::exception& e) {
-        return Error{ErrorCode::InputUnreadable,
-                     path + ": cannot read summed-area table: " + first_line(e.what())};
     }
 }
 
@@ -418,18 +440,16 @@ Result<TextureFileKind> probe_texture_file(const std::string& path,
                                            const ReadLimits& limits) {
     if (Status s = check_input_path(path); !s) return s;
     if (Status s = detail::check_declared_size(path, limits); !s) return s;
-    try {
-        bool tiled = false;
-        if (Imf::isOpenExrFile(path.c_str(), tiled)) {
-            Imf::InputFile in(path.c_str());
-            const std::string* kind = string_attr(in.header(), "texkit:kind");
-            if (kind && *kind == "sat") return TextureFileKind::Sat;
-            if (in.header().hasTileDescription() &&
-                in.header().tileDescription().mode == Imf::RIPMAP_LEVELS)
-                return TextureFileKind::Ripmap;
-        }
-    } catch (const std::exception& e) {
-        return Error{ErrorCode::InputUnreadable, path + ": " + first_line(e.what())};
+    if (detail::has_exr_magic(path)) {
+        detail::ExrCoreReader in;
+        if (!in.open(path))
+            return Error{ErrorCode::InputUnreadable, path + ": " + first_line(in.error())};
+        const char* kind = in.string_attr("texkit:kind");
+        if (kind && std::string(kind) == "sat") return TextureFileKind::Sat;
+        exr_tile_level_mode_t mode{};
+        exr_tile_round_mode_t round{};
+        if (in.tile_mode(&mode, &round) && mode == EXR_TILE_RIPMAP_LEVELS)
+            return TextureFileKind::Ripmap;
     }
     auto r = ImageReader::open(path, limits);
     if (!r) return r.status();

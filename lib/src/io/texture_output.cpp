@@ -2,15 +2,11 @@
 // header check before the rename, the stored type.
 #include "texkit/io/texture_output.h"
 
-#include <OpenEXR/ImfChannelList.h>
-#include <OpenEXR/ImfHeader.h>
-#include <OpenEXR/ImfInputFile.h>
-#include <OpenEXR/ImfTiledInputFile.h>
-
 #include <charconv>
 #include <exception>
 
 #include "core/util.h"
+#include "io/exr_core.h"
 #include "io/tiff_api.h"
 #include "texkit/mip/mipmap.h"
 #include "texkit/version.h"
@@ -61,23 +57,22 @@ std::string clipped_warning(size_t count, PixelType stored) {
 
 namespace {
 
-// The header of an OpenEXR file through OpenEXR itself (part 0): what OIIO would report,
-// without loading the OpenImageIO module for a format libtexkit writes natively.
-// Throws what OpenEXR throws.
-WrittenTexture exr_header(const std::string& path) {
-    Imf::InputFile in(path.c_str());
-    const Imf::Header& h = in.header();
-    const Imath::Box2i dw = h.dataWindow();
-    WrittenTexture w{
-        path, PixelType::Float, 1, dw.max.x - dw.min.x + 1, dw.max.y - dw.min.y + 1, 0};
-    for (auto c = h.channels().begin(); c != h.channels().end(); ++c) {
-        if (w.channels++ == 0 && c.channel().type == Imf::HALF) w.type = PixelType::Half;
-    }
-    if (h.hasTileDescription() && h.tileDescription().mode != Imf::ONE_LEVEL) {
-        Imf::TiledInputFile tiled(path.c_str());
-        w.levels = h.tileDescription().mode == Imf::MIPMAP_LEVELS ? tiled.numLevels()
-                                                                  : tiled.numXLevels();
-    }
+// The header of an OpenEXR file through OpenEXR's Core API (part 0): what OIIO would
+// report, without loading the OpenImageIO module for a format libtexkit writes natively.
+Result<WrittenTexture> exr_header(const std::string& path) {
+    detail::ExrCoreReader in;
+    if (!in.open(path))
+        return Error{ErrorCode::InputUnreadable,
+                     path + ": " + detail::first_line(in.error())};
+    int width = 0, height = 0;
+    in.level_size(0, 0, &width, &height);
+    WrittenTexture w{path, PixelType::Float, 1, width, height, 0};
+    for (const std::string& n : in.channel_names())
+        if (w.channels++ == 0 && in.channel_type(n) == EXR_PIXEL_HALF)
+            w.type = PixelType::Half;
+    exr_tile_level_mode_t mode{};
+    exr_tile_round_mode_t round{};
+    if (in.tile_mode(&mode, &round) && mode != EXR_TILE_ONE_LEVEL) w.levels = in.levels_x();
     return w;
 }
 
@@ -107,13 +102,7 @@ Result<WrittenTexture> tiff_header(const std::string& path) {
 
 // The written file's header: natively for OpenEXR and TIFF, else through ImageReader.
 Result<WrittenTexture> written_header(const std::string& path) {
-    try {
-        if (detail::ends_with_ci(path, ".exr")) return exr_header(path);
-    } catch (const std::exception& e) {
-        const std::string what = e.what();
-        return Error{ErrorCode::InputUnreadable,
-                     path + ": " + what.substr(0, what.find('\n'))};
-    }
+    if (detail::ends_with_ci(path, ".exr")) return exr_header(path);
     if (detail::ends_with_ci(path, ".tif") || detail::ends_with_ci(path, ".tiff"))
         return tiff_header(path);
     auto r = ImageReader::open(path);
