@@ -46,7 +46,7 @@ set(TEXKIT_ONE_PROCESS_TESTS test_stability test_scene_auto)
 # static library of libtexkit's objects (lib/CMakeLists.txt), since libtexkit.so exports
 # only the public API; every other test sees only the public headers.
 set(TEXKIT_PRIVATE_TESTS test_bc6h test_bc7 test_codec test_compress test_mipmap
-  test_native_readers test_shared_library)
+  test_native_readers test_shared_library test_exr_core)
 
 # Tests of the CLIs' shared text syntaxes (tools/common) link texkit_cli.
 set(TEXKIT_CLI_SYNTAX_TESTS test_noise_ramp)
@@ -114,6 +114,7 @@ texkit_add_tests(unit unit
   test_containers
   test_core
   test_envmap
+  test_exr_core
   test_prefilter
   test_filter
   test_image_metrics

@@ -12,7 +12,8 @@
 
 namespace texkit::detail {
 
-// OpenEXR (every codec; none/zip/zips through our codec stage) or tiled TIFF through
+// OpenEXR (every codec; zip/zips through our codec stage, none/rle/piz/pxr24 through
+// the Core API's, b44/dwa through the C++ API) or tiled TIFF through
 // libtiff (zip or none, tile sides multiples of 16): level 0 goes into the file, the
 // compressed tiles of levels 1.. into a temporary beside it until commit() writes
 // their directories in order.
