@@ -154,8 +154,8 @@ Status ExrCoreWriter::encode_tile(int tx, int ty, int lx, int ly,
     if (rv == EXR_ERR_SUCCESS && level_size(lx, ly, &lw, &lh)) {
         ci.width = std::min(m_layout.tile_w, lw - tx * m_layout.tile_w);
         ci.height = std::min(m_layout.tile_h, lh - ty * m_layout.tile_h);
-        ci.unpacked_size = uint64_t(ci.width) * uint64_t(ci.height) *
-                           uint64_t(channels()) * sample_bytes();
+        ci.unpacked_size = uint64_t(ci.width) * uint64_t(ci.height) * uint64_t(channels()) *
+                           sample_bytes();
     }
     return encode(ci, rv, raw, out);
 }
@@ -407,6 +407,25 @@ T sample(const uint8_t* p, exr_pixel_type_t t) {
     return T(u);
 }
 
+// A decompressed chunk (per line, each file channel's run) at (x0, y0) of a level W
+// wide into dst: file channel k to destination channel dest[k] of C (skipped: -1).
+template <class T>
+void unpack_chunk(const uint8_t* raw, const exr_chunk_info_t& ci, int x0, int y0, int W,
+                  const std::vector<exr_pixel_type_t>& types, const std::vector<int>& dest,
+                  size_t C, T* dst) {
+    for (int y = 0; y < ci.height; ++y)
+        for (size_t k = 0; k < types.size(); ++k) {
+            const size_t e = type_bytes(types[k]);
+            if (dest[k] >= 0) {
+                T* out =
+                    dst + (size_t(y0 + y) * size_t(W) + size_t(x0)) * C + size_t(dest[k]);
+                for (int x = 0; x < ci.width; ++x)
+                    out[size_t(x) * C] = sample<T>(raw + size_t(x) * e, types[k]);
+            }
+            raw += e * size_t(ci.width);
+        }
+}
+
 }  // namespace
 
 template <class T>
@@ -462,19 +481,7 @@ bool ExrCoreReader::read_level_as(int lx, int ly, const std::vector<std::string>
                 errors[i] = std::string("chunk ") + std::to_string(tx) + "," +
                             std::to_string(ty) + ": " + exr_get_default_error_message(rv);
             } else {
-                const int x0 = tx * cw, y0 = ty * ch;
-                for (int y = 0; y < ci.height; ++y)
-                    for (size_t k = 0; k < file.size(); ++k) {
-                        const size_t e = type_bytes(types[k]);
-                        if (dest[k] >= 0) {
-                            T* out = dst + (size_t(y0 + y) * size_t(W) + size_t(x0)) * C +
-                                     size_t(dest[k]);
-                            for (int x = 0; x < ci.width; ++x)
-                                out[size_t(x) * C] =
-                                    sample<T>(raw + size_t(x) * e, types[k]);
-                        }
-                        raw += e * size_t(ci.width);
-                    }
+                unpack_chunk(raw, ci, tx * cw, ty * ch, W, types, dest, C, dst);
             }
             exr_decoding_destroy(m_ctx, &dec);
         }

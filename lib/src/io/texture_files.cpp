@@ -109,6 +109,70 @@ using detail::first_line;
 
 // ------------------------------------------------------------------------ rip-maps
 
+namespace {
+
+// Level (i, j)'s slices: the rip-map's own level, converted to half into *hbuf when
+// the file stores half (OpenEXR writes only slices of the channel's own type).
+Imf::FrameBuffer ripmap_level_slices(const Ripmap& rip, int i, int j,
+                                     const Imath::Box2i& dw,
+                                     const std::vector<std::string>& names, bool is_half,
+                                     std::vector<Imath::half>* hbuf) {
+    const ConstImageView l = rip.level(i, j);
+    const size_t C = size_t(rip.channels());
+    const char* base = reinterpret_cast<const char*>(l.data);
+    size_t es = sizeof(float), ys = sizeof(float) * l.row_stride;
+    if (is_half) {
+        hbuf->resize(l.pixel_count() * C);
+        for (int y = 0; y < l.height; ++y) {
+            const float* r = l.row(y);
+            Imath::half* d = hbuf->data() + size_t(y) * size_t(l.width) * C;
+            for (size_t k = 0; k < size_t(l.width) * C; ++k) d[k] = r[k];
+        }
+        base = reinterpret_cast<const char*>(hbuf->data());
+        es = sizeof(Imath::half);
+        ys = es * C * size_t(l.width);
+    }
+    Imf::FrameBuffer fb;
+    for (size_t c = 0; c < C; ++c)
+        fb.insert(names[c], Imf::Slice::Make(is_half ? Imf::HALF : Imf::FLOAT,
+                                             base + es * c, dw, es * C, ys));
+    return fb;
+}
+
+// Every level the file declares: the rip-map's own (converted level by level: one
+// level's worth of memory at a time), zeros for those outside its band. Throws what
+// OpenEXR throws.
+void write_ripmap_levels(Imf::TiledOutputFile& out, const Ripmap& rip,
+                         const std::vector<std::string>& names, bool is_half) {
+    const size_t C = size_t(rip.channels());
+    const std::vector<float> zero_f(is_half ? 0 : size_t(rip.width()) * C, 0.f);
+    const std::vector<Imath::half> zero_h(is_half ? size_t(rip.width()) * C : 0,
+                                          Imath::half(0.f));
+    const Imf::PixelType type = is_half ? Imf::HALF : Imf::FLOAT;
+    std::vector<Imath::half> hbuf;
+    for (int j = 0; j < out.numYLevels(); ++j)
+        for (int i = 0; i < out.numXLevels(); ++i) {
+            Imf::FrameBuffer fb;
+            if (rip.has_level(i, j)) {
+                fb = ripmap_level_slices(rip, i, j, out.dataWindowForLevel(i, j), names,
+                                         is_half, &hbuf);
+            } else {
+                // Not in the band: every row reads the same zero row (y stride 0;
+                // OpenEXR needs a non-zero x stride).
+                const size_t es = is_half ? sizeof(Imath::half) : sizeof(float);
+                const char* z = is_half ? reinterpret_cast<const char*>(zero_h.data())
+                                        : reinterpret_cast<const char*>(zero_f.data());
+                for (size_t c = 0; c < C; ++c)
+                    fb.insert(names[c],
+                              Imf::Slice(type, const_cast<char*>(z) + es * c, es * C, 0));
+            }
+            out.setFrameBuffer(fb);
+            out.writeTiles(0, out.numXTiles(i) - 1, 0, out.numYTiles(j) - 1, i, j);
+        }
+}
+
+}  // namespace
+
 Status write_ripmap_exr(const std::string& path, const Ripmap& rip,
                         const RipmapWriteOptions& opt) {
     if (rip.empty()) return {ErrorCode::InvalidArgument, path + ": empty rip-map"};
@@ -148,52 +212,7 @@ Status write_ripmap_exr(const std::string& path, const Ripmap& rip,
         for (const auto& [k, v] : opt.attributes) h.insert(k, Imf::StringAttribute(v));
         Imf::TiledOutputFile out(file.temp_path().c_str(), h,
                                  detail::exr_threads(opt.threads));
-        // Output slices must have the file's pixel type: half levels are converted
-        // level by level (one level's worth of memory at a time).
-        const bool is_half = type == Imf::HALF;
-        const std::vector<float> zero_f(is_half ? 0 : size_t(rip.width()) * size_t(C), 0.f);
-        const std::vector<Imath::half> zero_h(is_half ? size_t(rip.width()) * size_t(C) : 0,
-                                              Imath::half(0.f));
-        std::vector<Imath::half> hbuf;
-        for (int j = 0; j < out.numYLevels(); ++j)
-            for (int i = 0; i < out.numXLevels(); ++i) {
-                Imf::FrameBuffer fb;
-                const Imath::Box2i dw = out.dataWindowForLevel(i, j);
-                if (rip.has_level(i, j)) {
-                    const ConstImageView l = rip.level(i, j);
-                    const size_t n = l.pixel_count() * size_t(C);
-                    const char* base = reinterpret_cast<const char*>(l.data);
-                    size_t es = sizeof(float);
-                    if (is_half) {
-                        hbuf.resize(n);
-                        for (int y = 0; y < l.height; ++y) {
-                            const float* r = l.row(y);
-                            Imath::half* d = hbuf.data() + size_t(y) * size_t(l.width) * C;
-                            for (size_t k = 0; k < size_t(l.width) * C; ++k) d[k] = r[k];
-                        }
-                        base = reinterpret_cast<const char*>(hbuf.data());
-                        es = sizeof(Imath::half);
-                    }
-                    for (int c = 0; c < C; ++c)
-                        fb.insert(names[size_t(c)],
-                                  Imf::Slice::Make(
-                                      type, base + es * size_t(c), dw, es * size_t(C),
-                                      is_half ? es * size_t(C) * size_t(l.width)
-                                              : sizeof(float) * l.row_stride));
-                } else {
-                    // Not in the band: every row reads the same zero row (y stride 0;
-                    // OpenEXR needs a non-zero x stride).
-                    const size_t es = is_half ? sizeof(Imath::half) : sizeof(float);
-                    const char* z = is_half ? reinterpret_cast<const char*>(zero_h.data())
-                                            : reinterpret_cast<const char*>(zero_f.data());
-                    for (int c = 0; c < C; ++c)
-                        fb.insert(names[size_t(c)],
-                                  Imf::Slice(type, const_cast<char*>(z) + es * size_t(c),
-                                             es * size_t(C), 0));
-                }
-                out.setFrameBuffer(fb);
-                out.writeTiles(0, out.numXTiles(i) - 1, 0, out.numYTiles(j) - 1, i, j);
-            }
+        write_ripmap_levels(out, rip, names, type == Imf::HALF);
     } catch (const std::bad_alloc&) {
         return {ErrorCode::ResourceLimit, path + ": out of memory while writing"};
     } catch (const std::exception& e) {
