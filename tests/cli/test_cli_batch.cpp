@@ -125,6 +125,26 @@ TEST(BatchCli, RunsSkipsUpToDateAndRedoesOnlyChangedInputs) {
     EXPECT_EQ(slurp(dir.file("out/t1.exr")), before);
 }
 
+TEST(BatchCli, ManifestOptionsBecomeTheToolsOwnFlags) {
+    TempDir dir;
+    write_input(dir.file("in/a.png"), 7, 32, 32);
+    // "max-levels": 2 -> --max-levels 2; "q": true -> -q; false drops --levels-as-files;
+    // raw args come after the options.
+    spit(dir.file("m.json"), R"({"jobs": [{"command": "mipmap", "input": "in/a.png",
+        "output": "out/a.tif", "options": {"max-levels": 2, "q": true,
+        "levels-as-files": false}, "args": ["--filter", "box"]}]})");
+    auto r = run(quote(kTexgen) + " batch " + quote(dir.file("m.json")) + " --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(mip_levels(dir.file("out/a.tif")), 2);
+    // A flag the subcommand does not have fails the job with the subcommand's message.
+    spit(dir.file("bad.json"), R"({"jobs": [{"command": "mipmap", "input": "in/a.png",
+        "output": "out/b.exr", "options": {"no-such-flag": 1}}]})");
+    auto b = run(quote(kTexgen) + " batch " + quote(dir.file("bad.json")) + " --json");
+    EXPECT_EQ(b.exit_code, 2) << b.err;
+    EXPECT_NE(b.out.find("no-such-flag"), std::string::npos) << b.out;
+    EXPECT_FALSE(fs::exists(dir.file("out/b.exr")));
+}
+
 TEST(BatchCli, FailedJobsGiveNonZeroExitOneLineAndTheirErrors) {
     TempDir dir;
     make_project(dir, 3);
@@ -164,6 +184,14 @@ TEST(BatchCli, FailedJobsGiveNonZeroExitOneLineAndTheirErrors) {
     auto b = run(quote(kTexgen) + " batch " + quote(dir.file("bad.json")));
     EXPECT_EQ(b.exit_code, 2);
     EXPECT_NE(b.err.find("no \"output\""), std::string::npos) << b.err;
+    // texgen's rules: the output is the job's "output", never an option.
+    spit(dir.file("o.json"), R"({"jobs": [{"command": "mipmap", "input": "in/t0.png",
+        "output": "out/o.exr", "options": {"output": "elsewhere.exr"}}]})");
+    auto o = run(quote(kTexgen) + " batch " + quote(dir.file("o.json")));
+    EXPECT_EQ(o.exit_code, 2);
+    EXPECT_EQ(texkit_test::count_lines(o.err), 1u) << o.err;
+    EXPECT_NE(o.err.find("'output' is not an option"), std::string::npos) << o.err;
+    EXPECT_FALSE(fs::exists(dir.file("out/o.exr")));
     auto n = run(quote(kTexgen) + " batch " + quote(dir.file("none.json")));
     EXPECT_EQ(n.exit_code, 3);
     auto sh = run(quote(kTexgen) + " batch " + quote(dir.file("m.json")) + " --shard 3/3");
@@ -189,7 +217,8 @@ void expect_exactly_once(const TempDir& dir, int n_jobs,
     }
     EXPECT_EQ(total, size_t(n_jobs));
     EXPECT_EQ(ran.size(), size_t(n_jobs));
-    for (int k = 0; k < n_jobs; ++k) EXPECT_EQ(ran["t" + std::to_string(k)], 1) << k;
+    for (int k = 0; k < n_jobs; ++k)
+        EXPECT_EQ(ran[std::string("t").append(std::to_string(k))], 1) << k;
     (void)dir;
 }
 

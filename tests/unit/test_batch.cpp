@@ -1,4 +1,4 @@
-// texkit/jobs/batch.h: manifest parsing, option rendering, sharding invariants,
+// texkit/jobs/batch.h: manifest parsing, option merging, sharding invariants,
 // content-hash up-to-date checks and run_batch with an in-process fake runner.
 #include <atomic>
 #include <filesystem>
@@ -19,18 +19,29 @@ using texkit_test::spit;
 namespace fs = std::filesystem;
 using texkit::BatchJob;
 using texkit::BatchManifest;
+using texkit::JobOption;
 using texkit::JobStatus;
 using texkit::ManifestFormat;
 using texkit_test::TempDir;
 
+// The rules a caller such as texgen batch gives (tools/texgen/batch_runners.cpp).
+texkit::ManifestRules tool_rules() {
+    texkit::ManifestRules rules;
+    rules.reserved_options = {"o", "output"};
+    rules.output_neutral_options = {"threads", "quiet", "q", "json", "verbose", "update"};
+    return rules;
+}
+
 BatchManifest parse_ok(const std::string& text, const std::string& base = "/base") {
-    auto m = texkit::parse_manifest(text, ManifestFormat::Json, base);
+    auto m =
+        texkit::parse_manifest(text, ManifestFormat::Json, base, "manifest", tool_rules());
     EXPECT_TRUE(m.ok()) << (m.ok() ? "" : m.error().message);
     return m.ok() ? m.value() : BatchManifest{};
 }
 
 texkit::Error parse_error(const std::string& text) {
-    auto m = texkit::parse_manifest(text, ManifestFormat::Json, "/base", "m.json");
+    auto m =
+        texkit::parse_manifest(text, ManifestFormat::Json, "/base", "m.json", tool_rules());
     EXPECT_FALSE(m.ok());
     return m.ok() ? texkit::Error{} : m.error();
 }
@@ -66,25 +77,44 @@ TEST(BatchManifest, DefaultsMergeAndOptionsRender) {
     EXPECT_EQ(a.inputs, std::vector<std::string>{"/base/a.png"});
     EXPECT_EQ(a.output, "/base/out/a.exr");
     EXPECT_EQ(a.outputs, std::vector<std::string>{"/base/out/a.exr"});
-    // Keys in sorted order, job options over defaults, false dropped, true bare.
-    EXPECT_EQ(a.args, (std::vector<std::string>{"--filter", "kaiser", "--max-levels", "3",
-                                                "--normal-map", "--wrap", "repeat"}));
-    EXPECT_EQ(texkit::job_arguments(a),
-              (std::vector<std::string>{"mipmap", "/base/a.png", "-o", "/base/out/a.exr",
-                                        "--filter", "kaiser", "--max-levels", "3",
-                                        "--normal-map", "--wrap", "repeat"}));
+    // Keys in sorted order, job options over defaults, false dropped, true valueless.
+    EXPECT_EQ(a.options, (std::vector<JobOption>{{"filter", {"kaiser"}},
+                                                 {"max-levels", {"3"}},
+                                                 {"normal-map", {}},
+                                                 {"wrap", {"repeat"}}}));
+    EXPECT_TRUE(a.args.empty());
     const BatchJob& n = m.jobs[1];
-    // Per-command defaults apply; null removes the shared "filter" default.
-    EXPECT_EQ(n.args,
-              (std::vector<std::string>{"--height-scale", "0.5", "--kernel", "sobel",
-                                        "--wrap", "clamp", "--two-channel"}));
+    // Per-command defaults apply; null removes the shared "filter" default; raw "args"
+    // are kept apart, in order.
+    EXPECT_EQ(n.options,
+              (std::vector<JobOption>{
+                  {"height-scale", {"0.5"}}, {"kernel", {"sobel"}}, {"wrap", {"clamp"}}}));
+    EXPECT_EQ(n.args, std::vector<std::string>{"--two-channel"});
     const BatchJob& s = m.jobs[2];
     EXPECT_EQ(s.tool, texkit::BatchTool::Texconv);
     EXPECT_TRUE(s.command.empty());
     EXPECT_EQ(s.inputs, std::vector<std::string>{"/abs/sky.exr"});
-    EXPECT_EQ(texkit::job_arguments(s)[0], "/abs/sky.exr");
-    EXPECT_EQ(s.args, (std::vector<std::string>{"--filter", "kaiser", "--size", "8", "8",
-                                                "--to", "cube", "--wrap", "clamp"}));
+    EXPECT_EQ(s.options, (std::vector<JobOption>{{"filter", {"kaiser"}},
+                                                 {"size", {"8", "8"}},
+                                                 {"to", {"cube"}},
+                                                 {"wrap", {"clamp"}}}));
+}
+
+TEST(BatchManifest, TheCallersRulesReserveKeysAndLeaveNeutralOnesOutOfTheKey) {
+    const std::string with_o = R"({"jobs": [{"command": "mipmap", "input": "a",
+        "output": "b", "options": {"--o": "c", "threads": 2}}]})";
+    // Without rules the library gives every key the same meaning: none is refused, and
+    // each is part of the key.
+    auto plain = texkit::parse_manifest(with_o, ManifestFormat::Json, "/base");
+    ASSERT_TRUE(plain.ok()) << plain.error().message;
+    EXPECT_EQ(plain->jobs[0].options,
+              (std::vector<JobOption>{{"--o", {"c"}}, {"threads", {"2"}}}));
+    EXPECT_NE(plain->jobs[0].key.find("option=threads\nvalue=2\n"), std::string::npos)
+        << plain->jobs[0].key;
+    // The rules match keys without their dashes.
+    const auto e = parse_error(with_o);
+    EXPECT_EQ(e.code, texkit::ErrorCode::InvalidArgument);
+    EXPECT_NE(e.message.find("'--o' is not an option"), std::string::npos) << e.message;
 }
 
 TEST(BatchManifest, KeyUsesPathsAsWrittenAndIgnoresThreads) {
@@ -194,7 +224,8 @@ options = { to = "cube", size = [8, 8] }
          "options": {"to": "cube", "size": [8, 8]}}]})");
     ASSERT_EQ(t->jobs.size(), j.jobs.size());
     for (size_t k = 0; k < j.jobs.size(); ++k) {
-        EXPECT_EQ(texkit::job_arguments(t->jobs[k]), texkit::job_arguments(j.jobs[k]));
+        EXPECT_EQ(t->jobs[k].options, j.jobs[k].options);
+        EXPECT_EQ(t->jobs[k].inputs, j.jobs[k].inputs);
         EXPECT_EQ(t->jobs[k].key, j.jobs[k].key);
     }
     auto bad = texkit::parse_manifest("[[jobs]\n", ManifestFormat::Toml, "", "m.toml");
@@ -281,8 +312,7 @@ TEST(BatchManifest, TomlNonAsciiStringsRoundTripLikeJson) {
     auto j = texkit::parse_manifest(json, ManifestFormat::Json, "", "m.json");
     ASSERT_TRUE(j.ok()) << j.error().message;
     ASSERT_EQ(t->jobs.size(), 2u);
-    for (size_t k = 0; k < 2; ++k)
-        EXPECT_EQ(texkit::job_arguments(t->jobs[k]), texkit::job_arguments(j->jobs[k]));
+    for (size_t k = 0; k < 2; ++k) EXPECT_EQ(t->jobs[k].inputs, j->jobs[k].inputs);
     // Invalid UTF-8 and unterminated strings are located errors.
     for (const char* bad : {"a = \"\xc3\x28\"\n", "a = \"\xed\xa0\x80\"\n", "a = 'x\n"}) {
         auto m = texkit::parse_manifest(bad, ManifestFormat::Toml, "", "m.toml");
@@ -359,7 +389,10 @@ struct FakeRunner {
             }
             std::string content;
             for (const auto& in : job.inputs) content += slurp(in);
-            for (const auto& a : job.args) content += a + " ";
+            for (const auto& o : job.options) {
+                content += o.key + " ";
+                for (const auto& v : o.values) content += v + " ";
+            }
             for (const auto& o : job.outputs) spit(o, content);
             out.exit_code = 0;
             return out;
@@ -418,7 +451,7 @@ TEST(BatchRun, SkipsUpToDateAndRedoesExactlyWhatChanged) {
              "options": {"filter": "kaiser"}},
             {"id": "j3", "input": "in/j3.png", "output": "out/j3.exr",
              "options": {"threads": 7}}]})",
-        ManifestFormat::Json, tmp.path().string());
+        ManifestFormat::Json, tmp.path().string(), "manifest", tool_rules());
     ASSERT_TRUE(m2.ok());
     auto r4 = texkit::run_batch(m2.value(), opt, fake.runner(), exec);
     ASSERT_TRUE(r4.ok());

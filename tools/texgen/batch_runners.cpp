@@ -2,6 +2,7 @@
 // posix_spawn (common/spawn.h; the library spawns nothing).
 #include "batch_runners.h"
 
+#include <algorithm>
 #include <vector>
 
 #include "common/spawn.h"
@@ -14,12 +15,33 @@ namespace {
 using texkit_cli::last_line;
 using texkit_cli::spawn_and_wait;
 
-// [command] inputs -o output args -q [--threads N]
+// A manifest option key as the flag a user types: "filter" -> "--filter", "v" -> "-v";
+// a key written with its dashes stays as written.
+std::string option_flag(const std::string& key) {
+    if (!key.empty() && key[0] == '-') return key;
+    return (key.size() == 1 ? "-" : "--") + key;
+}
+
+std::string bare_key(const std::string& key) {
+    return key.substr(std::min(key.find_first_not_of('-'), key.size()));
+}
+
+// [command] inputs -o output options args -q [--threads N]: what a shell user would type.
 std::vector<std::string> tool_arguments(const texkit::BatchJob& job, int threads) {
-    std::vector<std::string> args = texkit::job_arguments(job);
-    args.push_back("-q");
+    std::vector<std::string> args;
+    if (!job.command.empty()) args.push_back(job.command);
+    args.insert(args.end(), job.inputs.begin(), job.inputs.end());
+    args.push_back("-o");
+    args.push_back(job.output);
     bool has_threads = false;
+    for (const auto& o : job.options) {
+        args.push_back(option_flag(o.key));
+        args.insert(args.end(), o.values.begin(), o.values.end());
+        has_threads = has_threads || bare_key(o.key) == "threads";
+    }
+    args.insert(args.end(), job.args.begin(), job.args.end());
     for (const auto& a : job.args) has_threads = has_threads || a == "--threads";
+    args.push_back("-q");
     if (threads > 0 && !has_threads) {
         args.push_back("--threads");
         args.push_back(std::to_string(threads));
@@ -32,6 +54,13 @@ bool stream_only_flag(const std::string& a) {
 }
 
 }  // namespace
+
+texkit::ManifestRules manifest_rules() {
+    texkit::ManifestRules rules;
+    rules.reserved_options = {"o", "output"};
+    rules.output_neutral_options = {"threads", "quiet", "q", "json", "verbose", "update"};
+    return rules;
+}
 
 texkit::JobRunner isolated_runner(RunnerConfig config) {
     return [config](const texkit::BatchJob& job) {

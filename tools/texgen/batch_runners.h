@@ -1,10 +1,12 @@
 // How texgen batch runs one manifest job (texkit::JobRunner, texkit/jobs/batch.h).
 //
-// Both runners give a job the arguments a shell user would type: job_arguments(job),
-// then "-q" and, unless the job sets --threads itself, "--threads threads_per_job"
-// (0 leaves the tool's default). The manifest's options are texgen's own flags, so each
-// subcommand's flag -> options mapping is the one that runs (docs/pipeline.md, "How a
-// job runs"), and a job's output bytes are the same either way.
+// Both runners give a job the arguments a shell user would type: [command] inputs... -o
+// output, each option as its flag ("filter" -> --filter, a one-letter key -> -k) then
+// its values, the manifest's raw "args", then "-q" and, unless the job sets --threads
+// itself, "--threads threads_per_job" (0 leaves the tool's default). The manifest's
+// options are texgen's own flags, so each subcommand's flag -> options mapping is the one
+// that runs (docs/pipeline.md, "How a job runs"), and a job's output bytes are the same
+// either way.
 #pragma once
 
 #include <string>
@@ -27,6 +29,11 @@ struct RunnerConfig {
 // own summary). Requires silence_library_stderr() to have run (libraries' stderr
 // chatter is dropped).
 texkit::JobRunner in_process_runner(RunnerConfig config);
+
+// texgen's and texconv's reading of manifest option keys: -o/--output is refused (the
+// output is the job's "output"), and --threads, -q/--quiet, --json, --verbose and
+// --update are output-neutral (left out of the job key).
+texkit::ManifestRules manifest_rules();
 
 // Every job is a child process (posix_spawn) of texgen_exe or texconv_exe: a crash or
 // a leak stays in the job, at the cost of the tool's start-up per job. stdin and stdout

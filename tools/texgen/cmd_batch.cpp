@@ -129,7 +129,7 @@ int run_batch_cmd(const BatchArgs& a) {
         return fail({ErrorCode::InvalidArgument,
                      "unknown --shard-mode '" + a.shard_mode + "' (hash|index)"});
     if (a.jobs < 0) return fail({ErrorCode::InvalidArgument, "--jobs must be >= 0"});
-    auto manifest = texkit::read_manifest(a.manifest);
+    auto manifest = texkit::read_manifest(a.manifest, texgen::manifest_rules());
     if (!manifest) return fail(manifest.status());
 
     texkit::BatchOptions opt;

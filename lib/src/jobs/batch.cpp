@@ -59,15 +59,13 @@ Error invalid(const std::string& where, const std::string& what) {
     return Error{ErrorCode::InvalidArgument, where + ": " + what};
 }
 
-// Option keys that never change a tool's output bytes: left out of the job key.
-bool output_neutral_option(const std::string& key) {
-    return key == "threads" || key == "quiet" || key == "q" || key == "json" ||
-           key == "verbose" || key == "update";
+// An option key without its leading dashes ("--max-levels" -> "max-levels").
+std::string bare_key(const std::string& key) {
+    return key.substr(std::min(key.find_first_not_of('-'), key.size()));
 }
 
-std::string option_flag(const std::string& key) {
-    if (!key.empty() && key[0] == '-') return key;
-    return (key.size() == 1 ? "-" : "--") + key;
+bool listed(const std::vector<std::string>& keys, const std::string& bare) {
+    return std::find(keys.begin(), keys.end(), bare) != keys.end();
 }
 
 std::string scalar_text(const json& v) {
@@ -75,38 +73,36 @@ std::string scalar_text(const json& v) {
     return v.dump();  // numbers: shortest round-trip text ("0.5", "3")
 }
 
-// Renders {"filter": "kaiser", "normal-map": true, "size": [256, 128]} as arguments
-// (keys in sorted order: nlohmann::json objects are ordered maps). true -> the bare
-// flag, false and null -> nothing, arrays -> the flag then each element.
-Status render_options(const json& options, const std::string& where,
-                      std::vector<std::string>* args, std::vector<std::string>* keyed) {
+// {"filter": "kaiser", "normal-map": true, "size": [256, 128]} as JobOptions, keys in
+// sorted order (nlohmann::json objects are ordered maps): true -> no values, false and
+// null -> dropped, arrays -> each element. *keyed receives the key's lines for the
+// options that are not output-neutral.
+Status collect_options(const json& options, const std::string& where,
+                       const ManifestRules& rules, std::vector<JobOption>* out,
+                       std::vector<std::string>* keyed) {
     for (const auto& [key, v] : options.items()) {
-        const std::string bare =
-            key.substr(std::min(key.find_first_not_of('-'), key.size()));
-        if (bare == "o" || bare == "output")  // "o", "-o", "output", "--output"
-            return invalid(where, "the output is the job's \"output\", not an option");
-        const std::string flag = option_flag(key);
-        std::vector<std::string> a;
+        const std::string bare = bare_key(key);
+        if (listed(rules.reserved_options, bare))
+            return invalid(where, "'" + key +
+                                      "' is not an option here (the output is the "
+                                      "job's \"output\")");
         if (v.is_null() || (v.is_boolean() && !v.get<bool>())) continue;
-        if (v.is_boolean()) {
-            a.push_back(flag);
-        } else if (v.is_array()) {
-            a.push_back(flag);
+        JobOption o{key, {}};
+        if (v.is_object()) return invalid(where, "option '" + key + "' is an object");
+        if (v.is_array()) {
             for (const auto& e : v) {
                 if (e.is_object() || e.is_array() || e.is_null())
                     return invalid(where, "option '" + key + "' must hold scalars");
-                a.push_back(scalar_text(e));
+                o.values.push_back(scalar_text(e));
             }
-        } else if (v.is_object()) {
-            return invalid(where, "option '" + key + "' is an object");
-        } else {
-            a.push_back(flag);
-            a.push_back(scalar_text(v));
+        } else if (!v.is_boolean()) {
+            o.values.push_back(scalar_text(v));
         }
-        args->insert(args->end(), a.begin(), a.end());
-        std::string k = key;
-        while (!k.empty() && k[0] == '-') k.erase(0, 1);
-        if (!output_neutral_option(k)) keyed->insert(keyed->end(), a.begin(), a.end());
+        if (!listed(rules.output_neutral_options, bare)) {
+            keyed->push_back("option=" + key);
+            for (const auto& value : o.values) keyed->push_back("value=" + value);
+        }
+        out->push_back(std::move(o));
     }
     return {};
 }
@@ -410,7 +406,7 @@ Result<json> parse_text(std::string_view text, ManifestFormat format,
 }
 
 // Merges option objects: later keys win; a null value removes the key (kept as null so
-// that render_options drops it).
+// that collect_options drops it).
 void merge_into(json* dst, const json& src) {
     for (const auto& [k, v] : src.items()) (*dst)[k] = v;
 }
@@ -567,11 +563,11 @@ Status read_job_paths(const json& j, const std::string& where, WrittenPaths* w) 
     return {};
 }
 
-// The job's arguments: defaults.options, then defaults.commands[command] (and
-// ["texconv"]), then the job's options, rendered as flags; then defaults' and the job's
+// The job's options: defaults.options, then defaults.commands[command] (and
+// ["texconv"]), then the job's options, merged key by key; then defaults' and the job's
 // "args". *keyed receives what the job key records of them.
 Status read_job_args(const json& j, const json& defaults, const std::string& where,
-                     const std::string& name, BatchJob* job,
+                     const std::string& name, const ManifestRules& rules, BatchJob* job,
                      std::vector<std::string>* keyed) {
     const json commands = defaults.value("commands", json::object());
     json options = defaults.value("options", json::object());
@@ -584,13 +580,13 @@ Status read_job_args(const json& j, const json& defaults, const std::string& whe
             return invalid(where, "\"options\" must be an object");
         merge_into(&options, j["options"]);
     }
-    if (auto s = render_options(options, where, &job->args, keyed); !s) return s;
+    if (auto s = collect_options(options, where, rules, &job->options, keyed); !s) return s;
     for (const json* extra : std::initializer_list<const json*>{&defaults, &j}) {
         if (!extra->contains("args")) continue;
         auto l = string_list((*extra)["args"], where, "args");
         if (!l) return l.error();
         job->args.insert(job->args.end(), l.value().begin(), l.value().end());
-        keyed->insert(keyed->end(), l.value().begin(), l.value().end());
+        for (const auto& a : l.value()) keyed->push_back("arg=" + a);
     }
     return {};
 }
@@ -604,7 +600,7 @@ std::string job_key(const BatchJob& job, const WrittenPaths& w,
     for (const auto& p : w.depends) k += "depends=" + p + "\n";
     k += "output=" + w.output + "\n";
     for (const auto& p : w.outputs) k += "outputs=" + p + "\n";
-    for (const auto& a : keyed) k += "arg=" + a + "\n";
+    for (const auto& line : keyed) k += line + "\n";
     return k;
 }
 
@@ -616,7 +612,7 @@ struct ManifestClaims {
 
 Result<BatchJob> read_job(const json& j, const json& defaults, const std::string& where,
                           const std::string& name, const std::string& base_dir,
-                          ManifestClaims* claims) {
+                          const ManifestRules& rules, ManifestClaims* claims) {
     if (!j.is_object()) return invalid(where, "a job is an object");
     if (auto s = check_keys(j, where,
                             {"id", "tool", "command", "input", "inputs", "depends",
@@ -633,7 +629,7 @@ Result<BatchJob> read_job(const json& j, const json& defaults, const std::string
         return invalid(where, "duplicate id '" + job.id + "'");
     if (auto s = read_job_paths(j, where, &w); !s) return s;
     std::vector<std::string> keyed;
-    if (auto s = read_job_args(j, defaults, where, name, &job, &keyed); !s) return s;
+    if (auto s = read_job_args(j, defaults, where, name, rules, &job, &keyed); !s) return s;
     for (const auto& p : w.inputs) job.inputs.push_back(resolve(base_dir, p));
     for (const auto& p : w.depends) job.depends.push_back(resolve(base_dir, p));
     job.output = resolve(base_dir, w.output);
@@ -665,7 +661,8 @@ Status check_jobs_independent(const BatchManifest& m, const ManifestClaims& clai
 
 Result<BatchManifest> parse_manifest_checked(std::string_view text, ManifestFormat format,
                                              const std::string& base_dir,
-                                             const std::string& name) {
+                                             const std::string& name,
+                                             const ManifestRules& rules) {
     auto parsed = parse_text(text, format, name);
     if (!parsed) return parsed.error();
     const json& root = parsed.value();
@@ -677,7 +674,7 @@ Result<BatchManifest> parse_manifest_checked(std::string_view text, ManifestForm
     size_t position = 0;
     for (const json& j : root["jobs"]) {
         const std::string where = name + ": job " + std::to_string(position++);
-        auto job = read_job(j, defaults, where, name, base_dir, &claims);
+        auto job = read_job(j, defaults, where, name, base_dir, rules, &claims);
         if (!job) return job.error();
         m.jobs.push_back(std::move(job.value()));
     }
@@ -688,9 +685,10 @@ Result<BatchManifest> parse_manifest_checked(std::string_view text, ManifestForm
 }  // namespace
 
 Result<BatchManifest> parse_manifest(std::string_view text, ManifestFormat format,
-                                     const std::string& base_dir, const std::string& name) {
+                                     const std::string& base_dir, const std::string& name,
+                                     const ManifestRules& rules) {
     try {
-        return parse_manifest_checked(text, format, base_dir, name);
+        return parse_manifest_checked(text, format, base_dir, name, rules);
     } catch (const json::exception& e) {
         // A value of the wrong type where the checks above read it with json::value()
         // or get<>() (`command = { ... }`; found by fuzz_manifest): nlohmann throws
@@ -703,7 +701,7 @@ Result<BatchManifest> parse_manifest(std::string_view text, ManifestFormat forma
     }
 }
 
-Result<BatchManifest> read_manifest(const std::string& path) {
+Result<BatchManifest> read_manifest(const std::string& path, const ManifestRules& rules) {
     std::error_code ec;
     if (!fs::exists(path, ec) || fs::is_directory(path, ec))
         return Error{ErrorCode::InputNotFound, path + ": no such manifest"};
@@ -713,19 +711,9 @@ Result<BatchManifest> read_manifest(const std::string& path) {
     const std::string ext = fs::path(path).extension().string();
     const ManifestFormat fmt = ext == ".toml" ? ManifestFormat::Toml : ManifestFormat::Json;
     std::string base = fs::path(path).parent_path().string();
-    auto m = parse_manifest(text, fmt, base, path);
+    auto m = parse_manifest(text, fmt, base, path, rules);
     if (m) m->path = path;
     return m;
-}
-
-std::vector<std::string> job_arguments(const BatchJob& job) {
-    std::vector<std::string> a;
-    if (!job.command.empty()) a.push_back(job.command);
-    a.insert(a.end(), job.inputs.begin(), job.inputs.end());
-    a.push_back("-o");
-    a.push_back(job.output);
-    a.insert(a.end(), job.args.begin(), job.args.end());
-    return a;
 }
 
 Result<Shard> parse_shard(std::string_view text) {

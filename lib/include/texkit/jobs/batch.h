@@ -45,18 +45,41 @@ enum class BatchTool { Texgen, Texconv };
 std::string_view to_string(BatchTool tool);  // "texgen", "texconv"
 std::optional<BatchTool> parse_batch_tool(std::string_view name);
 
+// One manifest option after merging defaults: its key as the manifest writes it (with
+// or without leading dashes) and its values as text (numbers in shortest round-trip
+// form). A key with no values is a switch that is on (`true`, or an empty list);
+// `false` and `null` options are dropped while merging. What a key means, and how it
+// becomes a tool's arguments, is the caller's (texgen batch: tools/texgen/batch_runners.h).
+struct JobOption {
+    std::string key;
+    std::vector<std::string> values;
+    bool operator==(const JobOption&) const = default;
+};
+
 struct BatchJob {
     std::string id;  // unique in the manifest; default: the output as written
     BatchTool tool = BatchTool::Texgen;
     std::string command;               // texgen subcommand ("mipmap"); empty for texconv
-    std::vector<std::string> inputs;   // passed positionally before -o, hashed
-    std::vector<std::string> depends;  // hashed but not passed (LUTs, OCIO configs, ...)
-    std::string output;                // passed as -o OUTPUT
+    std::vector<std::string> inputs;   // the job's inputs, in order; hashed
+    std::vector<std::string> depends;  // hashed but not inputs (LUTs, OCIO configs, ...)
+    std::string output;                // the job's (first) output
     std::vector<std::string> outputs;  // every file the job writes (default: {output})
-    std::vector<std::string> args;     // option arguments after -o, from options and args
+    std::vector<JobOption> options;    // merged options, keys in sorted order
+    std::vector<std::string> args;  // the manifest's raw "args" (defaults', then the job's)
     // Canonical text of tool, command, paths as written and output-changing options:
     // the part of job_hash() that is not file content.
     std::string key;
+};
+
+// What the manifest's tools make of option keys, given by the caller (the library knows
+// no tool's flags). Keys are compared without their leading dashes.
+struct ManifestRules {
+    // Keys refused as options, e.g. the tools' own output flag (the output is the job's
+    // "output"): a manifest error naming the key.
+    std::vector<std::string> reserved_options;
+    // Keys that never change a tool's output bytes (thread count, verbosity): left out of
+    // the job key, so changing them keeps the jobs up to date.
+    std::vector<std::string> output_neutral_options;
 };
 
 struct BatchManifest {
@@ -72,18 +95,17 @@ bool toml_manifests_supported();
 
 // Reads a manifest; the format follows the extension (.toml is TOML, anything else
 // JSON). Errors: InputNotFound, InputUnreadable (syntax error: the message has the line),
-// InvalidArgument (unknown keys or tools, missing output, duplicate ids or outputs, a job
-// whose input is another job's output: jobs must be independent to be sharded),
-// UnsupportedInput (TOML without toml++).
-Result<BatchManifest> read_manifest(const std::string& path);
+// InvalidArgument (unknown keys or tools, missing output, duplicate ids or outputs, a
+// reserved option key, a job whose input is another job's output: jobs must be
+// independent to be sharded), UnsupportedInput (TOML without toml++).
+Result<BatchManifest> read_manifest(const std::string& path,
+                                    const ManifestRules& rules = {});
 // The same from text; `name` is used in error messages, relative paths resolve against
 // base_dir ("" = the current directory).
 Result<BatchManifest> parse_manifest(std::string_view text, ManifestFormat format,
                                      const std::string& base_dir,
-                                     const std::string& name = "manifest");
-
-// The job's argument list after the program name: [command] inputs... -o output args...
-std::vector<std::string> job_arguments(const BatchJob& job);
+                                     const std::string& name = "manifest",
+                                     const ManifestRules& rules = {});
 
 struct Shard {
     int index = 0;
