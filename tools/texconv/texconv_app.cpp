@@ -380,20 +380,8 @@ int run(const Args& a) {
     return run_conversion(a);
 }
 
-}  // namespace
-
-namespace texconv {
-
-const char* const kDescription =
-    "texconv: convert environment maps between lat-long, cube-map layouts, light probes "
-    "and octahedral maps (texkit conventions: +Y up, lat-long centre +Z)";
-
-std::function<int()> setup_app(CLI::App& app) {
-    auto args = std::make_shared<Args>();
-    Args& a = *args;
-    app.set_version_flag("--version", texkit_cli::version_string(kProg));
-    texkit_cli::set_formatter(app);
-    texkit_cli::add_limit_options(app, &a.limits);
+// The input, the output and the projection.
+void add_io_options(CLI::App& app, Args& a) {
     app.add_option("input", a.input,
                    "Input map: one file, a {face} pattern, or one face file of six")
         ->required();
@@ -403,6 +391,10 @@ std::function<int()> setup_app(CLI::App& app) {
     app.add_option("--to", a.to,
                    "Output projection: cube, latlong, lightprobe, mirrorball, octahedral "
                    "(required unless --prefilter)");
+}
+
+// --prefilter and the radiance chain's levels, roughness mapping and samples.
+void add_prefilter_options(CLI::App& app, Args& a) {
     app.add_option("--prefilter", a.prefilter,
                    "Prefiltered lighting instead of a conversion: radiance (GGX mip chain, "
                    ".ktx2/.dds), irradiance (E/pi cube) or sh9 (.json)");
@@ -414,6 +406,10 @@ std::function<int()> setup_app(CLI::App& app) {
     app.add_option("--samples", a.samples,
                    "--prefilter radiance: GGX samples per texel for every level (default: "
                    "per level, from the lobe width)");
+}
+
+// Layouts, and the KTX2/DDS cube's format, effort, supercompression and header.
+void add_layout_and_container_options(CLI::App& app, Args& a) {
     app.add_option(
         "--from-layout", a.from_layout,
         "Input layout when its shape does not say: " + texkit::env_layout_names());
@@ -436,6 +432,10 @@ std::function<int()> setup_app(CLI::App& app) {
     app.add_option("--dds-header", a.dds_header,
                    "DDS header: auto (legacy for rgba8/rg8/r8, DX10 otherwise), dx10 or "
                    "legacy (docs/containers.md)");
+}
+
+// Output sizes and the input's orientation.
+void add_geometry_options(CLI::App& app, Args& a) {
     app.add_option(
         "--face-size", a.face_size,
         "Cube face size N, auto (from the input's resolution) or auto-pow2 (that, "
@@ -448,6 +448,26 @@ std::function<int()> setup_app(CLI::App& app) {
     app.add_option("--rotate", a.rotate,
                    "Rotate about the up axis by this many degrees (counter-clockwise seen "
                    "from above)");
+}
+
+}  // namespace
+
+namespace texconv {
+
+const char* const kDescription =
+    "texconv: convert environment maps between lat-long, cube-map layouts, light probes "
+    "and octahedral maps (texkit conventions: +Y up, lat-long centre +Z)";
+
+std::function<int()> setup_app(CLI::App& app) {
+    auto args = std::make_shared<Args>();
+    Args& a = *args;
+    app.set_version_flag("--version", texkit_cli::version_string(kProg));
+    texkit_cli::set_formatter(app);
+    texkit_cli::add_limit_options(app, &a.limits);
+    add_io_options(app, a);
+    add_prefilter_options(app, a);
+    add_layout_and_container_options(app, a);
+    add_geometry_options(app, a);
     app.add_flag("--report", a.report,
                  "Print texel solid-angle distortion and how many output texels the input "
                  "can fill (without -o: report only)");

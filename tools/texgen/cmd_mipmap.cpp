@@ -226,6 +226,85 @@ int run_mipmap(const MipmapArgs& a) {
     return texkit_cli::kExitOk;
 }
 
+// Filtering, wrap modes, colour spaces, alpha and normal maps, non-finite texels.
+void add_filter_options(CLI::App& sub, MipmapArgs& a) {
+    sub.add_option(
+        "--filter", a.filter,
+        "Downsampling filter: " + filter_names() +
+            ". Default box: the exact area average of each 2x2 (polyphase 3-tap "
+            "for odd sizes), mean-preserving, no ringing or negative HDR values, "
+            "and what maketx uses; lanczos3/kaiser are sharper but ring");
+    sub.add_option("--wrap", a.wrap,
+                   "Wrap mode for both axes while filtering, recorded in the file for "
+                   "renderers: black|clamp|repeat|mirror (default clamp)");
+    sub.add_option("--swrap", a.swrap, "Horizontal wrap mode (overrides --wrap)");
+    sub.add_option("--twrap", a.twrap, "Vertical wrap mode (overrides --wrap)");
+    sub.add_option("--colorspace", a.colorspace,
+                   "Input colour space: srgb|linear|data|gammaN or an $OCIO colour space. "
+                   "Default: the file's tag, else srgb for 8/16-bit, linear for float");
+    sub.add_option("--output-colorspace", a.output_colorspace,
+                   "Colour space written (default: the input's)");
+    sub.add_option("--alpha-channel", a.alpha_channel,
+                   "Alpha channel index, -1 for none (default: from the file)");
+    sub.add_option(
+        "--alpha-coverage", a.alpha_coverage,
+        "Alpha-test cutoff in (0,1): scale each level's alpha so the fraction of "
+        "texels above the cutoff stays level 0's (foliage does not thin out)");
+    sub.add_flag("--normal-map", a.normal_map,
+                 "Input holds normals encoded 0.5n+0.5: decode, filter, renormalise, "
+                 "re-encode; no colour conversion");
+    sub.add_option(
+        "--nan", a.nan,
+        "Non-finite texels: refuse (error with count and first position), black, "
+        "or neighbors (mean of the finite 8-neighbours in the same tile row)");
+}
+
+// The output's pixel type, compression, tiles, levels, --update and maketx's detection.
+void add_output_options(CLI::App& sub, MipmapArgs& a) {
+    sub.add_option("--type", a.type,
+                   "Output pixel type: auto|uint8|uint16|half|float (auto: the input's; "
+                   "8/16-bit become half in OpenEXR)");
+    sub.add_option("--compression", a.compression,
+                   "Output compression (zip, none, piz, dwaa, lzw, ...)");
+    sub.add_option("--tile", a.tile, "Tile size N or WxH");
+    sub.add_option("--max-levels", a.max_levels, "Stop after this many levels (0: to 1x1)");
+    sub.add_flag("--levels-as-files", a.levels_as_files,
+                 "Write each level as its own file NAME.mipN.EXT (for PNG/JPEG)");
+    sub.add_flag("--update", a.update,
+                 "Do nothing if OUT was made from the same input bytes with the same "
+                 "options (texkit:hash metadata)");
+    sub.add_flag("--constant-color-detect", a.constant_detect,
+                 "An input of one value everywhere (exactly: decoded values) becomes a "
+                 "tile-sized constant texture, as maketx writes it");
+    sub.add_flag("--opaque-detect", a.opaque_detect,
+                 "Drop an alpha channel (the last one) that is exactly 1 everywhere");
+    sub.add_flag("--monochrome-detect", a.mono_detect,
+                 "Write one channel (Y) when a 3-channel input has R = G = B everywhere");
+}
+
+// KTX2/DDS: the format (block formats, auto), effort, zstd, --report and the DDS header.
+void add_container_options(CLI::App& sub, MipmapArgs& a) {
+    sub.add_option("--format", a.format,
+                   "KTX2/DDS outputs: auto|auto-astc|" + texkit::container_format_names() +
+                       " (default: keeps the input's encoding: r8/r8-srgb for 1 "
+                       "channel, rg8 or rgba8-srgb for 2, rgba8-srgb or rgba8 for 3/4, "
+                       "rgba16f/rgba32f for half/float input; 3 channels get alpha 1). "
+                       "auto: the BC format with the fewest bits per texel meeting "
+                       "--min-psnr/--max-error/--max-angle, auto-astc: the same among "
+                       "the ASTC block sizes (.ktx2)");
+    texkit_cli::add_auto_format_options(sub, &a.bounds, true);
+    sub.add_option("--effort", a.effort,
+                   "Block formats (bc*): encoder effort fast|normal|max");
+    sub.add_option("--zstd", a.zstd, "KTX2: Zstandard supercompression level (1-22)")
+        ->check(CLI::Range(0, 22));
+    sub.add_flag("--report", a.report,
+                 "Block formats: print each level's PSNR and max error (normal maps: "
+                 "angular error)");
+    sub.add_option("--dds-header", a.dds_header,
+                   "DDS header: auto (legacy for rgba8/rg8/r8, which OpenImageIO 2.4 "
+                   "reads; DX10 for rgba8-srgb and float), dx10 or legacy");
+}
+
 std::function<int()> setup_mipmap(CLI::App& sub) {
     auto a = std::make_shared<MipmapArgs>();
     sub.add_option("input", a->input,
@@ -236,75 +315,10 @@ std::function<int()> setup_mipmap(CLI::App& sub) {
                    "Output texture: .exr or .tif (tiled, mip-mapped); other formats need "
                    "--levels-as-files")
         ->required();
-    sub.add_option(
-        "--filter", a->filter,
-        "Downsampling filter: " + filter_names() +
-            ". Default box: the exact area average of each 2x2 (polyphase 3-tap "
-            "for odd sizes), mean-preserving, no ringing or negative HDR values, "
-            "and what maketx uses; lanczos3/kaiser are sharper but ring");
-    sub.add_option("--wrap", a->wrap,
-                   "Wrap mode for both axes while filtering, recorded in the file for "
-                   "renderers: black|clamp|repeat|mirror (default clamp)");
-    sub.add_option("--swrap", a->swrap, "Horizontal wrap mode (overrides --wrap)");
-    sub.add_option("--twrap", a->twrap, "Vertical wrap mode (overrides --wrap)");
-    sub.add_option("--colorspace", a->colorspace,
-                   "Input colour space: srgb|linear|data|gammaN or an $OCIO colour space. "
-                   "Default: the file's tag, else srgb for 8/16-bit, linear for float");
-    sub.add_option("--output-colorspace", a->output_colorspace,
-                   "Colour space written (default: the input's)");
-    sub.add_option("--alpha-channel", a->alpha_channel,
-                   "Alpha channel index, -1 for none (default: from the file)");
-    sub.add_option(
-        "--alpha-coverage", a->alpha_coverage,
-        "Alpha-test cutoff in (0,1): scale each level's alpha so the fraction of "
-        "texels above the cutoff stays level 0's (foliage does not thin out)");
-    sub.add_flag("--normal-map", a->normal_map,
-                 "Input holds normals encoded 0.5n+0.5: decode, filter, renormalise, "
-                 "re-encode; no colour conversion");
-    sub.add_option(
-        "--nan", a->nan,
-        "Non-finite texels: refuse (error with count and first position), black, "
-        "or neighbors (mean of the finite 8-neighbours in the same tile row)");
-    sub.add_option("--type", a->type,
-                   "Output pixel type: auto|uint8|uint16|half|float (auto: the input's; "
-                   "8/16-bit become half in OpenEXR)");
-    sub.add_option("--compression", a->compression,
-                   "Output compression (zip, none, piz, dwaa, lzw, ...)");
-    sub.add_option("--tile", a->tile, "Tile size N or WxH");
-    sub.add_option("--max-levels", a->max_levels,
-                   "Stop after this many levels (0: to 1x1)");
-    sub.add_flag("--levels-as-files", a->levels_as_files,
-                 "Write each level as its own file NAME.mipN.EXT (for PNG/JPEG)");
-    sub.add_flag("--update", a->update,
-                 "Do nothing if OUT was made from the same input bytes with the same "
-                 "options (texkit:hash metadata)");
-    sub.add_flag("--constant-color-detect", a->constant_detect,
-                 "An input of one value everywhere (exactly: decoded values) becomes a "
-                 "tile-sized constant texture, as maketx writes it");
-    sub.add_flag("--opaque-detect", a->opaque_detect,
-                 "Drop an alpha channel (the last one) that is exactly 1 everywhere");
-    sub.add_flag("--monochrome-detect", a->mono_detect,
-                 "Write one channel (Y) when a 3-channel input has R = G = B everywhere");
+    add_filter_options(sub, *a);
+    add_output_options(sub, *a);
     texkit_cli::add_limit_options(sub, &a->limits);
-    sub.add_option("--format", a->format,
-                   "KTX2/DDS outputs: auto|auto-astc|" + texkit::container_format_names() +
-                       " (default: keeps the input's encoding: r8/r8-srgb for 1 "
-                       "channel, rg8 or rgba8-srgb for 2, rgba8-srgb or rgba8 for 3/4, "
-                       "rgba16f/rgba32f for half/float input; 3 channels get alpha 1). "
-                       "auto: the BC format with the fewest bits per texel meeting "
-                       "--min-psnr/--max-error/--max-angle, auto-astc: the same among "
-                       "the ASTC block sizes (.ktx2)");
-    texkit_cli::add_auto_format_options(sub, &a->bounds, true);
-    sub.add_option("--effort", a->effort,
-                   "Block formats (bc*): encoder effort fast|normal|max");
-    sub.add_option("--zstd", a->zstd, "KTX2: Zstandard supercompression level (1-22)")
-        ->check(CLI::Range(0, 22));
-    sub.add_flag("--report", a->report,
-                 "Block formats: print each level's PSNR and max error (normal maps: "
-                 "angular error)");
-    sub.add_option("--dds-header", a->dds_header,
-                   "DDS header: auto (legacy for rgba8/rg8/r8, which OpenImageIO 2.4 "
-                   "reads; DX10 for rgba8-srgb and float), dx10 or legacy");
+    add_container_options(sub, *a);
     sub.add_flag("--json", a->json, "Print a JSON report on stdout");
     sub.add_flag("-q,--quiet", a->quiet, "No progress bar or summary line");
     texkit_cli::add_threads_option(sub, &a->threads);

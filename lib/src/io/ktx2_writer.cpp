@@ -192,26 +192,14 @@ void write_kv(Bytes& b, const std::string& key, const std::string& value) {
     b.pad_to(4);
 }
 
-}  // namespace
-
-Result<std::vector<uint8_t>> encode_ktx2(const ContainerImage& image) {
-    if (Status s = validate_container(image); !s) return s;
+// The identifier, the header and the index (offsets filled in), the DFD and the
+// key/value data. Returns the offset of the level index (3 x u64 per level).
+size_t write_ktx2_head(Bytes& b, const ContainerImage& image, bool zstd) {
     const ContainerFormat f = image.format;
-    const int levels = int(image.levels.size());
-    const int faces = image.cube ? 6 : 1;
     const ConstImageView& base = image.levels[0][0];
     const int texel = container_texel_bytes(f);
-    const bool compressed = container_is_compressed(f);
-    const int channel_bits = compressed ? 8 : texel * 8 / container_channels(f);
-    if (image.zstd_level < 0 || image.zstd_level > ZSTD_maxCLevel())
-        return Error{ErrorCode::InvalidArgument,
-                     "zstd level " + std::to_string(image.zstd_level) + " is outside 0.." +
-                         std::to_string(ZSTD_maxCLevel())};
-    const bool zstd = image.zstd_level > 0;
-    Executor serial(1);
-    const Executor& exec = image.exec ? *image.exec : serial;
-
-    Bytes b;
+    const int channel_bits =
+        container_is_compressed(f) ? 8 : texel * 8 / container_channels(f);
     static const uint8_t kIdentifier[12] = {0xAB, 0x4B, 0x54, 0x58, 0x20, 0x32,
                                             0x30, 0xBB, 0x0D, 0x0A, 0x1A, 0x0A};
     for (uint8_t v : kIdentifier) b.u8(v);
@@ -221,15 +209,15 @@ Result<std::vector<uint8_t>> encode_ktx2(const ContainerImage& image) {
     b.u32(uint32_t(base.height));
     b.u32(0);  // pixelDepth: 2D
     b.u32(0);  // layerCount: not an array
-    b.u32(uint32_t(faces));
-    b.u32(uint32_t(levels));
+    b.u32(uint32_t(image.cube ? 6 : 1));
+    b.u32(uint32_t(image.levels.size()));
     b.u32(zstd ? kSupercompressionZstd : 0);  // supercompressionScheme
     const size_t index_at = b.size();
     for (int k = 0; k < 4; ++k) b.u32(0);  // dfd/kvd offsets and lengths, filled below
     b.u64(0);                              // sgdByteOffset
     b.u64(0);                              // sgdByteLength
     const size_t level_index_at = b.size();
-    for (int l = 0; l < levels; ++l)
+    for (size_t l = 0; l < image.levels.size(); ++l)
         for (int k = 0; k < 3; ++k) b.u64(0);
 
     const size_t dfd_at = b.size();
@@ -247,12 +235,21 @@ Result<std::vector<uint8_t>> encode_ktx2(const ContainerImage& image) {
     b.put_u32(index_at + 4, uint32_t(dfd_len));
     b.put_u32(index_at + 8, uint32_t(kvd_at));
     b.put_u32(index_at + 12, uint32_t(kvd_len));
+    return level_index_at;
+}
 
-    // Level data, smallest first; each level starts on a multiple of lcm(texel, 4)
-    // (1 when supercompressed: the KTX2 specification's requiredAlignment).
-    const size_t align = zstd ? 1 : size_t(std::lcm(texel, 4));
-    std::vector<uint8_t> raw, packed;
-    if (!zstd) {  // the exact file size up front: growing would hold two copies
+// Appends the level data, smallest first, and fills the level index. Each level starts
+// on a multiple of lcm(texel, 4) (1 when supercompressed: the KTX2 specification's
+// requiredAlignment). Uncompressed levels are packed straight into the file's bytes,
+// reserved to the exact size up front (growing would hold two copies); zstd levels are
+// packed, then compressed.
+Status write_ktx2_levels(Bytes& b, const ContainerImage& image, bool zstd,
+                         size_t level_index_at, const Executor& exec) {
+    const int levels = int(image.levels.size());
+    const int faces = image.cube ? 6 : 1;
+    const size_t align =
+        zstd ? 1 : size_t(std::lcm(container_texel_bytes(image.format), 4));
+    if (!zstd) {
         size_t total = b.size();
         for (int l = 0; l < levels; ++l)
             total += align + size_t(faces) *
@@ -261,11 +258,11 @@ Result<std::vector<uint8_t>> encode_ktx2(const ContainerImage& image) {
                                                        image.levels[size_t(l)][0].height);
         b.data().reserve(total);
     }
+    std::vector<uint8_t> raw, packed;
     for (int l = levels - 1; l >= 0; --l) {
         b.pad_to(align);
         raw.clear();
         const size_t at = b.size();
-        // Uncompressed levels are packed straight into the file's bytes.
         std::vector<uint8_t>* dst = zstd ? &raw : &b.data();
         for (int face = 0; face < faces; ++face)
             if (Status s = pack_level(image, size_t(l), size_t(face), exec, dst); !s)
@@ -285,6 +282,23 @@ Result<std::vector<uint8_t>> encode_ktx2(const ContainerImage& image) {
         b.put_u64(entry + 8, b.size() - at);
         b.put_u64(entry + 16, raw_size);  // uncompressedByteLength
     }
+    return {};
+}
+
+}  // namespace
+
+Result<std::vector<uint8_t>> encode_ktx2(const ContainerImage& image) {
+    if (Status s = validate_container(image); !s) return s;
+    if (image.zstd_level < 0 || image.zstd_level > ZSTD_maxCLevel())
+        return Error{ErrorCode::InvalidArgument,
+                     "zstd level " + std::to_string(image.zstd_level) + " is outside 0.." +
+                         std::to_string(ZSTD_maxCLevel())};
+    const bool zstd = image.zstd_level > 0;
+    Executor serial(1);
+    const Executor& exec = image.exec ? *image.exec : serial;
+    Bytes b;
+    const size_t level_index_at = write_ktx2_head(b, image, zstd);
+    if (Status s = write_ktx2_levels(b, image, zstd, level_index_at, exec); !s) return s;
     return std::move(b.data());
 }
 

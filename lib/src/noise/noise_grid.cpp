@@ -77,66 +77,83 @@ inline __attribute__((always_inline)) double octave_term(double n) {
     }
 }
 
-// Mode 0: acc += amp n; 1: acc += amp |n|; 2: acc += amp (1 - |n|)^2.
-template <int Mode>
-inline __attribute__((always_inline)) void octave_row(const RowArgs& a) {
+// The row's constants: the hashed y/z lattice indices, and for edge q = cy + 2 cz of a
+// cell and gradient id h the trilinear-weighted x slope G and y/z part K of the
+// corner's dot product.
+struct RowConstants {
+    int Y0, Y1, Z0, Z1;
+    double G[4][16], K[4][16];
+};
+
+inline __attribute__((always_inline)) void row_constants(const RowArgs& a,
+                                                         RowConstants* rc) {
     const GradTables& T = grad_tables();
     const NoiseOctave& oc = *a.oc;
-    const int W = a.width;
-    double* __restrict acc = a.acc;
-    double* __restrict fxs = a.fx;
-    double* __restrict cells = a.cell;
-
     const double py = oc.base[1] + a.ty * oc.step[1];
     const double pz = oc.base[2] + a.tz * oc.step[2];
     const double fy0 = std::floor(py), fz0 = std::floor(pz);
     const int64_t iy = int64_t(fy0), iz = int64_t(fz0);
-    const int Y0 = detail::lattice_hash_index(iy, oc.period.y);
-    const int Y1 = detail::lattice_hash_index(iy + 1, oc.period.y);
-    const int Z0 = detail::lattice_hash_index(iz, oc.period.z);
-    const int Z1 = detail::lattice_hash_index(iz + 1, oc.period.z);
+    rc->Y0 = detail::lattice_hash_index(iy, oc.period.y);
+    rc->Y1 = detail::lattice_hash_index(iy + 1, oc.period.y);
+    rc->Z0 = detail::lattice_hash_index(iz, oc.period.z);
+    rc->Z1 = detail::lattice_hash_index(iz + 1, oc.period.z);
     const double fy = py - fy0, fz = pz - fz0;
     const double v = fade(fy), w = fade(fz);
-
-    // Edge q = cy + 2 cz of the cell: its trilinear y/z weight, and per gradient id h
-    // the weighted x slope G and the weighted y/z part K of the corner's dot product.
     const double wq[4] = {(1 - v) * (1 - w), v * (1 - w), (1 - v) * w, v * w};
     const double dy[2] = {fy, fy - 1}, dz[2] = {fz, fz - 1};
-    double G[4][16], K[4][16];
     for (int q = 0; q < 4; ++q)
         for (int h = 0; h < 16; ++h) {
-            G[q][h] = wq[q] * T.gx[h];
-            K[q][h] = wq[q] * (T.gy[h] * dy[q & 1] + T.gz[h] * dz[q >> 1]);
+            rc->G[q][h] = wq[q] * T.gx[h];
+            rc->K[q][h] = wq[q] * (T.gy[h] * dy[q & 1] + T.gz[h] * dz[q >> 1]);
         }
+}
 
-    // Positions from the texel index (never accumulated), their cells and fractions.
-    const double bx = oc.base[0], sx = oc.step[0];
-    for (int i = 0; i < W; ++i) {
+// Positions from the texel index (never accumulated): their cells floor(x) into a.cell
+// and fractions into a.fx.
+inline __attribute__((always_inline)) void row_cells(const RowArgs& a) {
+    double* __restrict fxs = a.fx;
+    double* __restrict cells = a.cell;
+    const double bx = a.oc->base[0], sx = a.oc->step[0];
+    for (int i = 0; i < a.width; ++i) {
         const double x = bx + (double(i) + 0.5) * sx;
         const double f = floor_exact(x);
         fxs[i] = x - f;
         cells[i] = f;
     }
+}
 
-    const uint8_t* p = a.p;
-    const int64_t Px = oc.period.x;
+// The y/z-blended x slope (al) and offset (be) of a cell face.
+struct Face {
+    double al, be;
+};
+
+// The face at wrapped lattice x = xm: 7 permutation lookups and 8 table loads.
+inline __attribute__((always_inline)) Face cell_face(const uint8_t* p,
+                                                     const RowConstants& rc, int64_t xm) {
+    const int pa = p[detail::fold_hash_index(xm)];
+    const int a0 = p[pa + rc.Y0], a1 = p[pa + rc.Y1];
+    const int h0 = p[a0 + rc.Z0] & 15, h1 = p[a1 + rc.Z0] & 15;
+    const int h2 = p[a0 + rc.Z1] & 15, h3 = p[a1 + rc.Z1] & 15;
+    return {rc.G[0][h0] + rc.G[1][h1] + rc.G[2][h2] + rc.G[3][h3],
+            rc.K[0][h0] + rc.K[1][h1] + rc.K[2][h2] + rc.K[3][h3]};
+}
+
+// Mode 0: acc += amp n; 1: acc += amp |n|; 2: acc += amp (1 - |n|)^2.
+template <int Mode>
+inline __attribute__((always_inline)) void octave_row(const RowArgs& a) {
+    RowConstants rc;
+    row_constants(a, &rc);
+    row_cells(a);
+    const int W = a.width;
+    double* __restrict acc = a.acc;
+    const double* __restrict fxs = a.fx;
+    const double* __restrict cells = a.cell;
+    const int64_t Px = a.oc->period.x;
+    const double amp = a.amp;
     double prev = std::numeric_limits<double>::quiet_NaN();
     int64_t xm1 = 0;
-    const double amp = a.amp;
-    // The y/z-blended x slope (al) and offset (be) of the cell face at wrapped lattice
-    // x = xm: 7 permutation lookups and 8 table loads. A cell's x = 1 face is the next
-    // cell's x = 0 face, so consecutive cells compute one new face each.
-    struct Face {
-        double al, be;
-    };
-    auto face = [&](int64_t xm) -> Face {
-        const int pa = p[detail::fold_hash_index(xm)];
-        const int a0 = p[pa + Y0], a1 = p[pa + Y1];
-        const int h0 = p[a0 + Z0] & 15, h1 = p[a1 + Z0] & 15;
-        const int h2 = p[a0 + Z1] & 15, h3 = p[a1 + Z1] & 15;
-        return {G[0][h0] + G[1][h1] + G[2][h2] + G[3][h3],
-                K[0][h0] + K[1][h1] + K[2][h2] + K[3][h3]};
-    };
+    // A cell's x = 1 face is the next cell's x = 0 face, so consecutive cells compute
+    // one new face each.
     Face f1{0, 0};
     for (int i = 0; i < W;) {
         const double c = cells[i];
@@ -150,11 +167,11 @@ inline __attribute__((always_inline)) void octave_row(const RowArgs& a) {
             f0 = f1;
         } else {
             xm0 = detail::floor_mod(int64_t(c), Px);
-            f0 = face(xm0);
+            f0 = cell_face(a.p, rc, xm0);
         }
         xm1 = xm0 + 1 == Px ? 0 : xm0 + 1;
         prev = c;
-        f1 = face(xm1);
+        f1 = cell_face(a.p, rc, xm1);
         const double al0 = f0.al, be0 = f0.be;
         const double al1 = f1.al, be1 = f1.be - al1;  // the x = 1 face sees (fx - 1)
         const double d1 = al1 - al0, d0 = be1 - be0;
