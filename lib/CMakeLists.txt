@@ -30,6 +30,7 @@ set(TEXKIT_SOURCES
   src/envmap/envmap_layout.cpp
   src/envmap/envmap_resample.cpp
   src/envmap/prefilter.cpp
+  src/envmap/prefilter_reference.cpp
   src/normal/ambient_occlusion.cpp
   src/normal/normalmap.cpp
   src/noise/noise.cpp

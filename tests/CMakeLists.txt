@@ -158,6 +158,7 @@ texkit_add_tests(cli cli
   test_cli_texbench_chart
   test_cli_texbench_encode
   test_cli_texbench_plan
+  test_cli_texbench_prefilter
   test_cli_texbench_stability
   test_cli_texconv
   test_cli_texsample)

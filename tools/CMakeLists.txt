@@ -39,6 +39,7 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 add_library(texbench_engine STATIC
   texbench/engine/bench_chart.cpp
   texbench/engine/bench_encode.cpp
+  texbench/engine/bench_prefilter.cpp
   texbench/engine/image_metrics.cpp
   texbench/engine/scene.cpp
   texbench/engine/scene_plan.cpp
@@ -79,7 +80,7 @@ set(TEXGEN_SOURCES texgen/main.cpp)
 set(TEXCONV_SOURCES texconv/main.cpp)
 set(TEXSAMPLE_SOURCES texsample/main.cpp)
 set(TEXBENCH_SOURCES texbench/main.cpp texbench/cmd_chart.cpp texbench/cmd_encode.cpp texbench/cmd_plan.cpp
-  texbench/cmd_stability.cpp)
+  texbench/cmd_stability.cpp texbench/cmd_prefilter.cpp)
 foreach(tool texgen texconv texsample texbench)
   string(TOUPPER ${tool} _up)
   set(_src ${${_up}_SOURCES})

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "texkit/envmap/prefilter.h"
+#include "texkit/envmap/prefilter_reference.h"
 
 using namespace texkit;
 
@@ -19,9 +20,6 @@ using Fn = std::function<double(Dir3)>;
 
 double dot3(Dir3 a, Dir3 b) {
     return a.x * b.x + a.y * b.y + a.z * b.z;
-}
-Dir3 cross3(Dir3 a, Dir3 b) {
-    return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
 
 // A lat-long map of w x w/2 with f at texel centres in every channel c scaled by (1+c).
@@ -38,28 +36,6 @@ EnvImage latlong_of(int w, const Fn& f, int channels = 1) {
     return e;
 }
 
-// Gauss-Legendre nodes and weights on [a, b] (Newton on P_n).
-void gauss_legendre(int n, double a, double b, std::vector<double>* x,
-                    std::vector<double>* w) {
-    for (int i = 0; i < n; ++i) {
-        double z = std::cos(kPi * (i + 0.75) / (n + 0.5)), dp = 0;
-        for (int it = 0; it < 100; ++it) {
-            double p0 = 1, p1 = z;
-            for (int k = 2; k <= n; ++k) {
-                const double p2 = ((2 * k - 1) * z * p1 - (k - 1) * p0) / k;
-                p0 = p1;
-                p1 = p2;
-            }
-            dp = n * (z * p1 - p0) / (z * z - 1);
-            const double dz = p1 / dp;
-            z -= dz;
-            if (std::fabs(dz) < 1e-15) break;
-        }
-        x->push_back(a + (b - a) * (z + 1) / 2);
-        w->push_back((b - a) / ((1 - z * z) * dp * dp));
-    }
-}
-
 // Composite Gauss-Legendre over [0, hi] split at the given breakpoints.
 void theta_rule(std::vector<double> breaks, double hi, std::vector<double>* x,
                 std::vector<double>* w) {
@@ -68,7 +44,7 @@ void theta_rule(std::vector<double> breaks, double hi, std::vector<double>* x,
     for (double b : breaks) {
         b = std::min(b, hi);
         if (b <= lo) continue;
-        gauss_legendre(40, lo, b, x, w);
+        gauss_legendre_rule(40, lo, b, x, w);
         lo = b;
     }
 }
@@ -78,29 +54,12 @@ double ggx_d(double noh, double alpha) {
     return a2 / (kPi * f * f);
 }
 
-// integral L(l) D(h) (R.l) dl / integral D(h) (R.l) dl over the hemisphere about R,
-// by quadrature in the polar angle theta of l about R (n.h = cos(theta/2)) and phi.
+// The defining integral by the library's brute-force quadrature
+// (texkit/envmap/prefilter_reference.h), independent of the importance sampling tested.
 double brute_radiance(const Fn& f, Dir3 R, double alpha) {
-    const Dir3 up = std::fabs(R.y) < 0.9 ? Dir3{0, 1, 0} : Dir3{1, 0, 0};
-    Dir3 t = normalize(cross3(up, R));
-    const Dir3 b = cross3(R, t);
-    std::vector<double> th, tw;
-    theta_rule({2 * alpha, 6 * alpha, 20 * alpha}, kPi / 2, &th, &tw);
-    const int nphi = 256;
-    double num = 0, den = 0;
-    for (size_t i = 0; i < th.size(); ++i) {
-        const double st = std::sin(th[i]), ct = std::cos(th[i]);
-        const double w = tw[i] * ggx_d(std::cos(th[i] / 2), alpha) * ct * st;
-        for (int j = 0; j < nphi; ++j) {
-            const double phi = 2 * kPi * (j + 0.5) / nphi;
-            const Dir3 l = {st * std::cos(phi) * t.x + st * std::sin(phi) * b.x + ct * R.x,
-                            st * std::cos(phi) * t.y + st * std::sin(phi) * b.y + ct * R.y,
-                            st * std::cos(phi) * t.z + st * std::sin(phi) * b.z + ct * R.z};
-            num += w * f(l);
-            den += w;
-        }
-    }
-    return num / den;
+    double out = 0;
+    radiance_reference([&](Dir3 l, double* v) { *v = f(l); }, 1, R, alpha, &out);
+    return out;
 }
 
 // A smooth map with a bright lobe about 13 degrees wide.
@@ -320,7 +279,7 @@ void brute_dfg(double nov, double r, bool correlated, double* scale, double* bia
             std::max(cv * (1 - 2 * ct * ct) / (2 * sv * st * ct), -cv * ct / (sv * st));
         if (cmin >= 1) continue;
         std::vector<double> ph, pw;
-        gauss_legendre(48, 0, std::acos(std::max(-1.0, cmin)), &ph, &pw);
+        gauss_legendre_rule(48, 0, std::acos(std::max(-1.0, cmin)), &ph, &pw);
         for (size_t j = 0; j < ph.size(); ++j) {
             const Dir3 h = {st * std::cos(ph[j]), st * std::sin(ph[j]), ct};
             const double voh = dot3(v, h);
