@@ -92,4 +92,17 @@ if [ "$have_cmft" = 1 ]; then
         "$cmft" --input "$tmp/sky1024.hdr" --filter irradiance --dstFaceSize 32 \
         --useOpenCL false --output0 "$tmp/cmft_irr" --output0params dds,rgba32f,cubemap
 fi
+# Radiance accuracy against brute-force GGX quadrature of the same sky (envmap_truth
+# radiance-error: 200 texel centres per level, relative RMS). texconv's levels hold GGX
+# at r_i = i/6. cmft's hold a Phong lobe of power n_i = 2^(10 g + 1), g = 1 - i/6: it
+# is compared with the GGX lobe of the same width, alpha^2 = 1 / (2 n + 1) (Blinn-Phong
+# n_b = 2/alpha^2 - 2 with the reflection lobe's n = n_b / 4), so its figure includes
+# the lobes' difference in shape; cmft sees the lat-long with u reversed (--mirror-u).
+echo "texconv radiance vs GGX brute force: $("$truth" radiance-error "$tmp/sky1024.hdr" \
+    "$tmp/rad.dds" "$(awk 'BEGIN { for (i = 0; i < 7; i++) printf "%s%.6f", i ? "," : "", i / 6 }')")"
+[ "$have_cmft" = 1 ] && [ -f "$tmp/cmft_rad.dds" ] &&
+    echo "cmft radiance vs GGX brute force (matched width): $("$truth" radiance-error \
+    "$tmp/sky1024.hdr" "$tmp/cmft_rad.dds" "$(awk 'BEGIN { for (i = 0; i < 7; i++) {
+        n = 2 ^ (10 * (1 - i / 6) + 1); printf "%s%.6f", i ? "," : "", sqrt(1 / sqrt(2 * n + 1)) } }')" \
+    --mirror-u)"
 echo "load after: $(uptime)"

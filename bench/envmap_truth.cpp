@@ -11,6 +11,10 @@
 //                                         channel 2 (B) holds env_fn. FILE: faces
 //                                         NAME_{px..nz}.exr, a lat-long .exr, or an
 //                                         rgba32f DDS (2D lat-long or cube map)
+//   envmap_truth radiance-error SOURCE CUBE.dds R0,R1,... [--mirror-u]
+//                                         relative RMS error of each level of a radiance
+//                                         cube (rgba32f DDS mip chain) against brute-force
+//                                         GGX quadrature of SOURCE at roughness R_l
 // --mirror-u reads a lat-long whose u axis runs the other way (cmft's convention,
 // ../shared/REFERENCE.md). The DDS reader is written here (OIIO 2.4 reads no float
 // DDS) and knows only the uncompressed rgba32f files both tools write (DX10 header
@@ -20,11 +24,13 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <random>
 #include <string>
 #include <vector>
 
 #include "texkit/core/exec.h"
 #include "texkit/envmap/envmap.h"
+#include "texkit/envmap/prefilter_reference.h"
 #include "texkit/io/io.h"
 
 using namespace texkit;
@@ -88,10 +94,12 @@ bool write_dds(const std::string& path, const std::vector<Image>& faces) {
     return bool(out);
 }
 
-bool read_dds(const std::string& path, EnvImage* env) {
+// Every mip level of an rgba32f DDS (FourCC 116, what cmft writes, or DX10 format 2):
+// levels[l] holds the faces (1 or 6) of level l. DDS stores each face's whole chain in
+// turn.
+bool read_dds_levels(const std::string& path, std::vector<EnvImage>* levels) {
     std::ifstream in(path, std::ios::binary);
     uint32_t hdr[32], dx10[5] = {};
-    // FourCC 116 (D3DFMT_A32B32G32R32F, what cmft writes) or DX10 with format 2.
     bool ok = in.read(reinterpret_cast<char*>(hdr), sizeof hdr) && hdr[0] == 0x20534444;
     if (ok && hdr[21] == 0x30315844)
         ok = in.read(reinterpret_cast<char*>(dx10), sizeof dx10) && dx10[0] == 2;
@@ -103,18 +111,25 @@ bool read_dds(const std::string& path, EnvImage* env) {
     }
     const int h = int(hdr[3]), w = int(hdr[4]);
     const bool cube = (dx10[2] & 0x4) != 0 || (hdr[28] & 0x200) != 0;
-    const int levels = std::max(1, int(hdr[7]));
-    env->projection = cube ? EnvProjection::Cube : EnvProjection::LatLong;
-    for (int f = 0; f < (cube ? 6 : 1); ++f) {
-        Image img(w, h, 4);
-        in.read(reinterpret_cast<char*>(img.data()), std::streamsize(img.size() * 4));
-        // Skip the face's smaller mip levels.
-        for (int l = 1, lw = w / 2, lh = h / 2; l < levels;
-             ++l, lw = std::max(1, lw / 2), lh = std::max(1, lh / 2))
-            in.seekg(std::streamoff(lw) * lh * 16, std::ios::cur);
-        env->planes.push_back(std::move(img));
-    }
+    const int count = std::max(1, int(hdr[7]));
+    levels->clear();
+    levels->resize(size_t(count));
+    for (auto& e : *levels)
+        e.projection = cube ? EnvProjection::Cube : EnvProjection::LatLong;
+    for (int f = 0; f < (cube ? 6 : 1); ++f)
+        for (int l = 0; l < count; ++l) {
+            Image img(std::max(1, w >> l), std::max(1, h >> l), 4);
+            in.read(reinterpret_cast<char*>(img.data()), std::streamsize(img.size() * 4));
+            (*levels)[size_t(l)].planes.push_back(std::move(img));
+        }
     return bool(in);
+}
+
+bool read_dds(const std::string& path, EnvImage* env) {
+    std::vector<EnvImage> levels;
+    if (!read_dds_levels(path, &levels)) return false;
+    *env = std::move(levels[0]);
+    return true;
 }
 
 bool read_any(const std::string& path, EnvImage* env) {
@@ -165,6 +180,75 @@ int error(const std::string& path, bool mirror_u) {
     return 0;
 }
 
+// The relative RMS error (sqrt(sum (got - want)^2 / sum want^2) over RGB) of every level
+// of a radiance cube DDS against radiance_reference of SOURCE (a lat-long file; with
+// mirror_u its u axis is reversed, as cmft sees a lat-long) at GGX roughness[l], at 200
+// texel centres per level (a fixed seed). Levels of roughness 0 are skipped.
+int radiance_error(const std::string& source, const std::string& dds,
+                   const std::vector<double>& roughness, bool mirror_u) {
+    auto src = read_image(source);
+    if (!src) {
+        std::fprintf(stderr, "%s\n", src.error().message.c_str());
+        return 1;
+    }
+    EnvImage env;
+    env.projection = EnvProjection::LatLong;
+    Image img = std::move(src.value());
+    if (mirror_u)
+        for (int y = 0; y < img.height(); ++y)
+            for (int x = 0; x < img.width() / 2; ++x)
+                for (int c = 0; c < img.channels(); ++c)
+                    std::swap(img.at(x, y, c), img.at(img.width() - 1 - x, y, c));
+    env.planes.push_back(std::move(img));
+    Executor exec(0);
+    auto sampler = EnvSampler::create(env, exec);
+    std::vector<EnvImage> levels;
+    if (!sampler || !read_dds_levels(dds, &levels)) return 1;
+    const int C = env.channels();
+    const EnvFunction L = [&](Dir3 d, double* out) {
+        float v[16];
+        sampler->sample_point(d, v);
+        for (int c = 0; c < C; ++c) out[c] = v[c];
+    };
+    std::mt19937 rng(7);
+    double total = 0;
+    int counted = 0;
+    for (size_t l = 0; l < levels.size() && l < roughness.size(); ++l) {
+        if (roughness[l] <= 0) continue;
+        const int n = levels[l].planes[0].width();
+        double se = 0, ss = 0;
+        for (int k = 0; k < 200; ++k) {
+            const int f = int(rng() % 6), x = int(rng() % unsigned(n)),
+                      y = int(rng() % unsigned(n));
+            double want[16];
+            radiance_reference(L, C, cube_direction(f, (x + 0.5) / n, (y + 0.5) / n),
+                               roughness[l] * roughness[l], want);
+            for (int c = 0; c < 3; ++c) {
+                const double got = levels[l].planes[size_t(f)].at(x, y, c);
+                se += (got - want[c]) * (got - want[c]);
+                ss += want[c] * want[c];
+            }
+        }
+        const double e = std::sqrt(se / ss);
+        std::printf("%sr %.3f: %.2e", counted ? ", " : "", roughness[l], e);
+        total += e * e;
+        ++counted;
+    }
+    std::printf("; RMS over levels %.2e\n", counted ? std::sqrt(total / counted) : 0.0);
+    return 0;
+}
+
+std::vector<double> parse_list(const char* text) {
+    std::vector<double> v;
+    for (const char* p = text; *p;) {
+        char* end = nullptr;
+        v.push_back(std::strtod(p, &end));
+        if (end == p) break;
+        p = *end == ',' ? end + 1 : end;
+    }
+    return v;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -203,10 +287,14 @@ int main(int argc, char** argv) {
         if (!s) std::fprintf(stderr, "%s\n", s.message().c_str());
         return s && write_dds(argv[4], rgba) ? 0 : 1;
     }
+    if (mode == "radiance-error" && (argc == 5 || argc == 6))
+        return radiance_error(argv[2], argv[3], parse_list(argv[4]),
+                              argc == 6 && std::strcmp(argv[5], "--mirror-u") == 0);
     if (mode == "error" && (argc == 3 || argc == 4))
         return error(argv[2], argc == 4 && std::strcmp(argv[3], "--mirror-u") == 0);
     std::fprintf(stderr,
                  "usage: envmap_truth latlong W OUT.exr OUT.dds | cube N OUT.exr OUT.dds | "
-                 "error FILE [--mirror-u]\n");
+                 "error FILE [--mirror-u] | radiance-error SOURCE CUBE.dds R0,R1,... "
+                 "[--mirror-u]\n");
     return 2;
 }
