@@ -36,19 +36,6 @@ EnvImage latlong_of(int w, const Fn& f, int channels = 1) {
     return e;
 }
 
-// Composite Gauss-Legendre over [0, hi] split at the given breakpoints.
-void theta_rule(std::vector<double> breaks, double hi, std::vector<double>* x,
-                std::vector<double>* w) {
-    double lo = 0;
-    breaks.push_back(hi);
-    for (double b : breaks) {
-        b = std::min(b, hi);
-        if (b <= lo) continue;
-        gauss_legendre_rule(40, lo, b, x, w);
-        lo = b;
-    }
-}
-
 double ggx_d(double noh, double alpha) {
     const double a2 = alpha * alpha, f = noh * noh * (a2 - 1) + 1;
     return a2 / (kPi * f * f);
@@ -271,7 +258,7 @@ void brute_dfg(double nov, double r, bool correlated, double* scale, double* bia
     const double sv = std::sqrt(1 - nov * nov), cv = nov;
     const Dir3 v = {sv, 0, cv};
     std::vector<double> th, tw;
-    theta_rule({alpha, 4 * alpha, 16 * alpha}, kPi / 2, &th, &tw);
+    composite_gauss_legendre_rule({alpha, 4 * alpha, 16 * alpha}, kPi / 2, &th, &tw);
     double a = 0, b = 0;
     for (size_t i = 0; i < th.size(); ++i) {
         const double st = std::sin(th[i]), ct = std::cos(th[i]);

@@ -37,11 +37,8 @@ void gauss_legendre_rule(int n, double a, double b, std::vector<double>* x,
     }
 }
 
-namespace {
-
-// Composite Gauss-Legendre over [0, hi], split at the breakpoints below hi.
-void theta_rule(std::vector<double> breaks, double hi, std::vector<double>* x,
-                std::vector<double>* w) {
+void composite_gauss_legendre_rule(std::vector<double> breaks, double hi,
+                                   std::vector<double>* x, std::vector<double>* w) {
     double lo = 0;
     breaks.push_back(hi);
     for (double b : breaks) {
@@ -51,6 +48,8 @@ void theta_rule(std::vector<double> breaks, double hi, std::vector<double>* x,
         lo = b;
     }
 }
+
+namespace {
 
 double ggx_d(double noh, double alpha) {
     const double a2 = alpha * alpha, f = noh * noh * (a2 - 1) + 1;
@@ -66,7 +65,7 @@ void radiance_reference(const EnvFunction& L, int channels, Dir3 R, double alpha
         Dir3{up.y * R.z - up.z * R.y, up.z * R.x - up.x * R.z, up.x * R.y - up.y * R.x});
     const Dir3 b = {R.y * t.z - R.z * t.y, R.z * t.x - R.x * t.z, R.x * t.y - R.y * t.x};
     std::vector<double> th, tw;
-    theta_rule({2 * alpha, 6 * alpha, 20 * alpha}, kPi / 2, &th, &tw);
+    composite_gauss_legendre_rule({2 * alpha, 6 * alpha, 20 * alpha}, kPi / 2, &th, &tw);
     std::vector<double> num(size_t(channels), 0.0);
     std::vector<double> value(size_t(channels), 0.0);
     double den = 0;

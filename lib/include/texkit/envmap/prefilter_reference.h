@@ -30,6 +30,10 @@ void radiance_reference(const EnvFunction& L, int channels, Dir3 R, double alpha
 // polynomials of degree 2n - 1; nodes to 1e-15).
 void gauss_legendre_rule(int n, double a, double b, std::vector<double>* x,
                          std::vector<double>* w);
+// A composite rule over [0, hi]: 40 Gauss-Legendre nodes on each interval between the
+// breakpoints (those at or past hi are dropped).
+void composite_gauss_legendre_rule(std::vector<double> breaks, double hi,
+                                   std::vector<double>* x, std::vector<double>* w);
 
 }  // namespace texkit
 TEXKIT_PUBLIC_END
