@@ -24,11 +24,7 @@ LoadedTable<AstcApi> load() {
     bind_symbol(h, "astcenc_decompress_image", a.decompress_image, &missing);
     bind_symbol(h, "astcenc_decompress_reset", a.decompress_reset, &missing);
     bind_symbol(h, "astcenc_get_error_string", a.get_error_string, &missing);
-    if (!missing.empty()) {
-        r.why = missing_symbol_error(TEXKIT_ASTCENC_SONAME, "libastcenc", missing);
-        return r;
-    }
-    r.ok = true;
+    finish_binding(r, TEXKIT_ASTCENC_SONAME, "libastcenc", missing);
     return r;
 }
 

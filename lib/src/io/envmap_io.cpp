@@ -142,8 +142,9 @@ Status write_latlong_exr(const std::string& path, ConstImageView img,
     if (*comp == EXR_COMPRESSION_B44 || *comp == EXR_COMPRESSION_B44A ||
         *comp == EXR_COMPRESSION_DWAA || *comp == EXR_COMPRESSION_DWAB)
         return {ErrorCode::InvalidArgument,
-                path + ": lat-long OpenEXR maps are written with none, rle, zips, zip, piz "
-                       "or pxr24, not '" +
+                path +
+                    ": lat-long OpenEXR maps are written with none, rle, zips, zip, piz "
+                    "or pxr24, not '" +
                     opt.compression + "'"};
     const bool full = opt.type == PixelType::Float;
     if (opt.type != PixelType::Auto && opt.type != PixelType::Half && !full)

@@ -21,11 +21,7 @@ LoadedTable<JpegApi> load() {
     bind_symbol(h, "tjDecompress2", a.Decompress2, &missing);
     bind_symbol(h, "tjGetErrorStr2", a.GetErrorStr2, &missing);
     bind_symbol(h, "tjDestroy", a.Destroy, &missing);
-    if (!missing.empty()) {
-        r.why = missing_symbol_error(TEXKIT_TURBOJPEG_SONAME, "libturbojpeg", missing);
-        return r;
-    }
-    r.ok = true;
+    finish_binding(r, TEXKIT_TURBOJPEG_SONAME, "libturbojpeg", missing);
     return r;
 }
 

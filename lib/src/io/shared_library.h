@@ -37,6 +37,16 @@ struct LoadedTable {
     std::string why;
 };
 
+// The end of a loader: r.ok, or r.why naming the first function `missing` (empty: none).
+template <class Api>
+void finish_binding(LoadedTable<Api>& r, const char* soname, const char* what,
+                    const std::string& missing) {
+    if (missing.empty())
+        r.ok = true;
+    else
+        r.why = missing_symbol_error(soname, what, missing);
+}
+
 // The table of Api, loaded by `load` on the first call of the process (thread-safe;
 // one table per Api type): &api, or nullptr with *why (when non-null) = load's reason.
 template <class Api>

@@ -35,11 +35,7 @@ LoadedTable<TiffApi> load() {
     bind_symbol(h, "TIFFWriteDirectory", a.WriteDirectory, &missing);
     bind_symbol(h, "TIFFRewriteDirectory", a.RewriteDirectory, &missing);
     bind_symbol(h, "TIFFWriteRawTile", a.WriteRawTile, &missing);
-    if (!missing.empty()) {
-        r.why = missing_symbol_error(TEXKIT_LIBTIFF_SONAME, "libtiff", missing);
-        return r;
-    }
-    r.ok = true;
+    finish_binding(r, TEXKIT_LIBTIFF_SONAME, "libtiff", missing);
     return r;
 }
 
