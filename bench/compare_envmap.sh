@@ -78,6 +78,9 @@ run "texconv 6 x 1024^2 -> lat-long 4096x2048 float EXR (2 threads)" "$tmp/tll.e
 run "texconv --prefilter radiance 1024x512 -> 6 x 256^2, 7 levels, rgba32f (2 threads)" - -- \
     "$texconv" "$tmp/sky1024.hdr" --prefilter radiance --face-size 256 --levels 7 \
     --format rgba32f -o "$tmp/rad.dds" --threads 2 -q
+run "texconv --prefilter radiance --sample-error 0.01 (the issue's 1% RMS), same sizes" - -- \
+    "$texconv" "$tmp/sky1024.hdr" --prefilter radiance --face-size 256 --levels 7 \
+    --sample-error 0.01 --format rgba32f -o "$tmp/rad1.dds" --threads 2 -q
 run "texconv --prefilter irradiance 1024x512 -> 6 x 32^2 (2 threads)" - -- \
     "$texconv" "$tmp/sky1024.hdr" --prefilter irradiance -o "$tmp/irr.dds" --threads 2 -q
 if [ "$have_cmft" = 1 ]; then
@@ -100,6 +103,8 @@ fi
 # the lobes' difference in shape; cmft sees the lat-long with u reversed (--mirror-u).
 echo "texconv radiance vs GGX brute force: $("$truth" radiance-error "$tmp/sky1024.hdr" \
     "$tmp/rad.dds" "$(awk 'BEGIN { for (i = 0; i < 7; i++) printf "%s%.6f", i ? "," : "", i / 6 }')")"
+echo "texconv radiance at --sample-error 0.01 vs GGX brute force: $("$truth" radiance-error \
+    "$tmp/sky1024.hdr" "$tmp/rad1.dds" "$(awk 'BEGIN { for (i = 0; i < 7; i++) printf "%s%.6f", i ? "," : "", i / 6 }')")"
 [ "$have_cmft" = 1 ] && [ -f "$tmp/cmft_rad.dds" ] &&
     echo "cmft radiance vs GGX brute force (matched width): $("$truth" radiance-error \
     "$tmp/sky1024.hdr" "$tmp/cmft_rad.dds" "$(awk 'BEGIN { for (i = 0; i < 7; i++) {

@@ -142,19 +142,14 @@ TEST(Prefilter, IrradianceOfALinearMapIsExact) {
     EXPECT_LT(worst, 5e-4);
 }
 
-// Each level against brute-force quadrature of the defining integral at a few hundred
-// texel centres: RMS relative error below 1%.
-TEST(Prefilter, RadianceMatchesBruteForce) {
-    const EnvImage sky = latlong_of(512, test_sky);
-    RadianceOptions o;
-    o.face_size = 64;
-    o.levels = 6;
-    auto r = prefilter_radiance(sky, o, Executor(2));
-    ASSERT_TRUE(r) << r.error().message;
+// The RMS relative error of every level > 0 against brute-force quadrature of the
+// defining integral at 200 texel centres (a fixed seed).
+std::vector<double> level_errors_against_brute_force(const RadianceCube& r) {
     std::mt19937 rng(7);
-    for (size_t l = 1; l < r->levels.size(); ++l) {
-        const int n = r->levels[l].planes[0].width();
-        const double alpha = r->roughness[l] * r->roughness[l];
+    std::vector<double> out;
+    for (size_t l = 1; l < r.levels.size(); ++l) {
+        const int n = r.levels[l].planes[0].width();
+        const double alpha = r.roughness[l] * r.roughness[l];
         double se = 0;
         const int count = 200;
         for (int k = 0; k < count; ++k) {
@@ -162,15 +157,44 @@ TEST(Prefilter, RadianceMatchesBruteForce) {
                       y = int(rng() % unsigned(n));
             const Dir3 R = cube_direction(f, (x + 0.5) / n, (y + 0.5) / n);
             const double want = brute_radiance(test_sky, R, alpha);
-            const double e = (r->levels[l].planes[f].at(x, y, 0) - want) / want;
+            const double e = (r.levels[l].planes[f].at(x, y, 0) - want) / want;
             se += e * e;
         }
-        const double rms = std::sqrt(se / count);
-        EXPECT_LT(rms, 0.01) << "level " << l << " roughness " << r->roughness[l]
-                             << " samples " << r->samples[l];
-        std::printf("level %zu r %.3f K %d: RMS relative error %.2e\n", l, r->roughness[l],
-                    r->samples[l], rms);
+        out.push_back(std::sqrt(se / count));
     }
+    return out;
+}
+
+// Each level against brute force: RMS relative error below 1% at the default target
+// (0.5%), and within its target of 1% when asked for it, with fewer samples.
+TEST(Prefilter, RadianceMatchesBruteForceAtItsTargetError) {
+    const EnvImage sky = latlong_of(512, test_sky);
+    for (double target : {0.005, 0.01}) {
+        RadianceOptions o;
+        o.face_size = 64;
+        o.levels = 6;
+        o.target_error = target;
+        auto r = prefilter_radiance(sky, o, Executor(2));
+        ASSERT_TRUE(r) << r.error().message;
+        const auto errors = level_errors_against_brute_force(r.value());
+        for (size_t l = 0; l < errors.size(); ++l) {
+            EXPECT_LT(errors[l], std::max(0.01, target))
+                << "target " << target << " level " << l + 1 << " roughness "
+                << r->roughness[l + 1] << " samples " << r->samples[l + 1];
+            std::printf("target %.3f level %zu r %.3f K %d: RMS relative error %.2e\n",
+                        target, l + 1, r->roughness[l + 1], r->samples[l + 1], errors[l]);
+        }
+        if (target > 0.005) {  // the looser target takes at most half the samples
+            for (size_t l = 1; l < r->samples.size(); ++l) {
+                const double r2 = r->roughness[l] * r->roughness[l];
+                EXPECT_LE(r->samples[l], std::max(32, int(192 * (1 + 7 * r2)))) << l;
+            }
+        }
+    }
+    RadianceOptions bad;
+    bad.target_error = 0;
+    EXPECT_EQ(prefilter_radiance(sky, bad, Executor(1)).error().code,
+              ErrorCode::InvalidArgument);
 }
 
 TEST(Prefilter, RadianceIsIndependentOfThreadCount) {

@@ -43,6 +43,7 @@ struct Args {
     // --prefilter radiance|irradiance|sh9 (texkit/jobs/envmap_prefilter.h)
     std::string prefilter, roughness_map = "linear";
     int levels = 0, samples = 0;
+    double sample_error = 0.005;
     texkit::ReadLimits limits;  // --max-pixels / --max-memory (common/limits.h)
 };
 
@@ -315,7 +316,11 @@ int parse_prefilter(const Args& a, texkit::EnvPrefilterJob* job) {
     if (a.levels < 0) return usage_error("--levels: expected a positive integer");
     job->radiance.levels = a.levels;
     if (a.samples < 0) return usage_error("--samples: expected a positive integer");
+    if (!(a.sample_error > 0 && a.sample_error < 1))
+        return usage_error(
+            "--sample-error: expected a relative error in (0, 1), e.g. 0.01");
     job->radiance.samples = a.samples;
+    job->radiance.target_error = a.sample_error;
     const auto rm = parse_roughness_map(a.roughness_map);
     if (!rm)
         return usage_error("--roughness-map: expected linear or filament, got '" +
@@ -403,6 +408,9 @@ void add_prefilter_options(CLI::App& app, Args& a) {
     app.add_option("--roughness-map", a.roughness_map,
                    "--prefilter radiance: level -> roughness, linear (r = i/(L-1)) or "
                    "filament (cmgen's)");
+    app.add_option("--sample-error", a.sample_error,
+                   "--prefilter radiance: relative RMS error the per-level sample counts "
+                   "aim for (default 0.005; 0.01 takes about half the samples)");
     app.add_option("--samples", a.samples,
                    "--prefilter radiance: GGX samples per texel for every level (default: "
                    "per level, from the lobe width)");

@@ -202,10 +202,11 @@ std::vector<LobeSample> lobe_samples(double alpha, int K, int n0, bool filtered)
 // (tests/unit/test_prefilter.cpp, RadianceMatchesBruteForce): the RMS relative error
 // falls as about K^-0.85 and grows with roughness (wider lobes see more of the map per
 // sample footprint); K = 192 (1 + 7 r^2), rounded up to a power of two, keeps it near
-// 0.5% at every roughness (256 samples at r = 0.2, 2048 at r = 1).
+// 0.5% at every roughness (256 samples at r = 0.2, 2048 at r = 1), and a target E
+// scales K by (0.005 / E)^(1 / 0.85).
 int level_samples(const RadianceOptions& o, double r) {
     if (o.samples > 0) return o.samples;
-    const double need = o.sample_factor * 192 * (1 + 7 * r * r);
+    const double need = std::pow(0.005 / o.target_error, 1 / 0.85) * 192 * (1 + 7 * r * r);
     int K = 32;
     while (K < 4096 && K < need) K *= 2;
     return K;
@@ -253,6 +254,10 @@ Result<RadianceCube> prefilter_radiance(const EnvImage& input, const RadianceOpt
         return Error{ErrorCode::InvalidArgument,
                      "prefiltering takes at most 4 channels, got " +
                          std::to_string(input.channels())};
+    if (!(o.target_error > 0 && o.target_error < 1))
+        return Error{ErrorCode::InvalidArgument,
+                     "the radiance target error must be in (0, 1), got " +
+                         std::to_string(o.target_error)};
     const int N = o.face_size > 0
                       ? o.face_size
                       : std::min(512, auto_env_size(input, EnvProjection::Cube));

@@ -37,13 +37,16 @@ struct RadianceOptions {
     int face_size = 0;  // of level 0; 0: auto_env_size(input, Cube), at most 512
     int levels = 0;     // 0: down to faces of 4 (log2(face_size) - 1 levels, at least 1)
     RoughnessMap roughness_map = RoughnessMap::Linear;
-    // Samples per output texel: 0 picks, per level, the smallest power of two
-    // >= sample_factor * 192 (1 + 7 r^2) (at most 4096), from the error model measured
-    // against brute force (RMS ~ K^-0.85, larger at high roughness): about 0.5% RMS
-    // relative error at every level on the test map. A positive value fixes K for every
-    // level (benchmarks, tests).
+    // Samples per output texel: 0 picks, per level, the fewest the error model says
+    // meet target_error, the relative RMS error against the defining integral: the
+    // smallest power of two (32 ... 4096) >= 192 (1 + 7 r^2) (0.005 /
+    // target_error)^(1/0.85), from RMS ~ K^-0.85 measured against brute force
+    // (tests/unit/test_prefilter.cpp), larger at high roughness. The default 0.005 gives
+    // 256 samples at r = 0.2 and 2048 at r = 1; the 4096 cap bounds what a smaller target
+    // can buy (about 0.2% at r = 1). A positive `samples` fixes K for every level
+    // (benchmarks, tests).
     int samples = 0;
-    double sample_factor = 1.0;
+    double target_error = 0.005;
     // Filtered importance sampling (Krivanek & Colbert 2008): each sample reads the
     // source mip whose texel solid angle matches 1 / (K pdf). false: every sample reads
     // level 0 (plain importance sampling; for the comparison chart).
