@@ -1,5 +1,5 @@
 // SampleMethod::Auto and its measured error model (texkit/sample/method_select.h): Auto
-// picks trilinear on isotropic footprints, bilinear/bicubic when magnifying, probes or EWA
+// picks trilinear on isotropic footprints, bilinear when magnifying, probes or EWA
 // on anisotropic ones; its error tracks the tolerance; the model's tables reproduce when
 // re-measured with another seed.
 #include <gtest/gtest.h>
@@ -105,7 +105,7 @@ TEST(MethodAuto, IsLastInTheEnumParsesAndReadsTheMipChain) {
 TEST(MethodAuto, EqualsTrilinearOnIsotropicFootprints) {
     const Sampler au = make(SampleMethod::Auto), tri = make(SampleMethod::Trilinear);
     int checked = 0;
-    // (A 1-texel footprint is D = 0: magnification, bilinear or bicubic.)
+    // (A 1-texel footprint is D = 0: magnification, bilinear.)
     for (double r : {1.2, 1.4, 3.0, 7.7, 20.0, 100.0})
         for (double u = 0.05; u < 1; u += 0.11) {
             const Footprint fp{r / kSize, 0, 0, r / kSize};
@@ -118,25 +118,25 @@ TEST(MethodAuto, EqualsTrilinearOnIsotropicFootprints) {
     EXPECT_GT(checked, 50);
 }
 
-TEST(MethodAuto, MagnifyingIsBilinearOrBicubicByTolerance) {
-    // Bilinear's magnification error on the model texture is ~0.019, bicubic's ~0.01:
-    // a loose tolerance takes bilinear, a tight one bicubic.
+TEST(MethodAuto, MagnifyingIsBilinearAtEveryTolerance) {
+    // Bicubic is not a magnification candidate (method_select.cpp: it loses to bilinear
+    // on every bundled scene): loose and tight tolerances both read bilinear's 4 texels
+    // and return bilinear's value exactly.
     const Sampler loose = make(SampleMethod::Auto, 0.05f),
                   tight = make(SampleMethod::Auto, 0.002f);
-    const Sampler bil = make(SampleMethod::Bilinear), cub = make(SampleMethod::Bicubic);
+    const Sampler bil = make(SampleMethod::Bilinear);
     for (double m : {0.0, 0.01, 0.25, 0.9})
         for (double u = 0.03; u < 1; u += 0.13) {
             const Footprint fp{m / kSize, 0, 0, m / kSize};
-            float a[1], b[1], c[1], d[1];
+            float a[1], b[1], c[1];
             EXPECT_EQ(loose.sample(u, 0.6, fp, a), 4u);
+            EXPECT_EQ(tight.sample(u, 0.6, fp, c), 4u);
             bil.sample(u, 0.6, fp, b);
             EXPECT_EQ(a[0], b[0]);
-            EXPECT_EQ(tight.sample(u, 0.6, fp, c), 16u);
-            cub.sample(u, 0.6, fp, d);
-            EXPECT_EQ(c[0], d[0]);
+            EXPECT_EQ(c[0], b[0]);
         }
-    EXPECT_EQ(MethodSelector(0.05f).choose(0.5, 0.5).method, SampleMethod::Bilinear);
-    EXPECT_EQ(MethodSelector(0.002f).choose(0.5, 0.5).method, SampleMethod::Bicubic);
+    for (float tol : {0.05f, 0.01f, 0.002f, 0.f})
+        EXPECT_EQ(MethodSelector(tol).choose(0.5, 0.5).method, SampleMethod::Bilinear);
 }
 
 TEST(MethodAuto, AnisotropicFootprintsGetEwaLevelErrorAtNearTrilinearCost) {

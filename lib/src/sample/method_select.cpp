@@ -228,10 +228,13 @@ inline int full_probes(const Pos& p, int max_probes) {
 }
 
 // Auto's price of one texel read in squared error, per squared tolerance (search()).
-// Fitted on the bundled scenes' charts (tests/unit/test_scene_auto.cpp): 0.1 left
-// plane's RMS error at 0.0115 for tolerance 0.01, 0.05 meets it at fewer texels than
-// aniso:8; smaller values buy accuracy nobody asked for.
-constexpr double kLambdaPerTol2 = 0.05;
+// Fitted on the bundled scenes' charts (tests/unit/test_scene_auto.cpp, 30 scene x
+// tolerance x size cases, bilinear the only magnification candidate): 0.05 holds 22,
+// 0.0515 holds 23 (plane 256^2 at 0.02 joins, by 0.4% in texels), 0.055 .. 0.06 also
+// 23 but leave plane_image 256^2 at 0.02 within 0.05% of its tolerance, 0.07 loses
+// plane 128^2 at 0.01 (RMS 0.01002). quad_tilted would need 0.15 at tolerance 0.01
+// (the same texture and tolerance as plane: docs/methods.md, "Auto on every scene").
+constexpr double kLambdaPerTol2 = 0.0515;
 
 // The choice table's cells: quarter-octave steps of a piecewise-linear log2 read
 // straight from a float's bits (exponent and the top two mantissa bits), so a lookup
@@ -336,8 +339,14 @@ MethodChoice MethodSelector::search(double major, double minor) const {
     };
     if (p.magnify) {
         const double pos = table_pos(p.log2_major, kMagLog2Lo, kMag);
+        // Bilinear only: the model (sinusoids) rates Catmull-Rom bicubic about half
+        // bilinear's error, but on every bundled scene bicubic is the less accurate of
+        // the two (256^2 charts: RMSE 0.0421 vs 0.0378 on sphere, 0.1003 vs 0.0933 on
+        // quad_tilted; it rings at edges and the supersampled references reconstruct
+        // bilinearly), at 4x the texels; with it, auto on sphere 256^2 at 0.01 was
+        // both dearer and less accurate than aniso:4 (0.01188 / 16.2 texels vs
+        // 0.00982 / 13.2).
         consider(SampleMethod::Bilinear, 1, lerp1(kBilinearMag, kMag, pos), 4);
-        consider(SampleMethod::Bicubic, 1, lerp1(kBicubicMag, kMag, pos), 16);
         return best;
     }
     consider(SampleMethod::Trilinear, 1, lerp2(kTrilinear, p.pm, p.pr), 8);

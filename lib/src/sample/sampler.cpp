@@ -776,7 +776,6 @@ uint32_t Sampler::sample(double u, double v, const Footprint& fp, float* out) co
         const MethodChoice c = m_auto->choose(la, lb);
         switch (c.method) {
         case SampleMethod::Bilinear: add_bilinear(L0, x, y, e.k, 1, out); return 4;
-        case SampleMethod::Bicubic: return sample_bicubic(e, x, y, out);
         case SampleMethod::Aniso: {
             const bool a_major = ax * ax + ay * ay >= bx * bx + by * by;
             return aniso_probes(e, x, y, a_major ? ax : bx, a_major ? ay : by, la,

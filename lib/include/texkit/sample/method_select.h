@@ -44,7 +44,7 @@ enum class SampleMethod;  // texkit/sample/sampler.h
 
 // What Auto does for one footprint.
 struct MethodChoice {
-    SampleMethod method;  // Bilinear, Bicubic, Trilinear or Aniso
+    SampleMethod method;  // Bilinear, Trilinear or Aniso
     int probes = 1;       // anisotropic probes when method is Aniso
     float error = 0;      // the model's expected RMS error for this footprint
     float texels = 0;     // the model's expected texels read
@@ -65,14 +65,14 @@ public:
     static std::shared_ptr<const MethodSelector> shared(float tolerance, float max_aniso);
 
     // The candidate minimising e^2 + lambda * texels, e its expected RMS error and
-    // lambda = 0.05 * tolerance^2 (a Lagrangian choice: texels go where they remove the
+    // lambda = 0.0515 * tolerance^2 (a Lagrangian choice: texels go where they remove the
     // most squared error, so a scene's RMS error lands near the tolerance at the least
     // total cost; tolerance 0: the most accurate candidate; ties to the cheaper).
-    // Candidates: major <= 1 (magnifying) bilinear and bicubic (Catmull-Rom in the
-    // model); else trilinear and P = 2 .. min(ceil(R), max_aniso) anisotropic probes.
-    // EWA is not a candidate (against box-filtered references aniso dominates it on
-    // every bundled scene; docs/sampling.md). Non-finite or negative axes count as 0
-    // (an infinite major axis as huge: the coarsest level).
+    // Candidates: major <= 1 (magnifying) bilinear only (bicubic loses to it on every
+    // bundled scene: method_select.cpp); else trilinear and P = 2 .. min(ceil(R),
+    // max_aniso) anisotropic probes. EWA is not a candidate (against box-filtered
+    // references aniso dominates it on every bundled scene; docs/sampling.md). Non-finite
+    // or negative axes count as 0 (an infinite major axis as huge: the coarsest level).
     // (The rule is search()'s, evaluated once per table cell; choose() reads the
     // footprint's cell.)
     MethodChoice choose(double major, double minor) const;

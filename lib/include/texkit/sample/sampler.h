@@ -58,7 +58,7 @@ enum class SampleMethod {
                   // the two mip levels around log2(minor axis); eccentricity bounded by
                   // max_aniso by growing the minor axis (pbrt), 1 added to A and C so the
                   // ellipse never covers less than a texel [~(2 minor+2)(2 major+2)]
-    Auto,         // per sample, of bilinear, bicubic, trilinear and P aniso probes,
+    Auto,         // per sample, of bilinear (magnifying), trilinear and P aniso probes,
                   // the one with the least expected squared error (the measured model
                   // of texkit/sample/method_select.h) plus a price per texel set by
                   // SampleOptions::tolerance, from a precomputed table; reads what the
