@@ -122,31 +122,38 @@ SCENE_AUTO_TEST(PlaneTolerance002At256, "plane", 0.02f, 256)
 SCENE_AUTO_TEST(PlaneImageTolerance0005At128, "plane_image", 0.005f, 128)
 SCENE_AUTO_TEST(PlaneImageTolerance001At128, "plane_image", 0.01f, 128)
 // NOT MET: auto:0.02 0.02326 / 21.77 vs aniso:4 0.01649 / 24.30 (auto spends too little on
-// this image texture).
+// this image texture; a per-octave-band model made it worse on the checkerboards:
+// docs/methods.md).
 SCENE_AUTO_TEST(DISABLED_PlaneImageTolerance002At128, "plane_image", 0.02f, 128)
 SCENE_AUTO_TEST(PlaneImageTolerance0005At256, "plane_image", 0.005f, 256)
-// NOT MET: auto:0.01 0.01375 / 30.02 vs aniso:8 0.00955 / 32.48 (as above).
+// NOT MET: auto:0.01 0.01377 / 29.99 vs aniso:8 0.00955 / 32.48 (as above).
 SCENE_AUTO_TEST(DISABLED_PlaneImageTolerance001At256, "plane_image", 0.01f, 256)
 SCENE_AUTO_TEST(PlaneImageTolerance002At256, "plane_image", 0.02f, 256)
 SCENE_AUTO_TEST(SphereTolerance0005At128, "sphere", 0.005f, 128)
 SCENE_AUTO_TEST(SphereTolerance001At128, "sphere", 0.01f, 128)
 SCENE_AUTO_TEST(SphereTolerance002At128, "sphere", 0.02f, 128)
 SCENE_AUTO_TEST(SphereTolerance0005At256, "sphere", 0.005f, 256)
-// NOT MET: auto:0.01 0.01188 / 16.21 vs aniso:4 0.00982 / 13.16: auto is both dearer and
-// less accurate than aniso:4 here.
+// NOT MET: auto:0.01 0.01034 / 9.92 vs aniso:4 0.00982 / 13.16: auto is cheaper now
+// (bicubic, 0.01188 / 16.21 before, is no longer a candidate) but 3% over T; even at
+// T 0.005 auto stays at 0.01034 (the model rates more probes at R near 1 as useless).
 SCENE_AUTO_TEST(DISABLED_SphereTolerance001At256, "sphere", 0.01f, 256)
-// NOT MET: auto:0.02 meets T (0.01050) but reads 9.26 texels vs trilinear's 5.91
-// (0.01946): beating it needs trilinear nearly everywhere, right at T.
+// NOT MET: auto:0.02 meets T (0.01050) but reads 9.24 texels vs trilinear's 5.91
+// (0.01946): beating it needs trilinear nearly everywhere, right at T (a texel price
+// of 1.0 T^2 does that, and fails every plane case).
 SCENE_AUTO_TEST(DISABLED_SphereTolerance002At256, "sphere", 0.02f, 256)
 SCENE_AUTO_TEST(QuadTiltedTolerance0005At128, "quad_tilted", 0.005f, 128)
 // NOT MET: auto:0.01 meets T (0.00769) but reads 21.89 texels vs aniso:4's 21.20
 // (0.00888): on this checkerboard fewer probes cost less error than the model predicts.
+// A texel price of 0.15 T^2 holds it (0.00809 / 20.74), but plane, the same texture at
+// the same T, fails from 0.07 T^2 on (128^2: 0.01002): no price per tolerance does both.
 SCENE_AUTO_TEST(DISABLED_QuadTiltedTolerance001At128, "quad_tilted", 0.01f, 128)
 SCENE_AUTO_TEST(QuadTiltedTolerance002At128, "quad_tilted", 0.02f, 128)
 SCENE_AUTO_TEST(QuadTiltedTolerance0005At256, "quad_tilted", 0.005f, 256)
-// NOT MET: auto:0.01 meets T (0.00522) but reads 21.81 texels vs aniso:4's 21.18 (0.00579).
+// NOT MET: auto:0.01 meets T (0.00522) but reads 21.81 texels vs aniso:4's 21.18 (0.00579)
+// (holds from 0.12 T^2 on: 0.00546 / 21.04; see the 128^2 case).
 SCENE_AUTO_TEST(DISABLED_QuadTiltedTolerance001At256, "quad_tilted", 0.01f, 256)
-// NOT MET: auto:0.02 meets T (0.00565) but reads 20.37 texels vs aniso:2's 16.00 (0.01589).
+// NOT MET: auto:0.02 meets T (0.00565) but reads 20.37 texels vs aniso:2's 16.00 (0.01589)
+// (0.15 T^2: 0.00912 / 17.58, still dearer).
 SCENE_AUTO_TEST(DISABLED_QuadTiltedTolerance002At256, "quad_tilted", 0.02f, 256)
 SCENE_AUTO_TEST(MixedMagnificationTolerance0005At128, "mixed_mag", 0.005f, 128)
 SCENE_AUTO_TEST(MixedMagnificationTolerance001At128, "mixed_mag", 0.01f, 128)
