@@ -339,13 +339,13 @@ MethodChoice MethodSelector::search(double major, double minor) const {
     };
     if (p.magnify) {
         const double pos = table_pos(p.log2_major, kMagLog2Lo, kMag);
-        // Bilinear only: the model (sinusoids) rates Catmull-Rom bicubic about half
-        // bilinear's error, but on every bundled scene bicubic is the less accurate of
-        // the two (256^2 charts: RMSE 0.0421 vs 0.0378 on sphere, 0.1003 vs 0.0933 on
-        // quad_tilted; it rings at edges and the supersampled references reconstruct
-        // bilinearly), at 4x the texels; with it, auto on sphere 256^2 at 0.01 was
-        // both dearer and less accurate than aniso:4 (0.01188 / 16.2 texels vs
-        // 0.00982 / 13.2).
+        // Bilinear only. The model (sinusoids) rates Catmull-Rom bicubic at about half
+        // bilinear's error, but on the bundled scenes it bought little or lost: on
+        // sphere 256^2 (supersampled reference, which reconstructs bilinearly) auto:0.01
+        // with it was dearer and less accurate than aniso:4 (0.01188 / 16.2 texels vs
+        // 0.00982 / 13.2; without it 0.01034 / 9.9, on the Pareto front); on mixed_mag
+        // 256^2 (analytic) it lowered auto's RMSE by 7% for 36% more texels where no
+        // configuration meets any tolerance. No scene case's outcome depends on it.
         consider(SampleMethod::Bilinear, 1, lerp1(kBilinearMag, kMag, pos), 4);
         return best;
     }
