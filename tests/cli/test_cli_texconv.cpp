@@ -190,6 +190,45 @@ TEST_F(TexconvTest, EveryLayoutRoundTrips) {
     }
 }
 
+// A lat-long OpenEXR in every codec OpenEXR offers: the Core API writes most, OpenEXR's
+// C++ library the b44/dwa ones (its Core API cannot); OIIO reads each back near the
+// float one, with the envmap attribute (OIIO: textureformat "LatLong Environment").
+TEST_F(TexconvTest, LatLongExrInEveryCodec) {
+    write_latlong(p("sky.exr"), 64, smooth);
+    ASSERT_EQ(texconv(p("sky.exr") + " -o " + p("ref.exr") +
+                      " --to latlong --width 64 --type float --compression none")
+                  .code,
+              0);
+    const Pixels ref = read_px(p("ref.exr"));
+    for (const char* comp :
+         {"none", "rle", "zips", "zip", "piz", "pxr24", "b44", "b44a", "dwaa", "dwab"}) {
+        const std::string out = p(std::string("ll_") + comp + ".exr");
+        CmdResult r = texconv(p("sky.exr") + " -o " + out +
+                              " --to latlong --width 64 --type half --compression " + comp);
+        ASSERT_EQ(r.code, 0) << comp << ": " << r.err;
+        auto in = OIIO::ImageInput::open(out);
+        ASSERT_TRUE(in) << comp;
+        EXPECT_EQ(in->spec().get_string_attribute("textureformat"),
+                  std::string("LatLong Environment"))
+            << comp;
+        EXPECT_EQ(in->spec().get_string_attribute("compression"), std::string(comp))
+            << comp;
+        const Pixels px = read_px(out);
+        ASSERT_EQ(px.w, 64) << comp;
+        double worst = 0;
+        for (int y = 0; y < 32; ++y)
+            for (int x = 0; x < 64; ++x)
+                worst =
+                    std::max(worst, double(std::fabs(px.at(x, y, 0) - ref.at(x, y, 0))));
+        // half storage; b44/dwa are lossy codecs.
+        EXPECT_LT(worst, std::string(comp).rfind("b44", 0) == 0 ||
+                                 std::string(comp).rfind("dwa", 0) == 0
+                             ? 0.05
+                             : 2e-3)
+            << comp;
+    }
+}
+
 // White furnace through the CLI, for every layout and projection, HDR formats included.
 TEST_F(TexconvTest, WhiteStaysWhite) {
     write_latlong(p("white.exr"), 64, [](Dir3) { return 1.0; });

@@ -138,14 +138,6 @@ Status write_latlong_exr(const std::string& path, ConstImageView img,
     if (!comp)
         return {ErrorCode::InvalidArgument,
                 path + ": unknown OpenEXR compression '" + opt.compression + "'"};
-    // OpenEXR 3.1.5's Core API has no DWA compressor and its B44 one writes wrong pixels.
-    if (*comp == EXR_COMPRESSION_B44 || *comp == EXR_COMPRESSION_B44A ||
-        *comp == EXR_COMPRESSION_DWAA || *comp == EXR_COMPRESSION_DWAB)
-        return {ErrorCode::InvalidArgument,
-                path +
-                    ": lat-long OpenEXR maps are written with none, rle, zips, zip, piz "
-                    "or pxr24, not '" +
-                    opt.compression + "'"};
     const bool full = opt.type == PixelType::Float;
     if (opt.type != PixelType::Auto && opt.type != PixelType::Half && !full)
         return {ErrorCode::InvalidArgument, path + ": OpenEXR holds half or float, not " +
@@ -154,7 +146,17 @@ Status write_latlong_exr(const std::string& path, ConstImageView img,
     if (names.size() != size_t(img.channels))
         names = default_channel_names(img.channels, opt.alpha_channel);
     AtomicFile file(path);
-    {
+    // OpenEXR 3.1.5's Core API has no DWA compressor and its B44 one writes wrong
+    // pixels: those codecs go through OpenEXR's C++ library.
+    if (*comp == EXR_COMPRESSION_B44 || *comp == EXR_COMPRESSION_B44A ||
+        *comp == EXR_COMPRESSION_DWAA || *comp == EXR_COMPRESSION_DWAB) {
+        auto all = attrs;
+        all.insert(all.end(), opt.attributes.begin(), opt.attributes.end());
+        if (Status s = detail::write_latlong_exr_cpp(file.temp_path(), img, names, full,
+                                                     *comp, all);
+            !s)
+            return {s.code(), path + ": " + s.message()};
+    } else {
         detail::ExrCoreWriter w;
         detail::ExrCoreWriter::Layout L;
         L.width = img.width;

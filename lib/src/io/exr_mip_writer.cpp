@@ -9,8 +9,10 @@
 #include <Imath/half.h>
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfCompression.h>
+#include <OpenEXR/ImfEnvmapAttribute.h>
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfOutputFile.h>
 #include <OpenEXR/ImfStringAttribute.h>
 #include <OpenEXR/ImfThreading.h>
 #include <OpenEXR/ImfTileDescription.h>
@@ -234,6 +236,47 @@ bool detail::streaming_mips_supported(const std::string& path,
 
 // The public interface stays OpenEXR only, compressing on one thread (texkit/io/io.h);
 // make_texture uses detail::create_streaming_mip_writer for TIFF and parallel codecs.
+Status detail::write_latlong_exr_cpp(
+    const std::string& file, ConstImageView img, const std::vector<std::string>& names,
+    bool full, exr_compression_t compression,
+    const std::vector<std::pair<std::string, std::string>>& attrs) {
+    try {
+        Imf::Header header(img.width, img.height);
+        header.compression() = Imf::Compression(int(compression));
+        const Imf::PixelType pt = full ? Imf::FLOAT : Imf::HALF;
+        for (const auto& n : names) header.channels().insert(n, Imf::Channel(pt));
+        header.insert("envmap", Imf::EnvmapAttribute(Imf::ENVMAP_LATLONG));
+        for (const auto& [k, v] : attrs) header.insert(k, Imf::StringAttribute(v));
+        std::vector<Imath::half> halfbuf;
+        Imf::FrameBuffer fb;
+        const size_t C = size_t(img.channels);
+        if (full) {
+            for (size_t c = 0; c < C; ++c)
+                fb.insert(names[c],
+                          Imf::Slice(Imf::FLOAT, (char*)(img.data + c), sizeof(float) * C,
+                                     sizeof(float) * img.row_stride));
+        } else {
+            halfbuf.resize(img.pixel_count() * C);
+            for (int y = 0; y < img.height; ++y) {
+                const float* r = img.row(y);
+                Imath::half* d = halfbuf.data() + size_t(y) * size_t(img.width) * C;
+                for (size_t i = 0; i < size_t(img.width) * C; ++i) d[i] = Imath::half(r[i]);
+            }
+            for (size_t c = 0; c < C; ++c)
+                fb.insert(names[c],
+                          Imf::Slice(Imf::HALF, (char*)(halfbuf.data() + c),
+                                     sizeof(Imath::half) * C,
+                                     sizeof(Imath::half) * C * size_t(img.width)));
+        }
+        Imf::OutputFile out(file.c_str(), header);
+        out.setFrameBuffer(fb);
+        out.writePixels(img.height);
+    } catch (const std::exception& e) {
+        return {ErrorCode::OutputError, "write failed: " + std::string(e.what())};
+    }
+    return {};
+}
+
 int detail::exr_threads(int threads) {
     const int n =
         threads <= 0 ? int(std::max(1u, std::thread::hardware_concurrency())) : threads;

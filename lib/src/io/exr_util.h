@@ -6,8 +6,11 @@
 
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "core/util.h"
+#include "texkit/core/image.h"
 #include "texkit/core/result.h"
 #include "texkit/io/io.h"
 
@@ -43,6 +46,17 @@ Status check_declared_size(const std::string& path, const ReadLimits& limits);
 // exr_mip_writer.cpp. Only the files still written through OpenEXR's C++ library use
 // it (rip-maps, b44/dwa chains); the Core API writers compress on the job's Executor.
 int exr_threads(int threads);
+
+// A scanline lat-long OpenEXR (the `envmap` attribute set to latlong) written through
+// OpenEXR's C++ library into `file`, for the codecs OpenEXR 3.1.5's Core API cannot
+// write (b44 and b44a give wrong pixels there; dwaa and dwab are not implemented):
+// envmap_io.cpp writes every other codec through the Core API. `names` in the image's
+// channel order; half unless `full`; attrs as string attributes. OutputError with
+// OpenEXR's message. Defined in exr_mip_writer.cpp (the other C++ API writer).
+Status write_latlong_exr_cpp(const std::string& file, ConstImageView img,
+                             const std::vector<std::string>& names, bool full,
+                             exr_compression_t compression,
+                             const std::vector<std::pair<std::string, std::string>>& attrs);
 
 inline const char* exr_compression_names() {
     return "none, rle, zips, zip, piz, pxr24, b44, b44a, dwaa, dwab";
