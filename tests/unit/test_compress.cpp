@@ -154,8 +154,44 @@ TEST(CompressBc1, GradientErrorBoundAndEffortOrder) {
     EXPECT_LE(total[1], total[0]);
 }
 
+TEST(CompressBc1, BlocksOfOnePalettesEntriesAreFoundExactly) {
+    // Texels that are the decoded 4-colour palette of some endpoint pair, in any
+    // arrangement and with any entries missing except both ends' neighbours: the
+    // cluster fit's split (texels sorted along the axis) recovers the endpoints, so Max
+    // (every split) reproduces the block exactly. Normal skips the fit on blocks already
+    // within squared error 8 per texel and scores fewer splits: nearly always exact
+    // (measured 272 of 300); Fast (extremes only) about half the time.
+    std::mt19937 rng(5);
+    int exact[3] = {}, blocks = 0;
+    for (int n = 0; n < 300; ++n) {
+        uint16_t p0 = uint16_t(rng()), p1 = uint16_t(rng());
+        if (p0 == p1) continue;
+        if (p0 < p1) std::swap(p0, p1);
+        uint8_t src[8] = {uint8_t(p0), uint8_t(p0 >> 8), uint8_t(p1), uint8_t(p1 >> 8)};
+        // indices 2 and 3 (the inner entries) always present, 0 and 1 only sometimes
+        uint32_t bits = 0;
+        for (int i = 0; i < 16; ++i) {
+            uint32_t e = i < 2 ? 2 + uint32_t(i) : rng() % 4;
+            if (n % 2 && e < 2) e = 2;  // half the blocks: inner entries only
+            bits |= e << (2 * i);
+        }
+        for (int k = 0; k < 4; ++k) src[4 + k] = uint8_t(bits >> (8 * k));
+        uint8_t px[16][4], dec[16][4], blk[8];
+        decode_bc1_block(src, px);
+        ++blocks;
+        for (int e = 0; e < 3; ++e) {
+            encode_bc1_block(px, false, Effort(e), blk);
+            decode_bc1_block(blk, dec);
+            exact[e] += sq_error_rgb(px, dec) == 0;
+        }
+    }
+    EXPECT_EQ(exact[2], blocks);
+    EXPECT_GE(exact[1], blocks * 85 / 100);
+    EXPECT_LT(exact[0], blocks * 2 / 3);  // measured 143: the case needs the cluster fit
+}
+
 TEST(CompressBc1, OpaqueBlocksNeverDecodeTransparent) {
-    // Normal and Max may pick the 3-colour mode for opaque BC1, never its index 3.
+    // Max may pick the 3-colour mode for opaque BC1 (Normal does not), never its index 3.
     std::mt19937 rng(11);
     int three_colour = 0;
     for (int n = 0; n < 500; ++n) {

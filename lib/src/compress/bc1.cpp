@@ -24,6 +24,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 #include "compress/bc_common.h"
 #include "compress/block_codec.h"
@@ -109,26 +110,28 @@ Rgb565 quantise(const float c[3]) {
 struct Texels {
     int n = 0;
     float p[16][3];
-    int index_of[16];  // position in the block of texel k
+    float soa[3][16] = {};  // the same values channel by channel (for vectorised loops)
+    int index_of[16];       // position in the block of texel k
 };
 
 // Best palette entry per texel and the total squared error. `entries` is 4 or 3.
+// Float arithmetic on integer values (exact: sums stay below 2^24), texels innermost
+// so that the compiler vectorises; ties keep the lower entry.
 int assign(const Texels& t, const int pal[4][4], int entries, uint8_t idx[16]) {
-    int total = 0;
-    for (int k = 0; k < t.n; ++k) {
-        int best = 1 << 30, bi = 0;
-        for (int e = 0; e < entries; ++e) {
-            int d = 0;
-            for (int c = 0; c < 3; ++c) {
-                const int v = pal[e][c] - int(t.p[k][c]);
-                d += v * v;
-            }
-            if (d < best) best = d, bi = e;
+    float best[16], bi[16];
+    for (int e = 0; e < entries; ++e) {
+        const float r = float(pal[e][0]), g = float(pal[e][1]), b = float(pal[e][2]);
+        for (int k = 0; k < 16; ++k) {
+            const float dr = t.soa[0][k] - r, dg = t.soa[1][k] - g, db = t.soa[2][k] - b;
+            const float d = dr * dr + dg * dg + db * db;
+            const bool take = e == 0 || d < best[k];
+            best[k] = take ? d : best[k];
+            bi[k] = take ? float(e) : bi[k];
         }
-        idx[k] = uint8_t(bi);
-        total += best;
     }
-    return total;
+    float total = 0.f;
+    for (int k = 0; k < t.n; ++k) total += best[k], idx[k] = uint8_t(bi[k]);
+    return int(total);
 }
 
 // Endpoints minimising sum |a_k e0 + b_k e1 - p_k|^2 for the weights of the given
@@ -152,9 +155,10 @@ bool least_squares(const Texels& t, const uint8_t idx[16], bool four, float e0[3
     return true;
 }
 
-// Principal-axis extremes of the texels: the starting endpoints.
-void principal_extremes(const Texels& t, float e0[3], float e1[3]) {
-    float mean[3] = {};
+// The texels' mean and principal axis (8 power iterations from the grey axis on the
+// covariance; not normalised, zero for a one-colour set).
+void principal_axis(const Texels& t, float mean[3], float axis[3]) {
+    for (int c = 0; c < 3; ++c) mean[c] = 0.f, axis[c] = 1.f;
     for (int k = 0; k < t.n; ++k)
         for (int c = 0; c < 3; ++c) mean[c] += t.p[k][c] / float(t.n);
     float cov[6] = {};  // xx xy xz yy yz zz
@@ -163,26 +167,216 @@ void principal_extremes(const Texels& t, float e0[3], float e1[3]) {
         cov[0] += d[0] * d[0], cov[1] += d[0] * d[1], cov[2] += d[0] * d[2];
         cov[3] += d[1] * d[1], cov[4] += d[1] * d[2], cov[5] += d[2] * d[2];
     }
-    float axis[3] = {1.f, 1.f, 1.f};  // power iteration from the grey axis
     for (int it = 0; it < 8; ++it) {
         const float v[3] = {cov[0] * axis[0] + cov[1] * axis[1] + cov[2] * axis[2],
                             cov[1] * axis[0] + cov[3] * axis[1] + cov[4] * axis[2],
                             cov[2] * axis[0] + cov[4] * axis[1] + cov[5] * axis[2]};
         const float m = std::max({std::fabs(v[0]), std::fabs(v[1]), std::fabs(v[2])});
-        if (m < 1e-12f) break;
+        if (m < 1e-12f) {
+            if (it == 0) axis[0] = axis[1] = axis[2] = 0.f;
+            break;
+        }
         for (int c = 0; c < 3; ++c) axis[c] = v[c] / m;
     }
-    float lo = 1e30f, hi = -1e30f;
+}
+
+// Extremes of the texels along the axis through the mean: the starting endpoints.
+void principal_extremes(const Texels& t, const float mean[3], const float axis[3],
+                        float e0[3], float e1[3]) {
+    float lo = 0.f, hi = 0.f;
     for (int k = 0; k < t.n; ++k) {
         const float d = (t.p[k][0] - mean[0]) * axis[0] + (t.p[k][1] - mean[1]) * axis[1] +
                         (t.p[k][2] - mean[2]) * axis[2];
         lo = std::min(lo, d), hi = std::max(hi, d);
     }
-    const float n2 = axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2];
+    const float n2 =
+        std::max(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2], 1e-12f);
     for (int c = 0; c < 3; ++c) {
         e0[c] = mean[c] + axis[c] * hi / n2;
         e1[c] = mean[c] + axis[c] * lo / n2;
     }
+}
+
+// Total-ordering cluster fit. The entries of a palette lie in order along its segment
+// (4-colour: weights 1, 2/3, 1/3, 0 of e0; 3-colour: 1, 1/2, 0), so the indices of a
+// good fit split the texels, sorted by their projection on the principal axis, into
+// consecutive runs. For each split (i <= j <= k: runs [0,i), [i,j), [j,k), [k,n)) the
+// least-squares endpoints come from prefix sums of the sorted texels; they are rounded
+// to 5:6:5 and scored with the split's indices in closed form (error minus the constant
+// sum |x|^2). Cost: (n+1)(n+2)(n+3)/6 splits (969 for 16 texels; 3-colour: 153), about
+// 60 flops each. Returns false when no split has a solvable system (one-run blocks).
+struct SortedSums {
+    int n = 0;
+    float px[17], py[17], pz[17];  // prefix sums of the texels in projection order
+    float key[16];                 // the projections, ascending
+};
+
+SortedSums sorted_sums(const Texels& t, const float axis[3]) {
+    float key[16];
+    int order[16];
+    for (int k = 0; k < t.n; ++k) {
+        key[k] = t.p[k][0] * axis[0] + t.p[k][1] * axis[1] + t.p[k][2] * axis[2];
+        order[k] = k;
+    }
+    std::sort(order, order + t.n,
+              [&](int a, int b) { return key[a] < key[b] || (key[a] == key[b] && a < b); });
+    SortedSums s;
+    s.n = t.n;
+    s.px[0] = s.py[0] = s.pz[0] = 0.f;
+    for (int k = 0; k < t.n; ++k) {
+        const float* p = t.p[order[k]];
+        s.key[k] = key[order[k]];
+        s.px[k + 1] = s.px[k] + p[0], s.py[k + 1] = s.py[k] + p[1];
+        s.pz[k + 1] = s.pz[k] + p[2];
+    }
+    return s;
+}
+
+struct SplitFit {
+    float score = 1e30f;
+    float e0[3] = {}, e1[3] = {};
+};
+
+// The splits of n texels into runs for one mode, with the split-only terms of the
+// 2x2 normal equations: the weight sums aa = sum a^2, ab = sum a b, bb = sum b^2 and
+// 1 / (aa bb - ab^2). Splits with a singular system (every texel in one run) are left
+// out. ax of split m is w * (P[i] + P[j] + P[k]) with P the prefix sums (P[17] = 0
+// stands in for k in the 3-colour mode) and w = 1/3 or 1/2. Built once for every n and
+// mode (about 60 KB in all).
+struct SplitTable {
+    int count = 0;
+    float w = 0.f;
+    std::vector<uint8_t> i, j, k;
+    std::vector<float> aa, ab, bb, inv;
+    std::vector<int16_t> pos = std::vector<int16_t>(18 * 18 * 18, -1);  // (i,j,k) -> m
+    void add(int ii, int jj, int kk, double a, double b_a, int n) {
+        const double b = double(n) - a - 2.0 * b_a, det = a * b - b_a * b_a;
+        if (det < 1e-6) return;
+        pos[size_t((ii * 18 + jj) * 18 + kk)] = int16_t(count);
+        i.push_back(uint8_t(ii)), j.push_back(uint8_t(jj)), k.push_back(uint8_t(kk));
+        aa.push_back(float(a)), ab.push_back(float(b_a)), bb.push_back(float(b));
+        inv.push_back(float(1.0 / det));
+        ++count;
+    }
+};
+struct SplitTables {
+    SplitTable four[17], three[17];
+    SplitTables() {
+        for (int n = 1; n <= 16; ++n) {
+            four[n].w = 1.f / 3.f, three[n].w = 0.5f;
+            for (int i = 0; i <= n; ++i)
+                for (int j = i; j <= n; ++j) {
+                    // weights 1 (run 0), 1/2, 0
+                    three[n].add(i, j, 17, i + (j - i) / 4.0, (j - i) / 4.0, n);
+                    for (int k = j; k <= n; ++k)  // weights 1 (run 0), 2/3, 1/3, 0
+                        four[n].add(i, j, k, i + (4 * (j - i) + (k - j)) / 9.0,
+                                    2 * (k - i) / 9.0, n);
+                }
+        }
+    }
+};
+const SplitTables& split_tables() {
+    static const SplitTables t;
+    return t;
+}
+
+// 8-bit value of the 5- or 6-bit grid point nearest v (v clamped to [0, 255]).
+inline float snap(float v, float scale, int bits) {
+    const float c = v < 0.f ? 0.f : v > 255.f ? 255.f : v;  // branch-free: vectorises
+    const int q = int(c * scale + 0.5f);
+    return float(q << (8 - bits) | q >> (2 * bits - 8));
+}
+
+// The quantised least-squares endpoints of one channel of a split and their error with
+// the split's weights, minus the constant sum x^2 (so it may be negative).
+inline float channel_score(float a, float tot, float aa, float ab, float bb, float inv,
+                           float scale, int bits, float* q0, float* q1) {
+    const float b = tot - a;
+    *q0 = snap((a * bb - b * ab) * inv, scale, bits);
+    *q1 = snap((b * aa - a * ab) * inv, scale, bits);
+    return *q0 * (aa * *q0 + 2.f * ab * *q1 - 2.f * a) + *q1 * (bb * *q1 - 2.f * b);
+}
+
+// The 4-colour splits that some endpoint pair along the axis makes exactly: with the
+// endpoints' projections L < H, the runs end at the thresholds L + (H - L) {1/6, 1/2,
+// 5/6}, so given the first and last boundaries (i, k) the middle one j can only be
+// where the midpoint of the first and third thresholds falls. About 250 of the 969
+// splits of 16 texels; on photographs the dropped splits rarely win. Appends positions
+// in `tab` to `list` and returns their count.
+int consistent_splits(const SortedSums& s, const SplitTable& tab, int16_t list[969]) {
+    const int n = s.n;
+    const float inf = 1e30f;
+    int count = 0;
+    for (int i = 0; i <= n; ++i) {
+        const float lo1 = i > 0 ? s.key[i - 1] : -inf, hi1 = i < n ? s.key[i] : inf;
+        for (int k = i; k <= n; ++k) {
+            const float lo3 = k > 0 ? s.key[k - 1] : -inf, hi3 = k < n ? s.key[k] : inf;
+            const float A = lo1 <= -inf || lo3 <= -inf ? -inf : (lo1 + lo3) / 2.f;
+            const float B = hi1 >= inf || hi3 >= inf ? inf : (hi1 + hi3) / 2.f;
+            int j = i;
+            while (j < k && s.key[j] < A) ++j;
+            for (; j <= k; ++j) {
+                const int m = tab.pos[size_t((i * 18 + j) * 18 + k)];
+                if (m >= 0) list[count++] = int16_t(m);
+                if (j >= n || s.key[j] >= B) break;
+            }
+        }
+    }
+    return count;
+}
+
+// The best split of the sorted texels (see SortedSums) for the 4- or 3-colour mode:
+// every split of `tab` (or, if `pruned`, only the consistent ones) scored in a flat loop
+// that the compiler vectorises, the winner's endpoints recomputed.
+SplitFit cluster_fit(const SortedSums& s, bool four, bool pruned) {
+    const SplitTable& tab = four ? split_tables().four[s.n] : split_tables().three[s.n];
+    SplitFit best;
+    if (tab.count == 0) return best;
+    alignas(32) int16_t list[969];
+    int count = tab.count;
+    if (pruned && four) {
+        count = consistent_splits(s, tab, list);
+    } else {
+        for (int m = 0; m < count; ++m) list[m] = int16_t(m);
+    }
+    if (count == 0) return best;
+    alignas(32) float ax[3][969], score[969], aa[969], ab[969], bb[969], inv[969];
+    for (int l = 0; l < count; ++l) {
+        const int m = list[l];
+        aa[l] = tab.aa[size_t(m)], ab[l] = tab.ab[size_t(m)];
+        bb[l] = tab.bb[size_t(m)], inv[l] = tab.inv[size_t(m)];
+    }
+    const float* P[3] = {s.px, s.py, s.pz};
+    const float tot[3] = {s.px[s.n], s.py[s.n], s.pz[s.n]};
+    for (int c = 0; c < 3; ++c) {
+        float p[18];
+        std::copy(P[c], P[c] + s.n + 1, p);
+        p[17] = 0.f;
+        for (int l = 0; l < count; ++l) {
+            const size_t m = size_t(list[l]);
+            ax[c][l] = tab.w * (p[tab.i[m]] + p[tab.j[m]] + p[tab.k[m]]);
+        }
+    }
+    const float s5 = 31.f / 255.f, s6 = 63.f / 255.f;
+    for (int l = 0; l < count; ++l) score[l] = 0.f;
+    for (int c = 0; c < 3; ++c) {  // one pass per channel: each vectorises
+        const float sc = c == 1 ? s6 : s5, t = tot[c];
+        const int bits = c == 1 ? 6 : 5;
+        const float* a = ax[c];
+        for (int l = 0; l < count; ++l) {
+            float q0, q1;
+            score[l] +=
+                channel_score(a[l], t, aa[l], ab[l], bb[l], inv[l], sc, bits, &q0, &q1);
+        }
+    }
+    int bl = 0;
+    for (int l = 1; l < count; ++l)
+        if (score[l] < score[bl]) bl = l;
+    best.score = score[bl];
+    for (int c = 0; c < 3; ++c)
+        channel_score(ax[c][bl], tot[c], aa[bl], ab[bl], bb[bl], inv[bl], c == 1 ? s6 : s5,
+                      c == 1 ? 6 : 5, &best.e0[c], &best.e1[c]);
+    return best;
 }
 
 struct Candidate {
@@ -201,36 +395,64 @@ void evaluate(const Texels& t, Rgb565 e0, Rgb565 e1, bool four, Candidate* best)
     if (c.error < best->error) *best = c;
 }
 
-// Fit the texels with 4 (or 3) palette entries at the given effort.
-Candidate fit(const Texels& t, bool four, Effort effort) {
-    Candidate best;
+// Least-squares endpoints for the current indices, re-quantised, while that improves.
+void refine(const Texels& t, bool four, int rounds, Candidate* best) {
     float f0[3], f1[3];
-    principal_extremes(t, f0, f1);
-    evaluate(t, quantise(f0), quantise(f1), four, &best);
-    const int rounds = effort == Effort::Fast ? 0 : effort == Effort::Normal ? 2 : 8;
     for (int r = 0; r < rounds; ++r) {
-        const int before = best.error;
-        if (!least_squares(t, best.idx, four, f0, f1)) break;
-        evaluate(t, quantise(f0), quantise(f1), four, &best);
-        if (best.error >= before) break;
+        const int before = best->error;
+        if (!least_squares(t, best->idx, four, f0, f1)) break;
+        evaluate(t, quantise(f0), quantise(f1), four, best);
+        if (best->error >= before) break;
     }
-    // +-1 hill climb over the six quantised components: Normal one pass, Max until no
-    // step improves.
-    int passes = effort == Effort::Max ? 1 << 20 : effort == Effort::Normal ? 1 : 0;
-    for (bool improved = true; improved && best.error > 0 && passes-- > 0;) {
+}
+
+// +-1 steps of each of the six quantised components while one improves, at most
+// `passes` sweeps.
+void hill_climb(const Texels& t, bool four, int passes, Candidate* best) {
+    for (bool improved = true; improved && best->error > 0 && passes-- > 0;) {
         improved = false;
         for (int comp = 0; comp < 6; ++comp)
             for (int step : {-1, 1}) {
-                Rgb565 e[2] = {best.e0, best.e1};
+                Rgb565 e[2] = {best->e0, best->e1};
                 int* v[6] = {&e[0].r, &e[0].g, &e[0].b, &e[1].r, &e[1].g, &e[1].b};
                 const int maxv = comp % 3 == 1 ? 63 : 31;
                 *v[comp] += step;
                 if (*v[comp] < 0 || *v[comp] > maxv) continue;
-                const int before = best.error;
-                evaluate(t, e[0], e[1], four, &best);
-                improved |= best.error < before;
+                const int before = best->error;
+                evaluate(t, e[0], e[1], four, best);
+                improved |= best->error < before;
             }
     }
+}
+
+// Fit the texels with 4 (or 3) palette entries at the given effort. Fast: principal-axis
+// extremes, nothing else. Normal: also the cluster fit, one least-squares round, one
+// hill-climb sweep. Max: the cluster fit repeated on the axis of its own endpoints,
+// 8 least-squares rounds, hill climb to convergence.
+// Fit the texels with 4 (or 3) palette entries at the given effort. Fast: principal-axis
+// extremes, nothing else. Normal: one least-squares round; then, unless the block is
+// already within squared error 8 per texel, the cluster fit over the consistent splits
+// (consistent_splits); one more least-squares round and one hill-climb sweep. Max: the
+// cluster fit over every split, repeated twice on the axis of its own endpoints,
+// 8 least-squares rounds, hill climb to convergence.
+Candidate fit(const Texels& t, bool four, Effort effort) {
+    Candidate best;
+    float mean[3], axis[3], f0[3], f1[3];
+    principal_axis(t, mean, axis);
+    principal_extremes(t, mean, axis, f0, f1);
+    evaluate(t, quantise(f0), quantise(f1), four, &best);
+    if (effort == Effort::Fast) return best;
+    refine(t, four, 1, &best);
+    const bool max = effort == Effort::Max;
+    const int fits = max ? 3 : best.error > 8 * t.n ? 1 : 0;
+    for (int f = 0; f < fits && best.error > 0; ++f) {
+        const SplitFit c = cluster_fit(sorted_sums(t, axis), four, !max);
+        if (c.score >= 1e30f) break;
+        evaluate(t, quantise(c.e0), quantise(c.e1), four, &best);
+        for (int ch = 0; ch < 3; ++ch) axis[ch] = c.e0[ch] - c.e1[ch];
+    }
+    refine(t, four, max ? 8 : 1, &best);
+    hill_climb(t, four, max ? 1 << 20 : 1, &best);
     return best;
 }
 
@@ -296,7 +518,7 @@ void encode_colour(const uint8_t rgba[16][4], bool punchthrough, bool allow_thre
     for (int i = 0; i < 16; ++i) {
         transparent[i] = punchthrough && rgba[i][3] < 128;
         if (transparent[i]) continue;
-        for (int c = 0; c < 3; ++c) t.p[t.n][c] = rgba[i][c];
+        for (int c = 0; c < 3; ++c) t.p[t.n][c] = t.soa[c][t.n] = rgba[i][c];
         t.index_of[t.n++] = i;
     }
     if (t.n == 0) {  // all transparent: c0 = c1 = 0, every index 3
@@ -313,7 +535,7 @@ void encode_colour(const uint8_t rgba[16][4], bool punchthrough, bool allow_thre
     // Opaque BC1 may also use the 3-colour mode without its transparent entry (the
     // block still decodes opaque): {c0, c1, (c0 + c1) / 2} fits some blocks better.
     // Not for BC3, whose colour half always decodes as 4-colour.
-    if (four && allow_three && c.error > 0 && effort != Effort::Fast) {
+    if (four && allow_three && c.error > 0 && effort == Effort::Max) {
         Candidate f = fit(t, false, effort);
         if (f.error < c.error) c = f, four = false;
     }
