@@ -539,6 +539,50 @@ Candidate encode_separate(const int px[16][4], int mode, int rotation, int isb,
     return cand;
 }
 
+// Adds to score[p] the line-fit residual of one subset of every partition p (trace of
+// its covariance minus the largest eigenvalue from three power iterations), given the
+// subset's moment sums sum[j][p] (j as in score_partitions; sq_at maps a channel pair
+// to its second moment). Subsets of fewer than 2 texels add 0.
+template <int NM, int NC>
+void add_line_residuals(const int (&sum)[NM][64], const int sq_at[4][4], float score[64]) {
+    alignas(16) float n[64], inv_n[64], cov[NC][NC][64], v[NC][64], nv[NC][64], res[64],
+        lambda[64], inv[64];
+    for (int p = 0; p < 64; ++p) n[p] = float(sum[0][p]);
+    for (int p = 0; p < 64; ++p) inv_n[p] = 1.0f / float(std::max(sum[0][p], 1));
+    for (int a = 0; a < NC; ++a)
+        for (int b = 0; b < NC; ++b)
+            for (int p = 0; p < 64; ++p)
+                cov[a][b][p] = float(sum[sq_at[a][b]][p]) -
+                               float(sum[1 + a][p]) * float(sum[1 + b][p]) * inv_n[p];
+    for (int p = 0; p < 64; ++p) res[p] = 0;
+    for (int a = 0; a < NC; ++a)
+        for (int p = 0; p < 64; ++p) res[p] += cov[a][a][p], v[a][p] = 1;
+    for (int it = 0; it < 3; ++it) {
+        // mx and vv start at tiny values: a zero matrix gives v = 0 and lambda = 0.
+        alignas(16) float num[64], vv[64], mx[64];
+        for (int p = 0; p < 64; ++p) num[p] = 0, vv[p] = 1e-30f, mx[p] = 1e-9f;
+        for (int a = 0; a < NC; ++a) {
+            for (int p = 0; p < 64; ++p) nv[a][p] = 0;
+            for (int b = 0; b < NC; ++b)
+                for (int p = 0; p < 64; ++p) nv[a][p] += cov[a][b][p] * v[b][p];
+            for (int p = 0; p < 64; ++p) {
+                num[p] += nv[a][p] * v[a][p], vv[p] += v[a][p] * v[a][p];
+                mx[p] = std::max(mx[p], std::fabs(nv[a][p]));
+            }
+        }
+        // The Rayleigh quotient is the eigenvalue estimate; v is renormalized to a
+        // largest entry of 1.
+        for (int p = 0; p < 64; ++p) lambda[p] = num[p] / vv[p];
+        for (int p = 0; p < 64; ++p) inv[p] = 1.0f / mx[p];
+        for (int a = 0; a < NC; ++a)
+            for (int p = 0; p < 64; ++p) v[a][p] = nv[a][p] * inv[p];
+    }
+    for (int p = 0; p < 64; ++p) {
+        const float r = std::max(0.0f, res[p] - lambda[p]);
+        score[p] += n[p] < 2.0f ? 0.0f : r;
+    }
+}
+
 // Scores all 64 partitions of the 2- or 3-subset table by the summed line-fit residual of
 // their subsets (trace of the subset's covariance minus its largest eigenvalue: the
 // squared error of the best unquantized line) over the first NC channels; lower is
@@ -589,45 +633,7 @@ void score_partitions(const int px[16][4], float score[64]) {
         }
     }
     for (int p = 0; p < 64; ++p) score[p] = 0;
-    for (int s = 0; s < NS; ++s) {
-        alignas(16) float n[64], inv_n[64], cov[NC][NC][64], v[NC][64], nv[NC][64], res[64],
-            lambda[64], inv[64];
-        for (int p = 0; p < 64; ++p) n[p] = float(sum[s][0][p]);
-        for (int p = 0; p < 64; ++p) inv_n[p] = 1.0f / float(std::max(sum[s][0][p], 1));
-        for (int a = 0; a < NC; ++a)
-            for (int b = 0; b < NC; ++b)
-                for (int p = 0; p < 64; ++p)
-                    cov[a][b][p] =
-                        float(sum[s][sq_at[a][b]][p]) -
-                        float(sum[s][1 + a][p]) * float(sum[s][1 + b][p]) * inv_n[p];
-        for (int p = 0; p < 64; ++p) res[p] = 0;
-        for (int a = 0; a < NC; ++a)
-            for (int p = 0; p < 64; ++p) res[p] += cov[a][a][p], v[a][p] = 1;
-        for (int it = 0; it < 3; ++it) {
-            // mx and vv start at tiny values: a zero matrix gives v = 0 and lambda = 0.
-            alignas(16) float num[64], vv[64], mx[64];
-            for (int p = 0; p < 64; ++p) num[p] = 0, vv[p] = 1e-30f, mx[p] = 1e-9f;
-            for (int a = 0; a < NC; ++a) {
-                for (int p = 0; p < 64; ++p) nv[a][p] = 0;
-                for (int b = 0; b < NC; ++b)
-                    for (int p = 0; p < 64; ++p) nv[a][p] += cov[a][b][p] * v[b][p];
-                for (int p = 0; p < 64; ++p) {
-                    num[p] += nv[a][p] * v[a][p], vv[p] += v[a][p] * v[a][p];
-                    mx[p] = std::max(mx[p], std::fabs(nv[a][p]));
-                }
-            }
-            // The Rayleigh quotient is the eigenvalue estimate; v is renormalized to a
-            // largest entry of 1.
-            for (int p = 0; p < 64; ++p) lambda[p] = num[p] / vv[p];
-            for (int p = 0; p < 64; ++p) inv[p] = 1.0f / mx[p];
-            for (int a = 0; a < NC; ++a)
-                for (int p = 0; p < 64; ++p) v[a][p] = nv[a][p] * inv[p];
-        }
-        for (int p = 0; p < 64; ++p) {
-            const float r = std::max(0.0f, res[p] - lambda[p]);
-            score[p] += n[p] < 2.0f ? 0.0f : r;
-        }
-    }
+    for (int s = 0; s < NS; ++s) add_line_residuals<NM, NC>(sum[s], sq_at, score);
 }
 
 void score_partitions(const int px[16][4], int subsets, int nc, float score[64]) {
