@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "support/ktx_parse_util.h"
@@ -115,6 +116,76 @@ TEST(CliAstc, AstcencDecodesOurBlocksAsWeDo) {
         }
         EXPECT_EQ(differ, 0u);
     }
+}
+
+// A bumpy unit-normal field as 0.5 n + 0.5 (3 channels), quantised to 8 bits.
+texkit::Image normal_image(int w, int h) {
+    texkit::Image img(w, h, 3);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const float nx = 0.5f * std::sin(0.3f * float(x)) * std::cos(0.17f * float(y));
+            const float ny = 0.4f * std::sin(0.23f * float(y) + 0.05f * float(x));
+            const float n[3] = {nx, ny, std::sqrt(1.f - nx * nx - ny * ny)};
+            for (int k = 0; k < 3; ++k)
+                img.view().at(x, y, k) = std::round((0.5f * n[k] + 0.5f) * 255.f) / 255.f;
+        }
+    return img;
+}
+
+TEST(CliAstc, NormalMapsAreCodedAsAstcencNormalDoes) {
+    // encode_level(normal_map) is `astcenc -cl ... -normal` (rrrg swizzle, normal-map
+    // metric): the same bytes from the same PNG; `astcenc -dl -normal` decodes them as
+    // decode_level(normal_map) does (x, y, z rebuilt, 1); and the mode beats coding the
+    // RGB normals directly at the same block size on the angle.
+    if (!texkit_test::have_program("astcenc")) GTEST_SKIP() << "astcenc CLI not installed";
+    TempDir d;
+    const int W = 37, H = 23;
+    const BlockFormat f = BlockFormat::ASTC_6x6;
+    const texkit::Image img = normal_image(W, H);
+    texkit::WriteOptions wo;
+    wo.type = texkit::PixelType::UInt8;
+    const std::string png = d.file("n.png");
+    ASSERT_TRUE(texkit::write_image(png, img.cview(), wo).ok());
+    texkit::Executor exec(2);
+    const auto normal = texkit::compress::Effort::Normal;  // astcenc -medium
+    std::vector<uint8_t> ours, plain;
+    ASSERT_TRUE(
+        texkit::compress::encode_level(img.cview(), f, normal, true, exec, &ours).ok());
+    ASSERT_TRUE(
+        texkit::compress::encode_level(img.cview(), f, normal, false, exec, &plain).ok());
+    auto r = run("astcenc -cl " + quote(png) + " " + quote(d.file("theirs.astc")) +
+                 " 6x6 -medium -normal -silent -j 1");
+    ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+    std::ifstream in(d.file("theirs.astc"), std::ios::binary);
+    const std::vector<uint8_t> file{std::istreambuf_iterator<char>(in),
+                                    std::istreambuf_iterator<char>()};
+    ASSERT_EQ(file.size(), 16 + ours.size());
+    EXPECT_TRUE(std::equal(ours.begin(), ours.end(), file.begin() + 16));
+
+    write_astc_file(d.file("ours.astc"), f, W, H, ours);
+    r = run("astcenc -dl " + quote(d.file("ours.astc")) + " " + quote(d.file("dec.png")) +
+            " -normal -silent");
+    ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+    auto dec =
+        texkit::compress::decode_level(ours.data(), ours.size(), W, H, f, true, exec);
+    ASSERT_TRUE(dec.ok());
+    int w = 0, h = 0;
+    const std::vector<float> theirs = read_rgba(d.file("dec.png"), &w, &h);
+    ASSERT_EQ(theirs.size(), dec->size());
+    size_t differ = 0;
+    for (size_t i = 0; i < theirs.size(); ++i)
+        differ += std::lrint(dec->data()[i] * 255.f) != std::lrint(theirs[i] * 255.f);
+    EXPECT_EQ(differ, 0u);
+
+    auto dec_plain =
+        texkit::compress::decode_level(plain.data(), plain.size(), W, H, f, false, exec);
+    ASSERT_TRUE(dec_plain.ok());
+    const auto e_normal =
+        texkit::compress::measure_level_error(img.cview(), dec->cview(), f, true, exec);
+    const auto e_plain = texkit::compress::measure_level_error(
+        img.cview(), dec_plain->cview(), f, true, exec);
+    EXPECT_GT(e_normal.mean_angle_deg, 0.0);
+    EXPECT_LT(e_normal.mean_angle_deg, e_plain.mean_angle_deg);
 }
 
 TEST(CliAstc, TexgenAndTexconvWriteAstcKtx2) {

@@ -251,6 +251,40 @@ TEST(CliCompress, AutoFormatMaxErrorAndAstcSizes) {
     EXPECT_EQ(nlohmann::json::parse(r.out)["container_format"], "bc4");
 }
 
+TEST(CliCompress, AutoAstcForNormalMapsMeetsTheAngle) {
+    // --format auto-astc --normal-map --max-angle: the ASTC sizes are tried in
+    // astcenc -normal's coding (x, y as luminance + alpha, z rebuilt), the chosen size
+    // meets the mean angle, the next cheaper one tried does not, and --report measures
+    // the stored level in the same coding (the same angle as its trial).
+    TempDir d;
+    texkit::Image n(48, 40, 3);
+    for (int y = 0; y < 40; ++y)
+        for (int x = 0; x < 48; ++x) {
+            const float nx = 0.45f * std::sin(0.4f * float(x)) * std::cos(0.3f * float(y));
+            const float ny = 0.35f * std::sin(0.25f * float(x + 2 * y));
+            const float nn[3] = {nx, ny, std::sqrt(1.f - nx * nx - ny * ny)};
+            for (int k = 0; k < 3; ++k) n.view().at(x, y, k) = 0.5f * nn[k] + 0.5f;
+        }
+    const std::string nm = write_png(d, "n.png", n);
+    const auto r = run(kTexgen + " mipmap " + quote(nm) + " -o " + quote(d.file("n.ktx2")) +
+                       " --normal-map --format auto-astc --max-angle 4 --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    const std::string chosen = j["format_choice"]["chosen"];
+    EXPECT_EQ(chosen.rfind("astc-", 0), 0u) << chosen;
+    const nlohmann::json* t = chosen_trial(j);
+    ASSERT_NE(t, nullptr);
+    const double angle = (*t)["mean_angle_deg"].get<double>();
+    EXPECT_GT(angle, 0.0);
+    EXPECT_LE(angle, 4.0);
+    EXPECT_NEAR(j["level_errors"][0]["mean_angle_deg"].get<double>(), angle, 1e-9);
+    bool cheaper_fails = false;
+    for (const auto& tr : j["format_choice"]["trials"])
+        if (tr["bits_per_texel"].get<double>() < (*t)["bits_per_texel"].get<double>())
+            cheaper_fails |= tr["mean_angle_deg"].get<double>() > 4.0;
+    EXPECT_TRUE(cheaper_fails || chosen == "astc-12x12") << r.out;
+}
+
 TEST(CliCompress, TexconvCubeAutoFormat) {
     TempDir d;
     texkit::WriteOptions wo;

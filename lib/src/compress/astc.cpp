@@ -131,6 +131,25 @@ std::shared_ptr<ContextPool> cached_pool(BlockFormat f, float preset, unsigned f
 
 constexpr astcenc_swizzle kRgba = {ASTCENC_SWZ_R, ASTCENC_SWZ_G, ASTCENC_SWZ_B,
                                    ASTCENC_SWZ_A};
+
+// Normal maps, as the astcenc CLI's -normal: x and y coded as luminance and alpha
+// (encode swizzle rrrg) under libastcenc's normal-map error metric
+// (ASTCENC_FLG_MAP_NORMAL: it weighs the angle, not the channels); decoding gives x, y,
+// z rebuilt by libastcenc as sqrt(1 - x^2 - y^2) in 0.5 n + 0.5 units, and 1 (decode
+// swizzle raz1). LDR profiles only (the caller passes false for HDR).
+constexpr astcenc_swizzle kNormalEncode = {ASTCENC_SWZ_R, ASTCENC_SWZ_R, ASTCENC_SWZ_R,
+                                           ASTCENC_SWZ_G};
+constexpr astcenc_swizzle kNormalDecode = {ASTCENC_SWZ_R, ASTCENC_SWZ_A, ASTCENC_SWZ_Z,
+                                           ASTCENC_SWZ_1};
+const astcenc_swizzle& encode_swizzle(bool normal_map) {
+    return normal_map ? kNormalEncode : kRgba;
+}
+const astcenc_swizzle& decode_swizzle(bool normal_map) {
+    return normal_map ? kNormalDecode : kRgba;
+}
+unsigned encode_flags(bool normal_map) {
+    return normal_map ? unsigned(ASTCENC_FLG_MAP_NORMAL) : 0u;
+}
 constexpr size_t kRowsPerChunk = 4;  // block rows per parallel chunk
 
 // Rows [y0, y1) of the level as interleaved RGBA (compress.h's channel mapping): 8-bit
@@ -176,12 +195,14 @@ BlockFormat astc_format(int index, int profile) {
 }
 
 Status encode_astc_level(ConstImageView level, BlockFormat f, Effort effort,
-                         const Executor& exec, std::vector<uint8_t>* out) {
+                         bool normal_map, const Executor& exec, std::vector<uint8_t>* out) {
     const bool hdr = block_is_astc_hdr(f);
+    normal_map = normal_map && !hdr;
     const int bw = block_width(f), bh = block_height(f);
     const size_t cols = size_t((level.width + bw - 1) / bw);
     const size_t rows = size_t((level.height + bh - 1) / bh), row_bytes = cols * 16;
-    const std::shared_ptr<ContextPool> shared = cached_pool(f, astc_preset(effort), 0);
+    const std::shared_ptr<ContextPool> shared =
+        cached_pool(f, astc_preset(effort), encode_flags(normal_map));
     ContextPool& pool = *shared;
     if (pool.error() != ASTCENC_SUCCESS) return astc_failure("config", pool.error());
     const size_t start = out->size();
@@ -200,8 +221,8 @@ Status encode_astc_level(ConstImageView level, BlockFormat f, Effort effort,
         astcenc_error e = ASTCENC_SUCCESS;
         astcenc_context* ctx = pool.acquire(&e);
         if (ctx) {
-            e = astcenc_compress_image(ctx, &img, &kRgba, dst + r0 * row_bytes,
-                                       (r1 - r0) * row_bytes, 0);
+            e = astcenc_compress_image(ctx, &img, &encode_swizzle(normal_map),
+                                       dst + r0 * row_bytes, (r1 - r0) * row_bytes, 0);
             astcenc_compress_reset(ctx);
             pool.release(ctx);
         }
@@ -217,9 +238,10 @@ Status encode_astc_level(ConstImageView level, BlockFormat f, Effort effort,
     return {};
 }
 
-Status decode_astc_level(const uint8_t* blocks, BlockFormat f, const Executor& exec,
-                         ImageView out) {
+Status decode_astc_level(const uint8_t* blocks, BlockFormat f, bool normal_map,
+                         const Executor& exec, ImageView out) {
     const bool hdr = block_is_astc_hdr(f);
+    normal_map = normal_map && !hdr;
     const int bw = block_width(f), bh = block_height(f);
     const size_t cols = size_t((out.width + bw - 1) / bw);
     const size_t rows = size_t((out.height + bh - 1) / bh), row_bytes = cols * 16;
@@ -241,7 +263,8 @@ Status decode_astc_level(const uint8_t* blocks, BlockFormat f, const Executor& e
         astcenc_context* ctx = pool.acquire(&e);
         if (ctx) {
             e = astcenc_decompress_image(ctx, blocks + r0 * row_bytes,
-                                         (r1 - r0) * row_bytes, &img, &kRgba, 0);
+                                         (r1 - r0) * row_bytes, &img,
+                                         &decode_swizzle(normal_map), 0);
             astcenc_decompress_reset(ctx);
             pool.release(ctx);
         }

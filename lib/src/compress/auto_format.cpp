@@ -73,8 +73,9 @@ Status try_format(const std::vector<ConstImageView>& faces, BlockFormat f, Effor
     blocks->clear();
     for (const ConstImageView& v : faces) {
         std::vector<uint8_t> bytes;
-        if (Status s = encode_level(v, f, effort, exec, &bytes); !s) return s;
-        auto dec = decode_level(bytes.data(), bytes.size(), v.width, v.height, f, exec);
+        if (Status s = encode_level(v, f, effort, normal_map, exec, &bytes); !s) return s;
+        auto dec = decode_level(bytes.data(), bytes.size(), v.width, v.height, f,
+                                normal_map, exec);
         if (!dec) return dec.status();
         errors.push_back(measure_level_error(v, dec->cview(), f, normal_map, exec));
         blocks->push_back(std::move(bytes));

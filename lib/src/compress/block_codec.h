@@ -35,13 +35,14 @@ void map_rgba(const float* p, int C, float out[4]);
 // ASTC (compress/astc.cpp, through libastcenc): a whole level at a time, since
 // libastcenc works on images. encode appends the blocks of `level` (file order) to
 // *out; decode fills `out` (4 channels, the level's size) from the level's blocks
-// (level_block_bytes of them, checked by the caller). Errors: InvalidArgument with
-// astcenc's message (it refuses a configuration or the data).
+// (level_block_bytes of them, checked by the caller). normal_map: astcenc -normal's
+// coding (compress.h, encode_level). Errors: InvalidArgument with astcenc's message (it
+// refuses a configuration or the data).
 bool block_is_astc_hdr(BlockFormat format);
 Status encode_astc_level(ConstImageView level, BlockFormat format, Effort effort,
-                         const Executor& exec, std::vector<uint8_t>* out);
-Status decode_astc_level(const uint8_t* blocks, BlockFormat format, const Executor& exec,
-                         ImageView out);
+                         bool normal_map, const Executor& exec, std::vector<uint8_t>* out);
+Status decode_astc_level(const uint8_t* blocks, BlockFormat format, bool normal_map,
+                         const Executor& exec, ImageView out);
 
 // BC1: RGB 5:6:5 endpoints, 2-bit indices. With `allow_punchthrough`, texels whose
 // alpha < 128 become the transparent index (BC1 with 1-bit alpha, "bc1a"); otherwise

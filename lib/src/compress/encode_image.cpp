@@ -201,6 +201,11 @@ bool block_format_available(BlockFormat) {
 
 Status encode_level(ConstImageView level, BlockFormat f, Effort effort,
                     const Executor& exec, std::vector<uint8_t>* out) {
+    return encode_level(level, f, effort, false, exec, out);
+}
+
+Status encode_level(ConstImageView level, BlockFormat f, Effort effort, bool normal_map,
+                    const Executor& exec, std::vector<uint8_t>* out) {
     if (level.empty()) return {ErrorCode::InvalidArgument, "empty image"};
     if (!block_format_available(f))
         return {ErrorCode::InvalidArgument,
@@ -211,7 +216,7 @@ Status encode_level(ConstImageView level, BlockFormat f, Effort effort,
                                                 std::string(to_string(f))};
     if (f == BlockFormat::BC5 && level.channels < 2)
         return {ErrorCode::InvalidArgument, "bc5 needs 2 or more channels"};
-    if (block_is_astc(f)) return encode_astc_level(level, f, effort, exec, out);
+    if (block_is_astc(f)) return encode_astc_level(level, f, effort, normal_map, exec, out);
     const int bw = blocks_along(level.width), bh = blocks_along(level.height);
     const size_t B = size_t(block_bytes(f)), row_bytes = size_t(bw) * B;
     const size_t start = out->size();
@@ -232,6 +237,11 @@ Status encode_level(ConstImageView level, BlockFormat f, Effort effort,
 
 Result<Image> decode_level(const uint8_t* blocks, size_t size, int width, int height,
                            BlockFormat f, const Executor& exec) {
+    return decode_level(blocks, size, width, height, f, false, exec);
+}
+
+Result<Image> decode_level(const uint8_t* blocks, size_t size, int width, int height,
+                           BlockFormat f, bool normal_map, const Executor& exec) {
     if (width <= 0 || height <= 0) return Error{ErrorCode::InvalidArgument, "empty level"};
     if (!block_format_available(f))
         return Error{ErrorCode::InvalidArgument,
@@ -247,7 +257,8 @@ Result<Image> decode_level(const uint8_t* blocks, size_t size, int width, int he
     Image img = std::move(made.value());
     ImageView v = img.view();
     if (block_is_astc(f)) {
-        if (Status s = decode_astc_level(blocks, f, exec, v); !s) return s.error();
+        if (Status s = decode_astc_level(blocks, f, normal_map, exec, v); !s)
+            return s.error();
         return img;
     }
     const int bw = blocks_along(width), bh = blocks_along(height), N = v.channels;

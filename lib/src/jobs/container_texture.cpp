@@ -54,11 +54,13 @@ Status encode_blocks(ContainerImage* ci, const ContainerTextureOptions& o, bool 
             std::vector<uint8_t> bytes;
             if (have)
                 bytes = ci->blocks[l][f];
-            else if (Status s = compress::encode_level(v, *bf, o.effort, exec, &bytes); !s)
+            else if (Status s =
+                         compress::encode_level(v, *bf, o.effort, normal_map, exec, &bytes);
+                     !s)
                 return s;
             if (o.measure_error) {
                 auto dec = compress::decode_level(bytes.data(), bytes.size(), v.width,
-                                                  v.height, *bf, exec);
+                                                  v.height, *bf, normal_map, exec);
                 if (!dec) return dec.status();
                 const compress::LevelError e =
                     compress::measure_level_error(v, dec->cview(), *bf, normal_map, exec);

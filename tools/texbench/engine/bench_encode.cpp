@@ -217,14 +217,16 @@ Result<EncodeRow> measure_row(const std::string& path, ConstImageView img, Block
     for (int k = 0; k < (o.timing ? o.repeats : 1); ++k) {
         bytes.clear();
         const auto t0 = std::chrono::steady_clock::now();
-        if (Status s = compress::encode_level(img, f, effort, exec, &bytes); !s) return s;
+        if (Status s = compress::encode_level(img, f, effort, o.normal_map, exec, &bytes);
+            !s)
+            return s;
         best = std::min(best, std::chrono::duration<double, std::milli>(
                                   std::chrono::steady_clock::now() - t0)
                                   .count());
     }
     if (o.timing) row.ms_per_megapixel = best / (double(img.width) * img.height * 1e-6);
-    auto dec =
-        compress::decode_level(bytes.data(), bytes.size(), img.width, img.height, f, exec);
+    auto dec = compress::decode_level(bytes.data(), bytes.size(), img.width, img.height, f,
+                                      o.normal_map, exec);
     if (!dec) return dec.error();
     row.error = compress::measure_level_error(img, dec->cview(), f, o.normal_map, exec);
     return row;

@@ -137,6 +137,18 @@ Status encode_level(ConstImageView level, BlockFormat format, Effort effort,
 Result<Image> decode_level(const uint8_t* blocks, size_t size, int width, int height,
                            BlockFormat format, const Executor& exec);
 
+// The same for a normal map (0.5 n + 0.5 in channels 0..2) when normal_map is true.
+// Only the LDR ASTC formats code it differently, as `astcenc -normal` does: x and y
+// become the block's luminance and alpha (swizzle rrrg) under libastcenc's normal-map
+// error metric, so an engine samples x from .r and y from .a and rebuilds z; decoding
+// returns x, y, z = sqrt(1 - x^2 - y^2) rebuilt (in 0.5 n + 0.5 units) and 1. Every
+// other format ignores the flag (BC5 holds x and y in its two channels). The blocks of
+// an ASTC level must be decoded with the flag they were encoded with.
+Status encode_level(ConstImageView level, BlockFormat format, Effort effort,
+                    bool normal_map, const Executor& exec, std::vector<uint8_t>* out);
+Result<Image> decode_level(const uint8_t* blocks, size_t size, int width, int height,
+                           BlockFormat format, bool normal_map, const Executor& exec);
+
 // The error of a decoded level against the values that were encoded (the `--report`).
 // LDR: both sides in 8-bit units, over the channels the input holds and the format
 // stores (alpha counted only when the input has alpha and the format stores it):
