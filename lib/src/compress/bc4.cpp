@@ -10,9 +10,11 @@
 // Encoding minimises the squared error over a window of endpoint pairs around the
 // block's range, in both palette modes (the six-value mode wins when 0 or 255 are
 // outliers): Fast tries only (max, min) in the eight-value mode, Normal a +-4 window
-// around the range in both modes (162 pairs), Max +-8 (578 pairs). Each pair costs
-// 16 x 8 comparisons.
+// around the range in both modes (162 pairs), Max +-8 (578 pairs); Normal and Max then
+// a +-2 window around the least-squares endpoints of the best pair's indices (refit,
+// 50 pairs). Each pair costs 16 x 8 comparisons.
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include "compress/bc_common.h"
@@ -64,6 +66,33 @@ void search(const uint8_t v[16], int hi, int lo, int w, bool eight, Pair* best) 
         }
 }
 
+// Least-squares endpoints for the indices that (e0, e1) gives the texels (weights of
+// e0: 1, 0, then 6/7 ... 1/7, or 4/5 ... 1/5 with the constants 0 and 255 left out),
+// rounded and ordered high, low: the centre of a second search window. False when
+// fewer than two distinct weights are in use (the system is singular).
+bool refit(const uint8_t v[16], const Pair& p, int* hi, int* lo) {
+    uint8_t idx[16];
+    evaluate(v, p.e0, p.e1, idx);
+    const bool eight = p.e0 > p.e1;
+    double aa = 0, ab = 0, bb = 0, av = 0, bv = 0;
+    for (int i = 0; i < 16; ++i) {
+        const int k = idx[i];
+        if (!eight && k >= 6) continue;
+        const double a = k == 0   ? 1.0
+                         : k == 1 ? 0.0
+                         : eight  ? (8 - k) / 7.0
+                                  : (6 - k) / 5.0;
+        const double b = 1.0 - a;
+        aa += a * a, ab += a * b, bb += b * b, av += a * v[i], bv += b * v[i];
+    }
+    const double det = aa * bb - ab * ab;
+    if (det < 1e-9) return false;
+    const int e0 = std::clamp(int(std::lround((av * bb - bv * ab) / det)), 0, 255);
+    const int e1 = std::clamp(int(std::lround((bv * aa - av * ab) / det)), 0, 255);
+    *hi = std::max(e0, e1), *lo = std::min(e0, e1);
+    return true;
+}
+
 }  // namespace
 
 void encode_bc4_block(const uint8_t values[16], Effort effort, uint8_t out[8]) {
@@ -83,6 +112,10 @@ void encode_bc4_block(const uint8_t values[16], Effort effort, uint8_t out[8]) {
                     lo = std::min(lo, int(values[i])), hi = std::max(hi, int(values[i]));
             if (lo > hi) lo = hi = values[0];
             search(values, hi, lo, w, false, &best);
+            // Then a +-2 window (both modes) around the least-squares endpoints of the
+            // winner's indices: they may lie outside the texels' range.
+            if (best.error > 0 && refit(values, best, &hi, &lo))
+                for (bool eight : {true, false}) search(values, hi, lo, 2, eight, &best);
         }
     }
     uint8_t idx[16];
