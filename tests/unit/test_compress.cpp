@@ -160,7 +160,7 @@ TEST(CompressBc1, BlocksOfOnePalettesEntriesAreFoundExactly) {
     // cluster fit's split (texels sorted along the axis) recovers the endpoints, so Max
     // (every split) reproduces the block exactly. Normal skips the fit on blocks already
     // within squared error 8 per texel and scores fewer splits: nearly always exact
-    // (measured 272 of 300); Fast (extremes only) about half the time.
+    // (at least 85%); Fast (extremes only) about half the time.
     std::mt19937 rng(5);
     int exact[3] = {}, blocks = 0;
     for (int n = 0; n < 300; ++n) {
@@ -187,7 +187,7 @@ TEST(CompressBc1, BlocksOfOnePalettesEntriesAreFoundExactly) {
     }
     EXPECT_EQ(exact[2], blocks);
     EXPECT_GE(exact[1], blocks * 85 / 100);
-    EXPECT_LT(exact[0], blocks * 2 / 3);  // measured 143: the case needs the cluster fit
+    EXPECT_LT(exact[0], blocks * 2 / 3);  // the case needs the cluster fit
 }
 
 TEST(CompressBc1, OpaqueBlocksNeverDecodeTransparent) {

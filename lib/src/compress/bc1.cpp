@@ -12,14 +12,15 @@
 // decoders differ within 1/255, so truncation keeps us bit-exact with nvdecompress).
 //
 // Encoding (all efforts minimise the unweighted squared RGB error, the error PSNR sees;
-// Normal and Max also try BC1's 3-colour mode for opaque blocks, never its index 3):
+// Max also tries BC1's 3-colour mode for opaque blocks, never its index 3):
 //   - a block of one colour uses per-channel tables of the endpoint pair whose decoded
 //     palette entry is closest to each 8-bit value (exact when representable);
 //   - otherwise endpoints start at the extremes of the texels along the principal axis
-//     (Fast stops there), then least-squares refinement of the endpoints given the
-//     indices, alternated with index reassignment (Normal: 2 rounds, Max: 8), then a
-//     hill-climb over +-1 steps of each of the six quantised components (Normal: one
-//     pass, Max: until no step improves).
+//     (Fast stops there), then a least-squares refit, a total-ordering cluster fit
+//     (every split of the texels sorted along the axis into consecutive runs of palette
+//     entries; Normal only the splits an endpoint pair on the axis makes, and only on
+//     blocks not already within squared error 8 per texel), least-squares refits and a
+//     hill climb over +-1 steps of the six quantised components (see fit()).
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -408,11 +409,37 @@ void refine(const Texels& t, bool four, int rounds, Candidate* best) {
 
 // +-1 steps of each of the six quantised components while one improves, at most
 // `passes` sweeps.
-void hill_climb(const Texels& t, bool four, int passes, Candidate* best) {
+// Per quantised component of (e0, e1), the direction (-1 or +1) in which the linear
+// model of the error (texel k decoded as a_k e0 + (1 - a_k) e1 for its index) falls.
+void descent_steps(const Texels& t, const Candidate& c, bool four, int step[6]) {
+    static const float w4[4] = {1.f, 0.f, 2.f / 3.f, 1.f / 3.f};
+    static const float w3[3] = {1.f, 0.f, 0.5f};
+    const float e0[3] = {float(expand5(c.e0.r)), float(expand6(c.e0.g)),
+                         float(expand5(c.e0.b))};
+    const float e1[3] = {float(expand5(c.e1.r)), float(expand6(c.e1.g)),
+                         float(expand5(c.e1.b))};
+    float g[6] = {};
+    for (int k = 0; k < t.n; ++k) {
+        const float a = four ? w4[c.idx[k]] : w3[c.idx[k]];
+        for (int ch = 0; ch < 3; ++ch) {
+            const float r = a * e0[ch] + (1.f - a) * e1[ch] - t.p[k][ch];
+            g[ch] += a * r, g[3 + ch] += (1.f - a) * r;
+        }
+    }
+    for (int i = 0; i < 6; ++i) step[i] = g[i] > 0.f ? -1 : 1;
+}
+
+// +-1 steps of each of the six quantised components while one improves, at most
+// `passes` sweeps. `both`: try both directions; otherwise only the descent direction
+// of each component (descent_steps; half the evaluations).
+void hill_climb(const Texels& t, bool four, int passes, bool both, Candidate* best) {
     for (bool improved = true; improved && best->error > 0 && passes-- > 0;) {
         improved = false;
+        int dir[6];
+        if (!both) descent_steps(t, *best, four, dir);
         for (int comp = 0; comp < 6; ++comp)
             for (int step : {-1, 1}) {
+                if (!both && step != dir[comp]) continue;
                 Rgb565 e[2] = {best->e0, best->e1};
                 int* v[6] = {&e[0].r, &e[0].g, &e[0].b, &e[1].r, &e[1].g, &e[1].b};
                 const int maxv = comp % 3 == 1 ? 63 : 31;
@@ -426,13 +453,10 @@ void hill_climb(const Texels& t, bool four, int passes, Candidate* best) {
 }
 
 // Fit the texels with 4 (or 3) palette entries at the given effort. Fast: principal-axis
-// extremes, nothing else. Normal: also the cluster fit, one least-squares round, one
-// hill-climb sweep. Max: the cluster fit repeated on the axis of its own endpoints,
-// 8 least-squares rounds, hill climb to convergence.
-// Fit the texels with 4 (or 3) palette entries at the given effort. Fast: principal-axis
 // extremes, nothing else. Normal: one least-squares round; then, unless the block is
 // already within squared error 8 per texel, the cluster fit over the consistent splits
-// (consistent_splits); one more least-squares round and one hill-climb sweep. Max: the
+// (consistent_splits); one more least-squares round and up to two hill-climb sweeps in
+// each component's descent direction only (descent_steps). Max: the
 // cluster fit over every split, repeated twice on the axis of its own endpoints,
 // 8 least-squares rounds, hill climb to convergence.
 Candidate fit(const Texels& t, bool four, Effort effort) {
@@ -452,7 +476,7 @@ Candidate fit(const Texels& t, bool four, Effort effort) {
         for (int ch = 0; ch < 3; ++ch) axis[ch] = c.e0[ch] - c.e1[ch];
     }
     refine(t, four, max ? 8 : 1, &best);
-    hill_climb(t, four, max ? 1 << 20 : 1, &best);
+    hill_climb(t, four, max ? 1 << 20 : 2, max, &best);
     return best;
 }
 
