@@ -243,7 +243,7 @@ struct SplitFit {
 // 1 / (aa bb - ab^2). Splits with a singular system (every texel in one run) are left
 // out. ax of split m is w * (P[i] + P[j] + P[k]) with P the prefix sums (P[17] = 0
 // stands in for k in the 3-colour mode) and w = 1/3 or 1/2. Built once for every n and
-// mode (about 60 KB in all).
+// mode (about 200 KB in all, most of it the 4-colour (i, j, k) -> m lookups).
 struct SplitTable {
     int count = 0;
     float w = 0.f;
@@ -273,6 +273,7 @@ struct SplitTables {
                         four[n].add(i, j, k, i + (4 * (j - i) + (k - j)) / 9.0,
                                     2 * (k - i) / 9.0, n);
                 }
+            three[n].pos = {};  // only the 4-colour splits are looked up (pruning)
         }
     }
 };
