@@ -105,7 +105,9 @@ TEST(AutoFormat, PsnrBoundAndNoneMet) {
     ASSERT_TRUE(c.ok());
     ASSERT_TRUE(c->format);
     for (const FormatTrial& t : c->trials)
-        if (t.format == *c->format) EXPECT_GE(t.error.psnr, 25.0);
+        if (t.format == *c->format) {
+            EXPECT_GE(t.error.psnr, 25.0);
+        }
     // 90 dB is out of reach of every block format: none chosen, no blocks.
     c = choose(img, FormatFamily::BC, {90.0, 0, 0});
     ASSERT_TRUE(c.ok());
@@ -154,7 +156,9 @@ TEST(AutoFormat, DeterministicForAnyThreadCount) {
     auto b = choose(img, FormatFamily::ASTC, {32.0, 0, 0}, false, 2);
     ASSERT_TRUE(a.ok() && b.ok());
     ASSERT_EQ(a->format.has_value(), b->format.has_value());
-    if (a->format) EXPECT_EQ(*a->format, *b->format);
+    if (a->format) {
+        EXPECT_EQ(*a->format, *b->format);
+    }
     ASSERT_EQ(a->trials.size(), b->trials.size());
     for (size_t i = 0; i < a->trials.size(); ++i) {
         EXPECT_EQ(a->trials[i].format, b->trials[i].format);
