@@ -14,6 +14,7 @@ set(TEXKIT_SOURCES
   src/core/color.cpp
   src/core/exec.cpp
   src/core/filter.cpp
+  src/core/filter_rows.cpp
   src/core/image.cpp
   src/core/pixel_stats.cpp
   src/core/result.cpp
@@ -87,6 +88,9 @@ target_include_directories(texkit_objects
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${XXHASH_INCLUDE_DIR} ${ZSTD_INCLUDE_DIR}
   ${ASTCENC_INCLUDE_DIR})
 target_compile_options(texkit_objects PRIVATE ${TEXKIT_WARNINGS})
+# The row kernels' scalar, SSE2 and AVX2 paths are bit-identical only without FMA
+# contraction (src/core/filter_rows.cpp).
+set_source_files_properties(src/core/filter_rows.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_link_libraries(texkit_objects PRIVATE ${TEXKIT_PRIVATE_DEPS})
 # libtiff is dlopen()ed on the first TIFF output (src/io/tiff_api.h), not linked: only
 # its headers, and its soname (libtiff.so.6 on Debian 12, from libtiff-4's major 4.5+).

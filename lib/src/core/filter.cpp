@@ -1,7 +1,9 @@
 #include "texkit/core/filter.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <string>
 
 #include "core/filter_rows.h"
@@ -120,6 +122,41 @@ float filter_eval(FilterKind kind, float x) {
     return float(eval_kernel(kind, x));
 }
 
+namespace {
+// True when output i's taps are input texels step * i + offset + k with the weights of
+// output `ref` (compared bit for bit, so the shared-weights kernel is exact).
+bool follows_run(const AxisWeights& w, int i, int ref, int step, int offset) {
+    const int n = w.count[size_t(ref)];
+    if (w.count[size_t(i)] != n) return false;
+    const int fi = w.first[size_t(i)], fr = w.first[size_t(ref)];
+    for (int k = 0; k < n; ++k) {
+        if (w.index[size_t(fi + k)] != step * i + offset + k) return false;
+        if (std::bit_cast<uint32_t>(w.weight[size_t(fi + k)]) !=
+            std::bit_cast<uint32_t>(w.weight[size_t(fr + k)]))
+            return false;
+    }
+    return true;
+}
+
+// The longest run of outputs around the middle one that share one tap pattern, for
+// integer ratios n_in = step * n_out (see AxisWeights::run_begin). Cost O(n_out * taps).
+void find_uniform_run(AxisWeights& w) {
+    if (w.n_out <= 0 || w.n_in % w.n_out != 0) return;
+    const int step = w.n_in / w.n_out, m = w.n_out / 2;
+    if (w.count[size_t(m)] == 0) return;
+    const int offset = w.index[size_t(w.first[size_t(m)])] - step * m;
+    if (!follows_run(w, m, m, step, offset)) return;  // taps not contiguous
+    int b = m, e = m + 1;
+    while (b > 0 && follows_run(w, b - 1, m, step, offset)) --b;
+    while (e < w.n_out && follows_run(w, e, m, step, offset)) ++e;
+    // The row kernels read the run's weights from output run_begin.
+    w.run_begin = b;
+    w.run_end = e;
+    w.run_step = step;
+    w.run_offset = offset;
+}
+}  // namespace
+
 AxisWeights make_axis_weights(int n_in, int n_out, FilterKind kind, WrapMode wrap) {
     AxisWeights w;
     w.n_in = n_in;
@@ -175,69 +212,8 @@ AxisWeights make_axis_weights(int n_in, int n_out, FilterKind kind, WrapMode wra
         }
         w.count[size_t(i)] = count;
     }
+    find_uniform_run(w);
     return w;
-}
-
-namespace {
-template <int C>
-void resample_row_fixed(const float* src, float* dst, const AxisWeights& w) {
-    for (int i = 0; i < w.n_out; ++i) {
-        float acc[C] = {};
-        const int f = w.first[size_t(i)], n = w.count[size_t(i)];
-        for (int k = 0; k < n; ++k) {
-            const float wt = w.weight[size_t(f + k)];
-            const float* p = src + size_t(w.index[size_t(f + k)]) * C;
-            for (int c = 0; c < C; ++c) acc[c] += wt * p[c];
-        }
-        for (int c = 0; c < C; ++c) dst[size_t(i) * C + c] = acc[c];
-    }
-}
-}  // namespace
-
-void resample_row(const float* src, float* dst, int channels, const AxisWeights& w) {
-    switch (channels) {
-    case 1: return resample_row_fixed<1>(src, dst, w);
-    case 2: return resample_row_fixed<2>(src, dst, w);
-    case 3: return resample_row_fixed<3>(src, dst, w);
-    case 4: return resample_row_fixed<4>(src, dst, w);
-    default: break;
-    }
-    for (int i = 0; i < w.n_out; ++i) {
-        float* out = dst + size_t(i) * channels;
-        std::fill(out, out + channels, 0.f);
-        const int f = w.first[size_t(i)], n = w.count[size_t(i)];
-        for (int k = 0; k < n; ++k) {
-            const float wt = w.weight[size_t(f + k)];
-            const float* p = src + size_t(w.index[size_t(f + k)]) * channels;
-            for (int c = 0; c < channels; ++c) out[c] += wt * p[c];
-        }
-    }
-}
-
-void weighted_row_sum(const float* const* rows, const float* weights, int taps, float* dst,
-                      size_t length) {
-    if (taps == 0) {
-        std::fill(dst, dst + length, 0.f);
-        return;
-    }
-    // Two taps (box 2:1, the common case) in one pass; otherwise accumulate.
-    if (taps == 2) {
-        const float w0 = weights[0], w1 = weights[1];
-        const float* a = rows[0];
-        const float* b = rows[1];
-        for (size_t k = 0; k < length; ++k) dst[k] = w0 * a[k] + w1 * b[k];
-        return;
-    }
-    {
-        const float w0 = weights[0];
-        const float* a = rows[0];
-        for (size_t k = 0; k < length; ++k) dst[k] = w0 * a[k];
-    }
-    for (int t = 1; t < taps; ++t) {
-        const float wt = weights[t];
-        const float* a = rows[t];
-        for (size_t k = 0; k < length; ++k) dst[k] += wt * a[k];
-    }
 }
 
 namespace {
@@ -279,35 +255,83 @@ void box_2x2(ConstImageView src, ImageView dst, const Executor& exec) {
 }
 }  // namespace
 
+namespace {
+// Horizontally filtered input rows for one chunk of output rows: a small cache of
+// slots (at least as many as an output row's taps), refilled oldest first. Output rows
+// are visited in ascending order, so for the interior of a 2:1 reduction each input
+// row is filtered once per chunk and stays in cache while its taps use it.
+class FilteredRows {
+public:
+    FilteredRows(ConstImageView src, const AxisWeights& wx, int slots)
+        : m_src(src),
+          m_wx(wx),
+          m_len(size_t(wx.n_out) * size_t(src.channels)),
+          m_tag(size_t(slots), -1),
+          m_used_by(size_t(slots), -1) {
+        // Per-thread scratch reused across chunks and calls (no page faults per chunk;
+        // kept while the thread lives: 13 rows of level 1, 1.7 MiB at 16384^2 RGBA).
+        thread_local std::vector<float> storage;
+        if (storage.size() < m_len * size_t(slots)) storage.resize(m_len * size_t(slots));
+        m_data = storage.data();
+    }
+    // Filtered input row j for output row y; the rows returned for one y stay valid
+    // until the next y.
+    const float* get(int j, int y) {
+        const int n = int(m_tag.size());
+        for (int s = 0; s < n; ++s)
+            if (m_tag[size_t(s)] == j) {
+                m_used_by[size_t(s)] = y;
+                return slot(s);
+            }
+        while (m_used_by[size_t(m_next)] == y) m_next = (m_next + 1) % n;
+        const int s = m_next;
+        m_next = (m_next + 1) % n;
+        m_tag[size_t(s)] = j;
+        m_used_by[size_t(s)] = y;
+        resample_row(m_src.row(j), slot(s), m_src.channels, m_wx);
+        return slot(s);
+    }
+
+private:
+    float* slot(int s) { return m_data + size_t(s) * m_len; }
+    ConstImageView m_src;
+    const AxisWeights& m_wx;
+    size_t m_len;
+    std::vector<int> m_tag, m_used_by;  // input row held; last output row using it
+    float* m_data = nullptr;
+    int m_next = 0;
+};
+}  // namespace
+
 void resample(ConstImageView src, ImageView dst, FilterKind kind, WrapMode wrap_s,
               WrapMode wrap_t, const Executor& exec) {
     assert(src.channels == dst.channels);
+    if (dst.empty()) return;
     if (kind == FilterKind::Box && src.width == 2 * dst.width &&
         src.height == 2 * dst.height)
         return box_2x2(src, dst, exec);
     const AxisWeights wx = make_axis_weights(src.width, dst.width, kind, wrap_s);
     const AxisWeights wy = make_axis_weights(src.height, dst.height, kind, wrap_t);
-    Image tmp = Image::uninitialized(dst.width, src.height, src.channels);
-    ImageView t = tmp.view();
+    const int max_taps = std::max(1, *std::max_element(wy.count.begin(), wy.count.end()));
     const size_t row_len = size_t(dst.width) * size_t(dst.channels);
-    exec.parallel_for(0, size_t(src.height), Executor::row_grain(size_t(src.width)),
-                      [&](size_t y0, size_t y1) {
-                          for (size_t y = y0; y < y1; ++y)
-                              resample_row(src.row(int(y)), t.row(int(y)), src.channels,
-                                           wx);
-                      });
-    exec.parallel_for(0, size_t(dst.height), Executor::row_grain(row_len),
-                      [&](size_t y0, size_t y1) {
-                          std::vector<const float*> rows;
-                          for (size_t y = y0; y < y1; ++y) {
-                              const int f = wy.first[y], n = wy.count[y];
-                              rows.resize(size_t(n));
-                              for (int k = 0; k < n; ++k)
-                                  rows[size_t(k)] = t.row(wy.index[size_t(f + k)]);
-                              weighted_row_sum(rows.data(), wy.weight.data() + f, n,
-                                               dst.row(int(y)), row_len);
-                          }
-                      });
+    // Both passes fused per chunk of output rows: the horizontally filtered rows live in
+    // a per-thread ring of max_taps + 1 rows (cache-sized), not in a whole temporary
+    // image. Chunks of at least 8 * max_taps rows keep the rows filtered twice (the
+    // taps overlapping a chunk boundary) near 1/8 of a 2:1 chunk's rows. Each output
+    // row is the same sum whatever the chunking, so any thread count gives the same.
+    const size_t grain = std::max(Executor::row_grain(row_len), size_t(8 * max_taps));
+    exec.parallel_for(0, size_t(dst.height), grain, [&](size_t y0, size_t y1) {
+        FilteredRows cache(src, wx, max_taps + 1);
+        std::vector<const float*> rows;
+        for (size_t y = y0; y < y1; ++y) {
+            const int f = wy.first[y], n = wy.count[y];
+            rows.resize(size_t(n));
+            for (int k = 0; k < n; ++k)
+                rows[size_t(k)] = cache.get(wy.index[size_t(f + k)], int(y));
+            weighted_row_sum(rows.data(), wy.weight.data() + f, n, dst.row(int(y)),
+                             row_len);
+        }
+    });
 }
 
 }  // namespace texkit

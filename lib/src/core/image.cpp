@@ -70,6 +70,7 @@ Image Image::uninitialized(int width, int height, int channels) {
     img.m_height = height;
     img.m_channels = channels;
     img.m_data.reset(new float[img.size()]);
+    advise_huge_pages(img.m_data.get(), img.size() * sizeof(float));
     return img;
 }
 

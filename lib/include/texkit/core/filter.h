@@ -41,6 +41,12 @@ struct AxisWeights {
     std::vector<int> count;  // per output: number of taps
     std::vector<int> index;  // input texel index of each tap, in [0, n_in)
     std::vector<float> weight;
+    // Outputs [run_begin, run_end) share one tap pattern (the polyphase case): output i
+    // reads input texels run_step * i + run_offset + k for k < count[run_begin], with
+    // weights bit-identical to output run_begin's. make_axis_weights finds the run for
+    // integer ratios (every interior texel of an even 2:1 reduction); the row kernels
+    // then skip the index table there. Empty (run_begin == run_end) otherwise.
+    int run_begin = 0, run_end = 0, run_step = 0, run_offset = 0;
 };
 AxisWeights make_axis_weights(int n_in, int n_out, FilterKind kind, WrapMode wrap);
 
