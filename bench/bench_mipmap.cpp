@@ -1,11 +1,15 @@
 // In-memory mip-chain cost against a plain copy of the same bytes (the yardstick:
-// box chain within 2x of the copy, lanczos3/kaiser within 6x). Default size 4096^2
-// RGBA float (256 MiB); set TEXKIT_BENCH_SIZE=8192 for the 1 GiB case.
+// box chain within 2x of the copy, lanczos3/kaiser within 6x). The chain includes
+// allocating its levels (fresh pages); the copy's destination is pre-faulted. Default size
+// 4096^2 RGBA float (256 MiB); set TEXKIT_BENCH_SIZE=8192 for the 1 GiB case.
+// BM_MipChainKernel/<filter>/<threads>/<level> caps the row kernels' instruction set
+// (0 scalar, 1 SSE2, 2 AVX2; core/filter_rows.h): same results, the SIMD gain.
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
 #include <cstring>
 
+#include "core/filter_rows.h"
 #include "texkit/mip/mipmap.h"
 
 namespace {
@@ -52,6 +56,13 @@ void BM_MipChain(benchmark::State& state, texkit::FilterKind filter) {
     state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(src.size() * 4));
 }
 
+void BM_MipChainKernel(benchmark::State& state, texkit::FilterKind filter) {
+    texkit::detail::set_row_kernel_level(int(state.range(1)));
+    BM_MipChain(state, filter);
+    state.SetLabel(texkit::detail::row_kernel_name());
+    texkit::detail::set_row_kernel_level(-1);
+}
+
 }  // namespace
 
 BENCHMARK(BM_PlainCopy)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -70,3 +81,8 @@ BENCHMARK_CAPTURE(BM_MipChain, kaiser, texkit::FilterKind::Kaiser)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK_MAIN();
+BENCHMARK_CAPTURE(BM_MipChainKernel, lanczos3, texkit::FilterKind::Lanczos3)
+    ->Args({2, 0})
+    ->Args({2, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();

@@ -73,7 +73,7 @@ TEST(FilterKernels, EveryLevelAndThreadCountGivesTheReferenceSums) {
         {{64, 40}, {32, 20}}, {{33, 17}, {16, 8}}, {{2, 2}, {1, 1}},     {{1, 9}, {1, 4}},
         {{10, 6}, {3, 2}},    {{4, 3}, {7, 5}},    {{48, 48}, {24, 24}}, {{6, 6}, {3, 3}}};
     for (int channels : {1, 3, 4, 5})
-        for (auto [in, out] : sizes) {
+        for (const auto& [in, out] : sizes) {
             Image src = random_image(in.first, in.second, channels,
                                      unsigned(in.first * 7 + channels), -1.f, 2.f);
             for (auto f : all_filters())
