@@ -317,8 +317,8 @@ void resample(ConstImageView src, ImageView dst, FilterKind kind, WrapMode wrap_
     // Both passes fused per chunk of output rows: the horizontally filtered rows live in
     // a per-thread ring of max_taps + 1 rows (cache-sized), not in a whole temporary
     // image. Chunks of at least 8 * max_taps rows keep the rows filtered twice (the
-    // taps overlapping a chunk boundary) near 1/8 of a 2:1 chunk's rows. Each output
-    // row is the same sum whatever the chunking, so any thread count gives the same.
+    // taps overlapping a chunk boundary) near 5% of a 2:1 chunk's (lanczos3: 10/192). Each
+    // output row is the same sum whatever the chunking, so any thread count gives the same.
     const size_t grain = std::max(Executor::row_grain(row_len), size_t(8 * max_taps));
     exec.parallel_for(0, size_t(dst.height), grain, [&](size_t y0, size_t y1) {
         FilteredRows cache(src, wx, max_taps + 1);
