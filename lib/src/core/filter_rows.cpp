@@ -124,7 +124,9 @@ __attribute__((target("avx2"))) void run_texels4_avx2(const float* src, float* d
 }
 
 // The vertical sum, 32 floats per step in four AVX sums; returns the first position
-// not done.
+// not done. row_sum_sse below is the same loop on SSE2 vectors. One plain-C++ block
+// loop compiled for both instruction sets (as the noise kernel does) was measured
+// instead: GCC 12 kept the 32 sums in memory, and the lanczos3 chain took 1.8x the CPU.
 __attribute__((target("avx2"))) size_t row_sum_avx2(const float* const* rows,
                                                     const float* weights, int taps,
                                                     float* dst, size_t length) {
