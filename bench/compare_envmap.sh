@@ -78,6 +78,9 @@ run "texconv 6 x 1024^2 -> lat-long 4096x2048 float EXR (2 threads)" "$tmp/tll.e
 run "texconv --prefilter radiance 1024x512 -> 6 x 256^2, 7 levels, rgba32f (2 threads)" - -- \
     "$texconv" "$tmp/sky1024.hdr" --prefilter radiance --face-size 256 --levels 7 \
     --format rgba32f -o "$tmp/rad.dds" --threads 2 -q
+run "texconv --prefilter radiance --sample-error 0.01 (the issue's 1% RMS), same sizes" - -- \
+    "$texconv" "$tmp/sky1024.hdr" --prefilter radiance --face-size 256 --levels 7 \
+    --sample-error 0.01 --format rgba32f -o "$tmp/rad1.dds" --threads 2 -q
 run "texconv --prefilter irradiance 1024x512 -> 6 x 32^2 (2 threads)" - -- \
     "$texconv" "$tmp/sky1024.hdr" --prefilter irradiance -o "$tmp/irr.dds" --threads 2 -q
 if [ "$have_cmft" = 1 ]; then
@@ -92,4 +95,19 @@ if [ "$have_cmft" = 1 ]; then
         "$cmft" --input "$tmp/sky1024.hdr" --filter irradiance --dstFaceSize 32 \
         --useOpenCL false --output0 "$tmp/cmft_irr" --output0params dds,rgba32f,cubemap
 fi
+# Radiance accuracy against brute-force GGX quadrature of the same sky (envmap_truth
+# radiance-error: 200 texel centres per level, relative RMS). texconv's levels hold GGX
+# at r_i = i/6. cmft's hold a Phong lobe of power n_i = 2^(10 g + 1), g = 1 - i/6: it
+# is compared with the GGX lobe of the same width, alpha^2 = 1 / (2 n + 1) (Blinn-Phong
+# n_b = 2/alpha^2 - 2 with the reflection lobe's n = n_b / 4), so its figure includes
+# the lobes' difference in shape; cmft sees the lat-long with u reversed (--mirror-u).
+echo "texconv radiance vs GGX brute force: $("$truth" radiance-error "$tmp/sky1024.hdr" \
+    "$tmp/rad.dds" "$(awk 'BEGIN { for (i = 0; i < 7; i++) printf "%s%.6f", i ? "," : "", i / 6 }')")"
+echo "texconv radiance at --sample-error 0.01 vs GGX brute force: $("$truth" radiance-error \
+    "$tmp/sky1024.hdr" "$tmp/rad1.dds" "$(awk 'BEGIN { for (i = 0; i < 7; i++) printf "%s%.6f", i ? "," : "", i / 6 }')")"
+[ "$have_cmft" = 1 ] && [ -f "$tmp/cmft_rad.dds" ] &&
+    echo "cmft radiance vs GGX brute force (matched width): $("$truth" radiance-error \
+    "$tmp/sky1024.hdr" "$tmp/cmft_rad.dds" "$(awk 'BEGIN { for (i = 0; i < 7; i++) {
+        n = 2 ^ (10 * (1 - i / 6) + 1); printf "%s%.6f", i ? "," : "", sqrt(1 / sqrt(2 * n + 1)) } }')" \
+    --mirror-u)"
 echo "load after: $(uptime)"

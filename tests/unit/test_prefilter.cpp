@@ -10,6 +10,7 @@
 #include <random>
 
 #include "texkit/envmap/prefilter.h"
+#include "texkit/envmap/prefilter_reference.h"
 
 using namespace texkit;
 
@@ -19,9 +20,6 @@ using Fn = std::function<double(Dir3)>;
 
 double dot3(Dir3 a, Dir3 b) {
     return a.x * b.x + a.y * b.y + a.z * b.z;
-}
-Dir3 cross3(Dir3 a, Dir3 b) {
-    return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
 
 // A lat-long map of w x w/2 with f at texel centres in every channel c scaled by (1+c).
@@ -38,69 +36,17 @@ EnvImage latlong_of(int w, const Fn& f, int channels = 1) {
     return e;
 }
 
-// Gauss-Legendre nodes and weights on [a, b] (Newton on P_n).
-void gauss_legendre(int n, double a, double b, std::vector<double>* x,
-                    std::vector<double>* w) {
-    for (int i = 0; i < n; ++i) {
-        double z = std::cos(kPi * (i + 0.75) / (n + 0.5)), dp = 0;
-        for (int it = 0; it < 100; ++it) {
-            double p0 = 1, p1 = z;
-            for (int k = 2; k <= n; ++k) {
-                const double p2 = ((2 * k - 1) * z * p1 - (k - 1) * p0) / k;
-                p0 = p1;
-                p1 = p2;
-            }
-            dp = n * (z * p1 - p0) / (z * z - 1);
-            const double dz = p1 / dp;
-            z -= dz;
-            if (std::fabs(dz) < 1e-15) break;
-        }
-        x->push_back(a + (b - a) * (z + 1) / 2);
-        w->push_back((b - a) / ((1 - z * z) * dp * dp));
-    }
-}
-
-// Composite Gauss-Legendre over [0, hi] split at the given breakpoints.
-void theta_rule(std::vector<double> breaks, double hi, std::vector<double>* x,
-                std::vector<double>* w) {
-    double lo = 0;
-    breaks.push_back(hi);
-    for (double b : breaks) {
-        b = std::min(b, hi);
-        if (b <= lo) continue;
-        gauss_legendre(40, lo, b, x, w);
-        lo = b;
-    }
-}
-
 double ggx_d(double noh, double alpha) {
     const double a2 = alpha * alpha, f = noh * noh * (a2 - 1) + 1;
     return a2 / (kPi * f * f);
 }
 
-// integral L(l) D(h) (R.l) dl / integral D(h) (R.l) dl over the hemisphere about R,
-// by quadrature in the polar angle theta of l about R (n.h = cos(theta/2)) and phi.
+// The defining integral by the library's brute-force quadrature
+// (texkit/envmap/prefilter_reference.h), independent of the importance sampling tested.
 double brute_radiance(const Fn& f, Dir3 R, double alpha) {
-    const Dir3 up = std::fabs(R.y) < 0.9 ? Dir3{0, 1, 0} : Dir3{1, 0, 0};
-    Dir3 t = normalize(cross3(up, R));
-    const Dir3 b = cross3(R, t);
-    std::vector<double> th, tw;
-    theta_rule({2 * alpha, 6 * alpha, 20 * alpha}, kPi / 2, &th, &tw);
-    const int nphi = 256;
-    double num = 0, den = 0;
-    for (size_t i = 0; i < th.size(); ++i) {
-        const double st = std::sin(th[i]), ct = std::cos(th[i]);
-        const double w = tw[i] * ggx_d(std::cos(th[i] / 2), alpha) * ct * st;
-        for (int j = 0; j < nphi; ++j) {
-            const double phi = 2 * kPi * (j + 0.5) / nphi;
-            const Dir3 l = {st * std::cos(phi) * t.x + st * std::sin(phi) * b.x + ct * R.x,
-                            st * std::cos(phi) * t.y + st * std::sin(phi) * b.y + ct * R.y,
-                            st * std::cos(phi) * t.z + st * std::sin(phi) * b.z + ct * R.z};
-            num += w * f(l);
-            den += w;
-        }
-    }
-    return num / den;
+    double out = 0;
+    radiance_reference([&](Dir3 l, double* v) { *v = f(l); }, 1, R, alpha, &out);
+    return out;
 }
 
 // A smooth map with a bright lobe about 13 degrees wide.
@@ -196,19 +142,14 @@ TEST(Prefilter, IrradianceOfALinearMapIsExact) {
     EXPECT_LT(worst, 5e-4);
 }
 
-// Each level against brute-force quadrature of the defining integral at a few hundred
-// texel centres: RMS relative error below 1%.
-TEST(Prefilter, RadianceMatchesBruteForce) {
-    const EnvImage sky = latlong_of(512, test_sky);
-    RadianceOptions o;
-    o.face_size = 64;
-    o.levels = 6;
-    auto r = prefilter_radiance(sky, o, Executor(2));
-    ASSERT_TRUE(r) << r.error().message;
+// The RMS relative error of every level > 0 against brute-force quadrature of the
+// defining integral at 200 texel centres (a fixed seed).
+std::vector<double> level_errors_against_brute_force(const RadianceCube& r) {
     std::mt19937 rng(7);
-    for (size_t l = 1; l < r->levels.size(); ++l) {
-        const int n = r->levels[l].planes[0].width();
-        const double alpha = r->roughness[l] * r->roughness[l];
+    std::vector<double> out;
+    for (size_t l = 1; l < r.levels.size(); ++l) {
+        const int n = r.levels[l].planes[0].width();
+        const double alpha = r.roughness[l] * r.roughness[l];
         double se = 0;
         const int count = 200;
         for (int k = 0; k < count; ++k) {
@@ -216,15 +157,44 @@ TEST(Prefilter, RadianceMatchesBruteForce) {
                       y = int(rng() % unsigned(n));
             const Dir3 R = cube_direction(f, (x + 0.5) / n, (y + 0.5) / n);
             const double want = brute_radiance(test_sky, R, alpha);
-            const double e = (r->levels[l].planes[f].at(x, y, 0) - want) / want;
+            const double e = (r.levels[l].planes[f].at(x, y, 0) - want) / want;
             se += e * e;
         }
-        const double rms = std::sqrt(se / count);
-        EXPECT_LT(rms, 0.01) << "level " << l << " roughness " << r->roughness[l]
-                             << " samples " << r->samples[l];
-        std::printf("level %zu r %.3f K %d: RMS relative error %.2e\n", l, r->roughness[l],
-                    r->samples[l], rms);
+        out.push_back(std::sqrt(se / count));
     }
+    return out;
+}
+
+// Each level against brute force: RMS relative error below 1% at the default target
+// (0.5%), and within its target of 1% when asked for it, with fewer samples.
+TEST(Prefilter, RadianceMatchesBruteForceAtItsTargetError) {
+    const EnvImage sky = latlong_of(512, test_sky);
+    for (double target : {0.005, 0.01}) {
+        RadianceOptions o;
+        o.face_size = 64;
+        o.levels = 6;
+        o.target_error = target;
+        auto r = prefilter_radiance(sky, o, Executor(2));
+        ASSERT_TRUE(r) << r.error().message;
+        const auto errors = level_errors_against_brute_force(r.value());
+        for (size_t l = 0; l < errors.size(); ++l) {
+            EXPECT_LT(errors[l], std::max(0.01, target))
+                << "target " << target << " level " << l + 1 << " roughness "
+                << r->roughness[l + 1] << " samples " << r->samples[l + 1];
+            std::printf("target %.3f level %zu r %.3f K %d: RMS relative error %.2e\n",
+                        target, l + 1, r->roughness[l + 1], r->samples[l + 1], errors[l]);
+        }
+        if (target > 0.005) {  // the looser target takes at most half the samples
+            for (size_t l = 1; l < r->samples.size(); ++l) {
+                const double r2 = r->roughness[l] * r->roughness[l];
+                EXPECT_LE(r->samples[l], std::max(32, int(192 * (1 + 7 * r2)))) << l;
+            }
+        }
+    }
+    RadianceOptions bad;
+    bad.target_error = 0;
+    EXPECT_EQ(prefilter_radiance(sky, bad, Executor(1)).error().code,
+              ErrorCode::InvalidArgument);
 }
 
 TEST(Prefilter, RadianceIsIndependentOfThreadCount) {
@@ -312,7 +282,7 @@ void brute_dfg(double nov, double r, bool correlated, double* scale, double* bia
     const double sv = std::sqrt(1 - nov * nov), cv = nov;
     const Dir3 v = {sv, 0, cv};
     std::vector<double> th, tw;
-    theta_rule({alpha, 4 * alpha, 16 * alpha}, kPi / 2, &th, &tw);
+    composite_gauss_legendre_rule({alpha, 4 * alpha, 16 * alpha}, kPi / 2, &th, &tw);
     double a = 0, b = 0;
     for (size_t i = 0; i < th.size(); ++i) {
         const double st = std::sin(th[i]), ct = std::cos(th[i]);
@@ -320,7 +290,7 @@ void brute_dfg(double nov, double r, bool correlated, double* scale, double* bia
             std::max(cv * (1 - 2 * ct * ct) / (2 * sv * st * ct), -cv * ct / (sv * st));
         if (cmin >= 1) continue;
         std::vector<double> ph, pw;
-        gauss_legendre(48, 0, std::acos(std::max(-1.0, cmin)), &ph, &pw);
+        gauss_legendre_rule(48, 0, std::acos(std::max(-1.0, cmin)), &ph, &pw);
         for (size_t j = 0; j < ph.size(); ++j) {
             const Dir3 h = {st * std::cos(ph[j]), st * std::sin(ph[j]), ct};
             const double voh = dot3(v, h);
