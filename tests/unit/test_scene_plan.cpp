@@ -95,7 +95,10 @@ TEST(ScenePlan, FarPlaneNeverReadsLevelZeroAndShipsAtHalfSize) {
 }
 
 TEST(ScenePlan, GrazingPlaneReadsLevelZeroAndMeetsHighAnisotropy) {
-    auto s = load_scene(std::string(TEXKIT_SOURCE_DIR) + "/samples/scenes/plane.json");
+    // Built with += (GCC 12 warns falsely, -Warray-bounds, on std::string(dir) + "...").
+    std::string path = TEXKIT_SOURCE_DIR;
+    path += "/samples/scenes/plane.json";
+    auto s = load_scene(path);
     ASSERT_TRUE(s.ok()) << s.error().message;  // 512 x 512: the bottom rows magnify
     ScenePlanOptions o;
     o.tolerance = 0.01f;
