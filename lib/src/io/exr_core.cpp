@@ -298,7 +298,7 @@ ExrCoreReader::~ExrCoreReader() {
     if (m_ctx) exr_finish(&m_ctx);
 }
 
-bool ExrCoreReader::open(const std::string& path) {
+bool ExrCoreReader::open(const std::string& path, bool first_part_of_many) {
     exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
     init.error_handler_fn = capture;
     init.user_data = &m_error;
@@ -311,7 +311,7 @@ bool ExrCoreReader::open(const std::string& path) {
     }
     int parts = 0;
     exr_get_count(m_ctx, &parts);
-    if (parts != 1) {
+    if (parts < 1 || (parts > 1 && !first_part_of_many)) {
         m_error = "a multi-part OpenEXR file";
         return false;
     }

@@ -119,8 +119,10 @@ public:
     ExrCoreReader& operator=(const ExrCoreReader&) = delete;
     ~ExrCoreReader();
 
-    // False (with error() set) when the file is not an OpenEXR the Core API opens.
-    bool open(const std::string& path);
+    // False (with error() set) when the file is not an OpenEXR the Core API opens, or
+    // has several parts unless `first_part_of_many` (then part 0 is the one read, as
+    // OpenEXR's C++ InputFile and OIIO read a multi-part file by default).
+    bool open(const std::string& path, bool first_part_of_many = false);
     const std::string& error() const { return m_error; }
     exr_const_context_t ctx() const { return m_ctx; }
 

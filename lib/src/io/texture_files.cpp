@@ -461,7 +461,8 @@ Result<TextureFileKind> probe_texture_file(const std::string& path,
     if (Status s = detail::check_declared_size(path, limits); !s) return s;
     if (detail::has_exr_magic(path)) {
         detail::ExrCoreReader in;
-        if (!in.open(path))
+        // A multi-part file is probed by its part 0, the part the readers use.
+        if (!in.open(path, true))
             return Error{ErrorCode::InputUnreadable, path + ": " + first_line(in.error())};
         const char* kind = in.string_attr("texkit:kind");
         if (kind && std::string(kind) == "sat") return TextureFileKind::Sat;
