@@ -46,6 +46,7 @@ set(TEXKIT_SOURCES
   src/io/ktx2_writer.cpp
   src/io/native_readers.cpp
   src/io/exr_reader.cpp
+  src/io/hdr_reader.cpp
   src/io/module_loader.cpp
   src/io/ocio_bridge.cpp
   src/io/oiio_loader.cpp

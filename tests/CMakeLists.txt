@@ -46,7 +46,8 @@ set(TEXKIT_ONE_PROCESS_TESTS test_stability test_scene_auto)
 # static library of libtexkit's objects (lib/CMakeLists.txt), since libtexkit.so exports
 # only the public API; every other test sees only the public headers.
 set(TEXKIT_PRIVATE_TESTS test_bc6h test_bc7 test_codec test_compress test_mipmap
-  test_native_readers)
+  test_native_readers
+  test_hdr_reader)
 
 # Tests of the CLIs' shared text syntaxes (tools/common) link texkit_cli.
 set(TEXKIT_CLI_SYNTAX_TESTS test_noise_ramp)
@@ -116,6 +117,7 @@ texkit_add_tests(unit unit
   test_envmap
   test_prefilter
   test_filter
+  test_hdr_reader
   test_image_metrics
   test_io
   test_method_auto

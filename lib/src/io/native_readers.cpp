@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "io/exr_reader.h"
+#include "io/hdr_reader.h"
 #include "io/image_io_detail.h"
 #include "io/jpeg_reader.h"
 #include "io/png_reader.h"
@@ -62,6 +63,7 @@ Result<std::unique_ptr<ImageReader>> open_native_reader(const std::string& path,
     if (format == "png") return open_native_png(path, limits);
     if (format == "jpeg") return open_native_jpeg(path, limits);
     if (format == "openexr") return open_native_exr(path, limits, exec);
+    if (format == "hdr") return open_native_hdr(path, limits);
     return std::unique_ptr<ImageReader>();
 }
 
