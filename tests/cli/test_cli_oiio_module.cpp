@@ -281,3 +281,44 @@ TEST(DeferredLibraries, LibtexkitDoesNotLinkLibtiffAndStillWritesTiff) {
     while (in->seek_subimage(0, levels)) ++levels;
     EXPECT_GT(levels, 1);
 }
+
+// Radiance HDR in never needs OIIO either (io/hdr_reader.h): texconv's prefilters run
+// without the module on the same output bytes as with it, and a truncated .hdr fails in
+// one line (exit 3) with no output left behind.
+TEST(OiioModule, WithoutTheModuleHdrPrefilterWorks) {
+    TempDir d;
+    const std::string env = "TEXKIT_OIIO_MODULE=/nonexistent/libtexkit_oiio.so";
+    const std::string in = d.file("sky.hdr");
+    {
+        OIIO::ImageSpec spec(64, 32, 3, OIIO::TypeDesc::FLOAT);
+        std::vector<float> px(64 * 32 * 3);
+        for (size_t i = 0; i < px.size(); ++i) px[i] = 0.1f + float(i % 89) / 16.0f;
+        auto out = OIIO::ImageOutput::create(in);
+        ASSERT_TRUE(out && out->open(in, spec));
+        ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, px.data()));
+        ASSERT_TRUE(out->close());
+    }
+    auto texconv = [&](const std::string& args, const std::string& e) {
+        return run(e + (e.empty() ? "" : " ") + TEXCONV_EXE + std::string(" ") + in + " " +
+                   args + " -q");
+    };
+    for (const std::string job : {"--prefilter irradiance --face-size 8",
+                                  "--prefilter radiance --face-size 16 --levels 3"}) {
+        const auto without = texconv(job + " -o " + d.file("a.ktx2"), env);
+        ASSERT_EQ(without.exit_code, 0) << job << ": " << without.err;
+        const auto with = texconv(job + " -o " + d.file("b.ktx2"), "");
+        ASSERT_EQ(with.exit_code, 0) << job << ": " << with.err;
+        EXPECT_EQ(slurp(d.file("a.ktx2")), slurp(d.file("b.ktx2"))) << job;
+    }
+    const std::string b = slurp(in);
+    std::ofstream(d.file("cut.hdr"), std::ios::binary) << b.substr(0, b.size() * 7 / 10);
+    const auto cut = run(env + " " + TEXCONV_EXE + std::string(" ") + d.file("cut.hdr") +
+                         " --prefilter irradiance -o " + d.file("c.ktx2"));
+    EXPECT_EQ(cut.exit_code, 3) << cut.err;
+    EXPECT_EQ(count_lines(cut.err), 1u) << cut.err;
+    EXPECT_NE(cut.err.find("end of file"), std::string::npos) << cut.err;
+    EXPECT_FALSE(fs::exists(d.file("c.ktx2")));
+    for (const auto& e : fs::directory_iterator(d.path()))
+        EXPECT_EQ(e.path().filename().string().find(".texkit-tmp"), std::string::npos)
+            << e.path();
+}

@@ -123,9 +123,12 @@ std::string read_error(const std::string& path) {
 
 }  // namespace
 
-TEST(NativeHdr, CorpusFileMatchesOpenImageIO) {
-    expect_native_matches_oiio(
-        std::string(TEXKIT_SOURCE_DIR) + "/tests/corpus/image_read/rgb.hdr", "hdr");
+// The fuzz seeds: OIIO's own RLE output, and a hand-made mix of RLE and flat scanlines
+// with GAMMA, EXPOSURE and a "+Y H -X W" orientation.
+TEST(NativeHdr, CorpusFilesMatchOpenImageIO) {
+    const std::string corpus = std::string(TEXKIT_SOURCE_DIR) + "/tests/corpus/image_read/";
+    for (const char* name : {"rgb.hdr", "rle_mixed_gamma.hdr"})
+        expect_native_matches_oiio(corpus + name, "hdr");
 }
 
 TEST(NativeHdr, FlatScanlinesMatchOpenImageIO) {
