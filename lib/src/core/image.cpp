@@ -38,6 +38,12 @@ Image::Image(int width, int height, int channels)
 }
 
 Result<Image> Image::create(int width, int height, int channels) {
+    auto img = create_uninitialized(width, height, channels);
+    if (img) std::memset(img->m_data.get(), 0, img->size() * sizeof(float));
+    return img;
+}
+
+Result<Image> Image::create_uninitialized(int width, int height, int channels) {
     if (width <= 0 || height <= 0 || channels <= 0)
         return Error{ErrorCode::InvalidArgument,
                      "image size " + std::to_string(width) + "x" + std::to_string(height) +
@@ -56,7 +62,6 @@ Result<Image> Image::create(int width, int height, int channels) {
                          std::to_string(height) + "x" + std::to_string(channels) +
                          " float image (" + std::to_string(size_t(n) * 4 >> 20) + " MiB)"};
     advise_huge_pages(img.m_data.get(), size_t(n) * sizeof(float));
-    std::memset(img.m_data.get(), 0, size_t(n) * sizeof(float));
     img.m_width = width;
     img.m_height = height;
     img.m_channels = channels;

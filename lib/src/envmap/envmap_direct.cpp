@@ -242,48 +242,103 @@ int cells_for(double len, double longest, double ratio) {
     return std::clamp(int(std::ceil(len - 1e-9)), 1, 16);
 }
 
-Result<EnvImage> latlong_to_cube(const EnvImage& input, int n, const LongitudeMap& lm,
-                                 const Executor& exec) {
+// What the rows of lat-long -> cube share: the input, the geometry, the output and the
+// side faces' columns. A side face's one-cell texel reads columns that depend on the
+// column alone, so they are computed once per face column (side_cols, weights in
+// side_w).
+struct LatLongToCube {
     LatLongIn in;
-    in.img = input.planes[0].cview();
-    const int W = in.img.width, H = in.img.height, C = in.img.channels;
-    for (int j = 0; j < H; ++j) in.omega.push_back(latlong_texel_solid_angle(W, H, j));
-    auto allocated = allocate_env(EnvProjection::Cube, n, n, C);
-    if (!allocated) return allocated.error();
-    EnvImage& out = allocated.value();
-    const LatLongOfCube geo{n, W, H, lm};
-    const double k = 2.0 / n;
-    // Side faces: a one-cell texel's columns depend on the column alone: once per face
-    // column.
-    std::vector<ColumnTaps> side_cols(size_t(6) * n);
-    std::vector<std::vector<double>> side_w(size_t(6) * n);
-    for (int f : {0, 1, 4, 5})
+    LatLongOfCube geo;
+    EnvImage* out = nullptr;
+    double k = 0;  // 2 / n: one texel in face coordinates
+    std::vector<ColumnTaps> side_cols;
+    std::vector<std::vector<double>> side_w;
+};
+
+// One thread's rows of lat-long -> cube, with its scratch: tap weights wx (W + 4), wy
+// (2 H + 4) and four means s (4 C). NC channels (0: in.img.channels). Each texel is
+// computed on its own: any split of the rows gives the same bits.
+template <int NC>
+class CubeRowWriter {
+public:
+    explicit CubeRowWriter(const LatLongToCube& t)
+        : t(t),
+          C(t.in.img.channels),
+          n(t.geo.n),
+          wx(size_t(t.geo.W) + 4),
+          wy(size_t(2 * t.geo.H) + 4),
+          s(size_t(4 * C)) {}
+
+    // Row j of the four side faces: their cells have the same latitude, row window and
+    // split (they differ by a quarter turn of longitude, their precomputed columns).
+    void side_row(int j) {
+        constexpr int kSides[4] = {0, 1, 4, 5};
         for (int i = 0; i < n; ++i) {
-            const CellOnLatLong g = geo.cell(f, i + 0.5, 0.5 * n, k, k);
-            std::vector<double>& w = side_w[size_t(f) * n + i];
-            w.resize(size_t(std::min(g.ex, double(W))) + 4);
-            side_cols[size_t(f) * n + i] = column_taps(g.X, g.ex, W, w.data());
+            const CellOnLatLong g = t.geo.cell(0, i + 0.5, j + 0.5, t.k, t.k);
+            const double li = std::hypot(g.Xi, g.Yi), lj = std::hypot(g.Xj, g.Yj);
+            const int ni = cells_for(li, std::max(li, lj), g.ratio);
+            const int nj = cells_for(lj, std::max(li, lj), g.ratio);
+            if (ni * nj != 1) {
+                for (int f : kSides)
+                    cells_mean(f, i, j, ni, nj, face_row(f, j) + size_t(i) * C, nullptr);
+                continue;
+            }
+            int iy0;
+            const int ny =
+                window_weights(g.Y, std::min(g.ey, double(t.geo.H)), wy.data(), &iy0);
+            for (int f : kSides) {
+                gather_rows<NC>(t.in, t.side_cols[size_t(f) * n + i], iy0, ny, wy.data(),
+                                s.data());
+                float* px = face_row(f, j) + size_t(i) * C;
+                for (int c = 0; c < C; ++c) px[c] = float(s[size_t(c)]);
+            }
         }
+    }
+
+    // Row j of +Y and row n - 1 - j of -Y: mirror images through the equator (same
+    // longitudes, latitudes negated), so one geometry serves both.
+    void polar_row(int j) {
+        float* o = face_row(2, j);
+        float* o2 = face_row(3, n - 1 - j);
+        double* m = s.data();
+        for (int i = 0; i < n; ++i) {
+            const CellOnLatLong g = t.geo.cell(2, i + 0.5, j + 0.5, t.k, t.k);
+            const double li = std::hypot(g.Xi, g.Yi), lj = std::hypot(g.Xj, g.Yj);
+            const int ni = cells_for(li, std::max(li, lj), g.ratio);
+            const int nj = cells_for(lj, std::max(li, lj), g.ratio);
+            float *px = o + size_t(i) * C, *px2 = o2 + size_t(i) * C;
+            if (ni * nj == 1) {
+                cell_mean(g, m, m + C);
+                for (int c = 0; c < C; ++c) px[c] = float(m[c]), px2[c] = float(m[C + c]);
+                continue;
+            }
+            cells_mean(2, i, j, ni, nj, px, px2);
+        }
+    }
+
+private:
+    float* face_row(int f, int j) const { return t.out->planes[size_t(f)].view().row(j); }
+
     // One cell's box mean, and (mirror not null) that of the cell mirrored through the
     // equator (what -Y reads where +Y reads c).
-    auto cell_mean = [&](auto nc, const CellOnLatLong& c, double* wx, double* wy,
-                         double* mean, double* mirror) {
-        gather_latlong<decltype(nc)::value>(in, column_taps(c.X, c.ex, W, wx), c.Y, c.ey,
-                                            wy, mean, mirror);
-    };
+    void cell_mean(const CellOnLatLong& c, double* mean, double* mirror) {
+        gather_latlong<NC>(t.in, column_taps(c.X, c.ex, t.geo.W, wx.data()), c.Y, c.ey,
+                           wy.data(), mean, mirror);
+    }
+
     // ni x nj cells of texel (i, j) of face f, each weighted by the face's solid-angle
-    // density 1 / (1 + sc^2 + tc^2)^(3/2) at its centre: into px, and (+Y, px2 not null)
-    // the mirrored cells into px2 (-Y). s: scratch of 4 C.
-    auto cells_mean = [&](auto nc, int f, int i, int j, int ni, int nj, double* wx,
-                          double* wy, double* s, float* px, float* px2) {
-        double *mean = s, *mean2 = s + C, *sum = s + 2 * C, *sum2 = s + 3 * C;
+    // density 1 / (1 + sc^2 + tc^2)^(3/2) at its centre: into px, and (+Y, px2 not
+    // null) the mirrored cells into px2 (-Y).
+    void cells_mean(int f, int i, int j, int ni, int nj, float* px, float* px2) {
+        double *mean = s.data(), *mean2 = mean + C, *sum = mean + 2 * C,
+               *sum2 = mean + 3 * C;
         std::fill_n(sum, 2 * C, 0.0);
         double wsum = 0;
         for (int b = 0; b < nj; ++b)
             for (int a = 0; a < ni; ++a) {
                 const double ci = i + (a + 0.5) / ni, cj = j + (b + 0.5) / nj;
-                const CellOnLatLong c = geo.cell(f, ci, cj, k / ni, k / nj);
-                cell_mean(nc, c, wx, wy, mean, px2 ? mean2 : nullptr);
+                const CellOnLatLong c = t.geo.cell(f, ci, cj, t.k / ni, t.k / nj);
+                cell_mean(c, mean, px2 ? mean2 : nullptr);
                 const double sc = 2 * ci / n - 1, tc = 2 * cj / n - 1;
                 const double q = 1 + sc * sc + tc * tc;
                 const double w = 1 / (q * std::sqrt(q));
@@ -295,74 +350,58 @@ Result<EnvImage> latlong_to_cube(const EnvImage& input, int n, const LongitudeMa
         for (int c = 0; c < C; ++c) px[c] = float(sum[c] / wsum);
         if (px2)
             for (int c = 0; c < C; ++c) px2[c] = float(sum2[c] / wsum);
-    };
-    // Row j of +Y and row n - 1 - j of -Y: mirror images through the equator (same
-    // longitudes, latitudes negated), so one geometry serves both.
-    auto polar_row = [&](auto nc, int j, double* wx, double* wy, double* s) {
-        float* o = out.planes[2].view().row(j);
-        float* o2 = out.planes[3].view().row(n - 1 - j);
+    }
+
+    const LatLongToCube& t;
+    const int C, n;
+    std::vector<double> wx, wy, s;
+};
+
+// Work items: row j of the four side faces (items 0..n-1), then row j of +Y with row
+// n - 1 - j of -Y (items n..2n-1).
+template <int NC>
+void latlong_to_cube_rows(const LatLongToCube& t, const Executor& exec) {
+    const int n = t.geo.n;
+    exec.parallel_for(0, size_t(2) * n, Executor::row_grain(size_t(4) * n, 8192),
+                      [&](size_t r0, size_t r1) {
+                          CubeRowWriter<NC> w(t);
+                          for (size_t r = r0; r < r1; ++r) {
+                              if (r < size_t(n))
+                                  w.side_row(int(r));
+                              else
+                                  w.polar_row(int(r) - n);
+                          }
+                      });
+}
+
+Result<EnvImage> latlong_to_cube(const EnvImage& input, int n, const LongitudeMap& lm,
+                                 const Executor& exec) {
+    LatLongToCube t;
+    t.in.img = input.planes[0].cview();
+    const int W = t.in.img.width, H = t.in.img.height, C = t.in.img.channels;
+    for (int j = 0; j < H; ++j) t.in.omega.push_back(latlong_texel_solid_angle(W, H, j));
+    auto allocated = allocate_env_uninitialized(EnvProjection::Cube, n, n, C);
+    if (!allocated) return allocated.error();
+    t.out = &allocated.value();
+    t.geo = LatLongOfCube{n, W, H, lm};
+    t.k = 2.0 / n;
+    t.side_cols.resize(size_t(6) * n);
+    t.side_w.resize(size_t(6) * n);
+    for (int f : {0, 1, 4, 5})
         for (int i = 0; i < n; ++i) {
-            const CellOnLatLong g = geo.cell(2, i + 0.5, j + 0.5, k, k);
-            const double li = std::hypot(g.Xi, g.Yi), lj = std::hypot(g.Xj, g.Yj);
-            const int ni = cells_for(li, std::max(li, lj), g.ratio);
-            const int nj = cells_for(lj, std::max(li, lj), g.ratio);
-            float *px = o + size_t(i) * C, *px2 = o2 + size_t(i) * C;
-            if (ni * nj == 1) {
-                cell_mean(nc, g, wx, wy, s, s + C);
-                for (int c = 0; c < C; ++c) px[c] = float(s[c]), px2[c] = float(s[C + c]);
-                continue;
-            }
-            cells_mean(nc, 2, i, j, ni, nj, wx, wy, s, px, px2);
+            const CellOnLatLong g = t.geo.cell(f, i + 0.5, 0.5 * n, t.k, t.k);
+            std::vector<double>& w = t.side_w[size_t(f) * n + i];
+            w.resize(size_t(std::min(g.ex, double(W))) + 4);
+            t.side_cols[size_t(f) * n + i] = column_taps(g.X, g.ex, W, w.data());
         }
-    };
-    // Row j of the side faces: their cells have the same latitude, row window and
-    // split (they differ by a quarter turn of longitude, their precomputed columns).
-    auto side_row = [&](auto nc, int j, double* wx, double* wy, double* s) {
-        constexpr int NC = decltype(nc)::value;
-        constexpr int kSides[4] = {0, 1, 4, 5};
-        for (int i = 0; i < n; ++i) {
-            const CellOnLatLong g = geo.cell(0, i + 0.5, j + 0.5, k, k);
-            const double li = std::hypot(g.Xi, g.Yi), lj = std::hypot(g.Xj, g.Yj);
-            const int ni = cells_for(li, std::max(li, lj), g.ratio);
-            const int nj = cells_for(lj, std::max(li, lj), g.ratio);
-            if (ni * nj != 1) {
-                for (int f : kSides)
-                    cells_mean(nc, f, i, j, ni, nj, wx, wy, s,
-                               out.planes[f].view().row(j) + size_t(i) * C, nullptr);
-                continue;
-            }
-            int iy0;
-            const int ny = window_weights(g.Y, std::min(g.ey, double(H)), wy, &iy0);
-            for (int f : kSides) {
-                gather_rows<NC>(in, side_cols[size_t(f) * n + i], iy0, ny, wy, s);
-                float* px = out.planes[f].view().row(j) + size_t(i) * C;
-                for (int c = 0; c < C; ++c) px[c] = float(s[c]);
-            }
-        }
-    };
-    auto rows = [&](auto nc) {
-        // Work items: row j of the four side faces, then row j of +Y with row n - 1 - j
-        // of -Y (each texel is computed on its own: any split gives the same bits).
-        exec.parallel_for(
-            0, size_t(2) * n, Executor::row_grain(size_t(4) * n, 8192),
-            [&](size_t r0, size_t r1) {
-                std::vector<double> wx(size_t(W) + 4), wy(size_t(2 * H) + 4), s(4 * C);
-                for (size_t r = r0; r < r1; ++r) {
-                    if (r < size_t(n))
-                        side_row(nc, int(r), wx.data(), wy.data(), s.data());
-                    else
-                        polar_row(nc, int(r) - n, wx.data(), wy.data(), s.data());
-                }
-            });
-    };
     // The common channel counts get their own loops (accumulators in registers).
     switch (C) {
-    case 1: rows(std::integral_constant<int, 1>{}); break;
-    case 3: rows(std::integral_constant<int, 3>{}); break;
-    case 4: rows(std::integral_constant<int, 4>{}); break;
-    default: rows(std::integral_constant<int, 0>{}); break;
+    case 1: latlong_to_cube_rows<1>(t, exec); break;
+    case 3: latlong_to_cube_rows<3>(t, exec); break;
+    case 4: latlong_to_cube_rows<4>(t, exec); break;
+    default: latlong_to_cube_rows<0>(t, exec); break;
     }
-    return std::move(out);
+    return std::move(allocated.value());
 }
 
 // A cube input: faces and their texel solid angles (the same table for every face). A
@@ -511,105 +550,158 @@ void latlong_frame(double sp, double cp, double st, double ct, double kx, double
     *ddy = {-ky * sp * st, ky * ct, -ky * cp * st};
 }
 
-Result<EnvImage> cube_to_latlong(const EnvImage& input, int W,
-                                 const std::array<double, 9>& M, const Executor& exec) {
+// What the rows of cube -> lat-long share: the cube input, the orientation M, the
+// sines and cosines of each column's longitude, the output.
+struct CubeToLatLong {
     CubeIn in;
-    in.env = &input;
-    in.n = input.planes[0].width();
-    in.C = input.channels();
-    const int n = in.n, C = in.C, H = W / 2;
-    in.omega.resize(size_t(n) * n);
-    for (int f = 0; f < 6; ++f) in.face_data[f] = input.planes[f].data();
-    in.row_stride = input.planes[0].cview().row_stride;
+    std::array<double, 9> M{};
+    std::vector<double> sphi, cphi;  // per output column
+    EnvImage* out = nullptr;
+    int W = 0, H = 0;
+    double kx = 0, ky = 0;  // dphi/dx, dtheta/dy
+    // Orientations that keep +Y (M's y row and column (0, 1, 0)) commute with the
+    // mirror through the equator: row H - 1 - y is then computed with row y.
+    bool sym = false;
+
+    CellOnCube on_cube(Dir3 d, Dir3 ddx, Dir3 ddy) const {
+        return cell_on_cube(in.n, apply_transposed(M, d), apply_transposed(M, ddx),
+                            apply_transposed(M, ddy));
+    }
+};
+
+// One thread's rows of cube -> lat-long, with its scratch. NC channels (0: in.C).
+template <int NC>
+class LatLongRowWriter {
+public:
+    explicit LatLongRowWriter(const CubeToLatLong& t)
+        : t(t),
+          C(t.in.C),
+          wx(size_t(4) * t.in.n + 8),
+          wy(size_t(4) * t.in.n + 8),
+          mean(size_t(2 * C)),
+          sum(size_t(2 * C)),
+          scratch(size_t(C)) {}
+
+    // Row y, and with it (sym) row H - 1 - y, its mirror through the equator.
+    void row(size_t y) {
+        const int H = t.H;
+        const bool pair = t.sym && H - 1 - y != y;
+        double* mirror = pair ? mean.data() + C : nullptr;
+        const double theta = kPi * (0.5 - (y + 0.5) / H);
+        const double st = std::sin(theta), ct = std::cos(theta);
+        float* o = t.out->planes[0].view().row(int(y));
+        float* o2 = t.out->planes[0].view().row(int(H - 1 - y));
+        for (int x = 0; x < t.W; ++x) {
+            Dir3 d, ddx, ddy;
+            latlong_frame(t.sphi[x], t.cphi[x], st, ct, t.kx, t.ky, &d, &ddx, &ddy);
+            const CellOnCube g = t.on_cube(d, ddx, ddy);
+            const double lx = std::hypot(g.a, g.c), ly = std::hypot(g.b, g.e);
+            const int nx = cells_for(lx, std::max(lx, ly), g.ratio);
+            const int ny = cells_for(ly, std::max(lx, ly), g.ratio);
+            float *px = o + size_t(x) * C, *px2 = pair ? o2 + size_t(x) * C : nullptr;
+            if (nx * ny == 1) {
+                gather_cube<NC>(t.in, g, wx.data(), wy.data(), scratch.data(), mean.data(),
+                                mirror);
+                for (int c = 0; c < C; ++c) px[c] = float(mean[c]);
+                if (pair)
+                    for (int c = 0; c < C; ++c) px2[c] = float(mirror[c]);
+                continue;
+            }
+            cells_mean(x, y, nx, ny, mirror, px, px2);
+        }
+    }
+
+private:
+    // nx x ny cells of texel (x, y), weighted by the lat-long's solid-angle density
+    // cos(theta), into px; the mirrored cells (the same weights) into px2 when mirror
+    // (scratch for their means) is not null.
+    void cells_mean(int x, size_t y, int nx, int ny, double* mirror, float* px,
+                    float* px2) {
+        std::fill(sum.begin(), sum.end(), 0.0);
+        double wsum = 0;
+        for (int b = 0; b < ny; ++b)
+            for (int a = 0; a < nx; ++a) {
+                const double phi = 2 * kPi * (0.5 - (x + (a + 0.5) / nx) / t.W);
+                const double th = kPi * (0.5 - (y + (b + 0.5) / ny) / t.H);
+                Dir3 dc, dcx, dcy;
+                latlong_frame(std::sin(phi), std::cos(phi), std::sin(th), std::cos(th),
+                              t.kx / nx, t.ky / ny, &dc, &dcx, &dcy);
+                gather_cube<NC>(t.in, t.on_cube(dc, dcx, dcy), wx.data(), wy.data(),
+                                scratch.data(), mean.data(), mirror);
+                const double w = std::cos(th);
+                for (int c = 0; c < C; ++c) sum[c] += w * mean[c];
+                if (mirror)
+                    for (int c = 0; c < C; ++c) sum[C + c] += w * mirror[c];
+                wsum += w;
+            }
+        for (int c = 0; c < C; ++c) px[c] = float(sum[c] / wsum);
+        if (mirror)
+            for (int c = 0; c < C; ++c) px2[c] = float(sum[C + c] / wsum);
+    }
+
+    const CubeToLatLong& t;
+    const int C;
+    std::vector<double> wx, wy, mean, sum;
+    std::vector<float> scratch;
+};
+
+// Rows y (and with sym their mirrors) as work items; each texel on its own, so any
+// split gives the same bits.
+template <int NC>
+void cube_to_latlong_rows(const CubeToLatLong& t, const Executor& exec) {
+    const size_t items = t.sym ? size_t(t.H + 1) / 2 : size_t(t.H);
+    exec.parallel_for(0, items, Executor::row_grain(size_t(t.W) * (t.sym ? 2 : 1), 8192),
+                      [&](size_t y0, size_t y1) {
+                          LatLongRowWriter<NC> w(t);
+                          for (size_t y = y0; y < y1; ++y) w.row(y);
+                      });
+}
+
+// The cube's texel solid angles (one n x n table serves every face) and face pointers.
+void cube_in(const EnvImage& input, const Executor& exec, CubeIn* in) {
+    in->env = &input;
+    in->n = input.planes[0].width();
+    in->C = input.channels();
+    const int n = in->n;
+    in->omega.resize(size_t(n) * n);
+    for (int f = 0; f < 6; ++f) in->face_data[f] = input.planes[f].data();
+    in->row_stride = input.planes[0].cview().row_stride;
     exec.parallel_for(
         0, size_t(n), Executor::row_grain(size_t(n)), [&](size_t j0, size_t j1) {
             for (size_t j = j0; j < j1; ++j)
                 for (int i = 0; i < n; ++i)
-                    in.omega[j * n + i] = float(cube_texel_solid_angle(n, i, int(j)));
+                    in->omega[j * n + i] = float(cube_texel_solid_angle(n, i, int(j)));
         });
-    std::vector<double> sphi(W), cphi(W);
+}
+
+Result<EnvImage> cube_to_latlong(const EnvImage& input, int W,
+                                 const std::array<double, 9>& M, const Executor& exec) {
+    CubeToLatLong t;
+    cube_in(input, exec, &t.in);
+    const int C = t.in.C, H = W / 2;
+    t.sphi.resize(size_t(W));
+    t.cphi.resize(size_t(W));
     for (int x = 0; x < W; ++x) {
         const double phi = 2 * kPi * (0.5 - (x + 0.5) / W);
-        sphi[x] = std::sin(phi);
-        cphi[x] = std::cos(phi);
+        t.sphi[x] = std::sin(phi);
+        t.cphi[x] = std::cos(phi);
     }
-    auto allocated = allocate_env(EnvProjection::LatLong, W, H, C);
+    auto allocated = allocate_env_uninitialized(EnvProjection::LatLong, W, H, C);
     if (!allocated) return allocated.error();
-    EnvImage& out = allocated.value();
-    const double kx = -2 * kPi / W, ky = -kPi / H;  // dphi/dx, dtheta/dy
-    auto on_cube = [&](Dir3 d, Dir3 ddx, Dir3 ddy) {
-        return cell_on_cube(n, apply_transposed(M, d), apply_transposed(M, ddx),
-                            apply_transposed(M, ddy));
-    };
-    // Orientations that keep +Y (M's y row and column (0, 1, 0)) commute with the mirror
-    // through the equator: row H - 1 - y is then computed with row y, from one geometry.
-    const bool sym = std::fabs(M[4] - 1) < 1e-12;
-    const size_t items = sym ? size_t(H + 1) / 2 : size_t(H);
-    auto rows = [&](auto gather) {
-        exec.parallel_for(
-            0, items, Executor::row_grain(size_t(W) * (sym ? 2 : 1), 8192),
-            [&](size_t y0, size_t y1) {
-                const size_t taps = size_t(4) * n + 8;
-                std::vector<double> wx(taps), wy(taps), mean(2 * C), sum(2 * C);
-                std::vector<float> scratch(C);
-                for (size_t y = y0; y < y1; ++y) {
-                    const bool pair = sym && H - 1 - y != y;
-                    double* mirror = pair ? mean.data() + C : nullptr;
-                    const double theta = kPi * (0.5 - (y + 0.5) / H);
-                    const double st = std::sin(theta), ct = std::cos(theta);
-                    float* o = out.planes[0].view().row(int(y));
-                    float* o2 = out.planes[0].view().row(int(H - 1 - y));
-                    for (int x = 0; x < W; ++x) {
-                        Dir3 d, ddx, ddy;
-                        latlong_frame(sphi[x], cphi[x], st, ct, kx, ky, &d, &ddx, &ddy);
-                        const CellOnCube g = on_cube(d, ddx, ddy);
-                        const double lx = std::hypot(g.a, g.c), ly = std::hypot(g.b, g.e);
-                        const int nx = cells_for(lx, std::max(lx, ly), g.ratio);
-                        const int ny = cells_for(ly, std::max(lx, ly), g.ratio);
-                        float *px = o + size_t(x) * C, *px2 = o2 + size_t(x) * C;
-                        if (nx * ny == 1) {
-                            gather(in, g, wx.data(), wy.data(), scratch.data(), mean.data(),
-                                   mirror);
-                            for (int c = 0; c < C; ++c) px[c] = float(mean[c]);
-                            if (pair)
-                                for (int c = 0; c < C; ++c) px2[c] = float(mirror[c]);
-                            continue;
-                        }
-                        // nx x ny cells, weighted by the lat-long's solid-angle density
-                        // cos(theta) (the mirrored cells: the same weights).
-                        std::fill(sum.begin(), sum.end(), 0.0);
-                        double wsum = 0;
-                        for (int b = 0; b < ny; ++b)
-                            for (int a = 0; a < nx; ++a) {
-                                const double phi =
-                                    2 * kPi * (0.5 - (x + (a + 0.5) / nx) / W);
-                                const double th = kPi * (0.5 - (y + (b + 0.5) / ny) / H);
-                                Dir3 dc, dcx, dcy;
-                                latlong_frame(std::sin(phi), std::cos(phi), std::sin(th),
-                                              std::cos(th), kx / nx, ky / ny, &dc, &dcx,
-                                              &dcy);
-                                gather(in, on_cube(dc, dcx, dcy), wx.data(), wy.data(),
-                                       scratch.data(), mean.data(), mirror);
-                                const double w = std::cos(th);
-                                for (int c = 0; c < C; ++c) sum[c] += w * mean[c];
-                                if (pair)
-                                    for (int c = 0; c < C; ++c) sum[C + c] += w * mirror[c];
-                                wsum += w;
-                            }
-                        for (int c = 0; c < C; ++c) px[c] = float(sum[c] / wsum);
-                        if (pair)
-                            for (int c = 0; c < C; ++c) px2[c] = float(sum[C + c] / wsum);
-                    }
-                }
-            });
-    };
+    t.out = &allocated.value();
+    t.M = M;
+    t.W = W;
+    t.H = H;
+    t.kx = -2 * kPi / W;
+    t.ky = -kPi / H;
+    t.sym = std::fabs(M[4] - 1) < 1e-12;
     switch (C) {  // the common channel counts get their own loops
-    case 1: rows(gather_cube<1>); break;
-    case 3: rows(gather_cube<3>); break;
-    case 4: rows(gather_cube<4>); break;
-    default: rows(gather_cube<0>); break;
+    case 1: cube_to_latlong_rows<1>(t, exec); break;
+    case 3: cube_to_latlong_rows<3>(t, exec); break;
+    case 4: cube_to_latlong_rows<4>(t, exec); break;
+    default: cube_to_latlong_rows<0>(t, exec); break;
     }
-    return std::move(out);
+    return std::move(allocated.value());
 }
 
 }  // namespace

@@ -480,7 +480,7 @@ Result<EnvImage> unpack_cube(ConstImageView packed, EnvLayout layout) {
     EnvImage out;
     out.projection = EnvProjection::Cube;
     for (int f = 0; f < 6; ++f) {
-        auto face = Image::create(n, n, ch);
+        auto face = Image::create_uninitialized(n, n, ch);  // every texel copied below
         if (!face) return face.error();
         ImageView dst = face->view();
         for (int y = 0; y < n; ++y)
@@ -507,11 +507,11 @@ std::optional<EnvLayout> detect_layout(int width, int height) {
     return std::nullopt;
 }
 
-Result<EnvImage> allocate_env(EnvProjection p, int w, int h, int channels) {
+Result<EnvImage> allocate_env_uninitialized(EnvProjection p, int w, int h, int channels) {
     EnvImage e;
     e.projection = p;
     for (int k = 0; k < (p == EnvProjection::Cube ? 6 : 1); ++k) {
-        auto img = Image::create(w, h, channels);
+        auto img = Image::create_uninitialized(w, h, channels);
         if (!img) return img.error();
         e.planes.push_back(std::move(img.value()));
     }

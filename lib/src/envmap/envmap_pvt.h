@@ -22,9 +22,11 @@ const FaceAxes& face_axes(int face);
 // the texel solid angle is about density / (w h). Zero outside a probe's disc.
 double param_density(EnvProjection p, double u, double v);
 
-// A zero-filled EnvImage of projection p: six w x h planes for Cube, one otherwise.
-// Errors: those of Image::create (ResourceLimit).
-Result<EnvImage> allocate_env(EnvProjection p, int w, int h, int channels);
+// An EnvImage of projection p whose texels are left unset (Image::create_uninitialized):
+// six w x h planes for Cube, one otherwise. Only for outputs whose every texel the
+// caller writes (the resamplers and prefilters here all do). Errors: those of
+// Image::create (ResourceLimit).
+Result<EnvImage> allocate_env_uninitialized(EnvProjection p, int w, int h, int channels);
 
 // convert_env's fast path (envmap_direct.cpp): lat-long -> cube for orientations that
 // keep +Y up, and cube -> lat-long for any orientation, resampled straight from the

@@ -387,6 +387,12 @@ struct EnvSampler::Impl {
         jyy = std::clamp(jyy, -lim, lim);
         return plan_footprint(jxx, jxy, jyx, jyy, min_samples, max_aniso);
     }
+
+    // levels and sizes from the input (EnvSampler::create; defined there).
+    Status build_levels(const EnvImage& input, const Executor& exec);
+    Result<Image> weighted_level0(ConstImageView src, double wnorm,
+                                  const Executor& exec) const;
+    void fill_borders();
 };
 
 struct EnvSamplerAccess {
@@ -405,77 +411,77 @@ EnvProjection EnvSampler::projection() const {
     return m_impl ? m_impl->chart.proj : EnvProjection::LatLong;
 }
 
-Result<EnvSampler> EnvSampler::create(const EnvImage& input, const Executor& exec) {
-    if (Status s = input.validate(); !s) return s;
-    auto impl = std::make_unique<Impl>();
-    const int W = input.planes[0].width(), H = input.planes[0].height();
-    impl->chart = Chart::make(input.projection, W, H);
-    const Chart& chart = impl->chart;
-    const int C = input.channels(), NC = C + 1;
-    impl->channels = C;
+// Level 0 of one plane: the input times each texel's solid-angle weight (times wnorm),
+// the weight itself in channel C, inside a one-texel border (filled by fill_borders).
+Result<Image> EnvSampler::Impl::weighted_level0(ConstImageView src, double wnorm,
+                                                const Executor& exec) const {
+    const int W = src.width, H = src.height, C = channels, NC = C + 1;
+    auto padded = Image::create(W + 2, H + 2, NC);
+    if (!padded) return padded.error();
+    ImageView pv = padded->view();
+    ImageView interior(pv.data + pv.row_stride + NC, W, H, NC, pv.row_stride);
+    exec.parallel_for(
+        0, size_t(H), Executor::row_grain(size_t(W)), [&](size_t y0, size_t y1) {
+            for (int y = int(y0); y < int(y1); ++y)
+                for (int x = 0; x < W; ++x) {
+                    const float wgt = float(texel_weight(chart, x, y) * wnorm);
+                    const float* s = src.pixel(x, y);
+                    float* d = interior.pixel(x, y);
+                    for (int c = 0; c < C; ++c) d[c] = s[c] * wgt;
+                    d[C] = wgt;
+                }
+        });
+    return padded;
+}
+
+// levels[l][plane] and sizes: level 0 weighted (weighted_level0), levels >= 1 its box
+// mip chain, each copied inside a one-texel border.
+Status EnvSampler::Impl::build_levels(const EnvImage& input, const Executor& exec) {
+    const int W = chart.w, H = chart.h, NC = channels + 1;
     // Normalise the weights to a mean of ~1 (4 pi spread over all texels).
     const double wnorm = double(W) * H * chart.planes / (4 * kPi);
-
     MipmapOptions mo;
     mo.filter = FilterKind::Box;
     mo.wrap_s = chart.proj == EnvProjection::LatLong ? WrapMode::Repeat : WrapMode::Clamp;
     mo.wrap_t = WrapMode::Clamp;
     mo.alpha_channel = -1;
     mo.premultiply = false;
-
-    std::vector<std::vector<Image>> unpadded;  // levels >= 1, per plane
-    std::vector<Image> level0;
     for (int p = 0; p < chart.planes; ++p) {
-        auto padded = Image::create(W + 2, H + 2, NC);
+        auto padded = weighted_level0(input.planes[p].cview(), wnorm, exec);
         if (!padded) return padded.error();
         ImageView pv = padded->view();
-        ImageView interior(pv.data + pv.row_stride + NC, W, H, NC, pv.row_stride);
-        ConstImageView src = input.planes[p].cview();
-        exec.parallel_for(
-            0, size_t(H), Executor::row_grain(size_t(W)), [&](size_t y0, size_t y1) {
-                for (int y = int(y0); y < int(y1); ++y)
-                    for (int x = 0; x < W; ++x) {
-                        const float wgt = float(texel_weight(chart, x, y) * wnorm);
-                        const float* s = src.pixel(x, y);
-                        float* d = interior.pixel(x, y);
-                        for (int c = 0; c < C; ++c) d[c] = s[c] * wgt;
-                        d[C] = wgt;
-                    }
-            });
-        auto chain = build_mip_chain(ConstImageView(interior), mo, exec);
+        const ConstImageView interior(pv.data + pv.row_stride + NC, W, H, NC,
+                                      pv.row_stride);
+        auto chain = build_mip_chain(interior, mo, exec);
         if (!chain) return chain.error();
         if (p == 0) {
-            impl->sizes.push_back({W, H});
-            for (const Image& l : chain.value())
-                impl->sizes.push_back({l.width(), l.height()});
-            impl->levels.resize(impl->sizes.size());
+            sizes.push_back({W, H});
+            for (const Image& l : chain.value()) sizes.push_back({l.width(), l.height()});
+            levels.resize(sizes.size());
         }
-        level0.push_back(std::move(padded.value()));
-        unpadded.push_back(std::move(chain.value()));
-    }
-    // Pad levels >= 1 (copy the interior), level 0 is padded already.
-    for (size_t l = 0; l < impl->sizes.size(); ++l) {
-        for (int p = 0; p < chart.planes; ++p) {
-            if (l == 0) {
-                impl->levels[0].push_back(std::move(level0[p]));
-                continue;
-            }
-            const Image& src = unpadded[p][l - 1];
-            auto padded = Image::create(src.width() + 2, src.height() + 2, NC);
-            if (!padded) return padded.error();
+        levels[0].push_back(std::move(padded.value()));
+        // Pad levels >= 1 (copy the interior).
+        for (size_t l = 1; l < sizes.size(); ++l) {
+            const Image& src = chain.value()[l - 1];
+            auto level = Image::create(src.width() + 2, src.height() + 2, NC);
+            if (!level) return level.error();
             for (int y = 0; y < src.height(); ++y)
                 std::copy_n(src.cview().row(y), size_t(src.width()) * NC,
-                            padded->view().pixel(1, y + 1));
-            impl->levels[l].push_back(std::move(padded.value()));
+                            level->view().pixel(1, y + 1));
+            levels[l].push_back(std::move(level.value()));
         }
     }
-    unpadded.clear();
-    // Borders: each border texel's centre, extended beyond the plane, is a direction on
-    // the other side of the seam; copy the texel of the same level found there.
-    for (size_t l = 0; l < impl->sizes.size(); ++l) {
-        const int wl = impl->sizes[l].width, hl = impl->sizes[l].height;
+    return {};
+}
+
+// Borders: each border texel's centre, extended beyond the plane, is a direction on
+// the other side of the seam; copy the texel of the same level found there.
+void EnvSampler::Impl::fill_borders() {
+    const int W = chart.w, H = chart.h, NC = channels + 1;
+    for (size_t l = 0; l < sizes.size(); ++l) {
+        const int wl = sizes[l].width, hl = sizes[l].height;
         for (int p = 0; p < chart.planes; ++p) {
-            ImageView dst = impl->levels[l][p].view();
+            ImageView dst = levels[l][p].view();
             auto fill = [&](int i, int j) {
                 const Dir3 d = chart.direction(p, (i + 0.5) * W / double(wl),
                                                (j + 0.5) * H / double(hl));
@@ -484,7 +490,7 @@ Result<EnvSampler> EnvSampler::create(const EnvImage& input, const Executor& exe
                 chart.locate(d, &q, &x, &y);
                 const int xi = std::clamp(int(std::floor(x * wl / W)), 0, wl - 1);
                 const int yi = std::clamp(int(std::floor(y * hl / H)), 0, hl - 1);
-                const float* s = impl->levels[l][q].cview().pixel(xi + 1, yi + 1);
+                const float* s = levels[l][q].cview().pixel(xi + 1, yi + 1);
                 std::copy_n(s, NC, dst.pixel(i + 1, j + 1));
             };
             for (int i = -1; i <= wl; ++i) {
@@ -497,6 +503,16 @@ Result<EnvSampler> EnvSampler::create(const EnvImage& input, const Executor& exe
             }
         }
     }
+}
+
+Result<EnvSampler> EnvSampler::create(const EnvImage& input, const Executor& exec) {
+    if (Status s = input.validate(); !s) return s;
+    auto impl = std::make_unique<Impl>();
+    const int W = input.planes[0].width(), H = input.planes[0].height();
+    impl->chart = Chart::make(input.projection, W, H);
+    impl->channels = input.channels();
+    if (Status s = impl->build_levels(input, exec); !s) return s;
+    impl->fill_borders();
     EnvSampler s;
     s.m_impl = std::move(impl);
     return s;
@@ -622,7 +638,7 @@ Result<EnvImage> convert_env(const EnvSampler& input, EnvProjection to, int size
     env_plane_size(to, size, &W, &H);
     const Chart out = Chart::make(to, W, H);
     const int C = input.channels(), NC = C + 1;
-    auto allocated = allocate_env(to, W, H, C);
+    auto allocated = allocate_env_uninitialized(to, W, H, C);
     if (!allocated) return allocated.error();
     EnvImage& result = allocated.value();
     const auto M = orientation_matrix(options.orientation);

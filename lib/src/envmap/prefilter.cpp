@@ -214,7 +214,7 @@ int level_samples(const RadianceOptions& o, double r) {
 Result<EnvImage> filter_level(const CubePyramid& src, int n,
                               const std::vector<LobeSample>& s, const Executor& exec) {
     const int C = src.channels();
-    auto allocated = allocate_env(EnvProjection::Cube, n, n, C);
+    auto allocated = allocate_env_uninitialized(EnvProjection::Cube, n, n, C);
     if (!allocated) return allocated.error();
     EnvImage& out = allocated.value();
     float wsum = 0;
@@ -324,7 +324,7 @@ Result<EnvImage> prefilter_irradiance(const EnvImage& input, const IrradianceOpt
     const FlatCube& fc = src.value();
     const int C = fc.channels, n = o.face_size;
     const size_t K = fc.omega.size();
-    auto allocated = allocate_env(EnvProjection::Cube, n, n, C);
+    auto allocated = allocate_env_uninitialized(EnvProjection::Cube, n, n, C);
     if (!allocated) return allocated.error();
     EnvImage& out = allocated.value();
     const size_t grain = std::max<size_t>(1, (size_t(1) << 22) / (size_t(n) * K));

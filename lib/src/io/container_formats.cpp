@@ -218,9 +218,11 @@ Status pack_texels(ConstImageView image, ContainerFormat format,
                 std::string(to_string(format)) + " is a block format: use pack_level"};
     const int C = image.channels, N = container_channels(format);
     const int B = container_texel_bytes(format);
-    const size_t start = out->size();
-    out->resize(start + image.pixel_count() * size_t(B));
-    uint8_t* dst = out->data() + start;
+    // Each row is packed into a one-row buffer and appended: `out` (whose capacity the
+    // containers' encoders reserve for the whole file) is written once, not zero-filled
+    // by a resize first and then overwritten.
+    const size_t row_bytes = size_t(image.width) * size_t(B);
+    std::vector<uint8_t> row(row_bytes);
     if (format == ContainerFormat::RGBA32F && (C == 3 || C == 4) &&
         std::endian::native == std::endian::little) {
         // Float texels are stored as they are in memory (little-endian): rows copied,
@@ -229,20 +231,23 @@ Status pack_texels(ConstImageView image, ContainerFormat format,
         for (int y = 0; y < image.height; ++y) {
             const float* r = image.row(y);
             if (C == 4) {
-                std::memcpy(dst, r, size_t(image.width) * 16);
-                dst += size_t(image.width) * 16;
+                const auto* bytes = reinterpret_cast<const uint8_t*>(r);
+                out->insert(out->end(), bytes, bytes + row_bytes);
                 continue;
             }
+            uint8_t* dst = row.data();
             for (int x = 0; x < image.width; ++x, dst += 16) {
                 std::memcpy(dst, r + size_t(x) * 3, 12);
                 std::memcpy(dst + 12, &one, 4);
             }
+            out->insert(out->end(), row.begin(), row.end());
         }
         return {};
     }
     float px[4];
     for (int y = 0; y < image.height; ++y) {
         const float* r = image.row(y);
+        uint8_t* dst = row.data();
         for (int x = 0; x < image.width; ++x, dst += B) {
             const float* p = r + size_t(x) * size_t(C);
             // Channel mapping (texkit/io/containers.h).
@@ -274,6 +279,7 @@ Status pack_texels(ConstImageView image, ContainerFormat format,
                 break;
             }
         }
+        out->insert(out->end(), row.begin(), row.end());
     }
     return {};
 }

@@ -226,11 +226,14 @@ std::string face_file_path(const std::string& path, int face) {
     return stem + "_" + std::string(face_suffix(face)) + ext;
 }
 
-Result<EnvImage> read_env(const std::string& path, std::optional<EnvLayout> layout,
-                          EnvFileInfo* info, const ReadLimits& limits) {
-    EnvFileInfo local;
-    EnvFileInfo* fi = info ? info : &local;
-    // Faces: an explicit pattern, a face file's name, or NAME.EXT with NAME_px.EXT.
+namespace {
+
+// The faces layout when `path` names one (a {face} pattern, a face file's name, or
+// NAME.EXT with NAME_px.EXT beside it), or the error of a path that is no file to
+// open; nullopt: `path` is one file, to be opened.
+std::optional<Result<EnvImage>> read_env_faces(const std::string& path,
+                                               std::optional<EnvLayout> layout,
+                                               EnvFileInfo* fi, const ReadLimits& limits) {
     if (path.find("{face}") != std::string::npos) {
         if (layout && *layout != EnvLayout::Faces)
             return input_error(ErrorCode::UnsupportedInput, path,
@@ -260,13 +263,16 @@ Result<EnvImage> read_env(const std::string& path, std::optional<EnvLayout> layo
     if (layout && *layout == EnvLayout::Faces)
         return input_error(ErrorCode::UnsupportedInput, path,
                            "the faces layout needs six face files (NAME_px.EXT ...)");
+    return std::nullopt;
+}
 
-    auto reader = ImageReader::open(path, limits);
-    if (!reader) return reader.error();
-    const ImageInfo first = reader.value()->info();
-    fi->info = first;
-    fi->paths = {path};
-    // Six equal square subimages: a cube file.
+// A file of six equal square subimages (`first` describes subimage 0) as a cube;
+// nullopt when it is not one and no layout was asked for (other layouts are tried).
+std::optional<Result<EnvImage>> read_cube_subimages(const std::string& path,
+                                                    const ImageInfo& first,
+                                                    std::optional<EnvLayout> layout,
+                                                    EnvFileInfo* fi,
+                                                    const ReadLimits& limits) {
     bool six = first.subimages == 6 && first.width == first.height;
     if (six && (!layout || *layout == EnvLayout::Subimages)) {
         EnvImage env;
@@ -297,6 +303,44 @@ Result<EnvImage> read_env(const std::string& path, std::optional<EnvLayout> layo
                                std::to_string(first.height) +
                                "; a cube file needs six equal square subimages");
     }
+    return std::nullopt;
+}
+
+// One image in layout `lay` (lat-long, strip, cross, probe, ...).
+Result<EnvImage> read_env_image(const std::string& path, EnvLayout lay, EnvFileInfo* fi,
+                                const ReadLimits& limits) {
+    auto img = read_image(path, nullptr, limits);
+    if (!img) return img.error();
+    fi->layout = lay;
+    EnvImage env;
+    env.projection = projection_of(lay);
+    if (env.projection == EnvProjection::Cube) {
+        auto cube = unpack_cube(img->cview(), lay);
+        if (!cube)
+            return input_error(ErrorCode::UnsupportedInput, path, cube.error().message);
+        return cube;
+    }
+    env.planes.push_back(std::move(img.value()));
+    if (Status s = env.validate(); !s)
+        return input_error(ErrorCode::UnsupportedInput, path,
+                           s.message() + " (layout " + std::string(to_string(lay)) + ")");
+    return env;
+}
+
+}  // namespace
+
+Result<EnvImage> read_env(const std::string& path, std::optional<EnvLayout> layout,
+                          EnvFileInfo* info, const ReadLimits& limits) {
+    EnvFileInfo local;
+    EnvFileInfo* fi = info ? info : &local;
+    if (auto faces = read_env_faces(path, layout, fi, limits)) return std::move(*faces);
+    auto reader = ImageReader::open(path, limits);
+    if (!reader) return reader.error();
+    const ImageInfo first = reader.value()->info();
+    fi->info = first;
+    fi->paths = {path};
+    if (auto cube = read_cube_subimages(path, first, layout, fi, limits))
+        return std::move(*cube);
     const std::optional<EnvLayout> lay =
         layout ? layout : detect_layout(first.width, first.height);
     if (!lay)
@@ -308,22 +352,7 @@ Result<EnvImage> read_env(const std::string& path, std::optional<EnvLayout> layo
                 "square maps may be lightprobe, mirrorball or octahedral): give the "
                 "input layout",
             "from_layout"};
-    auto img = read_image(path, nullptr, limits);
-    if (!img) return img.error();
-    fi->layout = *lay;
-    EnvImage env;
-    env.projection = projection_of(*lay);
-    if (env.projection == EnvProjection::Cube) {
-        auto cube = unpack_cube(img->cview(), *lay);
-        if (!cube)
-            return input_error(ErrorCode::UnsupportedInput, path, cube.error().message);
-        return cube;
-    }
-    env.planes.push_back(std::move(img.value()));
-    if (Status s = env.validate(); !s)
-        return input_error(ErrorCode::UnsupportedInput, path,
-                           s.message() + " (layout " + std::string(to_string(*lay)) + ")");
-    return env;
+    return read_env_image(path, *lay, fi, limits);
 }
 
 Result<std::vector<std::string>> write_env(const std::string& path, const EnvImage& env,

@@ -692,7 +692,8 @@ Result<Image> read_image(const std::string& path, ImageInfo* info, const ReadLim
     if (subimage != 0 || miplevel != 0)
         if (Status s = rd.seek(subimage, miplevel); !s) return s;
     const ImageInfo& in = rd.info();
-    auto img = Image::create(in.width, in.height, in.channels);
+    // Every texel is read into it below (or the image is dropped with the error).
+    auto img = Image::create_uninitialized(in.width, in.height, in.channels);
     if (!img)
         return Error{img.error().code, path + ": " + img.error().message,
                      img.error().option};

@@ -85,6 +85,11 @@ public:
     // Like the constructor but leaves the values unset, for outputs that are written in
     // full (saves a pass over the memory). Throws std::bad_alloc on failure.
     static Image uninitialized(int width, int height, int channels);
+    // create()'s checks and errors, but the values are left unset (indeterminate): only
+    // for an image whose every texel the caller writes before anything reads it (a
+    // decoder's destination, a resampler's output). Saves the zero-fill, a full pass
+    // over the memory (on a 6 x 256^2 RGB float cube about 5 MiB of stores).
+    static Result<Image> create_uninitialized(int width, int height, int channels);
 
     Image(Image&&) noexcept = default;
     Image& operator=(Image&&) noexcept = default;
