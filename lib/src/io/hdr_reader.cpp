@@ -211,24 +211,20 @@ public:
         return {};
     }
 
+    // The rows as float (read_rows), then converted to `type` in one pass.
     Status read_rows_native(int y0, int y1, PixelType type, void* dst) override {
         if (y0 < 0 || y1 > m_info.height || y0 > y1 || type == PixelType::Auto)
             return {ErrorCode::Internal, "read_rows_native: bad row range"};
-        if (Status s = position(y0, y1); !s) return s;
-        const size_t n = 3 * size_t(m_info.width);
-        std::vector<float> row(n);
-        for (int y = y0; y < y1; ++y) {
-            if (Status s = next_scanline(y1, row.data()); !s) return s;
-            store_floats_as(
-                type, row.data(), n,
-                static_cast<char*>(dst) + size_t(y - y0) * n * pixel_type_size(type));
-        }
+        std::vector<float> rows(size_t(y1 - y0) * 3 * size_t(m_info.width));
+        if (Status s = read_rows(y0, y1, ImageView(rows.data(), m_info.width, y1 - y0, 3));
+            !s)
+            return s;
+        store_floats_as(type, rows.data(), rows.size(), dst);
         return {};
     }
 
     Status seek(int subimage, int miplevel) override {
-        if (subimage == 0 && miplevel == 0) return {};
-        return no_subimage_error(m_info.path, subimage, miplevel);
+        return seek_single_image(m_info.path, subimage, miplevel);
     }
 
 private:

@@ -77,6 +77,9 @@ Result<std::unique_ptr<ImageReader>> open_oiio_reader(const std::string& path,
 // a subimage / level the file does not have (InvalidArgument).
 Status rows_error(const std::string& path, int y0, int y1, const std::string& what);
 Status no_subimage_error(const std::string& path, int subimage, int miplevel);
+// ImageReader::seek of a file with one image (PNG, JPEG, HDR): subimage 0 level 0 is
+// fine, anything else no_subimage_error.
+Status seek_single_image(const std::string& path, int subimage, int miplevel);
 
 // Bytes of one sample of `type` (Auto: 0).
 size_t pixel_type_size(PixelType type);

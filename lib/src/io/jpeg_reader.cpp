@@ -97,8 +97,7 @@ public:
     }
 
     Status seek(int subimage, int miplevel) override {
-        if (subimage == 0 && miplevel == 0) return {};
-        return no_subimage_error(m_info.path, subimage, miplevel);
+        return seek_single_image(m_info.path, subimage, miplevel);
     }
 
 private:

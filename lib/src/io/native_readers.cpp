@@ -27,6 +27,11 @@ Status no_subimage_error(const std::string& path, int subimage, int miplevel) {
                                             std::to_string(miplevel)};
 }
 
+Status seek_single_image(const std::string& path, int subimage, int miplevel) {
+    if (subimage == 0 && miplevel == 0) return {};
+    return no_subimage_error(path, subimage, miplevel);
+}
+
 size_t pixel_type_size(PixelType type) {
     switch (type) {
     case PixelType::UInt8: return 1;

@@ -109,8 +109,7 @@ public:
 
     Status seek(int subimage, int miplevel) override {
         if (m_oiio) return m_oiio->seek(subimage, miplevel);
-        if (subimage == 0 && miplevel == 0) return {};
-        return no_subimage_error(m_info.path, subimage, miplevel);
+        return seek_single_image(m_info.path, subimage, miplevel);
     }
 
     // The wrapped OIIO reader back (after a failed start()).
