@@ -160,6 +160,51 @@ struct Plan {
 
 constexpr int kMaxProbes = 2048;  // per footprint; beyond it the probes grow instead
 
+// plan_footprint's grid for a footprint that is not strongly anisotropic: along the
+// local axes, cells tiling the square exactly, each probe the bounding box of its
+// cell's parallelogram (lx, ly: the footprint's axis lengths; s: the probe size).
+void plan_axis_grid(Plan& p, double jxx, double jxy, double jyx, double jyy, double lx,
+                    double ly, double s, int ms, int cap) {
+    p.e1x = 1;
+    p.e1y = 0;
+    p.e2x = 0;
+    p.e2y = 1;
+    p.r1 = p.r2 = 0.5;
+    p.n1 = std::max(1, int(std::ceil(lx / s - 1e-9)));
+    p.n2 = std::max(1, int(std::ceil(ly / s - 1e-9)));
+    if (lx > 1) p.n1 = std::max(p.n1, std::min(ms, cap));
+    if (ly > 1) p.n2 = std::max(p.n2, std::min(ms, cap));
+    while (double(p.n1) * p.n2 > cap) {
+        p.n1 = std::max(1, p.n1 / 2);
+        p.n2 = std::max(1, p.n2 / 2);
+    }
+    p.box = true;
+    p.smooth = true;
+    p.bx = std::max(1e-6, std::fabs(jxx) / p.n1 + std::fabs(jyx) / p.n2);
+    p.by = std::max(1e-6, std::fabs(jxy) / p.n1 + std::fabs(jyy) / p.n2);
+    p.level = std::max(0, int(std::floor(std::log2(std::min(p.bx, p.by)))));
+}
+
+// plan_footprint's probes for a strongly anisotropic footprint: rectangles along J's
+// singular vectors (s1 >= s2 its singular values), as their bounding boxes.
+void plan_rotated_probes(Plan& p, double jxx, double jxy, double jyx, double jyy, double s1,
+                         double s2) {
+    // The probe's rectangle in input texels: sides L1, L2 along u1 = J e1 / s1 and
+    // u2 = J e2 / s2 (orthogonal: J's left singular vectors).
+    const double u1x = (jxx * p.e1x + jyx * p.e1y) / s1,
+                 u1y = (jxy * p.e1x + jyy * p.e1y) / s1;
+    double u2x = -u1y, u2y = u1x;
+    if (s2 > 1e-9) {
+        u2x = (jxx * p.e2x + jyx * p.e2y) / s2;
+        u2y = (jxy * p.e2x + jyy * p.e2y) / s2;
+    }
+    const double L1 = s1 * 2 * p.r1 / p.n1, L2 = s2 * 2 * p.r2 / p.n2;
+    p.box = true;
+    p.bx = std::max(1e-6, std::fabs(u1x) * L1 + std::fabs(u2x) * L2);
+    p.by = std::max(1e-6, std::fabs(u1y) * L1 + std::fabs(u2y) * L2);
+    p.level = std::max(0, int(std::floor(std::log2(std::min(p.bx, p.by)))));
+}
+
 Plan plan_footprint(double jxx, double jxy, double jyx, double jyy, int min_samples,
                     int max_aniso) {
     Plan p;
@@ -209,42 +254,11 @@ Plan plan_footprint(double jxx, double jxy, double jyx, double jyy, int min_samp
     const double lx = std::hypot(jxx, jxy), ly = std::hypot(jyx, jyy);
     if (s1 <= 64 * std::max(s2, 1.0) &&
         double(std::ceil(lx / s)) * std::ceil(ly / s) <= cap) {
-        // Not strongly anisotropic: a grid along the local axes, whose cells tile the
-        // square exactly; each probe is the bounding box of its cell's parallelogram.
-        p.e1x = 1;
-        p.e1y = 0;
-        p.e2x = 0;
-        p.e2y = 1;
-        p.r1 = p.r2 = 0.5;
-        p.n1 = std::max(1, int(std::ceil(lx / s - 1e-9)));
-        p.n2 = std::max(1, int(std::ceil(ly / s - 1e-9)));
-        if (lx > 1) p.n1 = std::max(p.n1, std::min(ms, cap));
-        if (ly > 1) p.n2 = std::max(p.n2, std::min(ms, cap));
-        while (double(p.n1) * p.n2 > cap) {
-            p.n1 = std::max(1, p.n1 / 2);
-            p.n2 = std::max(1, p.n2 / 2);
-        }
-        p.box = true;
-        p.smooth = true;
-        p.bx = std::max(1e-6, std::fabs(jxx) / p.n1 + std::fabs(jyx) / p.n2);
-        p.by = std::max(1e-6, std::fabs(jxy) / p.n1 + std::fabs(jyy) / p.n2);
-        p.level = std::max(0, int(std::floor(std::log2(std::min(p.bx, p.by)))));
+        // Not strongly anisotropic: a grid along the local axes.
+        plan_axis_grid(p, jxx, jxy, jyx, jyy, lx, ly, s, ms, cap);
         return p;
     }
-    // The probe's rectangle in input texels: sides L1, L2 along u1 = J e1 / s1 and
-    // u2 = J e2 / s2 (orthogonal: J's left singular vectors).
-    const double u1x = (jxx * p.e1x + jyx * p.e1y) / s1,
-                 u1y = (jxy * p.e1x + jyy * p.e1y) / s1;
-    double u2x = -u1y, u2y = u1x;
-    if (s2 > 1e-9) {
-        u2x = (jxx * p.e2x + jyx * p.e2y) / s2;
-        u2y = (jxy * p.e2x + jyy * p.e2y) / s2;
-    }
-    const double L1 = s1 * 2 * p.r1 / p.n1, L2 = s2 * 2 * p.r2 / p.n2;
-    p.box = true;
-    p.bx = std::max(1e-6, std::fabs(u1x) * L1 + std::fabs(u2x) * L2);
-    p.by = std::max(1e-6, std::fabs(u1y) * L1 + std::fabs(u2y) * L2);
-    p.level = std::max(0, int(std::floor(std::log2(std::min(p.bx, p.by)))));
+    plan_rotated_probes(p, jxx, jxy, jyx, jyy, s1, s2);
     return p;
 }
 
