@@ -46,7 +46,7 @@ set(TEXKIT_ONE_PROCESS_TESTS test_stability test_scene_auto)
 # static library of libtexkit's objects (lib/CMakeLists.txt), since libtexkit.so exports
 # only the public API; every other test sees only the public headers.
 set(TEXKIT_PRIVATE_TESTS test_bc6h test_bc7 test_codec test_compress test_mipmap
-  test_native_readers
+  test_native_readers test_shared_library test_exr_core
   test_hdr_reader)
 
 # Tests of the CLIs' shared text syntaxes (tools/common) link texkit_cli.
@@ -115,6 +115,7 @@ texkit_add_tests(unit unit
   test_containers
   test_core
   test_envmap
+  test_exr_core
   test_prefilter
   test_filter
   test_hdr_reader
@@ -132,6 +133,7 @@ texkit_add_tests(unit unit
   test_scene
   test_scene_auto
   test_scene_plan
+  test_shared_library
   test_stability
   test_texture_output)
 # The block-format container test decompresses KTX2 Zstandard levels itself.
@@ -160,6 +162,7 @@ texkit_add_tests(cli cli
   test_cli_texbench_chart
   test_cli_texbench_encode
   test_cli_texbench_plan
+  test_cli_texbench_prefilter
   test_cli_texbench_stability
   test_cli_texconv
   test_cli_texsample)

@@ -160,11 +160,14 @@ struct Plan {
 
 constexpr int kMaxProbes = 2048;  // per footprint; beyond it the probes grow instead
 
-// plan_footprint's grid for a footprint that is not strongly anisotropic: along the
-// local axes, cells tiling the square exactly, each probe the bounding box of its
-// cell's parallelogram (lx, ly: the footprint's axis lengths; s: the probe size).
-void plan_axis_grid(Plan& p, double jxx, double jxy, double jyx, double jyy, double lx,
-                    double ly, double s, int ms, int cap) {
+// plan_footprint's grid case (footprints not strongly anisotropic): fills p's grid,
+// box and level from the Jacobian, the probe size s (level-0 texels), the footprint's
+// column lengths lx, ly, at least ms probes across a side longer than a texel, at most
+// cap probes.
+void grid_plan(Plan& p, double jxx, double jxy, double jyx, double jyy, double lx,
+               double ly, double s, int ms, int cap) {
+    // Not strongly anisotropic: a grid along the local axes, whose cells tile the
+    // square exactly; each probe is the bounding box of its cell's parallelogram.
     p.e1x = 1;
     p.e1y = 0;
     p.e2x = 0;
@@ -185,10 +188,10 @@ void plan_axis_grid(Plan& p, double jxx, double jxy, double jyx, double jyy, dou
     p.level = std::max(0, int(std::floor(std::log2(std::min(p.bx, p.by)))));
 }
 
-// plan_footprint's probes for a strongly anisotropic footprint: rectangles along J's
-// singular vectors (s1 >= s2 its singular values), as their bounding boxes.
-void plan_rotated_probes(Plan& p, double jxx, double jxy, double jyx, double jyy, double s1,
-                         double s2) {
+// plan_footprint's strongly anisotropic case: boxes bounding the probe's rectangle along
+// J's left singular vectors (s1 >= s2 the singular values; p's frame and grid set).
+void rotated_plan(Plan& p, double jxx, double jxy, double jyx, double jyy, double s1,
+                  double s2) {
     // The probe's rectangle in input texels: sides L1, L2 along u1 = J e1 / s1 and
     // u2 = J e2 / s2 (orthogonal: J's left singular vectors).
     const double u1x = (jxx * p.e1x + jyx * p.e1y) / s1,
@@ -254,11 +257,10 @@ Plan plan_footprint(double jxx, double jxy, double jyx, double jyy, int min_samp
     const double lx = std::hypot(jxx, jxy), ly = std::hypot(jyx, jyy);
     if (s1 <= 64 * std::max(s2, 1.0) &&
         double(std::ceil(lx / s)) * std::ceil(ly / s) <= cap) {
-        // Not strongly anisotropic: a grid along the local axes.
-        plan_axis_grid(p, jxx, jxy, jyx, jyy, lx, ly, s, ms, cap);
+        grid_plan(p, jxx, jxy, jyx, jyy, lx, ly, s, ms, cap);
         return p;
     }
-    plan_rotated_probes(p, jxx, jxy, jyx, jyy, s1, s2);
+    rotated_plan(p, jxx, jxy, jyx, jyy, s1, s2);
     return p;
 }
 
