@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "io/exr_reader.h"
+#include "io/hdr_reader.h"
 #include "io/image_io_detail.h"
 #include "io/jpeg_reader.h"
 #include "io/png_reader.h"
@@ -24,6 +25,11 @@ Status no_subimage_error(const std::string& path, int subimage, int miplevel) {
     return {ErrorCode::InvalidArgument, path + ": has no subimage " +
                                             std::to_string(subimage) + " mip level " +
                                             std::to_string(miplevel)};
+}
+
+Status seek_single_image(const std::string& path, int subimage, int miplevel) {
+    if (subimage == 0 && miplevel == 0) return {};
+    return no_subimage_error(path, subimage, miplevel);
 }
 
 size_t pixel_type_size(PixelType type) {
@@ -62,6 +68,7 @@ Result<std::unique_ptr<ImageReader>> open_native_reader(const std::string& path,
     if (format == "png") return open_native_png(path, limits);
     if (format == "jpeg") return open_native_jpeg(path, limits);
     if (format == "openexr") return open_native_exr(path, limits, exec);
+    if (format == "hdr") return open_native_hdr(path, limits);
     return std::unique_ptr<ImageReader>();
 }
 
