@@ -336,7 +336,10 @@ TEST(NativeExr, EveryCompressionTypeAndLayoutMatchesOpenImageIO) {
     for (const char* comp : {"none", "rle", "zips", "zip", "piz", "pxr24"})
         for (int tile : {0, 16})
             for (auto type : {H, F}) {
-                const std::string p = d.file("c" + std::to_string(k++) + ".exr");
+                // Built with append (GCC 12 warns falsely, -Wstringop-overflow, on
+                // "c" + std::string).
+                const std::string p =
+                    d.file(std::string("c").append(std::to_string(k++)).append(".exr"));
                 write_exr(p, exr_spec(37, 45, rgba, type, comp, tile));
                 SCOPED_TRACE(std::string(comp) + " tile " + std::to_string(tile));
                 expect_native_matches_oiio(p, "openexr");
@@ -359,7 +362,8 @@ TEST(NativeExr, ChannelSetsTypesAndWindowsMatchOpenImageIO) {
         {"sixteen", exr_spec(4, 4, std::vector<std::string>(16, ""), H, "zip")},
     };
     for (int c = 0; c < 16; ++c)
-        cases.back().second.channelnames[size_t(c)] = "c" + std::to_string(c);
+        cases.back().second.channelnames[size_t(c)] =
+            std::string("c").append(std::to_string(c));
     {
         OIIO::ImageSpec mixed = exr_spec(11, 6, {"R", "G", "B", "A"}, H, "zip");
         mixed.channelformats = {H, H, H, F};
