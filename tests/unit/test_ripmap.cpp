@@ -236,6 +236,33 @@ TEST(Ripmap, AnAttributeLargerThanTheFileIsACorruptHeader) {
     }
 }
 
+// Found by fuzz_texture_files: an 8 x 6 rip-map declaring 64 x 2097216 tiles made
+// OpenEXR's C++ reader allocate and clear 0.8 GB per tile buffer (seconds under ASan).
+TEST(Ripmap, TilesFarLargerThanTheImageAreACorruptHeader) {
+    const std::string path =
+        std::string(TEXKIT_SOURCE_DIR) + "/tests/corpus/texture_files/huge_tiles.exr";
+    for (const texkit::Status& s :
+         {read_ripmap_exr(path).status(), read_sat_exr(path).status(),
+          texkit::read_image(path).status(), probe_texture_file(path).status()}) {
+        ASSERT_FALSE(s.ok());
+        EXPECT_EQ(s.code(), ErrorCode::InputUnreadable) << s.message();
+        EXPECT_NE(s.message().find("truncated or corrupt OpenEXR header: tiles of "
+                                   "64x2097216 for a 8x6 image"),
+                  std::string::npos)
+            << s.message();
+    }
+    // An ordinary tiled file whose tiles are larger than the image still reads.
+    TempDir tmp;
+    const Image img = random_image(5, 3, 3, 4);
+    auto rip = Ripmap::build(img.cview(), RipmapOptions{}, Executor(1));
+    ASSERT_TRUE(rip.ok());
+    RipmapWriteOptions wo;
+    wo.tile = 64;  // 64 x 64 tiles on a 5 x 3 image
+    ASSERT_TRUE(write_ripmap_exr(tmp.file("r.exr"), rip.value(), wo).ok());
+    auto back = read_ripmap_exr(tmp.file("r.exr"));
+    EXPECT_TRUE(back.ok()) << back.error().message;
+}
+
 TEST(SatFile, RoundTripIsBitExact) {
     TempDir tmp;
     const Image img = random_image(33, 19, 4, 8, -2.f, 7.f);

@@ -406,6 +406,7 @@ bool declared_size(const std::string& path, int64_t* w, int64_t* h, std::string*
     if (n >= 8 && b[0] == 0x76 && b[1] == 0x2f && b[2] == 0x31 && b[3] == 0x01) {
         // OpenEXR: attributes "name\0type\0" int32 size, value; an empty name ends them.
         bool found = false;
+        int64_t tile_w = 0, tile_h = 0;
         size_t at = 8;
         while (at < n && b[at] != 0) {
             const size_t name_end = std::find(b.begin() + long(at), b.end(), 0) - b.begin();
@@ -432,7 +433,24 @@ bool declared_size(const std::string& path, int64_t* w, int64_t* h, std::string*
                 *h = i32(12) - i32(4) + 1;
                 found = true;
             }
+            if (name == "tiles" && size == 9) {  // tiledesc: xSize, ySize, mode
+                tile_w = int64_t(u32le(value));
+                tile_h = int64_t(u32le(value + 4));
+            }
             at = value + size;
+        }
+        // OpenEXR's C++ reader allocates a buffer of one whole tile per thread: a tile
+        // far larger than the image it tiles (found by fuzz_texture_files: 64 x 2097216
+        // tiles on an 8 x 6 image, 0.8 GB and seconds to clear) is a corrupt header.
+        // Files written by any tool tile with at most the image's extent, or small tiles.
+        if (found && (tile_w > kMaxImageDimension || tile_h > kMaxImageDimension ||
+                      uint64_t(tile_w) * uint64_t(tile_h) >
+                          std::max<uint64_t>(uint64_t(std::max<int64_t>(*w, 1)) *
+                                                 uint64_t(std::max<int64_t>(*h, 1)),
+                                             uint64_t(1) << 20))) {
+            *corrupt = "tiles of " + std::to_string(tile_w) + "x" + std::to_string(tile_h) +
+                       " for a " + std::to_string(*w) + "x" + std::to_string(*h) + " image";
+            return false;
         }
         return found;
     }
