@@ -23,8 +23,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (!m) return 0;
     for (const auto& job : m->jobs) {
         for (const auto& o : job.options)
-            if (o.key.find_first_not_of('-') != std::string::npos &&
-                o.key.substr(o.key.find_first_not_of('-')) == "o")
+            if (o.bare_key() == "o")
                 __builtin_trap();  // a reserved key must have been refused
         (void)texkit::stamp_path(job);
     }

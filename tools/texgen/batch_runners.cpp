@@ -22,10 +22,6 @@ std::string option_flag(const std::string& key) {
     return (key.size() == 1 ? "-" : "--") + key;
 }
 
-std::string bare_key(const std::string& key) {
-    return key.substr(std::min(key.find_first_not_of('-'), key.size()));
-}
-
 // [command] inputs -o output options args -q [--threads N]: what a shell user would type.
 std::vector<std::string> tool_arguments(const texkit::BatchJob& job, int threads) {
     std::vector<std::string> args;
@@ -37,7 +33,7 @@ std::vector<std::string> tool_arguments(const texkit::BatchJob& job, int threads
     for (const auto& o : job.options) {
         args.push_back(option_flag(o.key));
         args.insert(args.end(), o.values.begin(), o.values.end());
-        has_threads = has_threads || bare_key(o.key) == "threads";
+        has_threads = has_threads || o.bare_key() == "threads";
     }
     args.insert(args.end(), job.args.begin(), job.args.end());
     for (const auto& a : job.args) has_threads = has_threads || a == "--threads";

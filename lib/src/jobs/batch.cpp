@@ -59,11 +59,6 @@ Error invalid(const std::string& where, const std::string& what) {
     return Error{ErrorCode::InvalidArgument, where + ": " + what};
 }
 
-// An option key without its leading dashes ("--max-levels" -> "max-levels").
-std::string bare_key(const std::string& key) {
-    return key.substr(std::min(key.find_first_not_of('-'), key.size()));
-}
-
 bool listed(const std::vector<std::string>& keys, const std::string& bare) {
     return std::find(keys.begin(), keys.end(), bare) != keys.end();
 }
@@ -81,7 +76,7 @@ Status collect_options(const json& options, const std::string& where,
                        const ManifestRules& rules, std::vector<JobOption>* out,
                        std::vector<std::string>* keyed) {
     for (const auto& [key, v] : options.items()) {
-        const std::string bare = bare_key(key);
+        const std::string bare = JobOption{key, {}}.bare_key();
         if (listed(rules.reserved_options, bare))
             return invalid(where, "'" + key +
                                       "' is not an option here (the output is the "
@@ -446,6 +441,10 @@ Result<std::string> file_hash(const std::string& path) {
 }
 
 }  // namespace
+
+std::string JobOption::bare_key() const {
+    return key.substr(std::min(key.find_first_not_of('-'), key.size()));
+}
 
 std::string_view to_string(BatchTool tool) {
     return tool == BatchTool::Texconv ? "texconv" : "texgen";

@@ -53,6 +53,9 @@ std::optional<BatchTool> parse_batch_tool(std::string_view name);
 struct JobOption {
     std::string key;
     std::vector<std::string> values;
+    // The key without its leading dashes ("--key" -> "key"), the form ManifestRules
+    // compare.
+    std::string bare_key() const;
     bool operator==(const JobOption&) const = default;
 };
 
